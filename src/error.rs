@@ -1,0 +1,173 @@
+//! Crate errors.
+//!
+//! Two families, following the style notes (Clarabel: "infeasible is a status, not an error"):
+//! * [`InputError`]: bad user input (a file, a field, a value). Fatal, reported before any work,
+//!   always naming where the bad value came from, the field and the value.
+//! * [`SimError`]: a simulation that could not be carried out (no static equilibrium, divergence).
+//!   It carries the physics: speed, time and wheel where known.
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// A bad input value: `<source>: <field> = <value>: <reason>`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputError {
+    /// Where the value came from (a file path, `--speeds`, `built-in`...).
+    pub source: String,
+    /// Dotted field path, e.g. `front.law.c1_n_per_cm`.
+    pub field: String,
+    /// The offending value as the user wrote it (or as parsed).
+    pub value: String,
+    /// Why it is rejected, with the valid range where there is one.
+    pub reason: String,
+}
+
+impl InputError {
+    pub fn new(
+        field: impl Into<String>,
+        value: impl fmt::Display,
+        reason: impl Into<String>,
+    ) -> Self {
+        InputError {
+            source: String::new(),
+            field: field.into(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
+    }
+
+    /// Attach the source (file) if none was set yet.
+    pub fn in_source(mut self, source: impl Into<String>) -> Self {
+        if self.source.is_empty() {
+            self.source = source.into();
+        }
+        self
+    }
+
+    /// Prefix the field path (`front` + `radius_m` -> `front.radius_m`).
+    pub fn under(mut self, prefix: &str) -> Self {
+        if self.field.is_empty() {
+            self.field = prefix.to_string();
+        } else if self.field.starts_with('[') {
+            self.field = format!("{prefix}{}", self.field);
+        } else if !prefix.is_empty() {
+            self.field = format!("{prefix}.{}", self.field);
+        }
+        self
+    }
+}
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if !self.source.is_empty() {
+            write!(f, "{}: ", self.source)?;
+        }
+        if self.field.is_empty() {
+            write!(f, "{}: {}", self.value, self.reason)
+        } else if self.value.is_empty() {
+            write!(f, "{}: {}", self.field, self.reason)
+        } else {
+            write!(f, "{} = {}: {}", self.field, self.value, self.reason)
+        }
+    }
+}
+
+impl std::error::Error for InputError {}
+
+/// A simulation that could not be completed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// The static problem has no solution with all four tires loaded (tire bottoms out, law too
+    /// soft, negative stiffness...). Raised before any time integration.
+    #[error("no static equilibrium: {reason}")]
+    NoEquilibrium { reason: String },
+    /// The state left the physical domain or became non-finite.
+    #[error("simulation diverged at {speed_kmh} km/h, t = {time_s:.4} s{}: {reason}", wheel_suffix(.wheel))]
+    Diverged {
+        speed_kmh: f64,
+        time_s: f64,
+        wheel: Option<&'static str>,
+        reason: String,
+    },
+    /// The adaptive integrator could not meet its tolerance.
+    #[error("integrator step size underflow at {speed_kmh} km/h, t = {time_s:.6} s (step {step_s:.3e} s)")]
+    StepSizeTooSmall {
+        speed_kmh: f64,
+        time_s: f64,
+        step_s: f64,
+    },
+}
+
+fn wheel_suffix(w: &Option<&'static str>) -> String {
+    match w {
+        Some(w) => format!(", wheel {w}"),
+        None => String::new(),
+    }
+}
+
+/// The crate error.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error("{0}")]
+    Input(#[from] InputError),
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("plot {path}: {reason}")]
+    Plot { path: PathBuf, reason: String },
+}
+
+impl Error {
+    /// Process exit code: 2 for bad input, 1 for everything else.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Error::Input(_) => 2,
+            Error::Sim(SimError::NoEquilibrium { .. }) => 2,
+            _ => 1,
+        }
+    }
+
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}
+
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Check a value is finite and strictly positive.
+pub fn require_positive(field: &str, value: f64) -> Result<f64, InputError> {
+    if !value.is_finite() {
+        return Err(InputError::new(field, value, "must be a finite number"));
+    }
+    if value <= 0.0 {
+        return Err(InputError::new(field, value, "must be > 0"));
+    }
+    Ok(value)
+}
+
+/// Check a value is finite and >= 0.
+pub fn require_nonnegative(field: &str, value: f64) -> Result<f64, InputError> {
+    if !value.is_finite() {
+        return Err(InputError::new(field, value, "must be a finite number"));
+    }
+    if value < 0.0 {
+        return Err(InputError::new(field, value, "must be >= 0"));
+    }
+    Ok(value)
+}
+
+/// Check a value is finite.
+pub fn require_finite(field: &str, value: f64) -> Result<f64, InputError> {
+    if !value.is_finite() {
+        return Err(InputError::new(field, value, "must be a finite number"));
+    }
+    Ok(value)
+}

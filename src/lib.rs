@@ -1,0 +1,24 @@
+//! # tirelab
+//!
+//! A forklift-truck tire design optimiser built on the INRS NS 207 study (Lemerle & Mistrot,
+//! 2001): a KOMATSU FD20 on pneumatic, solid and mixed tires crossing the 1 × 15 cm obstacles of
+//! EN 13059. See `README.md` for the model summary and the report sections each module
+//! implements.
+//!
+//! Data flows one way: vehicle + tire set ([`vehicle`], [`tire`]) → model and static
+//! equilibrium ([`sim`]) → time integration → seat acceleration → criteria ([`criteria`]) →
+//! sweeps ([`truck`]) → output ([`output`], [`plot`]).
+
+pub mod criteria;
+pub mod error;
+pub mod output;
+pub mod plot;
+pub mod road;
+pub mod sim;
+pub mod tire;
+pub mod toml_util;
+pub mod truck;
+pub mod vehicle;
+
+pub use error::{Error, InputError, Result, SimError};
+pub use truck::{SweepResult, Truck};

@@ -1,0 +1,302 @@
+//! One run over the course at constant speed: the outcome is a [`Response`].
+
+use serde::{Deserialize, Serialize};
+
+use super::equilibrium::Equilibrium;
+use super::integrate::{horner, integrate, Dense, IntegrationError, IntegrationStats, Method, OdeSystem, SampleGrid};
+use super::model::{State, TruckModel, N_STATE};
+use crate::error::{InputError, SimError};
+
+/// Knobs of a simulation (one source of defaults).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimParams {
+    /// Integration method; default [`Method::DEFAULT`] (DOPRI5, tolerance 1e-6).
+    pub method: Method,
+    /// Output sample rate of the seat acceleration (Hz) [conv §5]: 1000.
+    pub sample_rate_hz: f64,
+    /// Skip the integration while the truck provably sits still at its static pose (before any
+    /// print reaches an obstacle): exact, since the equilibrium is solved to 1e-11 m g.
+    pub skip_rest: bool,
+    /// Keep per-wheel deflection and force histories (for traces and plots).
+    pub record_wheels: bool,
+    /// Measure the time each wheel spends in the air (needs the contact geometry at every
+    /// sample near an obstacle; off in the γRMS-only fast path).
+    pub contact_stats: bool,
+}
+
+impl Default for SimParams {
+    fn default() -> Self {
+        SimParams {
+            method: Method::DEFAULT,
+            sample_rate_hz: 1000.0,
+            skip_rest: true,
+            record_wheels: false,
+            contact_stats: true,
+        }
+    }
+}
+
+impl SimParams {
+    pub fn validate(&self) -> Result<(), InputError> {
+        self.method.validate()?;
+        let fs = crate::error::require_positive("sample_rate_hz", self.sample_rate_hz)?;
+        if !(200.0..=100_000.0).contains(&fs) {
+            return Err(InputError::new("sample_rate_hz", fs, "must be within 200..=100000 Hz"));
+        }
+        Ok(())
+    }
+}
+
+/// Per-wheel histories at the output samples.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct WheelTraces {
+    /// Ground deflection R − z of FL, FR, RL, RR (m).
+    pub deflection_m: Vec<[f64; 4]>,
+    /// Total contact force of FL, FR, RL, RR (N).
+    pub force_n: Vec<[f64; 4]>,
+}
+
+/// The outcome of one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Response {
+    pub speed_kmh: f64,
+    /// Sample interval (s); sample k is at t = k dt.
+    pub dt_s: f64,
+    /// Raw seat-base vertical acceleration (m/s², gravity removed) at each sample.
+    pub seat_accel_ms2: Vec<f64>,
+    pub wheels: Option<WheelTraces>,
+    /// Max / min ground deflection of each wheel over the run (m), at the samples.
+    pub max_deflection_m: [f64; 4],
+    pub min_deflection_m: [f64; 4],
+    /// Time each wheel spends with no elastic contact force (in the air), s; `None` when
+    /// [`SimParams::contact_stats`] is off.
+    pub air_time_s: Option<[f64; 4]>,
+    pub stats: IntegrationStats,
+    /// Integration started here (s); before it the truck sat at its static pose.
+    pub integration_start_s: f64,
+}
+
+impl Response {
+    pub fn duration_s(&self) -> f64 {
+        (self.seat_accel_ms2.len().saturating_sub(1)) as f64 * self.dt_s
+    }
+}
+
+/// Characteristic magnitudes of the state for error control: 1 cm, 10 mrad, 10 mrad,
+/// 0.1 m/s, 0.1 rad/s, 0.1 rad/s.
+pub const STATE_SCALE: State = [1e-2, 1e-2, 1e-2, 0.1, 0.1, 0.1];
+
+/// Simulate one run of `model` starting at rest in `eq`.
+pub fn simulate(model: &TruckModel, eq: &Equilibrium, params: &SimParams) -> Result<Response, SimError> {
+    let v = model.speed_m_s;
+    let speed_kmh = v * 3.6;
+    let fs = params.sample_rate_hz;
+    let dt = 1.0 / fs;
+    let t_end = model.course.duration_s(v, model.vehicle.wheelbase_m);
+    let count = (t_end * fs + 1e-9).floor() as usize + 1;
+    let grid = SampleGrid { t0: 0.0, dt, count };
+    let y_eq = eq.state();
+    let exact = params.method.exact_output();
+    let contact_stats = params.contact_stats || params.record_wheels;
+
+    let mut rec = Recorder {
+        accel: vec![0.0; count],
+        traces: params.record_wheels.then(|| WheelTraces {
+            deflection_m: vec![[0.0; 4]; count],
+            force_n: vec![[0.0; 4]; count],
+        }),
+        max_d: [f64::NEG_INFINITY; 4],
+        min_d: [f64::INFINITY; 4],
+        air: [0; 4],
+    };
+
+    let t_start = if params.skip_rest {
+        model.quiet_until_s(&y_eq).unwrap_or(t_end).min(t_end)
+    } else {
+        0.0
+    };
+    let mut stats = IntegrationStats::default();
+    let mut k = grid.first_at_or_after(t_start);
+    if k > 0 {
+        let f_eq = model.rhs(0.0, &y_eq);
+        stats.rhs_evals += 1;
+        let a = model.seat_acceleration(&f_eq);
+        for j in 0..k {
+            rec.sample_full(model, j, grid.time(j), &y_eq, a, contact_stats);
+        }
+    }
+    if k < count {
+        let radii = model.stations.each_ref().map(|s| s.tire.radius_m);
+        let check = |_t: f64, y: &State| -> Result<(), String> {
+            let w = model.wheel_displacements_m(y);
+            for i in 0..4 {
+                if radii[i] + w[i] <= 0.0 {
+                    return Err(format!(
+                        "wheel {}: centre reached the ground (deflection {:.1} cm, tire bottomed out)",
+                        model.stations[i].wheel.label(),
+                        -w[i] * 100.0
+                    ));
+                }
+                if w[i] > 1.0 {
+                    return Err(format!("wheel {} lifted {:.2} m", model.stations[i].wheel.label(), w[i]));
+                }
+            }
+            if y[1].abs() > 0.2 || y[2].abs() > 0.2 {
+                return Err(format!(
+                    "pitch {:.3} rad / roll {:.3} rad beyond the small-angle model (0.2 rad)",
+                    y[1], y[2]
+                ));
+            }
+            Ok(())
+        };
+        // Output weights: seat acceleration from the velocity components, wheel displacement
+        // from the positions.
+        let seat_c: State = [0.0, 0.0, 0.0, 1.0, model.vehicle.seat_forward_of_cog_m, model.vehicle.seat_left_of_cog_m];
+        let wheel_c: [State; 4] = model
+            .stations
+            .each_ref()
+            .map(|s| [1.0, s.a_m, s.b_m, 0.0, 0.0, 0.0]);
+        let mut extra = 0u64;
+        let on_step = |d: &Dense<N_STATE>| {
+            let t1 = d.t1();
+            let tol = 1e-12 * t1.abs().max(1.0);
+            if k >= count || grid.time(k) > t1 + tol {
+                return;
+            }
+            if exact || contact_stats && near_obstacle(model, d.t0, t1) {
+                while k < count && grid.time(k) <= t1 + tol {
+                    let ts = grid.time(k);
+                    let th = ((ts - d.t0) / d.h).clamp(0.0, 1.0);
+                    let y = d.state(th);
+                    let a = if exact {
+                        extra += 1;
+                        model.seat_acceleration(&model.rhs(ts, &y))
+                    } else {
+                        horner(&d.rate_poly(&seat_c), th)
+                    };
+                    rec.sample_full(model, k, ts, &y, a, contact_stats);
+                    k += 1;
+                }
+            } else {
+                // Fast path: cubic seat acceleration and quartic wheel displacements per step,
+                // the four wheels laid out coefficient-major so the loop vectorises.
+                let pa = d.rate_poly(&seat_c);
+                let pw = wheel_c.each_ref().map(|c| d.value_poly(c));
+                let pw: [[f64; 4]; 5] = [0, 1, 2, 3, 4].map(|j| [pw[0][j], pw[1][j], pw[2][j], pw[3][j]]);
+                let mut hi = rec.max_d;
+                let mut lo = rec.min_d;
+                while k < count && grid.time(k) <= t1 + tol {
+                    let th = ((grid.time(k) - d.t0) / d.h).clamp(0.0, 1.0);
+                    rec.accel[k] = horner(&pa, th);
+                    for i in 0..4 {
+                        let defl = -((((pw[4][i] * th + pw[3][i]) * th + pw[2][i]) * th + pw[1][i]) * th + pw[0][i]);
+                        hi[i] = hi[i].max(defl);
+                        lo[i] = lo[i].min(defl);
+                        // Far from obstacles the tire touches iff it is deflected.
+                        rec.air[i] += usize::from(defl <= 0.0);
+                    }
+                    k += 1;
+                }
+                rec.max_d = hi;
+                rec.min_d = lo;
+            }
+        };
+        let st = integrate(model, t_start, y_eq, t_end, params.method, &STATE_SCALE, check, on_step)
+            .map_err(|e| match e {
+                IntegrationError::Check { time_s, reason } => SimError::Diverged {
+                    speed_kmh,
+                    time_s,
+                    wheel: None,
+                    reason,
+                },
+                IntegrationError::NonFinite { time_s } => SimError::Diverged {
+                    speed_kmh,
+                    time_s,
+                    wheel: None,
+                    reason: "state became NaN or infinite".into(),
+                },
+                IntegrationError::StepTooSmall { time_s, step_s } => SimError::StepSizeTooSmall {
+                    speed_kmh,
+                    time_s,
+                    step_s,
+                },
+            })?;
+        stats += st;
+        stats.rhs_evals += extra;
+    }
+    if let Some(bad) = rec.accel.iter().position(|a| !a.is_finite()) {
+        return Err(SimError::Diverged {
+            speed_kmh,
+            time_s: bad as f64 * dt,
+            wheel: None,
+            reason: "seat acceleration is not finite".into(),
+        });
+    }
+    Ok(Response {
+        speed_kmh,
+        dt_s: dt,
+        seat_accel_ms2: rec.accel,
+        wheels: rec.traces,
+        max_deflection_m: rec.max_d,
+        min_deflection_m: rec.min_d,
+        air_time_s: contact_stats.then(|| rec.air.map(|n| n as f64 * dt)),
+        stats,
+        integration_start_s: t_start,
+    })
+}
+
+/// Whether any wheel can touch an obstacle's zone of influence during `[t0, t1]`.
+fn near_obstacle(model: &TruckModel, t0: f64, t1: f64) -> bool {
+    let (x0, x1) = (model.front_x_m(t0), model.front_x_m(t1));
+    model.stations.iter().any(|s| {
+        let reach = s.tire.radius_m + s.tire.shock_advance_m + 0.01;
+        model.course.obstacles.iter().any(|o| {
+            x1 + s.x_offset_m > o.start_m - reach && x0 + s.x_offset_m < o.start_m + o.length_m + reach
+        })
+    })
+}
+
+struct Recorder {
+    accel: Vec<f64>,
+    traces: Option<WheelTraces>,
+    max_d: [f64; 4],
+    min_d: [f64; 4],
+    air: [usize; 4],
+}
+
+impl Recorder {
+    /// Record sample k from a full state (contact evaluated when needed).
+    #[inline]
+    fn sample_full(&mut self, model: &TruckModel, k: usize, t: f64, y: &State, accel: f64, contact: bool) {
+        self.accel[k] = accel;
+        let w = model.wheel_displacements_m(y);
+        for i in 0..4 {
+            let d = -w[i];
+            self.max_d[i] = self.max_d[i].max(d);
+            self.min_d[i] = self.min_d[i].min(d);
+        }
+        if !contact {
+            return;
+        }
+        let cheap = [0, 1, 2, 3].map(|i| model.touches_cheap(i, t, w[i]));
+        if self.traces.is_none() && cheap.iter().all(|c| c.is_some()) {
+            for i in 0..4 {
+                if cheap[i] == Some(false) {
+                    self.air[i] += 1;
+                }
+            }
+            return;
+        }
+        let (_, ev) = model.accelerations(t, y);
+        for i in 0..4 {
+            if ev[i].elastic_n <= 0.0 {
+                self.air[i] += 1;
+            }
+        }
+        if let Some(tr) = self.traces.as_mut() {
+            tr.deflection_m[k] = [0, 1, 2, 3].map(|i| -w[i]);
+            tr.force_n[k] = [0, 1, 2, 3].map(|i| ev[i].force_n);
+        }
+    }
+}

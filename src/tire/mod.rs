@@ -1,0 +1,355 @@
+//! Tires: load/deflection law, shape factors, shock advance, damping [R ch. II], and the tire
+//! sets of the report (pneumatic G1/G2, solid P1/P2, mixed H1/H2) with the values fixed by
+//! [conv §4].
+
+pub mod contact;
+pub mod law;
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+pub use contact::{ContactTire, Obstacle, ShapeFactor};
+pub use law::{LoadLaw, LoadLawSpec};
+
+use crate::error::{require_nonnegative, require_positive, Error, InputError};
+
+/// One tire model (front or rear).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tire {
+    pub name: String,
+    /// Unloaded wheel radius R (m).
+    pub radius_m: f64,
+    /// Shock advance Δ (m): half-extension of the virtual obstacle [App. 4].
+    pub shock_advance_m: f64,
+    /// Viscous damping C (N s/m).
+    pub damping_n_s_per_m: f64,
+    pub law: LoadLaw,
+    /// Upper shape factor P_h (obstacle print), ascending powers.
+    pub upper_shape: ShapeFactor,
+    /// Lower shape factor P_b (ground print), ascending powers.
+    pub lower_shape: ShapeFactor,
+}
+
+impl Tire {
+    pub fn contact(&self) -> ContactTire {
+        ContactTire {
+            radius_m: self.radius_m,
+            shock_advance_m: self.shock_advance_m,
+            damping_n_s_per_m: self.damping_n_s_per_m,
+            law: self.law,
+            upper: self.upper_shape,
+            lower: self.lower_shape,
+            flat_factor: self.lower_shape.eval(1.0),
+            upper_kinks: self.upper_shape.clamp_kinks(),
+            lower_kinks: self.lower_shape.clamp_kinks(),
+        }
+    }
+}
+
+/// A front/rear pair, as fitted on the truck.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TireSet {
+    pub name: String,
+    pub description: String,
+    pub front: Tire,
+    pub rear: Tire,
+}
+
+/// Names of the built-in tire sets.
+pub const BUILTIN_TIRE_SETS: [&str; 3] = ["pneumatic", "solid", "mixed"];
+
+fn tire(
+    name: &str,
+    radius_m: f64,
+    law: [f64; 3],
+    upper: [f64; 6],
+    lower: [f64; 6],
+    shock_advance_m: f64,
+    damping: f64,
+) -> Tire {
+    Tire {
+        name: name.into(),
+        radius_m,
+        shock_advance_m,
+        damping_n_s_per_m: damping,
+        law: LoadLaw::from_cm(law[0], law[1], law[2]),
+        upper_shape: ShapeFactor::new(&upper).expect("built-in shape factor"),
+        lower_shape: ShapeFactor::new(&lower).expect("built-in shape factor"),
+    }
+}
+
+impl TireSet {
+    /// A built-in set by name ([conv §4] table).
+    pub fn builtin(name: &str) -> Option<TireSet> {
+        let (front, rear, desc) = match name {
+            "pneumatic" => (
+                tire(
+                    "G1",
+                    0.34,
+                    [5788.0, 1024.0, -86.0],
+                    [-0.001062, -0.158293, 10.159708, -19.527659, 14.265972, -3.739172],
+                    [0.020459, 0.100238, -0.920485, 17.352577, -28.061820, 12.504640],
+                    0.070,
+                    1600.0,
+                ),
+                tire(
+                    "G2",
+                    0.27,
+                    [5719.0, 474.0, 0.0],
+                    [-0.003185, -0.281056, 9.030262, -15.842308, 10.893064, -2.798085],
+                    [-0.042564, -0.923795, 6.528285, -0.226016, -10.706915, 6.368179],
+                    0.050,
+                    1600.0,
+                ),
+                "pneumatic tires inflated at 10 bar, G1 front (68 cm) / G2 rear (54 cm) [R §II]",
+            ),
+            "solid" => (
+                tire(
+                    "P1",
+                    0.34,
+                    [3655.0, 5188.0, 176.0],
+                    [-0.003721, -0.300187, 6.517820, -8.840850, 4.617628, -0.991967],
+                    [-0.001228, -1.156796, 10.727185, -13.137664, 3.579162, 0.988859],
+                    0.050,
+                    2500.0,
+                ),
+                tire(
+                    "P2",
+                    0.27,
+                    [6600.0, 865.0, 398.0],
+                    [-0.000091, -0.183172, 6.510233, -8.613286, 3.524886, -0.238756],
+                    [-0.007583, -2.117782, 13.736148, -18.260364, 9.090475, -1.446549],
+                    0.045,
+                    2500.0,
+                ),
+                "solid tires, P1 front (68 cm) / P2 rear (54 cm) [R §II]",
+            ),
+            "mixed" => (
+                tire(
+                    "H1",
+                    0.34,
+                    [7144.0, 503.0, 630.0],
+                    [-0.000439, -0.296328, 7.231672, -10.064918, 4.717954, -0.588420],
+                    [0.000099, -0.792396, 7.093846, -4.054526, -5.162269, 3.915364],
+                    0.060,
+                    3000.0,
+                ),
+                tire(
+                    "H2",
+                    0.27,
+                    [6775.0, -1231.0, 810.0],
+                    [-0.003541, 0.031157, 6.591950, -10.740428, 6.749230, -1.628748],
+                    [-0.017393, -0.501015, 3.268253, 6.376905, -15.656030, 7.507269],
+                    0.0475,
+                    3000.0,
+                ),
+                "mixed tires (pneumatic with an inner elastomer ring), H1 front / H2 rear [R §II]; \
+                 shock advances are [conv] means of the pneumatic and solid values",
+            ),
+            _ => return None,
+        };
+        Some(TireSet {
+            name: name.into(),
+            description: desc.into(),
+            front,
+            rear,
+        })
+    }
+
+    /// A built-in name or a path to a tire-set TOML file.
+    pub fn load(name_or_path: &str) -> Result<TireSet, Error> {
+        if let Some(set) = Self::builtin(name_or_path) {
+            return Ok(set);
+        }
+        let path = Path::new(name_or_path);
+        if !path.exists() {
+            return Err(InputError::new(
+                "--tire",
+                name_or_path,
+                format!(
+                    "unknown tire set: expected one of {} or the path of a tire-set TOML file",
+                    BUILTIN_TIRE_SETS.join(", ")
+                ),
+            )
+            .into());
+        }
+        Self::from_file(path)
+    }
+
+    pub fn from_file(path: &Path) -> Result<TireSet, Error> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::from_toml(&text).map_err(|e| e.in_source(path.display().to_string()).into())
+    }
+
+    pub fn from_toml(text: &str) -> Result<TireSet, InputError> {
+        let spec: TireSetSpec = crate::toml_util::parse(text)?;
+        spec.resolve()
+    }
+
+    pub fn to_spec(&self) -> TireSetSpec {
+        TireSetSpec {
+            name: self.name.clone(),
+            description: Some(self.description.clone()),
+            front: TireSpec::from_tire(&self.front),
+            rear: TireSpec::from_tire(&self.rear),
+        }
+    }
+
+    pub fn to_toml(&self) -> String {
+        toml::to_string(&self.to_spec()).expect("a tire set always serialises")
+    }
+
+    /// The same set with both dampers replaced (N s/m).
+    pub fn with_damping(mut self, front_n_s_per_m: f64, rear_n_s_per_m: f64) -> Self {
+        self.front.damping_n_s_per_m = front_n_s_per_m;
+        self.rear.damping_n_s_per_m = rear_n_s_per_m;
+        self
+    }
+}
+
+/// Serde form of one tire.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TireSpec {
+    pub name: String,
+    pub radius_m: f64,
+    pub shock_advance_m: f64,
+    pub damping_n_s_per_m: f64,
+    /// Upper shape factor P_h, ascending powers a0..a5.
+    pub upper_shape: Vec<f64>,
+    /// Lower shape factor P_b, ascending powers a0..a5.
+    pub lower_shape: Vec<f64>,
+    pub law: LoadLawSpec,
+}
+
+impl TireSpec {
+    pub fn from_tire(t: &Tire) -> Self {
+        TireSpec {
+            name: t.name.clone(),
+            radius_m: t.radius_m,
+            shock_advance_m: t.shock_advance_m,
+            damping_n_s_per_m: t.damping_n_s_per_m,
+            upper_shape: t.upper_shape.coefficients().to_vec(),
+            lower_shape: t.lower_shape.coefficients().to_vec(),
+            law: LoadLawSpec::from_law_cm(&t.law),
+        }
+    }
+
+    pub fn resolve(&self) -> Result<Tire, InputError> {
+        let radius_m = require_positive("radius_m", self.radius_m)?;
+        if radius_m > 2.0 {
+            return Err(InputError::new("radius_m", radius_m, "must be <= 2 m for a forklift wheel"));
+        }
+        let shock = require_nonnegative("shock_advance_m", self.shock_advance_m)?;
+        if shock >= radius_m {
+            return Err(InputError::new(
+                "shock_advance_m",
+                shock,
+                format!("must be smaller than the radius ({radius_m} m)"),
+            ));
+        }
+        let damping = require_nonnegative("damping_n_s_per_m", self.damping_n_s_per_m)?;
+        let law = self.law.resolve().map_err(|e| e.under("law"))?;
+        let upper = ShapeFactor::new(&self.upper_shape).map_err(|e| e.under("upper_shape"))?;
+        let lower = ShapeFactor::new(&self.lower_shape).map_err(|e| e.under("lower_shape"))?;
+        if upper.raw(0.0) > 0.0 {
+            return Err(InputError::new(
+                "upper_shape[0]",
+                upper.raw(0.0),
+                "must be <= 0: P_h(0) is the obstacle's share of the load when the print does not touch it",
+            ));
+        }
+        if lower.eval(1.0) <= 0.0 {
+            return Err(InputError::new(
+                "lower_shape",
+                format!("P_b(1) = {}", lower.raw(1.0)),
+                "the ground shape factor must be > 0 on flat ground (ratio 1), or the tire carries no load",
+            ));
+        }
+        Ok(Tire {
+            name: self.name.clone(),
+            radius_m,
+            shock_advance_m: shock,
+            damping_n_s_per_m: damping,
+            law,
+            upper_shape: upper,
+            lower_shape: lower,
+        })
+    }
+}
+
+/// Serde form of a tire set (`tirelab tire show NAME` prints it; `--tire FILE` reads it).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TireSetSpec {
+    pub name: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    pub front: TireSpec,
+    pub rear: TireSpec,
+}
+
+impl TireSetSpec {
+    pub fn resolve(&self) -> Result<TireSet, InputError> {
+        Ok(TireSet {
+            name: self.name.clone(),
+            description: self.description.clone().unwrap_or_default(),
+            front: self.front.resolve().map_err(|e| e.under("front"))?,
+            rear: self.rear.resolve().map_err(|e| e.under("rear"))?,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtins_round_trip_through_toml() {
+        for name in BUILTIN_TIRE_SETS {
+            let set = TireSet::builtin(name).unwrap();
+            let text = set.to_toml();
+            let back = TireSet::from_toml(&text).unwrap();
+            assert_eq!(set.front.name, back.front.name);
+            for (a, b) in [(&set.front, &back.front), (&set.rear, &back.rear)] {
+                assert!((a.law.c1_n_per_m - b.law.c1_n_per_m).abs() < 1e-6);
+                assert!((a.law.c2_n_per_m2 - b.law.c2_n_per_m2).abs() < 1e-4);
+                assert!((a.law.c3_n_per_m3 - b.law.c3_n_per_m3).abs() < 1e-2);
+                assert_eq!(a.upper_shape, b.upper_shape);
+                assert_eq!(a.lower_shape, b.lower_shape);
+                assert_eq!(a.radius_m, b.radius_m);
+            }
+        }
+    }
+
+    #[test]
+    fn g1_cubic_is_negative_as_in_the_report() {
+        // [R §II-2] prints -86; the source's +86 is not followed [conv §4].
+        let g = TireSet::builtin("pneumatic").unwrap();
+        assert!((g.front.law.c3_n_per_m3 + 86e6).abs() < 1e-3);
+    }
+
+    #[test]
+    fn bad_tire_files_name_the_field() {
+        let good = TireSet::builtin("pneumatic").unwrap().to_toml();
+        let bad = good.replacen("radius_m = 0.34", "radius_m = -0.34", 1);
+        let e = TireSet::from_toml(&bad).unwrap_err();
+        assert_eq!(e.field, "front.radius_m");
+        let bad = good.replacen("radius_m = 0.34", "radius_m = nan", 1);
+        assert!(TireSet::from_toml(&bad).unwrap_err().to_string().contains("finite"));
+        let bad = good.replacen("c1_n_per_cm = 5788.0", "c1_n_per_cm = -5.0", 1);
+        let e = TireSet::from_toml(&bad).unwrap_err();
+        assert_eq!(e.field, "front.law.c1_n_per_cm", "{e}");
+        let bad = good.replacen("shock_advance_m = 0.07", "shock_advance = 0.07", 1);
+        let e = TireSet::from_toml(&bad).unwrap_err();
+        assert!(e.to_string().contains("shock_advance"), "{e}");
+    }
+
+    #[test]
+    fn unknown_name_is_an_input_error() {
+        let e = TireSet::load("pnuematic").unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.to_string().contains("pnuematic"));
+    }
+}

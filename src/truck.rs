@@ -1,0 +1,270 @@
+//! A validated truck configuration (vehicle + tire set) and the analyses run on it: one run with
+//! all its criteria, the EN 13059 run, speed sweeps in parallel, the modal view.
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::criteria::{self, GammaRmsSettings, WeightedValues};
+use crate::error::{InputError, SimError};
+use crate::road::Course;
+use crate::sim::{self, modes, Equilibrium, IntegrationStats, Response, SimParams, TruckModel};
+use crate::tire::TireSet;
+use crate::vehicle::Vehicle;
+
+/// Speeds must lie in (0, 30] km/h: a forklift truck, and the model has no tire slip.
+pub const MAX_SPEED_KMH: f64 = 30.0;
+
+/// EN 13059 test speed (km/h) [R §V-3].
+pub const EN13059_SPEED_KMH: f64 = 10.0;
+
+pub fn validate_speed(field: &str, speed_kmh: f64) -> Result<f64, InputError> {
+    if !speed_kmh.is_finite() || speed_kmh <= 0.0 || speed_kmh > MAX_SPEED_KMH {
+        return Err(InputError::new(
+            field,
+            speed_kmh,
+            format!("speed must be in (0, {MAX_SPEED_KMH}] km/h"),
+        ));
+    }
+    Ok(speed_kmh)
+}
+
+/// Vehicle + tires, validated.
+#[derive(Debug, Clone)]
+pub struct Truck {
+    pub vehicle: Vehicle,
+    pub tires: TireSet,
+}
+
+/// All criteria of one single-obstacle run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunCriteria {
+    pub speed_kmh: f64,
+    /// γRMS (m/s²) [R eq. 7].
+    pub gamma_rms_ms2: f64,
+    /// Start of the 1-s window where γRMS is reached (s).
+    pub gamma_window_start_s: f64,
+    /// ISO 2631-1 Wk evaluation of this run's record (unfiltered seat acceleration).
+    pub weighted: WeightedValues,
+    /// Peak |raw seat acceleration| (m/s²).
+    pub peak_accel_ms2: f64,
+    pub max_deflection_m: [f64; 4],
+    pub min_deflection_m: [f64; 4],
+    pub air_time_s: Option<[f64; 4]>,
+    pub duration_s: f64,
+    pub stats: IntegrationStats,
+}
+
+/// A run with its filtered signal.
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    pub response: Response,
+    pub filtered_ms2: Vec<f64>,
+    pub weighted_ms2: Vec<f64>,
+    pub criteria: RunCriteria,
+}
+
+impl Truck {
+    pub fn new(vehicle: Vehicle, tires: TireSet) -> Result<Self, InputError> {
+        vehicle.validate()?;
+        Ok(Truck { vehicle, tires })
+    }
+
+    pub fn model(&self, course: &Course, speed_kmh: f64) -> TruckModel {
+        TruckModel::new(&self.vehicle, &self.tires, course, speed_kmh / 3.6)
+    }
+
+    pub fn equilibrium(&self) -> Result<Equilibrium, SimError> {
+        sim::equilibrium::solve(&self.model(&Course::flat(), 1.0))
+    }
+
+    pub fn modes(&self) -> Result<modes::Modal, SimError> {
+        let m = self.model(&Course::flat(), 1.0);
+        let eq = sim::equilibrium::solve(&m)?;
+        Ok(modes::analyse(&m, &eq))
+    }
+
+    /// One run over `course` at `speed_kmh`, from the static pose `eq`, with all criteria.
+    pub fn run(
+        &self,
+        eq: &Equilibrium,
+        course: &Course,
+        speed_kmh: f64,
+        params: &SimParams,
+        gamma: &GammaRmsSettings,
+    ) -> Result<RunOutcome, SimError> {
+        let model = self.model(course, speed_kmh);
+        let response = sim::simulate(&model, eq, params)?;
+        let dt = response.dt_s;
+        let filtered = criteria::gamma_rms::lowpass(&response.seat_accel_ms2, dt, gamma);
+        let g = criteria::max_moving_rms(&filtered, dt, gamma.window_s);
+        let (weighted, wsig) = criteria::iso2631_evaluate(&response.seat_accel_ms2, dt);
+        let peak = response
+            .seat_accel_ms2
+            .iter()
+            .fold(0.0f64, |m, a| m.max(a.abs()));
+        let criteria = RunCriteria {
+            speed_kmh,
+            gamma_rms_ms2: g.value,
+            gamma_window_start_s: g.window_start_s,
+            weighted,
+            peak_accel_ms2: peak,
+            max_deflection_m: response.max_deflection_m,
+            min_deflection_m: response.min_deflection_m,
+            air_time_s: response.air_time_s,
+            duration_s: response.duration_s(),
+            stats: response.stats,
+        };
+        Ok(RunOutcome {
+            response,
+            filtered_ms2: filtered,
+            weighted_ms2: wsig,
+            criteria,
+        })
+    }
+
+    /// γRMS only (the fast path of sweeps and objectives): no Wk filtering, no traces.
+    pub fn gamma_rms(
+        &self,
+        eq: &Equilibrium,
+        speed_kmh: f64,
+        params: &SimParams,
+        gamma: &GammaRmsSettings,
+    ) -> Result<(f64, Response), SimError> {
+        let model = self.model(&Course::single_obstacle(), speed_kmh);
+        let response = sim::simulate(&model, eq, params)?;
+        let (g, _) = criteria::gamma_rms(&response.seat_accel_ms2, response.dt_s, gamma);
+        Ok((g, response))
+    }
+
+    /// EN 13059: Wk-weighted RMS at 10 km/h over two obstacles 10 m apart [conv §6].
+    pub fn en13059(&self, eq: &Equilibrium, params: &SimParams) -> Result<WeightedValues, SimError> {
+        let model = self.model(&Course::en13059(), EN13059_SPEED_KMH);
+        let response = sim::simulate(&model, eq, params)?;
+        Ok(criteria::iso2631_evaluate(&response.seat_accel_ms2, response.dt_s).0)
+    }
+
+    /// Speed sweep: one single-obstacle run per speed, in parallel on the current rayon pool.
+    /// Results are in speed order and identical whatever the number of threads (each run is
+    /// independent and deterministic).
+    pub fn sweep(
+        &self,
+        speeds_kmh: &[f64],
+        params: &SimParams,
+        gamma: &GammaRmsSettings,
+    ) -> Result<SweepResult, SimError> {
+        let eq = self.equilibrium()?;
+        let runs: Vec<SweepPoint> = speeds_kmh
+            .par_iter()
+            .map(|&v| {
+                let model = self.model(&Course::single_obstacle(), v);
+                let r = sim::simulate(&model, &eq, params)?;
+                let (g, filtered) = criteria::gamma_rms(&r.seat_accel_ms2, r.dt_s, gamma);
+                let w = criteria::max_moving_rms(&filtered, r.dt_s, gamma.window_s);
+                debug_assert!((w.value - g).abs() < 1e-12);
+                Ok(SweepPoint {
+                    speed_kmh: v,
+                    gamma_rms_ms2: g,
+                    gamma_window_start_s: w.window_start_s,
+                    max_deflection_m: r.max_deflection_m,
+                    min_deflection_m: r.min_deflection_m,
+                    air_time_s: r.air_time_s,
+                    stats: r.stats,
+                })
+            })
+            .collect::<Result<_, SimError>>()?;
+        Ok(SweepResult::new(self.tires.name.clone(), eq, runs))
+    }
+}
+
+/// One speed of a sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepPoint {
+    pub speed_kmh: f64,
+    pub gamma_rms_ms2: f64,
+    pub gamma_window_start_s: f64,
+    pub max_deflection_m: [f64; 4],
+    pub min_deflection_m: [f64; 4],
+    pub air_time_s: Option<[f64; 4]>,
+    pub stats: IntegrationStats,
+}
+
+/// A speed sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepResult {
+    pub tire: String,
+    pub speeds_kmh: Vec<f64>,
+    pub gamma_rms_ms2: Vec<f64>,
+    /// Mean γRMS over the speeds: the report's global criterion [R §V-1-1].
+    pub mean_gamma_rms_ms2: f64,
+    pub max_gamma_rms_ms2: f64,
+    /// Speed of the highest γRMS ("critical speed" [R §III-3]).
+    pub critical_speed_kmh: f64,
+    pub equilibrium: Equilibrium,
+    pub runs: Vec<SweepPoint>,
+    pub rhs_evals: u64,
+}
+
+impl SweepResult {
+    fn new(tire: String, equilibrium: Equilibrium, runs: Vec<SweepPoint>) -> Self {
+        let speeds: Vec<f64> = runs.iter().map(|r| r.speed_kmh).collect();
+        let g: Vec<f64> = runs.iter().map(|r| r.gamma_rms_ms2).collect();
+        let mean = g.iter().sum::<f64>() / g.len().max(1) as f64;
+        let (imax, gmax) = g
+            .iter()
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |(bi, bv), (i, &v)| if v > bv { (i, v) } else { (bi, bv) });
+        SweepResult {
+            tire,
+            critical_speed_kmh: speeds.get(imax).copied().unwrap_or(f64::NAN),
+            speeds_kmh: speeds,
+            gamma_rms_ms2: g,
+            mean_gamma_rms_ms2: mean,
+            max_gamma_rms_ms2: gmax,
+            equilibrium,
+            rhs_evals: runs.iter().map(|r| r.stats.rhs_evals).sum(),
+            runs,
+        }
+    }
+}
+
+/// The report's sweep: 2, 3, ..., 15 km/h [R §IV-2].
+pub fn default_speeds() -> Vec<f64> {
+    (2..=15).map(f64::from).collect()
+}
+
+/// Parse `a:b:step` (inclusive) or a comma list `2,3,7.5`.
+pub fn parse_speeds(text: &str) -> Result<Vec<f64>, InputError> {
+    let field = "--speeds";
+    let num = |s: &str| -> Result<f64, InputError> {
+        s.trim()
+            .parse::<f64>()
+            .map_err(|_| InputError::new(field, s.trim(), "not a number"))
+    };
+    let speeds = if text.contains(':') {
+        let parts: Vec<&str> = text.split(':').collect();
+        if parts.len() != 3 {
+            return Err(InputError::new(field, text, "range form is start:stop:step, e.g. 2:15:1"));
+        }
+        let (a, b, s) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
+        if !(s.is_finite() && s > 0.0) {
+            return Err(InputError::new(field, text, "step must be > 0"));
+        }
+        if b < a {
+            return Err(InputError::new(field, text, "stop must be >= start"));
+        }
+        let n = ((b - a) / s + 1e-9).floor() as usize;
+        if n > 10_000 {
+            return Err(InputError::new(field, text, "more than 10000 speeds"));
+        }
+        (0..=n).map(|i| a + i as f64 * s).collect()
+    } else {
+        text.split(',').map(num).collect::<Result<Vec<_>, _>>()?
+    };
+    if speeds.is_empty() {
+        return Err(InputError::new(field, text, "no speeds"));
+    }
+    for &v in &speeds {
+        validate_speed(field, v)?;
+    }
+    Ok(speeds)
+}
