@@ -1,1 +1,78 @@
-fn main(){}
+//! Performance targets of issue #2: one speed, the 14-speed sweep on one and two threads, and the
+//! cost of one right-hand-side call. Run with `cargo bench --bench simulate`.
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use tirelab::criteria::GammaRmsSettings;
+use tirelab::road::Course;
+use tirelab::sim::integrate::OdeSystem;
+use tirelab::sim::SimParams;
+use tirelab::tire::TireSet;
+use tirelab::truck::{default_speeds, Truck};
+use tirelab::vehicle::Vehicle;
+
+fn truck() -> Truck {
+    Truck::new(Vehicle::fd20(), TireSet::builtin("pneumatic").unwrap()).unwrap()
+}
+
+/// The γRMS-only path (what sweeps and objectives use).
+fn fast_params() -> SimParams {
+    SimParams {
+        contact_stats: false,
+        ..Default::default()
+    }
+}
+
+fn benches(c: &mut Criterion) {
+    let t = truck();
+    let eq = t.equilibrium().unwrap();
+    let g = GammaRmsSettings::default();
+    let p = fast_params();
+    let speeds = default_speeds();
+
+    let s = t.sweep(&speeds, &p, &g).unwrap();
+    eprintln!(
+        "sweep: {} RHS evaluations, {} steps, {} rejected, {} events over 14 speeds",
+        s.rhs_evals,
+        s.runs.iter().map(|r| r.stats.steps).sum::<u64>(),
+        s.runs.iter().map(|r| r.stats.rejected).sum::<u64>(),
+        s.runs.iter().map(|r| r.stats.events).sum::<u64>()
+    );
+
+    c.bench_function("one speed (10 km/h, pneumatic, gamma_rms)", |b| {
+        b.iter(|| t.gamma_rms(&eq, black_box(10.0), &p, &g).unwrap().0)
+    });
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        c.bench_function(&format!("14-speed sweep, {threads} thread(s)"), |b| {
+            b.iter(|| pool.install(|| t.sweep(black_box(&speeds), &p, &g).unwrap().mean_gamma_rms_ms2))
+        });
+    }
+    let full = SimParams::default();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    c.bench_function("14-speed sweep with contact statistics, 1 thread", |b| {
+        b.iter(|| pool.install(|| t.sweep(black_box(&speeds), &full, &g).unwrap().mean_gamma_rms_ms2))
+    });
+
+    let model = t.model(&Course::single_obstacle(), 10.0);
+    let y = eq.state();
+    c.bench_function("RHS call, crossing the obstacle", |b| {
+        let mut i = 0u32;
+        b.iter(|| {
+            i = i.wrapping_add(1);
+            let tt = 0.35 + f64::from(i % 512) * 1e-3;
+            model.rhs(black_box(tt), black_box(&y))
+        })
+    });
+    c.bench_function("RHS call, flat ground", |b| {
+        b.iter(|| model.rhs(black_box(2.5), black_box(&y)))
+    });
+}
+
+criterion_group! {
+    name = simulate;
+    config = Criterion::default().sample_size(50).measurement_time(std::time::Duration::from_secs(3));
+    targets = benches
+}
+criterion_main!(simulate);

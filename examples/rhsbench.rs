@@ -1,7 +1,11 @@
-use tirelab::*;
 use tirelab::sim::integrate::OdeSystem;
+use tirelab::*;
 fn main() {
-    let truck = Truck::new(vehicle::Vehicle::fd20(), tire::TireSet::builtin("pneumatic").unwrap()).unwrap();
+    let truck = Truck::new(
+        vehicle::Vehicle::fd20(),
+        tire::TireSet::builtin("pneumatic").unwrap(),
+    )
+    .unwrap();
     let m = truck.model(&road::Course::single_obstacle(), 10.0);
     let eq = truck.equilibrium().unwrap();
     let y0 = eq.state();
@@ -16,7 +20,10 @@ fn main() {
         acc += f[3];
     }
     let el = t0.elapsed();
-    println!("{:.1} ns per rhs (crossing) {acc}", el.as_nanos() as f64 / n as f64);
+    println!(
+        "{:.1} ns per rhs (crossing) {acc}",
+        el.as_nanos() as f64 / n as f64
+    );
     let t0 = std::time::Instant::now();
     for i in 0..n {
         let t = 3.0 + (i % 1000) as f64 * 1e-3; // free decay
@@ -26,5 +33,8 @@ fn main() {
         acc += f[3];
     }
     let el = t0.elapsed();
-    println!("{:.1} ns per rhs (flat) {acc}", el.as_nanos() as f64 / n as f64);
+    println!(
+        "{:.1} ns per rhs (flat) {acc}",
+        el.as_nanos() as f64 / n as f64
+    );
 }

@@ -9,6 +9,10 @@
 //! equilibrium ([`sim`]) → time integration → seat acceleration → criteria ([`criteria`]) →
 //! sweeps ([`truck`]) → output ([`output`], [`plot`]).
 
+// Numerical kernels index several fixed-size arrays (state, stages, wheels) in one loop;
+// the index form is the clearer one there.
+#![allow(clippy::needless_range_loop)]
+
 pub mod criteria;
 pub mod error;
 pub mod output;

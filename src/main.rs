@@ -1,1 +1,509 @@
-fn main(){}
+//! The `tirelab` command line: parse, call the library, print.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+use tirelab::criteria::GammaRmsSettings;
+use tirelab::error::{require_nonnegative, Error, InputError};
+use tirelab::output::{self, Format, Provenance, SimulateReport, SweepReport};
+use tirelab::plot::{self, Chart, Series};
+use tirelab::road::Course;
+use tirelab::sim::{Method, SimParams};
+use tirelab::tire::{TireSet, BUILTIN_TIRE_SETS};
+use tirelab::truck::{self, Truck};
+use tirelab::vehicle::{Vehicle, Wheel};
+
+#[derive(Parser)]
+#[command(
+    name = "tirelab",
+    version,
+    about = "Forklift-truck tire design lab: the INRS FD20 model over the EN 13059 obstacle",
+    long_about = "Simulates a KOMATSU FD20 forklift truck (rigid chassis on four INRS tires) crossing \
+                  the 1 x 15 cm obstacle of EN 13059, and evaluates the seat vibration: the report's \
+                  gamma_RMS (max 1-s RMS of the 10 Hz low-passed seat acceleration), ISO 2631-1 Wk \
+                  a_w, MTVV, VDV, crest factor and the EN 13059 a_w."
+)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// One run at one speed: every criterion, and optionally the time history and a plot.
+    Simulate(SimulateArgs),
+    /// γRMS per speed over a speed sweep (default 2..15 km/h), in parallel, for one or more tire sets.
+    Sweep(SweepArgs),
+    /// Static equilibrium and the heave / pitch / roll modes of the linearised truck.
+    Modes(ModesArgs),
+    /// Built-in tire sets.
+    #[command(subcommand)]
+    Tire(TireCmd),
+    /// The built-in vehicle.
+    #[command(subcommand)]
+    Vehicle(VehicleCmd),
+}
+
+#[derive(Subcommand)]
+enum TireCmd {
+    /// Print a built-in tire set as TOML (a template for --tire FILE.toml).
+    Show {
+        /// pneumatic, solid or mixed.
+        name: String,
+    },
+    /// List the built-in tire sets.
+    List,
+}
+
+#[derive(Subcommand)]
+enum VehicleCmd {
+    /// Print the built-in KOMATSU FD20 as TOML (a template for --vehicle FILE.toml).
+    Show,
+}
+
+#[derive(Args, Clone)]
+struct TruckArgs {
+    /// Vehicle: `fd20` (built-in) or a vehicle TOML file.
+    #[arg(long, default_value = "fd20")]
+    vehicle: String,
+    /// Viscous damping of all four tires (N s/m), replacing the tire set's own.
+    #[arg(long, value_name = "N_S_PER_M", allow_negative_numbers = true)]
+    damping: Option<f64>,
+    /// Viscous damping of the front tires (N s/m).
+    #[arg(
+        long,
+        value_name = "N_S_PER_M",
+        conflicts_with = "damping",
+        allow_negative_numbers = true
+    )]
+    damping_front: Option<f64>,
+    /// Viscous damping of the rear tires (N s/m).
+    #[arg(
+        long,
+        value_name = "N_S_PER_M",
+        conflicts_with = "damping",
+        allow_negative_numbers = true
+    )]
+    damping_rear: Option<f64>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum MethodName {
+    /// Dormand–Prince 5(4), adaptive, stepping onto the contact kinks (default).
+    Dopri5,
+    /// Classical RK4, fixed step (reference).
+    Rk4,
+}
+
+#[derive(Args, Clone)]
+struct NumArgs {
+    /// Integrator.
+    #[arg(long, value_enum, default_value = "dopri5")]
+    method: MethodName,
+    /// DOPRI5 tolerance (relative to 1 cm / 10 mrad / 0.1 m/s state scales).
+    #[arg(long, default_value_t = 1e-5, allow_negative_numbers = true)]
+    tolerance: f64,
+    /// RK4 step (ms).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    step_ms: f64,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Args, Clone)]
+struct OutArgs {
+    /// Output format.
+    #[arg(long, value_enum, default_value = "table")]
+    format: Format,
+    /// Write the output to this file instead of standard output.
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct SimulateArgs {
+    /// Tire set: pneumatic, solid, mixed or a tire-set TOML file.
+    #[arg(long, default_value = "pneumatic")]
+    tire: String,
+    /// Speed (km/h), in (0, 30].
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+    speed: f64,
+    #[command(flatten)]
+    truck: TruckArgs,
+    #[command(flatten)]
+    num: NumArgs,
+    /// Output format of the criteria (printed on standard output).
+    #[arg(long, value_enum, default_value = "table")]
+    format: Format,
+    /// Write the time history (time, raw / filtered / Wk-weighted seat acceleration, wheel
+    /// deflections and forces) as CSV to this file.
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Plot the seat acceleration and wheel deflections (.svg or .png).
+    #[arg(long)]
+    plot: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct SweepArgs {
+    /// Tire set(s), comma-separated: pneumatic, solid, mixed or tire-set TOML files.
+    #[arg(long, default_value = "pneumatic,solid,mixed")]
+    tire: String,
+    /// Speeds (km/h): start:stop:step (inclusive) or a list, e.g. 2:15:1 or 5,7.5,10.
+    #[arg(long, default_value = "2:15:1")]
+    speeds: String,
+    #[command(flatten)]
+    truck: TruckArgs,
+    #[command(flatten)]
+    num: NumArgs,
+    #[command(flatten)]
+    out: OutArgs,
+    /// Plot γRMS against speed (.svg or .png).
+    #[arg(long)]
+    plot: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct ModesArgs {
+    /// Tire set: pneumatic, solid, mixed or a tire-set TOML file.
+    #[arg(long, default_value = "pneumatic")]
+    tire: String,
+    #[command(flatten)]
+    truck: TruckArgs,
+    #[command(flatten)]
+    out: OutArgs,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code() as u8)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<(), Error> {
+    match cli.cmd {
+        Cmd::Tire(TireCmd::Show { name }) => {
+            let set = TireSet::builtin(&name).ok_or_else(|| {
+                InputError::new(
+                    "tire show",
+                    &name,
+                    format!(
+                        "unknown tire set: expected one of {}",
+                        BUILTIN_TIRE_SETS.join(", ")
+                    ),
+                )
+            })?;
+            print!("{}", set.to_toml());
+            Ok(())
+        }
+        Cmd::Tire(TireCmd::List) => {
+            for n in BUILTIN_TIRE_SETS {
+                let s = TireSet::builtin(n).expect("built-in");
+                println!(
+                    "{n:<10} {} / {}: {}",
+                    s.front.name, s.rear.name, s.description
+                );
+            }
+            Ok(())
+        }
+        Cmd::Vehicle(VehicleCmd::Show) => {
+            print!("{}", Vehicle::fd20().to_toml());
+            Ok(())
+        }
+        Cmd::Modes(a) => modes(a),
+        Cmd::Simulate(a) => simulate(a),
+        Cmd::Sweep(a) => sweep(a),
+    }
+}
+
+fn build_truck(tire: &str, t: &TruckArgs) -> Result<Truck, Error> {
+    let vehicle = Vehicle::load(&t.vehicle)?;
+    let mut set = TireSet::load(tire)?;
+    let check = |field: &str, v: Option<f64>| -> Result<Option<f64>, InputError> {
+        v.map(|x| require_nonnegative(field, x).map_err(|e| e.in_source("command line")))
+            .transpose()
+    };
+    let all = check("--damping", t.damping)?;
+    let front = check("--damping-front", t.damping_front)?.or(all);
+    let rear = check("--damping-rear", t.damping_rear)?.or(all);
+    if let Some(c) = front {
+        set.front.damping_n_s_per_m = c;
+    }
+    if let Some(c) = rear {
+        set.rear.damping_n_s_per_m = c;
+    }
+    Ok(Truck::new(vehicle, set).map_err(|e| e.in_source(&t.vehicle))?)
+}
+
+fn sim_params(n: &NumArgs, record_wheels: bool) -> Result<SimParams, Error> {
+    let method = match n.method {
+        MethodName::Dopri5 => Method::Dopri5 {
+            tolerance: n.tolerance,
+            max_step_s: 0.05,
+            exact_output: false,
+        },
+        MethodName::Rk4 => Method::Rk4 {
+            step_s: n.step_ms * 1e-3,
+        },
+    };
+    let p = SimParams {
+        method,
+        record_wheels,
+        ..Default::default()
+    };
+    p.validate().map_err(|e| {
+        let e = match (n.method, e.field.as_str()) {
+            (MethodName::Rk4, "step_s") => {
+                InputError::new("--step-ms", n.step_ms, "must be in (0, 50] ms")
+            }
+            (_, "tolerance") => InputError::new("--tolerance", n.tolerance, e.reason),
+            _ => e,
+        };
+        e.in_source("command line")
+    })?;
+    Ok(p)
+}
+
+fn with_pool<T: Send>(
+    threads: Option<usize>,
+    f: impl FnOnce() -> T + Send,
+) -> Result<(T, usize), Error> {
+    match threads {
+        None => Ok((f(), rayon::current_num_threads())),
+        Some(0) => Err(InputError::new("--threads", 0, "must be >= 1").into()),
+        Some(n) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map_err(|e| InputError::new("--threads", n, e.to_string()))?;
+            Ok((pool.install(f), n))
+        }
+    }
+}
+
+fn provenance(truck: &Truck, p: &SimParams, threads: usize, wall_time_s: f64) -> Provenance {
+    Provenance {
+        tirelab_version: env!("CARGO_PKG_VERSION"),
+        git_revision: output::GIT_REVISION,
+        vehicle: truck.vehicle.name.clone(),
+        method: p.method,
+        sample_rate_hz: p.sample_rate_hz,
+        gamma: GammaRmsSettings::default(),
+        threads,
+        wall_time_s,
+    }
+}
+
+fn emit(text: &str, out: Option<&PathBuf>) -> Result<(), Error> {
+    match out {
+        Some(path) => {
+            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+            }
+            std::fs::write(path, text).map_err(|e| Error::io(path, e))
+        }
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+    }
+}
+
+fn modes(a: ModesArgs) -> Result<(), Error> {
+    let truck = build_truck(&a.tire, &a.truck)?;
+    let m = truck.modes()?;
+    let text = match a.out.format {
+        Format::Table => output::modes_table(&truck.tires.name, &m),
+        Format::Csv => output::modes_csv(&m),
+        Format::Json => output::json(&serde_json::json!({ "tire": truck.tires.name, "modal": m })),
+    };
+    emit(&text, a.out.out.as_ref())
+}
+
+fn simulate(a: SimulateArgs) -> Result<(), Error> {
+    let speed =
+        truck::validate_speed("--speed", a.speed).map_err(|e| e.in_source("command line"))?;
+    let truck = build_truck(&a.tire, &a.truck)?;
+    let trace_path = a.out.clone();
+    let params = sim_params(&a.num, trace_path.is_some() || a.plot.is_some())?;
+    let gamma = GammaRmsSettings::default();
+    let t0 = Instant::now();
+    let ((run, en), threads) = with_pool(a.num.threads, || -> Result<_, Error> {
+        let eq = truck.equilibrium()?;
+        let (run, en) = rayon::join(
+            || truck.run(&eq, &Course::single_obstacle(), speed, &params, &gamma),
+            || {
+                truck.en13059(
+                    &eq,
+                    &SimParams {
+                        record_wheels: false,
+                        ..params
+                    },
+                )
+            },
+        );
+        Ok((run?, en?))
+    })
+    .and_then(|(r, n)| r.map(|v| (v, n)))?;
+    let wall = t0.elapsed().as_secs_f64();
+    let report = SimulateReport {
+        tire: truck.tires.name.clone(),
+        criteria: run.criteria.clone(),
+        en13059: en,
+        damping_n_s_per_m: [
+            truck.tires.front.damping_n_s_per_m,
+            truck.tires.rear.damping_n_s_per_m,
+        ],
+        provenance: provenance(&truck, &params, threads, wall),
+    };
+    let text = match a.format {
+        Format::Table => output::simulate_table(&report),
+        Format::Csv => output::simulate_csv(&report),
+        Format::Json => output::json(&report),
+    };
+    print!("{text}");
+    let wheels = run.response.wheels.as_ref();
+    if let (Some(path), Some(w)) = (trace_path.as_ref(), wheels) {
+        emit(
+            &output::trace_csv(
+                run.response.dt_s,
+                &run.response.seat_accel_ms2,
+                &run.filtered_ms2,
+                &run.weighted_ms2,
+                w,
+            ),
+            Some(path),
+        )?;
+    }
+    if let (Some(path), Some(w)) = (a.plot.as_ref(), wheels) {
+        let dt = run.response.dt_s;
+        let t: Vec<f64> = (0..run.response.seat_accel_ms2.len())
+            .map(|k| k as f64 * dt)
+            .collect();
+        let accel = Chart {
+            title: format!(
+                "{} at {} km/h: seat-base vertical acceleration",
+                truck.tires.name, speed
+            ),
+            x_label: "time (s)".into(),
+            y_label: "acceleration (m/s²)".into(),
+            series: vec![
+                Series {
+                    label: "raw".into(),
+                    x: t.clone(),
+                    y: run.response.seat_accel_ms2.clone(),
+                    markers: false,
+                },
+                Series {
+                    label: "10 Hz low-pass (γRMS input)".into(),
+                    x: t.clone(),
+                    y: run.filtered_ms2.clone(),
+                    markers: false,
+                },
+            ],
+        };
+        let defl = Chart {
+            title: "tire deflection (R − z)".into(),
+            x_label: "time (s)".into(),
+            y_label: "deflection (cm)".into(),
+            series: Wheel::ALL
+                .iter()
+                .enumerate()
+                .map(|(i, wh)| Series {
+                    label: wh.label().into(),
+                    x: t.clone(),
+                    y: w.deflection_m.iter().map(|d| d[i] * 100.0).collect(),
+                    markers: false,
+                })
+                .collect(),
+        };
+        plot::draw(path, &[accel, defl])?;
+    }
+    Ok(())
+}
+
+fn sweep(a: SweepArgs) -> Result<(), Error> {
+    let speeds = truck::parse_speeds(&a.speeds).map_err(|e| e.in_source("command line"))?;
+    let names: Vec<&str> = a
+        .tire
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .collect();
+    if names.is_empty() {
+        return Err(InputError::new("--tire", &a.tire, "no tire set given")
+            .in_source("command line")
+            .into());
+    }
+    let trucks = names
+        .iter()
+        .map(|n| build_truck(n, &a.truck))
+        .collect::<Result<Vec<_>, _>>()?;
+    let params = SimParams {
+        contact_stats: false,
+        ..sim_params(&a.num, false)?
+    };
+    let gamma = GammaRmsSettings::default();
+    let mut reports = vec![];
+    for truck in &trucks {
+        let t0 = Instant::now();
+        let (res, threads) = with_pool(a.num.threads, || -> Result<_, Error> {
+            let (s, en) = rayon::join(
+                || truck.sweep(&speeds, &params, &gamma),
+                || {
+                    truck
+                        .equilibrium()
+                        .and_then(|eq| truck.en13059(&eq, &params))
+                },
+            );
+            Ok((s?, en?))
+        })?;
+        let (sweep, en) = res?;
+        let wall = t0.elapsed().as_secs_f64();
+        reports.push(SweepReport {
+            damping_n_s_per_m: [
+                truck.tires.front.damping_n_s_per_m,
+                truck.tires.rear.damping_n_s_per_m,
+            ],
+            sweep,
+            en13059: en,
+            provenance: provenance(truck, &params, threads, wall),
+        });
+    }
+    let text = match a.out.format {
+        Format::Table => output::sweep_table(&reports),
+        Format::Csv => output::sweep_csv(&reports),
+        Format::Json => output::sweep_json(&reports),
+    };
+    emit(&text, a.out.out.as_ref())?;
+    if let Some(path) = &a.plot {
+        let chart = Chart {
+            title: "γRMS over one 1 x 15 cm obstacle (max 1-s RMS, 10 Hz low-pass)".into(),
+            x_label: "speed (km/h)".into(),
+            y_label: "γRMS (m/s²)".into(),
+            series: reports
+                .iter()
+                .map(|r| Series {
+                    label: format!("{} (mean {:.3})", r.sweep.tire, r.sweep.mean_gamma_rms_ms2),
+                    x: r.sweep.speeds_kmh.clone(),
+                    y: r.sweep.gamma_rms_ms2.clone(),
+                    markers: true,
+                })
+                .collect(),
+        };
+        plot::draw(path, &[chart])?;
+        if a.out.out.is_some() || a.out.format == Format::Table {
+            eprintln!("plot written to {}", path.display());
+        }
+    }
+    Ok(())
+}

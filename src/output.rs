@@ -1,0 +1,359 @@
+//! Rendering of results as a table, CSV or JSON, and the reports' provenance block.
+
+use std::fmt::Write as _;
+
+use serde::Serialize;
+
+use crate::criteria::WeightedValues;
+use crate::sim::modes::Modal;
+use crate::truck::{RunCriteria, SweepResult};
+use crate::vehicle::Wheel;
+
+/// Output format of the CLI.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    Table,
+    Csv,
+    Json,
+}
+
+/// What produced a result: version, revision and settings.
+#[derive(Debug, Clone, Serialize)]
+pub struct Provenance {
+    pub tirelab_version: &'static str,
+    pub git_revision: &'static str,
+    pub vehicle: String,
+    pub method: crate::sim::Method,
+    pub sample_rate_hz: f64,
+    pub gamma: crate::criteria::GammaRmsSettings,
+    pub threads: usize,
+    pub wall_time_s: f64,
+}
+
+pub const GIT_REVISION: &str = match option_env!("TIRELAB_GIT_REVISION") {
+    Some(r) => r,
+    None => "unknown",
+};
+
+/// A sweep with its EN 13059 figure.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepReport {
+    #[serde(flatten)]
+    pub sweep: SweepResult,
+    /// Damping used front / rear (N s/m).
+    pub damping_n_s_per_m: [f64; 2],
+    /// EN 13059 weighted RMS at 10 km/h over two obstacles [R §V-3].
+    pub en13059: WeightedValues,
+    pub provenance: Provenance,
+}
+
+/// One run with everything measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct SimulateReport {
+    pub tire: String,
+    #[serde(flatten)]
+    pub criteria: RunCriteria,
+    pub en13059: WeightedValues,
+    pub damping_n_s_per_m: [f64; 2],
+    pub provenance: Provenance,
+}
+
+pub fn sweep_table(reports: &[SweepReport]) -> String {
+    let mut s = String::new();
+    let _ = write!(s, "{:>10}", "km/h");
+    for r in reports {
+        let _ = write!(s, " {:>12}", r.sweep.tire);
+    }
+    s.push_str("   γRMS (m/s²)\n");
+    let speeds = &reports[0].sweep.speeds_kmh;
+    for (i, v) in speeds.iter().enumerate() {
+        let _ = write!(s, "{v:>10.2}");
+        for r in reports {
+            let _ = write!(s, " {:>12.4}", r.sweep.gamma_rms_ms2[i]);
+        }
+        s.push('\n');
+    }
+    type Row = (&'static str, fn(&SweepReport) -> String);
+    let rows: [Row; 4] = [
+        ("mean", |r| format!("{:.4}", r.sweep.mean_gamma_rms_ms2)),
+        ("max", |r| format!("{:.4}", r.sweep.max_gamma_rms_ms2)),
+        ("at km/h", |r| format!("{}", r.sweep.critical_speed_kmh)),
+        ("EN13059 aw", |r| format!("{:.4}", r.en13059.aw_ms2)),
+    ];
+    for (name, f) in rows {
+        let _ = write!(s, "{name:>10}");
+        for r in reports {
+            let _ = write!(s, " {:>12}", f(r));
+        }
+        s.push('\n');
+    }
+    let evals: u64 = reports.iter().map(|r| r.sweep.rhs_evals).sum();
+    let wall: f64 = reports.iter().map(|r| r.provenance.wall_time_s).sum();
+    let _ = writeln!(
+        s,
+        "({} runs, {} right-hand-side evaluations, {:.1} ms wall)",
+        reports.iter().map(|r| r.sweep.runs.len()).sum::<usize>(),
+        evals,
+        wall * 1e3
+    );
+    s
+}
+
+pub fn sweep_csv(reports: &[SweepReport]) -> String {
+    let mut s = String::from("tire,speed_kmh,gamma_rms_ms2,gamma_window_start_s");
+    for w in Wheel::ALL {
+        let _ = write!(
+            s,
+            ",max_deflection_{}_m,min_deflection_{}_m",
+            w.label(),
+            w.label()
+        );
+    }
+    s.push('\n');
+    for r in reports {
+        for p in &r.sweep.runs {
+            let _ = write!(
+                s,
+                "{},{},{:.6},{:.3}",
+                r.sweep.tire, p.speed_kmh, p.gamma_rms_ms2, p.gamma_window_start_s
+            );
+            for i in 0..4 {
+                let _ = write!(
+                    s,
+                    ",{:.6},{:.6}",
+                    p.max_deflection_m[i], p.min_deflection_m[i]
+                );
+            }
+            s.push('\n');
+        }
+    }
+    s
+}
+
+pub fn sweep_json(reports: &[SweepReport]) -> String {
+    if reports.len() == 1 {
+        serde_json::to_string_pretty(&reports[0])
+    } else {
+        serde_json::to_string_pretty(&serde_json::json!({ "sweeps": reports }))
+    }
+    .expect("serialisable")
+        + "\n"
+}
+
+fn criteria_rows(r: &SimulateReport) -> Vec<(String, f64, &'static str)> {
+    let c = &r.criteria;
+    let mut rows = vec![
+        ("gamma_rms".to_string(), c.gamma_rms_ms2, "m/s2"),
+        ("gamma_window_start".into(), c.gamma_window_start_s, "s"),
+        ("aw".into(), c.weighted.aw_ms2, "m/s2"),
+        ("mtvv".into(), c.weighted.mtvv_ms2, "m/s2"),
+        ("vdv".into(), c.weighted.vdv_ms175, "m/s1.75"),
+        ("crest_factor".into(), c.weighted.crest_factor, "-"),
+        ("peak_accel".into(), c.peak_accel_ms2, "m/s2"),
+        ("en13059_aw".into(), r.en13059.aw_ms2, "m/s2"),
+        ("duration".into(), c.duration_s, "s"),
+    ];
+    for (i, w) in Wheel::ALL.iter().enumerate() {
+        rows.push((
+            format!("max_deflection_{}", w.label()),
+            c.max_deflection_m[i],
+            "m",
+        ));
+        rows.push((
+            format!("min_deflection_{}", w.label()),
+            c.min_deflection_m[i],
+            "m",
+        ));
+        if let Some(a) = c.air_time_s {
+            rows.push((format!("air_time_{}", w.label()), a[i], "s"));
+        }
+    }
+    rows
+}
+
+pub fn simulate_table(r: &SimulateReport) -> String {
+    let c = &r.criteria;
+    let mut s = format!(
+        "{} at {} km/h over one 1 x 15 cm obstacle (damping {} / {} N s/m)\n",
+        r.tire, c.speed_kmh, r.damping_n_s_per_m[0], r.damping_n_s_per_m[1]
+    );
+    let _ = writeln!(
+        s,
+        "  γRMS (max 1-s RMS, 10 Hz low-pass)  {:>10.4} m/s²   (window from {:.3} s)",
+        c.gamma_rms_ms2, c.gamma_window_start_s
+    );
+    let _ = writeln!(
+        s,
+        "  ISO 2631-1 Wk a_w                   {:>10.4} m/s²",
+        c.weighted.aw_ms2
+    );
+    let _ = writeln!(
+        s,
+        "  MTVV                                {:>10.4} m/s²",
+        c.weighted.mtvv_ms2
+    );
+    let _ = writeln!(
+        s,
+        "  VDV                                 {:>10.4} m/s^1.75",
+        c.weighted.vdv_ms175
+    );
+    let _ = writeln!(
+        s,
+        "  crest factor                        {:>10.3}",
+        c.weighted.crest_factor
+    );
+    let _ = writeln!(
+        s,
+        "  peak |raw seat acceleration|        {:>10.4} m/s²",
+        c.peak_accel_ms2
+    );
+    let _ = writeln!(
+        s,
+        "  EN 13059 a_w (10 km/h, 2 obstacles) {:>10.4} m/s²",
+        r.en13059.aw_ms2
+    );
+    let _ = writeln!(s, "  wheel  max deflection  min deflection  time in air");
+    for (i, w) in Wheel::ALL.iter().enumerate() {
+        let air = c
+            .air_time_s
+            .map_or("-".to_string(), |a| format!("{:.3} s", a[i]));
+        let _ = writeln!(
+            s,
+            "  {:<5} {:>10.3} cm   {:>10.3} cm   {:>10}",
+            w.label(),
+            c.max_deflection_m[i] * 100.0,
+            c.min_deflection_m[i] * 100.0,
+            air
+        );
+    }
+    let _ = writeln!(
+        s,
+        "  ({:.2} s simulated, {} right-hand-side evaluations, {} steps, {} events)",
+        c.duration_s, c.stats.rhs_evals, c.stats.steps, c.stats.events
+    );
+    s
+}
+
+pub fn simulate_csv(r: &SimulateReport) -> String {
+    let mut s = String::from("quantity,value,unit\n");
+    for (n, v, u) in criteria_rows(r) {
+        let _ = writeln!(s, "{n},{v:.6},{u}");
+    }
+    s
+}
+
+pub fn json<T: Serialize>(v: &T) -> String {
+    serde_json::to_string_pretty(v).expect("serialisable") + "\n"
+}
+
+pub fn modes_table(tire: &str, m: &Modal) -> String {
+    let eq = &m.equilibrium;
+    let mut s = format!("{tire}: static equilibrium (from the undeflected level pose)\n");
+    let _ = writeln!(
+        s,
+        "  heave {:.3} mm, pitch {:+.4} mrad (nose up +), roll {:+.4} mrad (left up +), {} Newton iterations",
+        eq.heave_m * 1e3,
+        eq.pitch_rad * 1e3,
+        eq.roll_rad * 1e3,
+        eq.newton_iterations
+    );
+    let _ = writeln!(
+        s,
+        "  wheel      load (N)  deflection (cm)  stiffness (N/cm)"
+    );
+    for (i, w) in Wheel::ALL.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "  {:<5} {:>12.1} {:>16.4} {:>17.1}",
+            w.label(),
+            eq.wheel_loads_n[i],
+            eq.deflections_m[i] * 100.0,
+            eq.stiffness_n_per_m[i] * 1e-2
+        );
+    }
+    let _ = writeln!(
+        s,
+        "  sum of loads {:.3} N",
+        eq.wheel_loads_n.iter().sum::<f64>()
+    );
+    let _ = writeln!(s, "modes of the linearised truck:");
+    let _ = writeln!(
+        s,
+        "  mode     f_n (Hz)  f_d (Hz)  damping ratio   heave  pitch   roll (kinetic energy share)"
+    );
+    for md in &m.modes {
+        let _ = writeln!(
+            s,
+            "  {:<7} {:>9.4} {:>9.4} {:>14.4}   {:>5.2}  {:>5.2}  {:>5.2}",
+            md.name,
+            md.natural_hz,
+            md.damped_hz,
+            md.damping_ratio,
+            md.participation[0],
+            md.participation[1],
+            md.participation[2]
+        );
+    }
+    for r in &m.real_eigenvalues {
+        let _ = writeln!(s, "  overdamped real eigenvalue {r:.4} 1/s");
+    }
+    s
+}
+
+pub fn modes_csv(m: &Modal) -> String {
+    let mut s = String::from(
+        "mode,natural_hz,damped_hz,damping_ratio,heave_share,pitch_share,roll_share\n",
+    );
+    for md in &m.modes {
+        let _ = writeln!(
+            s,
+            "{},{:.6},{:.6},{:.6},{:.4},{:.4},{:.4}",
+            md.name,
+            md.natural_hz,
+            md.damped_hz,
+            md.damping_ratio,
+            md.participation[0],
+            md.participation[1],
+            md.participation[2]
+        );
+    }
+    s
+}
+
+/// Time-history CSV: time, raw and filtered seat acceleration, Wk-weighted acceleration,
+/// per-wheel deflection and force.
+pub fn trace_csv(
+    dt_s: f64,
+    raw: &[f64],
+    filtered: &[f64],
+    weighted: &[f64],
+    wheels: &crate::sim::run::WheelTraces,
+) -> String {
+    let mut s = String::with_capacity(raw.len() * 160);
+    s.push_str("time_s,accel_raw_ms2,accel_filtered_ms2,accel_wk_ms2");
+    for w in Wheel::ALL {
+        let _ = write!(s, ",deflection_{}_m", w.label());
+    }
+    for w in Wheel::ALL {
+        let _ = write!(s, ",force_{}_n", w.label());
+    }
+    s.push('\n');
+    for k in 0..raw.len() {
+        let _ = write!(
+            s,
+            "{:.3},{:.6},{:.6},{:.6}",
+            k as f64 * dt_s,
+            raw[k],
+            filtered[k],
+            weighted[k]
+        );
+        for d in wheels.deflection_m[k] {
+            let _ = write!(s, ",{d:.7}");
+        }
+        for f in wheels.force_n[k] {
+            let _ = write!(s, ",{f:.2}");
+        }
+        s.push('\n');
+    }
+    s
+}

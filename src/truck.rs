@@ -137,7 +137,11 @@ impl Truck {
     }
 
     /// EN 13059: Wk-weighted RMS at 10 km/h over two obstacles 10 m apart [conv §6].
-    pub fn en13059(&self, eq: &Equilibrium, params: &SimParams) -> Result<WeightedValues, SimError> {
+    pub fn en13059(
+        &self,
+        eq: &Equilibrium,
+        params: &SimParams,
+    ) -> Result<WeightedValues, SimError> {
         let model = self.model(&Course::en13059(), EN13059_SPEED_KMH);
         let response = sim::simulate(&model, eq, params)?;
         Ok(criteria::iso2631_evaluate(&response.seat_accel_ms2, response.dt_s).0)
@@ -209,10 +213,16 @@ impl SweepResult {
         let speeds: Vec<f64> = runs.iter().map(|r| r.speed_kmh).collect();
         let g: Vec<f64> = runs.iter().map(|r| r.gamma_rms_ms2).collect();
         let mean = g.iter().sum::<f64>() / g.len().max(1) as f64;
-        let (imax, gmax) = g
-            .iter()
-            .enumerate()
-            .fold((0, f64::NEG_INFINITY), |(bi, bv), (i, &v)| if v > bv { (i, v) } else { (bi, bv) });
+        let (imax, gmax) =
+            g.iter()
+                .enumerate()
+                .fold((0, f64::NEG_INFINITY), |(bi, bv), (i, &v)| {
+                    if v > bv {
+                        (i, v)
+                    } else {
+                        (bi, bv)
+                    }
+                });
         SweepResult {
             tire,
             critical_speed_kmh: speeds.get(imax).copied().unwrap_or(f64::NAN),
@@ -243,7 +253,11 @@ pub fn parse_speeds(text: &str) -> Result<Vec<f64>, InputError> {
     let speeds = if text.contains(':') {
         let parts: Vec<&str> = text.split(':').collect();
         if parts.len() != 3 {
-            return Err(InputError::new(field, text, "range form is start:stop:step, e.g. 2:15:1"));
+            return Err(InputError::new(
+                field,
+                text,
+                "range form is start:stop:step, e.g. 2:15:1",
+            ));
         }
         let (a, b, s) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
         if !(s.is_finite() && s > 0.0) {

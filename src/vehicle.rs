@@ -188,7 +188,9 @@ mod tests {
 
     #[test]
     fn bad_vehicle_values_are_named() {
-        let text = Vehicle::fd20().to_toml().replace("mass_kg = 3420.0", "mass_kg = -3420.0");
+        let text = Vehicle::fd20()
+            .to_toml()
+            .replace("mass_kg = 3420.0", "mass_kg = -3420.0");
         let e = Vehicle::from_toml(&text).unwrap_err();
         assert_eq!(e.field, "mass_kg");
         assert!(e.to_string().contains("must be > 0"));

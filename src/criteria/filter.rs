@@ -202,8 +202,14 @@ mod tests {
         assert!((num - 8.984861463970648e-07).abs() < 1e-15, "{num}");
         let mut a: Vec<[f64; 2]> = c.sections.iter().map(|s| s.a).collect();
         a.sort_by(|x, y| x[1].total_cmp(&y[1]));
-        assert!((a[0][0] + 1.88660958).abs() < 1e-8 && (a[0][1] - 0.890339736).abs() < 1e-8, "{a:?}");
-        assert!((a[1][0] + 1.94921596).abs() < 1e-8 && (a[1][1] - 0.953069895).abs() < 1e-8, "{a:?}");
+        assert!(
+            (a[0][0] + 1.88660958).abs() < 1e-8 && (a[0][1] - 0.890339736).abs() < 1e-8,
+            "{a:?}"
+        );
+        assert!(
+            (a[1][0] + 1.94921596).abs() < 1e-8 && (a[1][1] - 0.953069895).abs() < 1e-8,
+            "{a:?}"
+        );
     }
 
     #[test]
@@ -211,11 +217,18 @@ mod tests {
         let fs = 1000.0;
         let c = Cascade::butterworth_lowpass(4, 10.0, fs);
         let f = 8.0;
-        let x: Vec<f64> = (0..8000).map(|k| (2.0 * PI * f * k as f64 / fs).sin()).collect();
+        let x: Vec<f64> = (0..8000)
+            .map(|k| (2.0 * PI * f * k as f64 / fs).sin())
+            .collect();
         let y = c.filtfilt(&x);
         let g = c.gain(f).powi(2);
         for k in 3000..5000 {
-            assert!((y[k] - g * x[k]).abs() < 1e-6, "{k}: {} vs {}", y[k], g * x[k]);
+            assert!(
+                (y[k] - g * x[k]).abs() < 1e-6,
+                "{k}: {} vs {}",
+                y[k],
+                g * x[k]
+            );
         }
     }
 }

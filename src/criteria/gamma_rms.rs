@@ -87,7 +87,9 @@ mod tests {
     #[test]
     fn sine_rms_is_amplitude_over_root_two() {
         let dt = 1e-3;
-        let a: Vec<f64> = (0..5000).map(|k| 3.0 * (2.0 * std::f64::consts::PI * 5.0 * k as f64 * dt).sin()).collect();
+        let a: Vec<f64> = (0..5000)
+            .map(|k| 3.0 * (2.0 * std::f64::consts::PI * 5.0 * k as f64 * dt).sin())
+            .collect();
         let r = max_moving_rms(&a, dt, 1.0);
         assert!((r.value - 3.0 / 2f64.sqrt()).abs() < 1e-6, "{}", r.value);
     }
@@ -102,17 +104,25 @@ mod tests {
         let r = max_moving_rms(&a, dt, 1.0);
         // ∫ a² over the burst = 4 * 0.5 s = 2 (plus trapezoid ends) -> sqrt(2)
         assert!((r.value - 2f64.sqrt()).abs() < 2e-3, "{}", r.value);
-        assert!(r.window_start_s > 2.49 && r.window_start_s <= 3.0, "{}", r.window_start_s);
+        assert!(
+            r.window_start_s > 2.49 && r.window_start_s <= 3.0,
+            "{}",
+            r.window_start_s
+        );
     }
 
     #[test]
     fn brute_force_agrees() {
         let dt = 1e-3;
-        let a: Vec<f64> = (0..12000).map(|k| ((k as f64) * 0.37).sin() * (k as f64 * 1e-3).cos()).collect();
+        let a: Vec<f64> = (0..12000)
+            .map(|k| ((k as f64) * 0.37).sin() * (k as f64 * 1e-3).cos())
+            .collect();
         let fast = max_moving_rms(&a, dt, 1.0).value;
         let mut best: f64 = 0.0;
         for k in (0..a.len() - 1000).step_by(7) {
-            let s: f64 = (k..k + 1000).map(|j| 0.5 * (a[j] * a[j] + a[j + 1] * a[j + 1]) * dt).sum();
+            let s: f64 = (k..k + 1000)
+                .map(|j| 0.5 * (a[j] * a[j] + a[j + 1] * a[j + 1]) * dt)
+                .sum();
             best = best.max(s.sqrt());
         }
         assert!(fast >= best - 1e-12 && fast - best < 1e-3, "{fast} {best}");

@@ -96,9 +96,17 @@ fn sections_analog() -> [([f64; 3], [f64; 3], f64); 4] {
         // Low-pass: ω2² / (s² + √2 ω2 s + ω2²)
         ([w2 * w2, 0.0, 0.0], [w2 * w2, SQRT_2 * w2, 1.0], F2_HZ),
         // Transition: (1 + s/ω3) / (1 + s/(Q4 ω4) + s²/ω4²)
-        ([1.0, 1.0 / w3, 0.0], [1.0, 1.0 / (Q4 * w4), 1.0 / (w4 * w4)], F4_HZ),
+        (
+            [1.0, 1.0 / w3, 0.0],
+            [1.0, 1.0 / (Q4 * w4), 1.0 / (w4 * w4)],
+            F4_HZ,
+        ),
         // Upward step with gain (ω5/ω6)²: (s² + ω5 s/Q5 + ω5²) / (s² + ω6 s/Q6 + ω6²)
-        ([w5 * w5, w5 / Q5, 1.0], [w6 * w6, w6 / Q6, 1.0], (F5_HZ * F6_HZ).sqrt()),
+        (
+            [w5 * w5, w5 / Q5, 1.0],
+            [w6 * w6, w6 / Q6, 1.0],
+            (F5_HZ * F6_HZ).sqrt(),
+        ),
     ]
 }
 
@@ -175,14 +183,26 @@ mod tests {
     fn analog_definition_matches_table_3() {
         for &(f, g) in &WK_TABLE {
             let e = wk_analog_gain(f) / g - 1.0;
-            assert!(e.abs() < 0.006, "{f} Hz: {} vs {g} ({e:+.4})", wk_analog_gain(f));
+            assert!(
+                e.abs() < 0.006,
+                "{f} Hz: {} vs {g} ({e:+.4})",
+                wk_analog_gain(f)
+            );
         }
     }
 
     #[test]
     fn conventions_spot_values() {
         // [conv §6]
-        for (f, g) in [(1.0, 0.482), (2.0, 0.531), (4.0, 0.967), (6.3, 1.054), (8.0, 1.036), (16.0, 0.768), (31.5, 0.405)] {
+        for (f, g) in [
+            (1.0, 0.482),
+            (2.0, 0.531),
+            (4.0, 0.967),
+            (6.3, 1.054),
+            (8.0, 1.036),
+            (16.0, 0.768),
+            (31.5, 0.405),
+        ] {
             assert!((wk_analog_gain(f) - g).abs() < 0.0015, "{f}");
         }
     }

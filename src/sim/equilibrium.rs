@@ -109,7 +109,9 @@ pub fn solve(model: &TruckModel) -> Result<Equilibrium, SimError> {
         let name = st[i].wheel.label();
         if d[i] <= 0.0 || f[i] <= 0.0 {
             return Err(SimError::NoEquilibrium {
-                reason: format!("wheel {name} carries no load at the static pose (the truck would tip)"),
+                reason: format!(
+                    "wheel {name} carries no load at the static pose (the truck would tip)"
+                ),
             });
         }
         if d[i] >= st[i].tire.radius_m {

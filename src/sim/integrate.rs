@@ -243,6 +243,7 @@ pub fn horner<const M: usize>(p: &[f64; M], x: f64) -> f64 {
 /// Integrate from `(t_start, y0)` to `t_end`, calling `on_step` with the dense output of each
 /// accepted step (in order, covering `[t_start, t_end]`) and `check(t, y)` after it.
 /// `scale[i]` is the characteristic magnitude of component i (error control of DOPRI5).
+#[allow(clippy::too_many_arguments)]
 pub fn integrate<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     t_start: f64,
@@ -347,7 +348,11 @@ fn rk4<const N: usize, S: OdeSystem<N>>(
         let k2 = sys.rhs(t + 0.5 * h, &axpy(&y, 0.5 * h, &[(1.0, &k1)]));
         let k3 = sys.rhs(t + 0.5 * h, &axpy(&y, 0.5 * h, &[(1.0, &k2)]));
         let k4 = sys.rhs(t + h, &axpy(&y, h, &[(1.0, &k3)]));
-        let y1 = axpy(&y, h / 6.0, &[(1.0, &k1), (2.0, &k2), (2.0, &k3), (1.0, &k4)]);
+        let y1 = axpy(
+            &y,
+            h / 6.0,
+            &[(1.0, &k1), (2.0, &k2), (2.0, &k3), (1.0, &k4)],
+        );
         if !finite(&y1) {
             return Err(IntegrationError::NonFinite { time_s: t_next });
         }
@@ -479,7 +484,10 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
         }
         let k2 = sys.rhs(t + C2 * h, &axpy(&y, h, &[(A21, &k1)]));
         let k3 = sys.rhs(t + C3 * h, &axpy(&y, h, &[(A31, &k1), (A32, &k2)]));
-        let k4 = sys.rhs(t + C4 * h, &axpy(&y, h, &[(A41, &k1), (A42, &k2), (A43, &k3)]));
+        let k4 = sys.rhs(
+            t + C4 * h,
+            &axpy(&y, h, &[(A41, &k1), (A42, &k2), (A43, &k3)]),
+        );
         let k5 = sys.rhs(
             t + C5 * h,
             &axpy(&y, h, &[(A51, &k1), (A52, &k2), (A53, &k3), (A54, &k4)]),
@@ -500,8 +508,8 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
         st.rhs_evals += 6;
         let mut err2 = 0.0;
         for i in 0..N {
-            let e = h
-                * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+            let e =
+                h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
             let r = e * inv_w[i];
             err2 += r * r;
         }
@@ -593,10 +601,7 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
             };
             fill_dense(&mut d, &y1, &k1, &k3, &k4, &k5, &k6, &k7);
             on_step(&d);
-            check(t1, &y1).map_err(|reason| IntegrationError::Check {
-                time_s: t1,
-                reason,
-            })?;
+            check(t1, &y1).map_err(|reason| IntegrationError::Check { time_s: t1, reason })?;
             t = t1;
             y = y1;
             k1 = k7;
@@ -664,13 +669,30 @@ mod tests {
     }
 
     fn max_err(method: Method) -> (f64, IntegrationStats) {
-        let o = Osc { w: 2.0 * std::f64::consts::PI * 3.0, z: 0.1 };
-        let grid = SampleGrid { t0: 0.0, dt: 1e-3, count: 2001 };
+        let o = Osc {
+            w: 2.0 * std::f64::consts::PI * 3.0,
+            z: 0.1,
+        };
+        let grid = SampleGrid {
+            t0: 0.0,
+            dt: 1e-3,
+            count: 2001,
+        };
         let mut e: f64 = 0.0;
-        let st = integrate_sampled(&o, 0.0, [1.0, 0.0], 2.0, grid, method, &[1.0, 20.0], |_, _| Ok(()), |_, t, y, d| {
-            let (x, v) = exact(&o, t);
-            e = e.max((y[0] - x).abs()).max((d[0] - v).abs() / 20.0);
-        })
+        let st = integrate_sampled(
+            &o,
+            0.0,
+            [1.0, 0.0],
+            2.0,
+            grid,
+            method,
+            &[1.0, 20.0],
+            |_, _| Ok(()),
+            |_, t, y, d| {
+                let (x, v) = exact(&o, t);
+                e = e.max((y[0] - x).abs()).max((d[0] - v).abs() / 20.0);
+            },
+        )
         .unwrap();
         (e, st)
     }
@@ -680,13 +702,20 @@ mod tests {
         let (e1, _) = max_err(Method::Rk4 { step_s: 4e-3 });
         let (e2, _) = max_err(Method::Rk4 { step_s: 2e-3 });
         let ratio = e1 / e2;
-        assert!(ratio > 12.0 && ratio < 20.0, "ratio {ratio} (expect ~16), {e1} {e2}");
+        assert!(
+            ratio > 12.0 && ratio < 20.0,
+            "ratio {ratio} (expect ~16), {e1} {e2}"
+        );
     }
 
     #[test]
     fn dopri5_meets_its_tolerance_and_dense_output_is_accurate() {
         for tol in [1e-5, 1e-7, 1e-9] {
-            let (e, st) = max_err(Method::Dopri5 { tolerance: tol, max_step_s: 0.1, exact_output: false });
+            let (e, st) = max_err(Method::Dopri5 {
+                tolerance: tol,
+                max_step_s: 0.1,
+                exact_output: false,
+            });
             assert!(e < 50.0 * tol, "tol {tol}: err {e}");
             assert!(st.steps > 0 && st.rhs_evals == 6 * (st.steps + st.rejected) + 1);
         }
@@ -695,10 +724,25 @@ mod tests {
     #[test]
     fn every_sample_is_delivered_once_in_order() {
         let o = Osc { w: 10.0, z: 0.05 };
-        let grid = SampleGrid { t0: 0.0, dt: 1e-3, count: 1501 };
+        let grid = SampleGrid {
+            t0: 0.0,
+            dt: 1e-3,
+            count: 1501,
+        };
         for m in [Method::Rk4 { step_s: 3.5e-3 }, Method::DEFAULT] {
             let mut seen = vec![];
-            integrate_sampled(&o, 0.25, [1.0, 0.0], 1.5, grid, m, &[1.0, 10.0], |_, _| Ok(()), |k, _, _, _| seen.push(k)).unwrap();
+            integrate_sampled(
+                &o,
+                0.25,
+                [1.0, 0.0],
+                1.5,
+                grid,
+                m,
+                &[1.0, 10.0],
+                |_, _| Ok(()),
+                |k, _, _, _| seen.push(k),
+            )
+            .unwrap();
             assert_eq!(seen, (250..1501).collect::<Vec<_>>(), "{m:?}");
         }
     }
@@ -706,10 +750,28 @@ mod tests {
     #[test]
     fn check_failure_stops_with_time() {
         let o = Osc { w: 10.0, z: 0.05 };
-        let grid = SampleGrid { t0: 0.0, dt: 1e-3, count: 1001 };
-        let r = integrate_sampled(&o, 0.0, [1.0, 0.0], 1.0, grid, Method::DEFAULT, &[1.0, 10.0], |t, _| {
-            if t > 0.5 { Err("boom".into()) } else { Ok(()) }
-        }, |_, _, _, _| {});
+        let grid = SampleGrid {
+            t0: 0.0,
+            dt: 1e-3,
+            count: 1001,
+        };
+        let r = integrate_sampled(
+            &o,
+            0.0,
+            [1.0, 0.0],
+            1.0,
+            grid,
+            Method::DEFAULT,
+            &[1.0, 10.0],
+            |t, _| {
+                if t > 0.5 {
+                    Err("boom".into())
+                } else {
+                    Ok(())
+                }
+            },
+            |_, _, _, _| {},
+        );
         match r {
             Err(IntegrationError::Check { time_s, reason }) => {
                 assert!(time_s > 0.5 && time_s < 0.6);

@@ -60,12 +60,20 @@ impl TruckModel {
     pub fn new(vehicle: &Vehicle, tires: &TireSet, course: &Course, speed_m_s: f64) -> Self {
         let station = |wheel: Wheel| {
             let (a, b) = vehicle.wheel_position_m(wheel);
-            let t = if wheel.is_front() { &tires.front } else { &tires.rear };
+            let t = if wheel.is_front() {
+                &tires.front
+            } else {
+                &tires.rear
+            };
             Station {
                 wheel,
                 a_m: a,
                 b_m: b,
-                x_offset_m: if wheel.is_front() { 0.0 } else { -vehicle.wheelbase_m },
+                x_offset_m: if wheel.is_front() {
+                    0.0
+                } else {
+                    -vehicle.wheelbase_m
+                },
                 tire: t.contact(),
                 damping_n_s_per_m: t.damping_n_s_per_m,
             }

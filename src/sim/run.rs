@@ -3,7 +3,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::equilibrium::Equilibrium;
-use super::integrate::{horner, integrate, Dense, IntegrationError, IntegrationStats, Method, OdeSystem, SampleGrid};
+use super::integrate::{
+    horner, integrate, Dense, IntegrationError, IntegrationStats, Method, OdeSystem, SampleGrid,
+};
 use super::model::{State, TruckModel, N_STATE};
 use crate::error::{InputError, SimError};
 
@@ -42,7 +44,11 @@ impl SimParams {
         self.method.validate()?;
         let fs = crate::error::require_positive("sample_rate_hz", self.sample_rate_hz)?;
         if !(200.0..=100_000.0).contains(&fs) {
-            return Err(InputError::new("sample_rate_hz", fs, "must be within 200..=100000 Hz"));
+            return Err(InputError::new(
+                "sample_rate_hz",
+                fs,
+                "must be within 200..=100000 Hz",
+            ));
         }
         Ok(())
     }
@@ -88,7 +94,30 @@ impl Response {
 pub const STATE_SCALE: State = [1e-2, 1e-2, 1e-2, 0.1, 0.1, 0.1];
 
 /// Simulate one run of `model` starting at rest in `eq`.
-pub fn simulate(model: &TruckModel, eq: &Equilibrium, params: &SimParams) -> Result<Response, SimError> {
+pub fn simulate(
+    model: &TruckModel,
+    eq: &Equilibrium,
+    params: &SimParams,
+) -> Result<Response, SimError> {
+    run(model, eq.state(), params.skip_rest, params)
+}
+
+/// Simulate one run of `model` from an arbitrary initial state `y0` (no rest-phase skipping:
+/// the truck need not be at rest). For free-vibration checks and initial-condition studies.
+pub fn simulate_from(
+    model: &TruckModel,
+    y0: State,
+    params: &SimParams,
+) -> Result<Response, SimError> {
+    run(model, y0, false, params)
+}
+
+fn run(
+    model: &TruckModel,
+    y_eq: State,
+    skip_rest: bool,
+    params: &SimParams,
+) -> Result<Response, SimError> {
     let v = model.speed_m_s;
     let speed_kmh = v * 3.6;
     let fs = params.sample_rate_hz;
@@ -96,7 +125,6 @@ pub fn simulate(model: &TruckModel, eq: &Equilibrium, params: &SimParams) -> Res
     let t_end = model.course.duration_s(v, model.vehicle.wheelbase_m);
     let count = (t_end * fs + 1e-9).floor() as usize + 1;
     let grid = SampleGrid { t0: 0.0, dt, count };
-    let y_eq = eq.state();
     let exact = params.method.exact_output();
     let contact_stats = params.contact_stats || params.record_wheels;
 
@@ -111,7 +139,7 @@ pub fn simulate(model: &TruckModel, eq: &Equilibrium, params: &SimParams) -> Res
         air: [0; 4],
     };
 
-    let t_start = if params.skip_rest {
+    let t_start = if skip_rest {
         model.quiet_until_s(&y_eq).unwrap_or(t_end).min(t_end)
     } else {
         0.0
@@ -139,7 +167,11 @@ pub fn simulate(model: &TruckModel, eq: &Equilibrium, params: &SimParams) -> Res
                     ));
                 }
                 if w[i] > 1.0 {
-                    return Err(format!("wheel {} lifted {:.2} m", model.stations[i].wheel.label(), w[i]));
+                    return Err(format!(
+                        "wheel {} lifted {:.2} m",
+                        model.stations[i].wheel.label(),
+                        w[i]
+                    ));
                 }
             }
             if y[1].abs() > 0.2 || y[2].abs() > 0.2 {
@@ -152,7 +184,14 @@ pub fn simulate(model: &TruckModel, eq: &Equilibrium, params: &SimParams) -> Res
         };
         // Output weights: seat acceleration from the velocity components, wheel displacement
         // from the positions.
-        let seat_c: State = [0.0, 0.0, 0.0, 1.0, model.vehicle.seat_forward_of_cog_m, model.vehicle.seat_left_of_cog_m];
+        let seat_c: State = [
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+            model.vehicle.seat_forward_of_cog_m,
+            model.vehicle.seat_left_of_cog_m,
+        ];
         let wheel_c: [State; 4] = model
             .stations
             .each_ref()
@@ -164,7 +203,7 @@ pub fn simulate(model: &TruckModel, eq: &Equilibrium, params: &SimParams) -> Res
             if k >= count || grid.time(k) > t1 + tol {
                 return;
             }
-            if exact || contact_stats && near_obstacle(model, d.t0, t1) {
+            if exact || rec.traces.is_some() || contact_stats && near_obstacle(model, d.t0, t1) {
                 while k < count && grid.time(k) <= t1 + tol {
                     let ts = grid.time(k);
                     let th = ((ts - d.t0) / d.h).clamp(0.0, 1.0);
@@ -183,14 +222,17 @@ pub fn simulate(model: &TruckModel, eq: &Equilibrium, params: &SimParams) -> Res
                 // the four wheels laid out coefficient-major so the loop vectorises.
                 let pa = d.rate_poly(&seat_c);
                 let pw = wheel_c.each_ref().map(|c| d.value_poly(c));
-                let pw: [[f64; 4]; 5] = [0, 1, 2, 3, 4].map(|j| [pw[0][j], pw[1][j], pw[2][j], pw[3][j]]);
+                let pw: [[f64; 4]; 5] =
+                    [0, 1, 2, 3, 4].map(|j| [pw[0][j], pw[1][j], pw[2][j], pw[3][j]]);
                 let mut hi = rec.max_d;
                 let mut lo = rec.min_d;
                 while k < count && grid.time(k) <= t1 + tol {
                     let th = ((grid.time(k) - d.t0) / d.h).clamp(0.0, 1.0);
                     rec.accel[k] = horner(&pa, th);
                     for i in 0..4 {
-                        let defl = -((((pw[4][i] * th + pw[3][i]) * th + pw[2][i]) * th + pw[1][i]) * th + pw[0][i]);
+                        let defl =
+                            -((((pw[4][i] * th + pw[3][i]) * th + pw[2][i]) * th + pw[1][i]) * th
+                                + pw[0][i]);
                         hi[i] = hi[i].max(defl);
                         lo[i] = lo[i].min(defl);
                         // Far from obstacles the tire touches iff it is deflected.
@@ -202,26 +244,35 @@ pub fn simulate(model: &TruckModel, eq: &Equilibrium, params: &SimParams) -> Res
                 rec.min_d = lo;
             }
         };
-        let st = integrate(model, t_start, y_eq, t_end, params.method, &STATE_SCALE, check, on_step)
-            .map_err(|e| match e {
-                IntegrationError::Check { time_s, reason } => SimError::Diverged {
-                    speed_kmh,
-                    time_s,
-                    wheel: None,
-                    reason,
-                },
-                IntegrationError::NonFinite { time_s } => SimError::Diverged {
-                    speed_kmh,
-                    time_s,
-                    wheel: None,
-                    reason: "state became NaN or infinite".into(),
-                },
-                IntegrationError::StepTooSmall { time_s, step_s } => SimError::StepSizeTooSmall {
-                    speed_kmh,
-                    time_s,
-                    step_s,
-                },
-            })?;
+        let st = integrate(
+            model,
+            t_start,
+            y_eq,
+            t_end,
+            params.method,
+            &STATE_SCALE,
+            check,
+            on_step,
+        )
+        .map_err(|e| match e {
+            IntegrationError::Check { time_s, reason } => SimError::Diverged {
+                speed_kmh,
+                time_s,
+                wheel: None,
+                reason,
+            },
+            IntegrationError::NonFinite { time_s } => SimError::Diverged {
+                speed_kmh,
+                time_s,
+                wheel: None,
+                reason: "state became NaN or infinite".into(),
+            },
+            IntegrationError::StepTooSmall { time_s, step_s } => SimError::StepSizeTooSmall {
+                speed_kmh,
+                time_s,
+                step_s,
+            },
+        })?;
         stats += st;
         stats.rhs_evals += extra;
     }
@@ -252,7 +303,8 @@ fn near_obstacle(model: &TruckModel, t0: f64, t1: f64) -> bool {
     model.stations.iter().any(|s| {
         let reach = s.tire.radius_m + s.tire.shock_advance_m + 0.01;
         model.course.obstacles.iter().any(|o| {
-            x1 + s.x_offset_m > o.start_m - reach && x0 + s.x_offset_m < o.start_m + o.length_m + reach
+            x1 + s.x_offset_m > o.start_m - reach
+                && x0 + s.x_offset_m < o.start_m + o.length_m + reach
         })
     })
 }
@@ -268,7 +320,15 @@ struct Recorder {
 impl Recorder {
     /// Record sample k from a full state (contact evaluated when needed).
     #[inline]
-    fn sample_full(&mut self, model: &TruckModel, k: usize, t: f64, y: &State, accel: f64, contact: bool) {
+    fn sample_full(
+        &mut self,
+        model: &TruckModel,
+        k: usize,
+        t: f64,
+        y: &State,
+        accel: f64,
+        contact: bool,
+    ) {
         self.accel[k] = accel;
         let w = model.wheel_displacements_m(y);
         for i in 0..4 {

@@ -21,11 +21,17 @@ pub const MAX_SHAPE_COEFFICIENTS: usize = 6;
 /// A shape-factor polynomial in ascending powers (a0 + a1 r + ... + a5 r⁵), clamped to [0, 1]
 /// when evaluated [conv §3]. Stored zero-padded in a fixed array: it is evaluated eight times
 /// per right-hand side.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub struct ShapeFactor {
     c: [f64; MAX_SHAPE_COEFFICIENTS],
     len: usize,
     kinks: [f64; 4],
+}
+
+impl PartialEq for ShapeFactor {
+    fn eq(&self, other: &Self) -> bool {
+        self.coefficients() == other.coefficients()
+    }
 }
 
 impl ShapeFactor {
@@ -208,7 +214,11 @@ impl ContactTire {
         let Some(ob) = obstacle else {
             let lf = self.flat_factor;
             return ContactState {
-                elastic_n: if delta > 0.0 { lf * self.law.force_n(delta) } else { 0.0 },
+                elastic_n: if delta > 0.0 {
+                    lf * self.law.force_n(delta)
+                } else {
+                    0.0
+                },
                 upper_ratio: 0.0,
                 lower_ratio: 1.0,
                 upper_factor: self.upper.eval(0.0),
@@ -303,14 +313,17 @@ mod tests {
                 } else {
                     1.0
                 };
-                assert!((lower_ratio(x, lg, l, d) - src).abs() < 1e-12, "x={x} L={lg}");
+                assert!(
+                    (lower_ratio(x, lg, l, d) - src).abs() < 1e-12,
+                    "x={x} L={lg}"
+                );
             }
         }
     }
 
     #[test]
     fn ratios_are_continuous_and_bounded() {
-        let mut prev = None;
+        let mut prev: Option<(f64, f64)> = None;
         for i in 0..=20000 {
             let x = -0.5 + i as f64 * 1e-4;
             let rh = upper_ratio(x, 0.24, 0.15);

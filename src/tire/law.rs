@@ -142,8 +142,11 @@ impl LoadLawSpec {
 
     /// Resolve to a validated SI law.
     pub fn resolve(&self) -> Result<LoadLaw, InputError> {
-        let cm = self.c1_n_per_cm.is_some() || self.c2_n_per_cm2.is_some() || self.c3_n_per_cm3.is_some();
-        let si = self.c1_n_per_m.is_some() || self.c2_n_per_m2.is_some() || self.c3_n_per_m3.is_some();
+        let cm = self.c1_n_per_cm.is_some()
+            || self.c2_n_per_cm2.is_some()
+            || self.c3_n_per_cm3.is_some();
+        let si =
+            self.c1_n_per_m.is_some() || self.c2_n_per_m2.is_some() || self.c3_n_per_m3.is_some();
         let law = match (cm, si) {
             (true, true) => {
                 return Err(InputError::new(

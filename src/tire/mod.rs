@@ -239,7 +239,11 @@ impl TireSpec {
     pub fn resolve(&self) -> Result<Tire, InputError> {
         let radius_m = require_positive("radius_m", self.radius_m)?;
         if radius_m > 2.0 {
-            return Err(InputError::new("radius_m", radius_m, "must be <= 2 m for a forklift wheel"));
+            return Err(InputError::new(
+                "radius_m",
+                radius_m,
+                "must be <= 2 m for a forklift wheel",
+            ));
         }
         let shock = require_nonnegative("shock_advance_m", self.shock_advance_m)?;
         if shock >= radius_m {
@@ -337,7 +341,10 @@ mod tests {
         let e = TireSet::from_toml(&bad).unwrap_err();
         assert_eq!(e.field, "front.radius_m");
         let bad = good.replacen("radius_m = 0.34", "radius_m = nan", 1);
-        assert!(TireSet::from_toml(&bad).unwrap_err().to_string().contains("finite"));
+        assert!(TireSet::from_toml(&bad)
+            .unwrap_err()
+            .to_string()
+            .contains("finite"));
         let bad = good.replacen("c1_n_per_cm = 5788.0", "c1_n_per_cm = -5.0", 1);
         let e = TireSet::from_toml(&bad).unwrap_err();
         assert_eq!(e.field, "front.law.c1_n_per_cm", "{e}");

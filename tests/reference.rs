@@ -1,0 +1,178 @@
+//! Layered checks against the independent reference implementation of the model conventions
+//! (`shared/model-conventions.md` §1, §8) and against the report's own statements.
+
+use tirelab::criteria::GammaRmsSettings;
+use tirelab::road::Course;
+use tirelab::sim::{simulate, SimParams};
+use tirelab::tire::TireSet;
+use tirelab::truck::{default_speeds, Truck};
+use tirelab::vehicle::Vehicle;
+
+fn truck(name: &str) -> Truck {
+    Truck::new(Vehicle::fd20(), TireSet::builtin(name).unwrap()).unwrap()
+}
+
+fn sweep(t: &Truck) -> tirelab::SweepResult {
+    t.sweep(
+        &default_speeds(),
+        &SimParams::default(),
+        &GammaRmsSettings::default(),
+    )
+    .unwrap()
+}
+
+/// [conv §1]: pneumatic wheel loads FL 8673, FR 7452, RL 9246, RR 8180 N (tolerance 0.5 %),
+/// the loads sum to m g (1e-9 relative), and the pose of [conv §8].
+#[test]
+fn static_equilibrium_matches_the_conventions() {
+    let eq = truck("pneumatic").equilibrium().unwrap();
+    let reference = [8673.0, 7452.0, 9246.0, 8180.0];
+    for (got, want) in eq.wheel_loads_n.iter().zip(reference) {
+        assert!((got / want - 1.0).abs() < 0.005, "load {got} vs {want}");
+    }
+    let w = Vehicle::fd20().weight_n();
+    let sum: f64 = eq.wheel_loads_n.iter().sum();
+    assert!((sum / w - 1.0).abs() < 1e-9, "sum {sum} vs m g {w}");
+    // Pose, to the digits the conventions print.
+    assert!(
+        (eq.heave_m * 1e3 + 12.83).abs() < 0.01,
+        "heave {}",
+        eq.heave_m * 1e3
+    );
+    assert!(
+        (eq.pitch_rad * 1e3 - 1.159).abs() < 0.001,
+        "pitch {}",
+        eq.pitch_rad * 1e3
+    );
+    assert!(
+        (eq.roll_rad * 1e3 + 1.621).abs() < 0.001,
+        "roll {}",
+        eq.roll_rad * 1e3
+    );
+    let defl = [1.256, 1.099, 1.448, 1.295];
+    for (got, want) in eq.deflections_m.iter().zip(defl) {
+        assert!(
+            (got * 100.0 - want).abs() < 0.001,
+            "deflection {} vs {want}",
+            got * 100.0
+        );
+    }
+}
+
+/// [conv §8] per-speed γRMS of the pneumatic set, each within 3 %.
+#[test]
+fn pneumatic_sweep_matches_the_reference_table() {
+    let reference = [
+        0.813, 0.660, 1.396, 2.771, 3.660, 4.394, 3.289, 4.403, 4.549, 3.028, 2.635, 3.532, 4.132,
+        4.129,
+    ];
+    let s = sweep(&truck("pneumatic"));
+    for ((v, got), want) in s.speeds_kmh.iter().zip(&s.gamma_rms_ms2).zip(reference) {
+        assert!((got / want - 1.0).abs() < 0.03, "{v} km/h: {got} vs {want}");
+    }
+    assert_eq!(s.critical_speed_kmh, 10.0);
+}
+
+/// [conv §8] mean γRMS of the three built-in sets within 1 %, and their critical speeds.
+#[test]
+fn mean_gamma_rms_of_the_three_sets() {
+    for (name, mean, critical) in [
+        ("pneumatic", 3.099, 10.0),
+        ("solid", 3.435, 12.0),
+        ("mixed", 2.828, 11.0),
+    ] {
+        let s = sweep(&truck(name));
+        assert!(
+            (s.mean_gamma_rms_ms2 / mean - 1.0).abs() < 0.01,
+            "{name}: mean {} vs {mean}",
+            s.mean_gamma_rms_ms2
+        );
+        assert_eq!(s.critical_speed_kmh, critical, "{name}");
+    }
+}
+
+/// [R §III-3]: "considering the overall range of speeds, the best behaviour was achieved with
+/// mixed tires" — reproduced on the mean.
+#[test]
+fn mixed_has_the_lowest_mean() {
+    let m = |n| sweep(&truck(n)).mean_gamma_rms_ms2;
+    let (p, s, x) = (m("pneumatic"), m("solid"), m("mixed"));
+    assert!(x < p && x < s, "mixed {x}, pneumatic {p}, solid {s}");
+}
+
+/// [R §V-2]: damping "has a real effect on the vibration reduction for each value of the
+/// velocity": 1000 > 1600 > 3000 > 5000 N s/m at every speed; the means of [conv §8] within 1 %.
+#[test]
+fn more_damping_lowers_gamma_rms_at_every_speed() {
+    let base = TireSet::builtin("pneumatic").unwrap();
+    let mut prev: Option<Vec<f64>> = None;
+    for (c, mean) in [
+        (1000.0, 3.536),
+        (1600.0, 3.099),
+        (3000.0, 2.399),
+        (5000.0, 1.848),
+    ] {
+        let t = Truck::new(Vehicle::fd20(), base.clone().with_damping(c, c)).unwrap();
+        let s = sweep(&t);
+        assert!(
+            (s.mean_gamma_rms_ms2 / mean - 1.0).abs() < 0.01,
+            "C = {c}: {}",
+            s.mean_gamma_rms_ms2
+        );
+        if let Some(p) = &prev {
+            for (i, (lo, hi)) in s.gamma_rms_ms2.iter().zip(p).enumerate() {
+                assert!(lo < hi, "C = {c} at {} km/h: {lo} !< {hi}", s.speeds_kmh[i]);
+            }
+        }
+        prev = Some(s.gamma_rms_ms2);
+    }
+}
+
+/// With no obstacle the truck, started at its static equilibrium, stays there: the seat
+/// acceleration is zero to round-off over the whole record, integrated from t = 0 (no
+/// rest-phase skipping).
+#[test]
+fn flat_road_gives_zero_acceleration() {
+    let t = truck("pneumatic");
+    let eq = t.equilibrium().unwrap();
+    for v in [2.0, 10.0, 15.0] {
+        let model = t.model(&Course::flat(), v);
+        let params = SimParams {
+            skip_rest: false,
+            ..Default::default()
+        };
+        let r = simulate(&model, &eq, &params).unwrap();
+        assert_eq!(r.integration_start_s, 0.0);
+        assert!(r.stats.steps > 10);
+        let peak = r.seat_accel_ms2.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+        assert!(peak < 1e-9, "{v} km/h: peak {peak}");
+        for i in 0..4 {
+            assert!((r.max_deflection_m[i] - eq.deflections_m[i]).abs() < 1e-12);
+        }
+    }
+}
+
+/// Skipping the rest phase is exact: same γRMS as integrating from t = 0, up to the
+/// integrator's own error (a different step sequence; 0.02 %, well inside the 0.1 % budget).
+#[test]
+fn skipping_the_rest_phase_changes_nothing() {
+    let t = truck("mixed");
+    let eq = t.equilibrium().unwrap();
+    for v in [3.0, 12.0] {
+        let model = t.model(&Course::single_obstacle(), v);
+        let g = |skip| {
+            let r = simulate(
+                &model,
+                &eq,
+                &SimParams {
+                    skip_rest: skip,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            tirelab::criteria::gamma_rms(&r.seat_accel_ms2, r.dt_s, &GammaRmsSettings::default()).0
+        };
+        let (a, b) = (g(true), g(false));
+        assert!((a / b - 1.0).abs() < 2e-4, "{v} km/h: {a} vs {b}");
+    }
+}
