@@ -44,15 +44,33 @@ fn benches(c: &mut Criterion) {
         b.iter(|| t.gamma_rms(&eq, black_box(10.0), &p, &g).unwrap().0)
     });
     for threads in [1usize, 2] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         c.bench_function(&format!("14-speed sweep, {threads} thread(s)"), |b| {
-            b.iter(|| pool.install(|| t.sweep(black_box(&speeds), &p, &g).unwrap().mean_gamma_rms_ms2))
+            b.iter(|| {
+                pool.install(|| {
+                    t.sweep(black_box(&speeds), &p, &g)
+                        .unwrap()
+                        .mean_gamma_rms_ms2
+                })
+            })
         });
     }
     let full = SimParams::default();
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
     c.bench_function("14-speed sweep with contact statistics, 1 thread", |b| {
-        b.iter(|| pool.install(|| t.sweep(black_box(&speeds), &full, &g).unwrap().mean_gamma_rms_ms2))
+        b.iter(|| {
+            pool.install(|| {
+                t.sweep(black_box(&speeds), &full, &g)
+                    .unwrap()
+                    .mean_gamma_rms_ms2
+            })
+        })
     });
 
     let model = t.model(&Course::single_obstacle(), 10.0);

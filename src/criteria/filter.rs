@@ -165,10 +165,23 @@ impl Cascade {
             ext.push(2.0 * x[n - 1] - x[n - 1 - i]);
         }
         self.filter(&mut ext);
-        ext.reverse();
-        self.filter(&mut ext);
-        ext.reverse();
-        ext[pad..pad + n].to_vec()
+        self.filter_reverse(&mut ext);
+        ext.truncate(pad + n);
+        ext.drain(..pad);
+        ext
+    }
+
+    /// Causal filtering of the time-reversed signal, in place (last sample first).
+    fn filter_reverse(&self, x: &mut [f64]) {
+        let x0 = x.last().copied().unwrap_or(0.0);
+        let mut dc = x0;
+        for s in &self.sections {
+            let mut z = s.steady_state(dc);
+            dc *= s.dc_gain();
+            for v in x.iter_mut().rev() {
+                *v = s.step(&mut z, *v);
+            }
+        }
     }
 }
 

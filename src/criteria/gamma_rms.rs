@@ -47,24 +47,28 @@ pub fn max_moving_rms(a: &[f64], dt_s: f64, window_s: f64) -> WindowMax {
         };
     }
     let w = ((window_s / dt_s).round() as usize).clamp(1, n - 1);
-    let seg = |k: usize| 0.5 * (a[k] * a[k] + a[k + 1] * a[k + 1]) * dt_s;
-    let mut sum: f64 = (0..w).map(seg).sum();
-    let mut best = sum;
+    // Trapezoid over samples k..=k+w: Σ a_j² − (a_k² + a_{k+w}²)/2, from prefix sums of a².
+    // Window sums are differences of prefix sums of ~1e4..1e5 positive terms: the rounding
+    // error is ~n ε relative to the total, far below the 1e-6 the criterion needs.
+    let mut prefix = Vec::with_capacity(n + 1);
+    let mut acc = 0.0;
+    prefix.push(0.0);
+    for &v in a {
+        acc += v * v;
+        prefix.push(acc);
+    }
+    let mut best = f64::NEG_INFINITY;
     let mut best_k = 0;
-    for k in 1..n - w {
-        sum += seg(k + w - 1) - seg(k - 1);
-        // Re-anchor every 4096 slides so rounding cannot drift.
-        if k % 4096 == 0 {
-            sum = (k..k + w).map(seg).sum();
-        }
-        if sum > best {
-            best = sum;
+    for k in 0..n - w {
+        let s = prefix[k + w + 1] - prefix[k] - 0.5 * (a[k] * a[k] + a[k + w] * a[k + w]);
+        if s > best {
+            best = s;
             best_k = k;
         }
     }
     let t = w as f64 * dt_s;
     WindowMax {
-        value: (best.max(0.0) / t).sqrt(),
+        value: (best.max(0.0) * dt_s / t).sqrt(),
         window_start_s: best_k as f64 * dt_s,
     }
 }

@@ -139,6 +139,19 @@ pub enum IntegrationError {
     StepTooSmall { time_s: f64, step_s: f64 },
 }
 
+/// `y + h Σ c_j k_j`, component-wise as one expression (vectorises; no re-loads per term).
+macro_rules! comb {
+    ($y:expr, $h:expr; $($c:expr, $k:expr);+) => {{
+        let y = &$y;
+        let h = $h;
+        let mut out = [0.0; N];
+        for i in 0..N {
+            out[i] = y[i] + h * (0.0 $(+ $c * $k[i])+);
+        }
+        out
+    }};
+}
+
 #[inline(always)]
 fn axpy<const N: usize>(y: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f64; N] {
     let mut out = *y;
@@ -237,7 +250,11 @@ impl<const N: usize> Dense<N> {
 /// Evaluate an ascending power-basis polynomial.
 #[inline(always)]
 pub fn horner<const M: usize>(p: &[f64; M], x: f64) -> f64 {
-    p.iter().rev().fold(0.0, |acc, &c| acc * x + c)
+    let mut acc = 0.0;
+    for i in (0..M).rev() {
+        acc = acc * x + p[i];
+    }
+    acc
 }
 
 /// Integrate from `(t_start, y0)` to `t_end`, calling `on_step` with the dense output of each
@@ -482,27 +499,13 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
         if t + 1.01 * h >= t_end {
             h = t_end - t;
         }
-        let k2 = sys.rhs(t + C2 * h, &axpy(&y, h, &[(A21, &k1)]));
-        let k3 = sys.rhs(t + C3 * h, &axpy(&y, h, &[(A31, &k1), (A32, &k2)]));
-        let k4 = sys.rhs(
-            t + C4 * h,
-            &axpy(&y, h, &[(A41, &k1), (A42, &k2), (A43, &k3)]),
-        );
-        let k5 = sys.rhs(
-            t + C5 * h,
-            &axpy(&y, h, &[(A51, &k1), (A52, &k2), (A53, &k3), (A54, &k4)]),
-        );
-        let ys = axpy(
-            &y,
-            h,
-            &[(A61, &k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)],
-        );
+        let k2 = sys.rhs(t + C2 * h, &comb!(y, h; A21, k1));
+        let k3 = sys.rhs(t + C3 * h, &comb!(y, h; A31, k1; A32, k2));
+        let k4 = sys.rhs(t + C4 * h, &comb!(y, h; A41, k1; A42, k2; A43, k3));
+        let k5 = sys.rhs(t + C5 * h, &comb!(y, h; A51, k1; A52, k2; A53, k3; A54, k4));
+        let ys = comb!(y, h; A61, k1; A62, k2; A63, k3; A64, k4; A65, k5);
         let k6 = sys.rhs(t + h, &ys);
-        let y1 = axpy(
-            &y,
-            h,
-            &[(A71, &k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)],
-        );
+        let y1 = comb!(y, h; A71, k1; A73, k3; A74, k4; A75, k5; A76, k6);
         let t1 = t + h;
         let k7 = sys.rhs(t1, &y1);
         st.rhs_evals += 6;
@@ -623,7 +626,7 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
                     sys.switches(t, &y, &mut g0);
                 } else {
                     // g1 was evaluated at this very point when the step was checked.
-                    g0 = g1;
+                    std::mem::swap(&mut g0, &mut g1);
                 }
             }
             facold = err.max(1e-4);

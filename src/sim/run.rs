@@ -226,19 +226,30 @@ fn run(
                     [0, 1, 2, 3, 4].map(|j| [pw[0][j], pw[1][j], pw[2][j], pw[3][j]]);
                 let mut hi = rec.max_d;
                 let mut lo = rec.min_d;
-                while k < count && grid.time(k) <= t1 + tol {
-                    let th = ((grid.time(k) - d.t0) / d.h).clamp(0.0, 1.0);
-                    rec.accel[k] = horner(&pa, th);
+                // Samples k..k_end lie in this step; θ advances by dt / h per sample.
+                let k_end = (((t1 + tol - grid.t0) / grid.dt).floor() as usize + 1).min(count);
+                let dth = grid.dt / d.h;
+                let th0 = (grid.time(k) - d.t0) / d.h;
+                let mut air = [0usize; 4];
+                for (j, kk) in (k..k_end).enumerate() {
+                    let th = (th0 + j as f64 * dth).min(1.0);
+                    rec.accel[kk] = ((pa[3] * th + pa[2]) * th + pa[1]) * th + pa[0];
                     for i in 0..4 {
                         let defl =
                             -((((pw[4][i] * th + pw[3][i]) * th + pw[2][i]) * th + pw[1][i]) * th
                                 + pw[0][i]);
-                        hi[i] = hi[i].max(defl);
-                        lo[i] = lo[i].min(defl);
+                        // Plain comparisons: the values are finite (checked per step).
+                        hi[i] = if defl > hi[i] { defl } else { hi[i] };
+                        lo[i] = if defl < lo[i] { defl } else { lo[i] };
                         // Far from obstacles the tire touches iff it is deflected.
-                        rec.air[i] += usize::from(defl <= 0.0);
+                        air[i] += usize::from(defl <= 0.0);
                     }
-                    k += 1;
+                }
+                k = k_end.max(k);
+                if contact_stats {
+                    for i in 0..4 {
+                        rec.air[i] += air[i];
+                    }
                 }
                 rec.max_d = hi;
                 rec.min_d = lo;
