@@ -65,8 +65,14 @@ impl ShapeFactor {
     /// Unclamped polynomial value.
     #[inline(always)]
     pub fn raw(&self, r: f64) -> f64 {
+        // Estrin's scheme: three independent pairs, so the latency is three multiply-adds
+        // rather than five (this sits on the critical path of every contact evaluation).
         let c = &self.c;
-        c[0] + r * (c[1] + r * (c[2] + r * (c[3] + r * (c[4] + r * c[5]))))
+        let r2 = r * r;
+        let lo = c[0] + r * c[1];
+        let mid = c[2] + r * c[3];
+        let hi = c[4] + r * c[5];
+        lo + r2 * (mid + r2 * hi)
     }
 
     /// Clamped value in [0, 1].
@@ -232,15 +238,20 @@ impl ContactTire {
         // Ground part.
         let lg = print_length_m(r, z_m);
         let rb = lower_ratio(x_m, lg, l, self.shock_advance_m);
-        let pb = self.lower.eval(rb);
+        // A print wholly clear of the virtual obstacle has ratio exactly 1: P_b(1) is cached.
+        let pb = if rb == 1.0 {
+            self.flat_factor
+        } else {
+            self.lower.eval(rb)
+        };
         if delta > 0.0 {
             f += pb * self.law.force_n(delta);
         }
-        // Obstacle-top part.
+        // Obstacle-top part. Off the obstacle r_h = 0 exactly and P_h(0) = 0 (validated).
         let lo = print_length_m(r, z_m - h);
         let rh = upper_ratio(x_m, lo, l);
-        let ph = self.upper.eval(rh);
-        if delta_o > 0.0 {
+        let ph = if rh == 0.0 { 0.0 } else { self.upper.eval(rh) };
+        if delta_o > 0.0 && ph > 0.0 {
             f += ph * self.law.force_n(delta_o);
         }
         ContactState {
