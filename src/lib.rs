@@ -8,6 +8,19 @@
 //! Data flows one way: vehicle + tire set ([`vehicle`], [`tire`]) → model and static
 //! equilibrium ([`sim`]) → time integration → seat acceleration → criteria ([`criteria`]) →
 //! sweeps ([`truck`]) → output ([`output`], [`plot`]).
+//!
+//! ```
+//! use tirelab::{criteria::GammaRmsSettings, sim::SimParams, tire::TireSet, truck, vehicle::Vehicle, Truck};
+//!
+//! // The report's reference truck on its pneumatic tires, swept over 2..15 km/h.
+//! let truck = Truck::new(Vehicle::fd20(), TireSet::builtin("pneumatic").unwrap()).unwrap();
+//! let sweep = truck
+//!     .sweep(&truck::default_speeds(), &SimParams::default(), &GammaRmsSettings::default())
+//!     .unwrap();
+//! // Mean γRMS over the 14 speeds: 3.099 m/s² in the independent reference (conventions §8).
+//! assert!((sweep.mean_gamma_rms_ms2 - 3.099).abs() < 0.01 * 3.099);
+//! assert_eq!(sweep.critical_speed_kmh, 10.0);
+//! ```
 
 // Numerical kernels index several fixed-size arrays (state, stages, wheels) in one loop;
 // the index form is the clearer one there.
