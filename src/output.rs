@@ -177,41 +177,27 @@ pub fn simulate_table(r: &SimulateReport) -> String {
         "{} at {} km/h over one 1 x 15 cm obstacle (damping {} / {} N s/m)\n",
         r.tire, c.speed_kmh, r.damping_n_s_per_m[0], r.damping_n_s_per_m[1]
     );
-    let _ = writeln!(
-        s,
-        "  γRMS (max 1-s RMS, 10 Hz low-pass)  {:>10.4} m/s²   (window from {:.3} s)",
-        c.gamma_rms_ms2, c.gamma_window_start_s
-    );
-    let _ = writeln!(
-        s,
-        "  ISO 2631-1 Wk a_w                   {:>10.4} m/s²",
-        c.weighted.aw_ms2
-    );
-    let _ = writeln!(
-        s,
-        "  MTVV                                {:>10.4} m/s²",
-        c.weighted.mtvv_ms2
-    );
-    let _ = writeln!(
-        s,
-        "  VDV                                 {:>10.4} m/s^1.75",
-        c.weighted.vdv_ms175
-    );
-    let _ = writeln!(
-        s,
-        "  crest factor                        {:>10.3}",
-        c.weighted.crest_factor
-    );
-    let _ = writeln!(
-        s,
-        "  peak |raw seat acceleration|        {:>10.4} m/s²",
-        c.peak_accel_ms2
-    );
-    let _ = writeln!(
-        s,
-        "  EN 13059 a_w (10 km/h, 2 obstacles) {:>10.4} m/s²",
-        r.en13059.aw_ms2
-    );
+    let rows: [(&str, f64, &str); 7] = [
+        (
+            "γRMS (max 1-s RMS, 10 Hz low-pass)",
+            c.gamma_rms_ms2,
+            "m/s²",
+        ),
+        ("ISO 2631-1 Wk a_w", c.weighted.aw_ms2, "m/s²"),
+        ("MTVV", c.weighted.mtvv_ms2, "m/s²"),
+        ("VDV", c.weighted.vdv_ms175, "m/s^1.75"),
+        ("crest factor", c.weighted.crest_factor, ""),
+        ("peak |raw seat acceleration|", c.peak_accel_ms2, "m/s²"),
+        (
+            "EN 13059 a_w (10 km/h, 2 obstacles)",
+            r.en13059.aw_ms2,
+            "m/s²",
+        ),
+    ];
+    for (label, value, unit) in rows {
+        let _ = writeln!(s, "  {label:<36}{value:>10.4} {unit}");
+    }
+    let _ = writeln!(s, "  γRMS window starts at {:.3} s", c.gamma_window_start_s);
     let _ = writeln!(s, "  wheel  max deflection  min deflection  time in air");
     for (i, w) in Wheel::ALL.iter().enumerate() {
         let air = c
