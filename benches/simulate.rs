@@ -73,6 +73,24 @@ fn benches(c: &mut Criterion) {
         })
     });
 
+    // Issue #3: the whole chapter 5 (24 configurations x 14 speeds + 24 EN 13059 runs).
+    let study = tirelab::study::Study::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/chapter5.toml"
+    )))
+    .unwrap();
+    let opts = tirelab::study::run::RunOptions::default();
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        c.bench_function(
+            &format!("chapter-5 study (360 runs), {threads} thread(s)"),
+            |b| b.iter(|| pool.install(|| tirelab::study::run::run(&study, &opts).unwrap().runs)),
+        );
+    }
+
     let model = t.model(&Course::single_obstacle(), 10.0);
     let y = eq.state();
     c.bench_function("RHS call, crossing the obstacle", |b| {

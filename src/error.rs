@@ -120,6 +120,9 @@ pub enum Error {
     },
     #[error("plot {path}: {reason}")]
     Plot { path: PathBuf, reason: String },
+    /// A simulation of a batch (study) failed; `context` names the file and the variant.
+    #[error("{context}: {error}")]
+    Run { context: String, error: SimError },
 }
 
 impl Error {

@@ -39,6 +39,8 @@ enum Cmd {
     Sweep(SweepArgs),
     /// Static equilibrium and the heave / pitch / roll modes of the linearised truck.
     Modes(ModesArgs),
+    /// Run a study file (a base configuration and variants) and write its report.
+    Study(StudyArgs),
     /// Built-in tire sets.
     #[command(subcommand)]
     Tire(TireCmd),
@@ -168,6 +170,27 @@ struct SweepArgs {
 }
 
 #[derive(Args)]
+struct StudyArgs {
+    /// The study file (TOML).
+    #[arg(required_unless_present = "list")]
+    file: Option<PathBuf>,
+    /// Validate the study file (and every file it names) without running it.
+    #[arg(long, conflicts_with = "list")]
+    check: bool,
+    /// List the study files of a folder.
+    #[arg(long, value_name = "DIR", num_args = 0..=1, default_missing_value = "studies")]
+    list: Option<PathBuf>,
+    /// Output folder (default: results/<study name>/).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    #[command(flatten)]
+    num: NumArgs,
+}
+
+#[derive(Args)]
 struct ModesArgs {
     /// Tire set: pneumatic, solid, mixed or a tire-set TOML file.
     #[arg(long, default_value = "pneumatic")]
@@ -220,6 +243,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             Ok(())
         }
         Cmd::Modes(a) => modes(a),
+        Cmd::Study(a) => study(a),
         Cmd::Simulate(a) => simulate(a),
         Cmd::Sweep(a) => sweep(a),
     }
@@ -318,6 +342,68 @@ fn emit(text: &str, out: Option<&PathBuf>) -> Result<(), Error> {
     }
 }
 
+fn study(a: StudyArgs) -> Result<(), Error> {
+    if let Some(dir) = &a.list {
+        for (path, s) in tirelab::study::list(dir)? {
+            match s {
+                Ok(s) => println!(
+                    "{:<40} {:>3} configurations, {:>4} runs  {}",
+                    path.display(),
+                    s.configurations.len(),
+                    s.run_count(),
+                    s.description.lines().next().unwrap_or("")
+                ),
+                Err(e) => println!("{:<40} invalid: {e}", path.display()),
+            }
+        }
+        return Ok(());
+    }
+    let file = a.file.as_ref().expect("clap requires FILE unless --list");
+    let study = tirelab::study::Study::load(file)?;
+    if a.check {
+        println!(
+            "{}: valid: study {}, {} configurations, {} runs",
+            file.display(),
+            study.name,
+            study.configurations.len(),
+            study.run_count()
+        );
+        return Ok(());
+    }
+    let opts = tirelab::study::run::RunOptions {
+        sim: SimParams {
+            contact_stats: false,
+            ..sim_params(&a.num, false)?
+        },
+        progress: !a.quiet,
+        ..Default::default()
+    };
+    let (res, _) = with_pool(a.num.threads, || tirelab::study::run::run(&study, &opts))?;
+    let res = res?;
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("results").join(&study.name));
+    let files = tirelab::report::write_study(&study, &res, &dir)?;
+    let agree = res.statements.iter().filter(|s| s.agrees).count();
+    println!(
+        "study {}: {} runs in {:.3} s on {} threads; {} files in {}",
+        study.name,
+        res.runs,
+        res.timing.wall_time_s,
+        res.timing.threads,
+        files.len(),
+        dir.display()
+    );
+    if !res.statements.is_empty() {
+        println!(
+            "  {agree} of {} statements of the report agree (see report.md)",
+            res.statements.len()
+        );
+    }
+    Ok(())
+}
+
 fn modes(a: ModesArgs) -> Result<(), Error> {
     let truck = build_truck(&a.tire, &a.truck)?;
     let m = truck.modes()?;
@@ -389,14 +475,14 @@ fn simulate(a: SimulateArgs) -> Result<(), Error> {
         let t: Vec<f64> = (0..run.response.seat_accel_ms2.len())
             .map(|k| k as f64 * dt)
             .collect();
-        let accel = Chart {
-            title: format!(
+        let accel = Chart::new(
+            format!(
                 "{} at {} km/h: seat-base vertical acceleration",
                 truck.tires.name, speed
             ),
-            x_label: "time (s)".into(),
-            y_label: "acceleration (m/s²)".into(),
-            series: vec![
+            "time (s)",
+            "acceleration (m/s²)",
+            vec![
                 Series {
                     label: "raw".into(),
                     x: t.clone(),
@@ -410,12 +496,12 @@ fn simulate(a: SimulateArgs) -> Result<(), Error> {
                     markers: false,
                 },
             ],
-        };
-        let defl = Chart {
-            title: "tire deflection (R − z)".into(),
-            x_label: "time (s)".into(),
-            y_label: "deflection (cm)".into(),
-            series: Wheel::ALL
+        );
+        let defl = Chart::new(
+            "tire deflection (R − z)",
+            "time (s)",
+            "deflection (cm)",
+            Wheel::ALL
                 .iter()
                 .enumerate()
                 .map(|(i, wh)| Series {
@@ -425,7 +511,7 @@ fn simulate(a: SimulateArgs) -> Result<(), Error> {
                     markers: false,
                 })
                 .collect(),
-        };
+        );
         plot::draw(path, &[accel, defl])?;
     }
     Ok(())
@@ -486,11 +572,11 @@ fn sweep(a: SweepArgs) -> Result<(), Error> {
     };
     emit(&text, a.out.out.as_ref())?;
     if let Some(path) = &a.plot {
-        let chart = Chart {
-            title: "γRMS over one 1 x 15 cm obstacle (max 1-s RMS, 10 Hz low-pass)".into(),
-            x_label: "speed (km/h)".into(),
-            y_label: "γRMS (m/s²)".into(),
-            series: reports
+        let chart = Chart::new(
+            "γRMS over one 1 x 15 cm obstacle (max 1-s RMS, 10 Hz low-pass)",
+            "speed (km/h)",
+            "γRMS (m/s²)",
+            reports
                 .iter()
                 .map(|r| Series {
                     label: format!("{} (mean {:.3})", r.sweep.tire, r.sweep.mean_gamma_rms_ms2),
@@ -499,7 +585,7 @@ fn sweep(a: SweepArgs) -> Result<(), Error> {
                     markers: true,
                 })
                 .collect(),
-        };
+        );
         plot::draw(path, &[chart])?;
         if a.out.out.is_some() || a.out.format == Format::Table {
             eprintln!("plot written to {}", path.display());

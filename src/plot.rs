@@ -25,6 +25,26 @@ pub struct Chart {
     pub x_label: String,
     pub y_label: String,
     pub series: Vec<Series>,
+    /// Category names for x = 0, 1, 2, ... (empty: a numeric x axis).
+    pub x_categories: Vec<String>,
+}
+
+impl Chart {
+    /// A chart with a numeric x axis.
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+        series: Vec<Series>,
+    ) -> Self {
+        Chart {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            series,
+            x_categories: vec![],
+        }
+    }
 }
 
 const PALETTE: [RGBColor; 8] = [
@@ -106,7 +126,12 @@ fn render<DB: DrawingBackend>(
     root.fill(&WHITE).map_err(err)?;
     let panels = root.split_evenly((charts.len().max(1), 1));
     for (chart, area) in charts.iter().zip(panels.iter()) {
-        let (x0, x1) = bounds(chart.series.iter().flat_map(|s| s.x.iter().copied()));
+        let cats = &chart.x_categories;
+        let (x0, x1) = if cats.is_empty() {
+            bounds(chart.series.iter().flat_map(|s| s.x.iter().copied()))
+        } else {
+            (-0.5, cats.len() as f64 - 0.5)
+        };
         let (y0, y1) = bounds(chart.series.iter().flat_map(|s| s.y.iter().copied()));
         let mut ctx = ChartBuilder::on(area)
             .caption(&chart.title, ("sans-serif", 20))
@@ -115,13 +140,23 @@ fn render<DB: DrawingBackend>(
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(err)?;
-        ctx.configure_mesh()
-            .x_desc(chart.x_label.as_str())
+        let fmt_cat = |x: &f64| {
+            let i = x.round();
+            if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < cats.len() {
+                cats[i as usize].clone()
+            } else {
+                String::new()
+            }
+        };
+        let mut mesh = ctx.configure_mesh();
+        mesh.x_desc(chart.x_label.as_str())
             .y_desc(chart.y_label.as_str())
             .label_style(("sans-serif", 14))
-            .axis_desc_style(("sans-serif", 16))
-            .draw()
-            .map_err(err)?;
+            .axis_desc_style(("sans-serif", 16));
+        if !cats.is_empty() {
+            mesh.x_labels(cats.len() + 1).x_label_formatter(&fmt_cat);
+        }
+        mesh.draw().map_err(err)?;
         for (i, s) in chart.series.iter().enumerate() {
             let color = PALETTE[i % PALETTE.len()];
             let pts: Vec<(f64, f64)> =

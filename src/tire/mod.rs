@@ -4,6 +4,7 @@
 
 pub mod contact;
 pub mod law;
+pub mod named;
 
 use std::path::Path;
 
