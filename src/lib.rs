@@ -26,8 +26,12 @@
 // the index form is the clearer one there.
 #![allow(clippy::needless_range_loop)]
 
+pub mod constraints;
 pub mod criteria;
+pub mod design;
 pub mod error;
+pub mod objective;
+pub mod optimise;
 pub mod output;
 pub mod plot;
 pub mod report;

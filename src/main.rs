@@ -186,6 +186,10 @@ struct StudyArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Optimisation studies: continue from the journals in the output folder (a killed run gives
+    /// the same result as an uninterrupted one).
+    #[arg(long)]
+    resume: bool,
     #[command(flatten)]
     num: NumArgs,
 }
@@ -343,15 +347,15 @@ fn emit(text: &str, out: Option<&PathBuf>) -> Result<(), Error> {
 }
 
 fn study(a: StudyArgs) -> Result<(), Error> {
+    use tirelab::study::AnyStudy;
     if let Some(dir) = &a.list {
         for (path, s) in tirelab::study::list(dir)? {
             match s {
                 Ok(s) => println!(
-                    "{:<40} {:>3} configurations, {:>4} runs  {}",
+                    "{:<40} {:<45} {}",
                     path.display(),
-                    s.configurations.len(),
-                    s.run_count(),
-                    s.description.lines().next().unwrap_or("")
+                    s.summary(),
+                    s.description().lines().next().unwrap_or("")
                 ),
                 Err(e) => println!("{:<40} invalid: {e}", path.display()),
             }
@@ -359,47 +363,77 @@ fn study(a: StudyArgs) -> Result<(), Error> {
         return Ok(());
     }
     let file = a.file.as_ref().expect("clap requires FILE unless --list");
-    let study = tirelab::study::Study::load(file)?;
+    let any = AnyStudy::load(file)?;
     if a.check {
         println!(
-            "{}: valid: study {}, {} configurations, {} runs",
+            "{}: valid: study {}, {}",
             file.display(),
-            study.name,
-            study.configurations.len(),
-            study.run_count()
+            any.name(),
+            any.summary()
         );
         return Ok(());
     }
-    let opts = tirelab::study::run::RunOptions {
-        sim: SimParams {
-            contact_stats: false,
-            ..sim_params(&a.num, false)?
-        },
-        progress: !a.quiet,
-        ..Default::default()
-    };
-    let (res, _) = with_pool(a.num.threads, || tirelab::study::run::run(&study, &opts))?;
-    let res = res?;
     let dir = a
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from("results").join(&study.name));
-    let files = tirelab::report::write_study(&study, &res, &dir)?;
-    let agree = res.statements.iter().filter(|s| s.agrees).count();
-    println!(
-        "study {}: {} runs in {:.3} s on {} threads; {} files in {}",
-        study.name,
-        res.runs,
-        res.timing.wall_time_s,
-        res.timing.threads,
-        files.len(),
-        dir.display()
-    );
-    if !res.statements.is_empty() {
-        println!(
-            "  {agree} of {} statements of the report agree (see report.md)",
-            res.statements.len()
-        );
+        .unwrap_or_else(|| PathBuf::from("results").join(any.name()));
+    match any {
+        AnyStudy::Parametric(study) => {
+            let opts = tirelab::study::run::RunOptions {
+                sim: SimParams {
+                    contact_stats: false,
+                    ..sim_params(&a.num, false)?
+                },
+                progress: !a.quiet,
+                ..Default::default()
+            };
+            let (res, _) = with_pool(a.num.threads, || tirelab::study::run::run(&study, &opts))?;
+            let res = res?;
+            let files = tirelab::report::write_study(&study, &res, &dir)?;
+            let agree = res.statements.iter().filter(|s| s.agrees).count();
+            println!(
+                "study {}: {} runs in {:.3} s on {} threads; {} files in {}",
+                study.name,
+                res.runs,
+                res.timing.wall_time_s,
+                res.timing.threads,
+                files.len(),
+                dir.display()
+            );
+            if !res.statements.is_empty() {
+                println!(
+                    "  {agree} of {} statements of the report agree (see report.md)",
+                    res.statements.len()
+                );
+            }
+        }
+        AnyStudy::Optimise(study) => {
+            let (res, _) = with_pool(a.num.threads, || {
+                tirelab::study::optimise::run(&study, &dir, a.resume, !a.quiet)
+            })?;
+            let (res, tires) = res?;
+            let files = tirelab::report::write_optimise(&res, &tires, &dir)?;
+            println!(
+                "study {}: {} optimisation runs in {:.2} s on {} threads; {} files in {}",
+                study.name,
+                res.runs.len(),
+                res.timing.wall_time_s,
+                res.timing.threads,
+                files.len(),
+                dir.display()
+            );
+            for r in &res.recommended {
+                println!(
+                    "  {:<28} mean γRMS {:.4} m/s² ({:+.1} % vs {}), {} evaluations -> {}",
+                    r.name,
+                    r.mean_gamma_rms_ms2,
+                    -r.improvement * 100.0,
+                    res.reference.name,
+                    r.evaluations,
+                    dir.join(&r.tire_file).display()
+                );
+            }
+        }
     }
     Ok(())
 }

@@ -26,7 +26,7 @@ fn every_shipped_study_validates() {
     assert!(!files.is_empty());
     for (p, s) in files {
         let s = s.unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-        assert!(!s.configurations.is_empty());
+        assert!(!s.summary().is_empty());
     }
     let o = tirelab(&["study", "--list", studies_dir().to_str().unwrap()]);
     assert!(o.status.success());

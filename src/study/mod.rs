@@ -5,6 +5,7 @@
 //! Errors name the file, the key and the value, e.g.
 //! `studies/x.toml: variants[3].law.c1_n_per_cm = -5: stiffness must be > 0`.
 
+pub mod optimise;
 pub mod run;
 pub mod schema;
 pub mod statements;
@@ -120,7 +121,7 @@ impl Study {
             return Err(InputError::new(
                 "kind",
                 &raw.kind,
-                "unknown study kind: expected \"parametric\"",
+                "unknown study kind: expected \"parametric\" or \"optimise\"",
             ));
         }
         let name = raw.name.trim().to_string();
@@ -337,7 +338,7 @@ fn as_input(e: Error, field: &str) -> InputError {
     }
 }
 
-fn parse_speed_value(v: &toml::Value, field: &str) -> Result<Vec<f64>, InputError> {
+pub(crate) fn parse_speed_value(v: &toml::Value, field: &str) -> Result<Vec<f64>, InputError> {
     match v {
         toml::Value::String(s) => parse_speeds(s).map_err(|e| InputError {
             field: field.into(),
@@ -531,8 +532,65 @@ fn apply(c: &RawConfig, tires: &mut TireSet, field: &str) -> Result<(), InputErr
     Ok(())
 }
 
+/// Any study file: parametric or optimisation.
+#[derive(Debug, Clone)]
+pub enum AnyStudy {
+    Parametric(Box<Study>),
+    Optimise(Box<optimise::OptimiseStudy>),
+}
+
+impl AnyStudy {
+    pub fn name(&self) -> &str {
+        match self {
+            AnyStudy::Parametric(s) => &s.name,
+            AnyStudy::Optimise(s) => &s.name,
+        }
+    }
+
+    pub fn description(&self) -> &str {
+        match self {
+            AnyStudy::Parametric(s) => &s.description,
+            AnyStudy::Optimise(s) => &s.raw.description,
+        }
+    }
+
+    /// One line on what a run does.
+    pub fn summary(&self) -> String {
+        match self {
+            AnyStudy::Parametric(s) => format!(
+                "{} configurations, {} runs",
+                s.configurations.len(),
+                s.run_count()
+            ),
+            AnyStudy::Optimise(s) => format!(
+                "{} optimisation runs, {} evaluations",
+                s.runs.len(),
+                s.evaluations()
+            ),
+        }
+    }
+
+    /// Read and validate a study file of either kind (dispatching on `kind`).
+    pub fn load(path: &Path) -> Result<AnyStudy, Error> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let src = path.display().to_string();
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let value: toml::Value = crate::toml_util::parse(&text).map_err(|e| e.in_source(&src))?;
+        if value.get("kind").and_then(|k| k.as_str()) == Some("optimise") {
+            let raw: optimise::RawOptimiseStudy =
+                crate::toml_util::parse(&text).map_err(|e| e.in_source(&src))?;
+            let mut s =
+                optimise::OptimiseStudy::validate(raw, dir).map_err(|e| e.in_source(&src))?;
+            s.path = Some(path.to_path_buf());
+            Ok(AnyStudy::Optimise(Box::new(s)))
+        } else {
+            Ok(AnyStudy::Parametric(Box::new(Study::load(path)?)))
+        }
+    }
+}
+
 /// A study file and the outcome of loading it.
-pub type Listed = (PathBuf, Result<Study, Error>);
+pub type Listed = (PathBuf, Result<AnyStudy, Error>);
 
 /// The study files of a folder (sorted), for `tirelab study --list`.
 pub fn list(dir: &Path) -> Result<Vec<Listed>, Error> {
@@ -545,7 +603,7 @@ pub fn list(dir: &Path) -> Result<Vec<Listed>, Error> {
     Ok(files
         .into_iter()
         .map(|p| {
-            let s = Study::load(&p);
+            let s = AnyStudy::load(&p);
             (p, s)
         })
         .collect())

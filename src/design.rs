@@ -1,0 +1,483 @@
+//! The design space of a tire optimisation: which physical quantities vary, their units and
+//! bounds, and the one map between the optimisers' normalised vector `x ∈ [0, 1]ⁿ` and physical
+//! tire laws (this module owns it; nothing else converts).
+//!
+//! Per axle the load law is `F(z) = c1 z + c2 z² + c3 z³` with z in cm and F in N (the report's
+//! form), and a viscous damping C in N s/m.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{require_finite, InputError};
+use crate::tire::LoadLaw;
+
+/// Polynomial family of the load law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Family {
+    /// c1 only.
+    Linear,
+    /// c1, c2.
+    Quadratic,
+    /// c1, c2, c3.
+    Cubic,
+}
+
+impl Family {
+    pub fn degree(self) -> usize {
+        match self {
+            Family::Linear => 1,
+            Family::Quadratic => 2,
+            Family::Cubic => 3,
+        }
+    }
+}
+
+/// Front/rear relation [R §V-1-2].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Split {
+    /// The same law and damping front and rear.
+    Same,
+    /// Independent front and rear laws and dampings.
+    Independent,
+    /// Rear law = front law × one split-ratio variable (the dampings stay the same).
+    Ratio,
+}
+
+/// A bound `[lo, hi]` or a fixed value.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum Range {
+    Free { lo: f64, hi: f64 },
+    Fixed(f64),
+}
+
+impl Range {
+    /// From a TOML value: a number (fixed) or `[lo, hi]`.
+    pub fn from_toml(v: &toml::Value, field: &str) -> Result<Range, InputError> {
+        let num = |x: &toml::Value, f: &str| -> Result<f64, InputError> {
+            match x {
+                toml::Value::Float(v) => require_finite(f, *v),
+                toml::Value::Integer(i) => Ok(*i as f64),
+                other => Err(InputError::new(f, other, "not a number")),
+            }
+        };
+        match v {
+            toml::Value::Array(a) if a.len() == 2 => {
+                let lo = num(&a[0], field)?;
+                let hi = num(&a[1], field)?;
+                if lo > hi {
+                    return Err(InputError::new(
+                        field,
+                        format!("[{lo}, {hi}]"),
+                        "lower bound > upper bound",
+                    ));
+                }
+                if lo == hi {
+                    return Ok(Range::Fixed(lo));
+                }
+                Ok(Range::Free { lo, hi })
+            }
+            toml::Value::Array(a) => Err(InputError::new(
+                field,
+                format!("{} values", a.len()),
+                "bounds are [lower, upper]",
+            )),
+            other => Ok(Range::Fixed(num(other, field)?)),
+        }
+    }
+}
+
+/// One variable of the normalised vector.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Variable {
+    pub name: String,
+    pub unit: &'static str,
+    pub lo: f64,
+    pub hi: f64,
+}
+
+/// Where a physical quantity comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum Source {
+    /// Normalised variable index.
+    Var(usize),
+    Fixed(f64),
+}
+
+/// The design space, validated.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignSpace {
+    pub family: Family,
+    pub split: Split,
+    /// Front law coefficients (N/cm, N/cm², N/cm³) and damping (N s/m).
+    pub front: [Source; 4],
+    /// Rear: in `Ratio` mode the rear law is front × ratio and these are unused for c1..c3.
+    pub rear: [Source; 4],
+    /// The split ratio (Ratio mode).
+    pub ratio: Option<Source>,
+    pub variables: Vec<Variable>,
+}
+
+/// Raw bounds of a design space (study file `design` table).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawDesign {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub family: Option<Family>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub split: Option<Split>,
+    /// Bounds `[lo, hi]` or a fixed value for each coefficient (report units) and the damping.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub c1_n_per_cm: Option<toml::Value>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub c2_n_per_cm2: Option<toml::Value>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub c3_n_per_cm3: Option<toml::Value>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_n_s_per_m: Option<toml::Value>,
+    /// Rear bounds in `independent` mode (default: the front ones).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rear_c1_n_per_cm: Option<toml::Value>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rear_c2_n_per_cm2: Option<toml::Value>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rear_c3_n_per_cm3: Option<toml::Value>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rear_damping_n_s_per_m: Option<toml::Value>,
+    /// `ratio` mode: bounds of rear/front.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub split_ratio: Option<toml::Value>,
+}
+
+impl RawDesign {
+    /// `self` with the keys of `over` replacing its own.
+    pub fn merged(&self, over: &RawDesign) -> RawDesign {
+        macro_rules! pick {
+            ($($f:ident),*) => { RawDesign { $($f: over.$f.clone().or_else(|| self.$f.clone())),* } };
+        }
+        pick!(
+            family,
+            split,
+            c1_n_per_cm,
+            c2_n_per_cm2,
+            c3_n_per_cm3,
+            damping_n_s_per_m,
+            rear_c1_n_per_cm,
+            rear_c2_n_per_cm2,
+            rear_c3_n_per_cm3,
+            rear_damping_n_s_per_m,
+            split_ratio
+        )
+    }
+
+    pub fn resolve(&self) -> Result<DesignSpace, InputError> {
+        let family = self.family.ok_or_else(|| {
+            InputError::new("design.family", "", "missing: linear, quadratic or cubic")
+        })?;
+        let split = self.split.unwrap_or(Split::Same);
+        let mut vars = vec![];
+        let mut take = |name: String,
+                        unit: &'static str,
+                        v: Option<&toml::Value>,
+                        default: Option<f64>,
+                        field: &str|
+         -> Result<Source, InputError> {
+            let r = match (v, default) {
+                (Some(v), _) => Range::from_toml(v, field)?,
+                (None, Some(d)) => Range::Fixed(d),
+                (None, None) => {
+                    return Err(InputError::new(
+                        field,
+                        "",
+                        "missing: give bounds [lower, upper] or a fixed value",
+                    ))
+                }
+            };
+            Ok(match r {
+                Range::Fixed(x) => Source::Fixed(x),
+                Range::Free { lo, hi } => {
+                    vars.push(Variable { name, unit, lo, hi });
+                    Source::Var(vars.len() - 1)
+                }
+            })
+        };
+        let deg = family.degree();
+        let coef = |i: usize| -> (&'static str, &'static str) {
+            [("c1", "N/cm"), ("c2", "N/cm²"), ("c3", "N/cm³")][i]
+        };
+        let front_vals = [&self.c1_n_per_cm, &self.c2_n_per_cm2, &self.c3_n_per_cm3];
+        let front_fields = [
+            "design.c1_n_per_cm",
+            "design.c2_n_per_cm2",
+            "design.c3_n_per_cm3",
+        ];
+        let prefix = if split == Split::Same { "" } else { "front " };
+        let mut front = [Source::Fixed(0.0); 4];
+        for i in 0..3 {
+            if i < deg {
+                let (n, u) = coef(i);
+                front[i] = take(
+                    format!("{prefix}{n}"),
+                    u,
+                    front_vals[i].as_ref(),
+                    None,
+                    front_fields[i],
+                )?;
+            } else if front_vals[i].is_some() {
+                return Err(InputError::new(
+                    front_fields[i],
+                    "",
+                    format!("not used by the {family:?} family (remove it)"),
+                ));
+            }
+        }
+        front[3] = take(
+            format!("{prefix}damping"),
+            "N s/m",
+            self.damping_n_s_per_m.as_ref(),
+            Some(1600.0),
+            "design.damping_n_s_per_m",
+        )?;
+        let mut rear = front;
+        let mut ratio = None;
+        match split {
+            Split::Same => {}
+            Split::Independent => {
+                let rv = [
+                    &self.rear_c1_n_per_cm,
+                    &self.rear_c2_n_per_cm2,
+                    &self.rear_c3_n_per_cm3,
+                ];
+                let rf = [
+                    "design.rear_c1_n_per_cm",
+                    "design.rear_c2_n_per_cm2",
+                    "design.rear_c3_n_per_cm3",
+                ];
+                for i in 0..deg {
+                    let (n, u) = coef(i);
+                    let v = rv[i].as_ref().or(front_vals[i].as_ref());
+                    rear[i] = take(format!("rear {n}"), u, v, None, rf[i])?;
+                }
+                let v = self
+                    .rear_damping_n_s_per_m
+                    .as_ref()
+                    .or(self.damping_n_s_per_m.as_ref());
+                rear[3] = take(
+                    "rear damping".into(),
+                    "N s/m",
+                    v,
+                    Some(1600.0),
+                    "design.rear_damping_n_s_per_m",
+                )?;
+            }
+            Split::Ratio => {
+                ratio = Some(take(
+                    "split ratio".into(),
+                    "rear/front",
+                    self.split_ratio.as_ref(),
+                    None,
+                    "design.split_ratio",
+                )?);
+            }
+        }
+        if split != Split::Independent {
+            for (k, v) in [
+                ("rear_c1_n_per_cm", &self.rear_c1_n_per_cm),
+                ("rear_c2_n_per_cm2", &self.rear_c2_n_per_cm2),
+                ("rear_c3_n_per_cm3", &self.rear_c3_n_per_cm3),
+                ("rear_damping_n_s_per_m", &self.rear_damping_n_s_per_m),
+            ] {
+                if v.is_some() {
+                    return Err(InputError::new(
+                        format!("design.{k}"),
+                        "",
+                        "only with split = \"independent\"",
+                    ));
+                }
+            }
+        }
+        if split != Split::Ratio && self.split_ratio.is_some() {
+            return Err(InputError::new(
+                "design.split_ratio",
+                "",
+                "only with split = \"ratio\"",
+            ));
+        }
+        if let Some(Source::Fixed(r)) = ratio {
+            if r <= 0.0 {
+                return Err(InputError::new(
+                    "design.split_ratio",
+                    r,
+                    "the split ratio must be > 0",
+                ));
+            }
+        }
+        if vars.is_empty() {
+            return Err(InputError::new(
+                "design",
+                "",
+                "empty design space: every variable is fixed",
+            ));
+        }
+        for v in &vars {
+            if v.name.contains("damping") && v.lo < 0.0 {
+                return Err(InputError::new(
+                    format!("design ({})", v.name),
+                    v.lo,
+                    "damping must be >= 0",
+                ));
+            }
+            if v.name.contains("ratio") && v.lo <= 0.0 {
+                return Err(InputError::new(
+                    "design.split_ratio",
+                    v.lo,
+                    "the split ratio must be > 0",
+                ));
+            }
+        }
+        Ok(DesignSpace {
+            family,
+            split,
+            front,
+            rear,
+            ratio,
+            variables: vars,
+        })
+    }
+}
+
+/// A decoded design: physical laws and dampings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Design {
+    /// Front law coefficients in the report's units (N/cm, N/cm², N/cm³).
+    pub front_cm: [f64; 3],
+    pub rear_cm: [f64; 3],
+    pub front_damping_n_s_per_m: f64,
+    pub rear_damping_n_s_per_m: f64,
+}
+
+impl Design {
+    pub fn front_law(&self) -> LoadLaw {
+        LoadLaw::from_cm(self.front_cm[0], self.front_cm[1], self.front_cm[2])
+    }
+    pub fn rear_law(&self) -> LoadLaw {
+        LoadLaw::from_cm(self.rear_cm[0], self.rear_cm[1], self.rear_cm[2])
+    }
+}
+
+impl DesignSpace {
+    pub fn dim(&self) -> usize {
+        self.variables.len()
+    }
+
+    fn value(&self, s: Source, x: &[f64]) -> f64 {
+        match s {
+            Source::Fixed(v) => v,
+            Source::Var(i) => {
+                let v = &self.variables[i];
+                v.lo + x[i] * (v.hi - v.lo)
+            }
+        }
+    }
+
+    /// The split ratio of `x` (1 outside `ratio` mode).
+    pub fn ratio_of(&self, x: &[f64]) -> f64 {
+        self.ratio.map_or(1.0, |s| self.value(s, x))
+    }
+
+    /// Physical design of a normalised point.
+    pub fn decode(&self, x: &[f64]) -> Design {
+        let f = [0, 1, 2].map(|i| self.value(self.front[i], x));
+        let r = match self.split {
+            Split::Ratio => {
+                let k = self.ratio_of(x);
+                f.map(|c| c * k)
+            }
+            _ => [0, 1, 2].map(|i| self.value(self.rear[i], x)),
+        };
+        Design {
+            front_cm: f,
+            rear_cm: r,
+            front_damping_n_s_per_m: self.value(self.front[3], x),
+            rear_damping_n_s_per_m: self.value(self.rear[3], x),
+        }
+    }
+
+    /// Affine map of a coefficient of one axle: `(constant, gradient over x)`; for the rear in
+    /// `ratio` mode at the given ratio.
+    pub fn coefficient_map(&self, rear: bool, j: usize, ratio: f64) -> (f64, Vec<f64>) {
+        let n = self.dim();
+        let src = if rear && self.split != Split::Ratio {
+            self.rear[j]
+        } else {
+            self.front[j]
+        };
+        let scale = if rear && self.split == Split::Ratio {
+            ratio
+        } else {
+            1.0
+        };
+        let mut g = vec![0.0; n];
+        let c = match src {
+            Source::Fixed(v) => v * scale,
+            Source::Var(i) => {
+                let v = &self.variables[i];
+                g[i] = (v.hi - v.lo) * scale;
+                v.lo * scale
+            }
+        };
+        (c, g)
+    }
+
+    /// Normalised point of physical values (for starting points), clamped to the box.
+    pub fn normalise(&self, name: &str, value: f64) -> Option<(usize, f64)> {
+        self.variables.iter().position(|v| v.name == name).map(|i| {
+            let v = &self.variables[i];
+            (i, ((value - v.lo) / (v.hi - v.lo)).clamp(0.0, 1.0))
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn raw(text: &str) -> RawDesign {
+        toml::from_str(text).unwrap()
+    }
+
+    #[test]
+    fn decode_maps_the_box_and_the_split() {
+        let d = raw("family = \"quadratic\"\nsplit = \"independent\"\nc1_n_per_cm = [4000, 8000]\nc2_n_per_cm2 = [-500, 500]\ndamping_n_s_per_m = 1600\nrear_c1_n_per_cm = [5000, 7000]")
+            .resolve()
+            .unwrap();
+        assert_eq!(d.dim(), 4);
+        let x = d.decode(&[0.5, 0.0, 1.0, 0.5]);
+        assert_eq!(x.front_cm, [6000.0, -500.0, 0.0]);
+        assert_eq!(x.rear_cm, [7000.0, 0.0, 0.0]);
+        assert_eq!(x.front_damping_n_s_per_m, 1600.0);
+        let r = raw("family = \"linear\"\nsplit = \"ratio\"\nc1_n_per_cm = [4000, 8000]\nsplit_ratio = [0.5, 1.5]").resolve().unwrap();
+        let x = r.decode(&[0.5, 1.0]);
+        assert_eq!(x.rear_cm[0], 9000.0);
+    }
+
+    #[test]
+    fn bad_spaces_are_named() {
+        let e = raw("family = \"linear\"\nc1_n_per_cm = [8000, 4000]")
+            .resolve()
+            .unwrap_err();
+        assert!(e.to_string().contains("lower bound > upper bound"), "{e}");
+        let e = raw("family = \"linear\"\nc1_n_per_cm = 6000\ndamping_n_s_per_m = 1600")
+            .resolve()
+            .unwrap_err();
+        assert!(e.to_string().contains("empty design space"), "{e}");
+        let e = raw("family = \"linear\"\nc1_n_per_cm = [4000, 8000]\nc2_n_per_cm2 = [0, 1]")
+            .resolve()
+            .unwrap_err();
+        assert!(e.to_string().contains("not used"), "{e}");
+        let e = raw("family = \"linear\"\nc1_n_per_cm = [4000, nan]")
+            .resolve()
+            .unwrap_err();
+        assert!(e.to_string().contains("finite"), "{e}");
+    }
+}

@@ -1,0 +1,350 @@
+//! Optimisers and their single driver.
+//!
+//! The [`Driver`] owns everything that is not an optimiser's own logic: the evaluation budget,
+//! the seed, projection of every candidate onto the feasible set (no infeasible design is ever
+//! simulated), parallel batches, the journal (JSON lines) that lets a killed run resume and give
+//! the same result as an uninterrupted one, the progress bar and the best-so-far history. An
+//! [`Optimiser`] only proposes points and reads back costs through `Driver::evaluate`.
+
+pub mod cmaes;
+pub mod journal;
+pub mod methods;
+pub mod random;
+pub mod surrogate;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::constraints::clarabel::{project, Projection};
+use crate::error::{Error, InputError};
+use crate::objective::{Evaluation, Problem};
+pub use journal::{Journal, JournalEntry, JournalHeader};
+
+/// The optimisers tirelab has.
+pub const OPTIMISERS: [&str; 5] = [
+    "random",
+    "nelder-mead",
+    "particle-swarm",
+    "cmaes",
+    "surrogate",
+];
+
+/// Penalty per unit of normalised projection distance added to the cost the optimiser sees
+/// (the recorded objective is the projected design's own): it points optimisers that step out
+/// of the feasible set back into it.
+pub const PROJECTION_PENALTY: f64 = 1.0;
+
+/// Cost an optimiser sees for a failed simulation (recorded as an infinite cost).
+pub const FAILED_COST: f64 = 1e6;
+
+/// Why an optimiser stops.
+#[derive(Debug)]
+pub enum Stop {
+    /// The evaluation budget is spent (the normal end).
+    Budget,
+    Error(Error),
+}
+
+impl From<Error> for Stop {
+    fn from(e: Error) -> Self {
+        Stop::Error(e)
+    }
+}
+
+/// One optimisation method: proposes points, reads costs through the driver.
+pub trait Optimiser {
+    fn name(&self) -> &'static str;
+    /// Iterate until the driver's budget is spent (`Err(Stop::Budget)`) or the method converges.
+    fn run(&mut self, driver: &mut Driver, rng: &mut Xoshiro256PlusPlus) -> Result<(), Stop>;
+}
+
+/// Build an optimiser by name.
+pub fn make(name: &str, dim: usize, batch: usize) -> Result<Box<dyn Optimiser>, InputError> {
+    Ok(match name {
+        "random" => Box::new(random::LatinHypercube { batch }),
+        "nelder-mead" => Box::new(methods::NelderMead),
+        "particle-swarm" => Box::new(methods::ParticleSwarm {
+            particles: (10 + 2 * dim).max(batch),
+        }),
+        "cmaes" => Box::new(cmaes::CmaEs::new(dim)),
+        "surrogate" => Box::new(surrogate::Surrogate::new(dim, batch)),
+        other => {
+            return Err(InputError::new(
+                "optimiser",
+                other,
+                format!(
+                    "unknown optimiser: expected one of {}",
+                    OPTIMISERS.join(", ")
+                ),
+            ))
+        }
+    })
+}
+
+/// The driver of one optimisation run.
+pub struct Driver<'a> {
+    pub problem: &'a Problem,
+    pub budget: usize,
+    pub batch: usize,
+    entries: Vec<JournalEntry>,
+    replay: std::collections::VecDeque<JournalEntry>,
+    journal: Option<Journal>,
+    bar: ProgressBar,
+    best: Option<(usize, f64)>,
+    t0: Instant,
+    pub replayed: usize,
+}
+
+/// The outcome of an optimisation run.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunOutcome {
+    pub optimiser: String,
+    pub seed: u64,
+    pub evaluations: usize,
+    pub failed_evaluations: usize,
+    /// Index of the best entry.
+    pub best_index: Option<usize>,
+    pub best_objective: Option<f64>,
+    /// Best objective after each evaluation (for the convergence plot).
+    pub best_so_far: Vec<Option<f64>>,
+    pub replayed: usize,
+    pub entries: Vec<JournalEntry>,
+}
+
+impl<'a> Driver<'a> {
+    /// A driver; with a journal, previous entries (from a resumed run) are replayed first.
+    pub fn new(
+        problem: &'a Problem,
+        budget: usize,
+        batch: usize,
+        journal: Option<Journal>,
+        replay: Vec<JournalEntry>,
+        progress: Option<String>,
+    ) -> Self {
+        let bar = match &progress {
+            Some(_) => {
+                ProgressBar::with_draw_target(Some(budget as u64), ProgressDrawTarget::stderr())
+            }
+            None => ProgressBar::hidden(),
+        };
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{prefix} [{bar:30}] {pos}/{len} evaluations, best {msg}, ETA {eta}",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        bar.set_prefix(progress.unwrap_or_default());
+        Driver {
+            problem,
+            budget,
+            batch: batch.max(1),
+            entries: vec![],
+            replay: replay.into(),
+            journal,
+            bar,
+            best: None,
+            t0: Instant::now(),
+            replayed: 0,
+        }
+    }
+
+    pub fn dim(&self) -> usize {
+        self.problem.space.dim()
+    }
+
+    pub fn remaining(&self) -> usize {
+        self.budget - self.entries.len()
+    }
+
+    pub fn entries(&self) -> &[JournalEntry] {
+        &self.entries
+    }
+
+    /// Best (index, objective) so far.
+    pub fn best(&self) -> Option<(usize, f64)> {
+        self.best
+    }
+
+    /// Evaluate a batch of proposed points (normalised; may lie outside the feasible set): each
+    /// is projected, then the batch's simulations run in parallel. Returns the costs the
+    /// optimiser sees (objective + projection penalty, [`FAILED_COST`] for a failure), for as many
+    /// points as the budget allows; `Err(Stop::Budget)` when none is left.
+    pub fn evaluate(&mut self, proposed: &[Vec<f64>]) -> Result<Vec<f64>, Stop> {
+        if self.remaining() == 0 {
+            return Err(Stop::Budget);
+        }
+        let take = proposed.len().min(self.remaining());
+        let proposed = &proposed[..take];
+        for p in proposed {
+            if p.len() != self.dim() || p.iter().any(|v| !v.is_finite()) {
+                return Err(Stop::Error(
+                    InputError::new(
+                        "optimiser",
+                        format!("{p:?}"),
+                        "proposed a non-finite or wrong-sized point",
+                    )
+                    .into(),
+                ));
+            }
+        }
+        // Journal replay: the same seed proposes the same points, in the same order.
+        let mut out: Vec<Option<JournalEntry>> = vec![None; take];
+        for (i, p) in proposed.iter().enumerate() {
+            if let Some(e) = self.replay.front() {
+                if e.proposed.len() == p.len()
+                    && e.proposed
+                        .iter()
+                        .zip(p)
+                        .all(|(a, b)| (a - b).abs() <= 1e-12 * (1.0 + b.abs()))
+                {
+                    out[i] = self.replay.pop_front();
+                    self.replayed += 1;
+                } else {
+                    // The journal diverged from this run (another study or settings): stop replaying.
+                    self.replay.clear();
+                }
+            }
+        }
+        let space = &self.problem.space;
+        let cons = &self.problem.constraints;
+        let todo: Vec<usize> = (0..take).filter(|&i| out[i].is_none()).collect();
+        type Fresh = Result<(Vec<f64>, f64, Evaluation, f64), Error>;
+        let fresh: Vec<Fresh> = todo
+            .par_iter()
+            .map(|&i| {
+                let t = Instant::now();
+                let p = &proposed[i];
+                match project(space, cons, p) {
+                    Projection::Solved { x, distance } => {
+                        let ev = self.problem.evaluate(&x);
+                        Ok((x, distance, ev, t.elapsed().as_secs_f64()))
+                    }
+                    Projection::Failed { status } => Err(InputError::new(
+                        "constraints",
+                        status,
+                        "Clarabel could not project a candidate onto the feasible set",
+                    )
+                    .into()),
+                }
+            })
+            .collect();
+        for (i, r) in todo.into_iter().zip(fresh) {
+            let (x, distance, ev, time) = r.map_err(Stop::Error)?;
+            out[i] = Some(JournalEntry {
+                index: 0,
+                proposed: proposed[i].clone(),
+                projected: x,
+                projection_distance: distance,
+                objective: ev.objective,
+                mean_gamma_rms_ms2: ev.mean_gamma_rms_ms2,
+                gamma_rms_ms2: ev.gamma_rms_ms2,
+                failed: ev.failed,
+                time_s: time,
+            });
+        }
+        let mut costs = Vec::with_capacity(take);
+        for e in out.into_iter() {
+            let mut e = e.expect("every point evaluated or replayed");
+            e.index = self.entries.len();
+            if let Some(j) = self.journal.as_mut() {
+                j.append(&e).map_err(Stop::Error)?;
+            }
+            let cost = match e.objective {
+                Some(o) => o + PROJECTION_PENALTY * e.projection_distance,
+                None => FAILED_COST,
+            };
+            if let Some(o) = e.objective {
+                if self.best.is_none_or(|(_, b)| o < b) {
+                    self.best = Some((e.index, o));
+                }
+            }
+            costs.push(cost);
+            self.entries.push(e);
+        }
+        self.bar.set_position(self.entries.len() as u64);
+        if let Some((_, b)) = self.best {
+            self.bar.set_message(format!("{b:.4}"));
+        }
+        Ok(costs)
+    }
+
+    /// Evaluate one point.
+    pub fn evaluate_one(&mut self, p: &[f64]) -> Result<f64, Stop> {
+        Ok(self.evaluate(&[p.to_vec()])?[0])
+    }
+
+    pub fn finish(self, optimiser: &str, seed: u64) -> RunOutcome {
+        self.bar.finish_and_clear();
+        let mut best = None::<f64>;
+        let best_so_far = self
+            .entries
+            .iter()
+            .map(|e| {
+                if let Some(o) = e.objective {
+                    best = Some(best.map_or(o, |b: f64| b.min(o)));
+                }
+                best
+            })
+            .collect();
+        let _ = self.t0;
+        RunOutcome {
+            optimiser: optimiser.to_string(),
+            seed,
+            evaluations: self.entries.len(),
+            failed_evaluations: self
+                .entries
+                .iter()
+                .filter(|e| e.objective.is_none())
+                .count(),
+            best_index: self.best.map(|b| b.0),
+            best_objective: self.best.map(|b| b.1),
+            best_so_far,
+            replayed: self.replayed,
+            entries: self.entries,
+        }
+    }
+}
+
+/// Run `optimiser` on `problem` with `budget` evaluations from `seed`. `journal`: the path of the
+/// run's journal; with `resume`, its entries are replayed (an absent journal starts afresh).
+#[allow(clippy::too_many_arguments)]
+pub fn optimise(
+    problem: &Problem,
+    optimiser: &str,
+    seed: u64,
+    budget: usize,
+    batch: usize,
+    journal: Option<(PathBuf, JournalHeader)>,
+    resume: bool,
+    progress: Option<String>,
+) -> Result<RunOutcome, Error> {
+    if budget == 0 {
+        return Err(InputError::new("budget", 0, "must be >= 1").into());
+    }
+    let mut opt = make(optimiser, problem.space.dim(), batch)?;
+    let (journal, replay) = match journal {
+        None => (None, vec![]),
+        Some((path, header)) => {
+            let replay = if resume {
+                journal::read(&path, &header)?
+            } else {
+                vec![]
+            };
+            (Some(Journal::create(&path, &header, &replay)?), replay)
+        }
+    };
+    let mut driver = Driver::new(problem, budget, batch, journal, replay, progress);
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    match opt.run(&mut driver, &mut rng) {
+        Ok(()) | Err(Stop::Budget) => {}
+        Err(Stop::Error(e)) => return Err(e),
+    }
+    Ok(driver.finish(opt.name(), seed))
+}

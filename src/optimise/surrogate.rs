@@ -1,0 +1,281 @@
+//! Surrogate optimisation: a Gaussian-process (kriging) model of the objective with expected
+//! improvement, batch proposals by the kriging believer (each proposal is added to the model at
+//! its predicted mean before the next is chosen), so a batch keeps both cores busy.
+//!
+//! Written on nalgebra rather than egobox: egobox brings ~150 crates and minutes of build time,
+//! and the model needed here is small (≤ a few hundred points, ≤ 8 dimensions): a Matérn-5/2
+//! kernel with one length scale per dimension, fitted by maximising the log marginal likelihood
+//! (coordinate search in log space), a Cholesky solve, and EI maximised over random and local
+//! candidates.
+
+use nalgebra::{DMatrix, DVector};
+use rand::Rng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+use super::random::latin_hypercube;
+use super::{Driver, Optimiser, Stop, FAILED_COST};
+
+pub struct Surrogate {
+    dim: usize,
+    batch: usize,
+}
+
+impl Surrogate {
+    pub fn new(dim: usize, batch: usize) -> Self {
+        Surrogate {
+            dim,
+            batch: batch.max(1),
+        }
+    }
+}
+
+/// A fitted Gaussian process on standardised outputs.
+pub struct Gp {
+    x: Vec<Vec<f64>>,
+    alpha: DVector<f64>,
+    chol: nalgebra::Cholesky<f64, nalgebra::Dyn>,
+    ls: Vec<f64>,
+    mean: f64,
+    scale: f64,
+}
+
+fn matern52(a: &[f64], b: &[f64], ls: &[f64]) -> f64 {
+    let r2: f64 = a
+        .iter()
+        .zip(b)
+        .zip(ls)
+        .map(|((x, y), l)| ((x - y) / l).powi(2))
+        .sum();
+    let r = (5.0 * r2).sqrt();
+    (1.0 + r + 5.0 / 3.0 * r2) * (-r).exp()
+}
+
+const NUGGET: f64 = 1e-6;
+
+impl Gp {
+    /// Fit with given length scales; `None` if the kernel matrix is not positive definite.
+    fn fit(x: &[Vec<f64>], y: &[f64], ls: &[f64]) -> Option<(Gp, f64)> {
+        let n = x.len();
+        let mean = y.iter().sum::<f64>() / n as f64;
+        let var = y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64;
+        let scale = var.sqrt().max(1e-12);
+        let ys = DVector::from_iterator(n, y.iter().map(|v| (v - mean) / scale));
+        let k = DMatrix::from_fn(n, n, |i, j| {
+            matern52(&x[i], &x[j], ls) + if i == j { NUGGET } else { 0.0 }
+        });
+        let chol = k.cholesky()?;
+        let alpha = chol.solve(&ys);
+        let logdet: f64 = chol.l().diagonal().iter().map(|v| v.ln()).sum::<f64>() * 2.0;
+        let lml = -0.5 * ys.dot(&alpha) - 0.5 * logdet;
+        Some((
+            Gp {
+                x: x.to_vec(),
+                alpha,
+                chol,
+                ls: ls.to_vec(),
+                mean,
+                scale,
+            },
+            lml,
+        ))
+    }
+
+    /// Fit, choosing the length scales by maximum marginal likelihood.
+    pub fn fit_ml(x: &[Vec<f64>], y: &[f64], start: Option<&[f64]>) -> Option<Gp> {
+        let d = x[0].len();
+        let mut best: Option<(Gp, f64)> = None;
+        let consider = |ls: Vec<f64>, best: &mut Option<(Gp, f64)>| {
+            if let Some((g, l)) = Gp::fit(x, y, &ls) {
+                if best.as_ref().is_none_or(|b| l > b.1) {
+                    *best = Some((g, l));
+                }
+            }
+        };
+        match start {
+            Some(s) => consider(s.to_vec(), &mut best),
+            None => {
+                for l in [0.1, 0.2, 0.35, 0.6, 1.0] {
+                    consider(vec![l; d], &mut best);
+                }
+            }
+        }
+        // Coordinate search in log length scale.
+        for step in [2.0f64, 1.4] {
+            for k in 0..d {
+                let cur = best.as_ref()?.0.ls.clone();
+                for f in [step, 1.0 / step] {
+                    let mut ls = cur.clone();
+                    ls[k] = (ls[k] * f).clamp(0.02, 5.0);
+                    consider(ls, &mut best);
+                }
+            }
+        }
+        best.map(|b| b.0)
+    }
+
+    /// Posterior mean and standard deviation (original units).
+    pub fn predict(&self, p: &[f64]) -> (f64, f64) {
+        let ks = DVector::from_iterator(
+            self.x.len(),
+            self.x.iter().map(|xi| matern52(xi, p, &self.ls)),
+        );
+        let mu = ks.dot(&self.alpha);
+        let v = self
+            .chol
+            .l()
+            .solve_lower_triangular(&ks)
+            .unwrap_or_else(|| ks.clone());
+        let var = (1.0 + NUGGET - v.dot(&v)).max(1e-12);
+        (self.mean + self.scale * mu, self.scale * var.sqrt())
+    }
+}
+
+fn norm_cdf(z: f64) -> f64 {
+    0.5 * erfc(-z / std::f64::consts::SQRT_2)
+}
+
+fn norm_pdf(z: f64) -> f64 {
+    (-0.5 * z * z).exp() / (2.0 * std::f64::consts::PI).sqrt()
+}
+
+/// Complementary error function (Numerical Recipes' erfcc, relative error < 1.2e-7).
+fn erfc(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let r = t
+        * (-z * z - 1.265_512_23
+            + t * (1.000_023_68
+                + t * (0.374_091_96
+                    + t * (0.096_784_18
+                        + t * (-0.186_288_06
+                            + t * (0.278_868_07
+                                + t * (-1.135_203_98
+                                    + t * (1.488_515_87
+                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
+            .exp();
+    if x >= 0.0 {
+        r
+    } else {
+        2.0 - r
+    }
+}
+
+/// Expected improvement below `best` (minimisation).
+pub fn expected_improvement(mu: f64, sd: f64, best: f64) -> f64 {
+    if sd <= 0.0 {
+        return (best - mu).max(0.0);
+    }
+    let z = (best - mu) / sd;
+    (best - mu) * norm_cdf(z) + sd * norm_pdf(z)
+}
+
+impl Optimiser for Surrogate {
+    fn name(&self) -> &'static str {
+        "surrogate"
+    }
+
+    fn run(&mut self, driver: &mut Driver, rng: &mut Xoshiro256PlusPlus) -> Result<(), Stop> {
+        let d = self.dim;
+        let n0 = (2 * d + 2).max(10).min(driver.remaining());
+        let init = latin_hypercube(n0, d, rng);
+        driver.evaluate(&init)?;
+        let mut ls: Option<Vec<f64>> = None;
+        let mut iter = 0usize;
+        loop {
+            // Train on the simulated (projected) points and their objectives; a failure is the
+            // worst value seen so far, so the model stays finite.
+            let entries = driver.entries();
+            let worst = entries
+                .iter()
+                .filter_map(|e| e.objective)
+                .fold(f64::NEG_INFINITY, f64::max);
+            let mut x: Vec<Vec<f64>> = entries.iter().map(|e| e.projected.clone()).collect();
+            let mut y: Vec<f64> = entries
+                .iter()
+                .map(|e| {
+                    e.objective.unwrap_or(if worst.is_finite() {
+                        worst
+                    } else {
+                        FAILED_COST
+                    })
+                })
+                .collect();
+            let best = y.iter().cloned().fold(f64::INFINITY, f64::min);
+            // Refit the length scales every 5 iterations; reuse them in between.
+            let refit = iter % 5 == 0 || ls.is_none();
+            let mut gp = match Gp::fit_ml(&x, &y, if refit { None } else { ls.as_deref() }) {
+                Some(g) => g,
+                None => Gp::fit_ml(&x, &y, None).ok_or(Stop::Budget)?,
+            };
+            ls = Some(gp.ls.clone());
+            let mut batch = vec![];
+            for _ in 0..self.batch.min(driver.remaining()) {
+                // Candidates: random points and perturbations of the best points.
+                let mut cands: Vec<Vec<f64>> = (0..1000)
+                    .map(|_| (0..d).map(|_| rng.random::<f64>()).collect())
+                    .collect();
+                let mut idx: Vec<usize> = (0..x.len()).collect();
+                idx.sort_by(|&a, &b| y[a].total_cmp(&y[b]));
+                for &i in idx.iter().take(5) {
+                    for s in [0.02, 0.05, 0.1] {
+                        for _ in 0..20 {
+                            cands.push(
+                                x[i].iter()
+                                    .map(|v| (v + s * super::cmaes::normal(rng)).clamp(0.0, 1.0))
+                                    .collect(),
+                            );
+                        }
+                    }
+                }
+                let (pick, _) = cands
+                    .iter()
+                    .map(|c| {
+                        let (mu, sd) = gp.predict(c);
+                        expected_improvement(mu, sd, best)
+                    })
+                    .enumerate()
+                    .fold((0, f64::NEG_INFINITY), |(bi, bv), (i, v)| {
+                        if v > bv {
+                            (i, v)
+                        } else {
+                            (bi, bv)
+                        }
+                    });
+                let p = cands.swap_remove(pick);
+                // Kriging believer: pretend the model's mean was observed there.
+                let (mu, _) = gp.predict(&p);
+                x.push(p.clone());
+                y.push(mu);
+                batch.push(p);
+                if let Some((g, _)) = Gp::fit(&x, &y, &gp.ls) {
+                    gp = g;
+                }
+            }
+            driver.evaluate(&batch)?;
+            iter += 1;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gp_interpolates_and_ei_is_sane() {
+        let x: Vec<Vec<f64>> = (0..12).map(|i| vec![i as f64 / 11.0]).collect();
+        let y: Vec<f64> = x.iter().map(|p| (6.0 * p[0]).sin()).collect();
+        let gp = Gp::fit_ml(&x, &y, None).unwrap();
+        for (p, v) in x.iter().zip(&y) {
+            let (mu, sd) = gp.predict(p);
+            assert!((mu - v).abs() < 1e-2 && sd < 0.05, "{mu} {v} {sd}");
+        }
+        let (mu, _) = gp.predict(&[0.5 / 11.0]);
+        assert!((mu - (6.0f64 * 0.5 / 11.0).sin()).abs() < 0.05);
+        assert!((norm_cdf(0.0) - 0.5).abs() < 1e-7 && (norm_cdf(1.96) - 0.975).abs() < 1e-4);
+        assert!(
+            expected_improvement(0.0, 1.0, 0.0) > 0.39
+                && expected_improvement(0.0, 1.0, 0.0) < 0.40
+        );
+    }
+}
