@@ -128,13 +128,15 @@ fn build(space: &DesignSpace, c: &Constraints, x0: &[f64], skip: Option<Group>) 
         let maps: Vec<(f64, Vec<f64>)> = (0..3)
             .map(|j| space.coefficient_map(rear, j, ratio))
             .collect();
-        let w = c.wheel_load_n[ax] / c.flat_factor[ax];
+        // Static rows in units of the design load W (so of order one): F(δ)/W.
+        let w_n = c.wheel_load_n[ax] / c.flat_factor[ax];
+        let w = 1.0;
         // F(δ) = Σ c_j δ^(j+1): constant and gradient.
         let force_at = |d: f64| {
             let mut k = 0.0;
             let mut g = vec![0.0; n];
             for (j, (c0, gj)) in maps.iter().enumerate() {
-                let p = d.powi(j as i32 + 1);
+                let p = d.powi(j as i32 + 1) / w_n;
                 k += c0 * p;
                 for i in 0..nx {
                     g[i] += gj[i] * p;
@@ -172,7 +174,7 @@ fn build(space: &DesignSpace, c: &Constraints, x0: &[f64], skip: Option<Group>) 
             for z in [0.0, c.stiffness_range_cm] {
                 let mut g = r.row();
                 let mut k = 0.0;
-                for (j, f) in [(1usize, 2.0), (2usize, 6.0 * z)] {
+                for (j, f) in [(1usize, 2e-3), (2usize, 6e-3 * z)] {
                     k += f * maps[j].0;
                     for i in 0..nx {
                         g[i] += f * maps[j].1[i];
@@ -189,18 +191,20 @@ fn build(space: &DesignSpace, c: &Constraints, x0: &[f64], skip: Option<Group>) 
         for &(kf, z, _) in &floors {
             let (ia, ib, ic, is) = (aux, aux + 1, aux + 2, aux + 3);
             aux += 4;
-            // q(z) = (c1 − kf) + 2 c2 z + 3 c3 z²
+            // q(z) = (c1 − kf) + 2 c2 z + 3 c3 z², scaled by 1/kf so that the rows and the
+            // certificate variables are of order one.
+            let ks = 1.0 / kf;
             let q = |j: usize, f: f64| -> (f64, Vec<f64>) {
                 let mut g = vec![0.0; n];
                 for i in 0..nx {
-                    g[i] = f * maps[j].1[i];
+                    g[i] = ks * f * maps[j].1[i];
                 }
-                (f * maps[j].0, g)
+                (ks * f * maps[j].0, g)
             };
             // q0 − a = 0  ⇔  g0·x − a = kf − c0
             let (k0, mut g0) = q(0, 1.0);
             g0[ia] = -1.0;
-            r.eq.push((g0, kf - k0));
+            r.eq.push((g0, 1.0 - k0));
             // q1 − 2b − Zσ = 0
             let (k1, mut g1) = q(1, 2.0);
             g1[ib] = -2.0;
@@ -249,13 +253,20 @@ fn csc(rows: &[&Vec<f64>], ncol: usize) -> CscMatrix<f64> {
 fn solve(space: &DesignSpace, c: &Constraints, x0: &[f64], skip: Option<Group>) -> Projection {
     let (rows, nx) = build(space, c, x0, skip);
     let n = rows.n;
-    // P: identity on x, a tiny regulariser on the auxiliaries.
     let mut colptr = vec![0usize];
     let mut rowval = vec![];
     let mut nzval = vec![];
     for j in 0..n {
         rowval.push(j);
-        nzval.push(if j < nx { 1.0 } else { 1e-9 });
+        nzval.push(1.0);
+        colptr.push(rowval.len());
+        if j + 1 == nx {
+            break;
+        }
+    }
+    // P: identity on x, zero on the auxiliaries (any regulariser there would pull the
+    // certificate variables, and through them the design, towards zero).
+    while colptr.len() < n + 1 {
         colptr.push(rowval.len());
     }
     let p = CscMatrix::new(n, n, colptr, rowval, nzval);

@@ -48,20 +48,14 @@ pub struct Journal {
 }
 
 impl Journal {
-    /// Start the journal at `path` with `header` and the `kept` entries of a resumed run.
-    pub fn create(
-        path: &Path,
-        header: &JournalHeader,
-        kept: &[JournalEntry],
-    ) -> Result<Journal, Error> {
+    /// Start the journal at `path` with `header` (entries are appended as they are evaluated
+    /// or replayed).
+    pub fn create(path: &Path, header: &JournalHeader) -> Result<Journal, Error> {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         }
         let mut file = File::create(path).map_err(|e| Error::io(path, e))?;
-        let mut text = serde_json::to_string(header).expect("serialisable") + "\n";
-        for e in kept {
-            text += &(serde_json::to_string(e).expect("serialisable") + "\n");
-        }
+        let text = serde_json::to_string(header).expect("serialisable") + "\n";
         file.write_all(text.as_bytes())
             .map_err(|e| Error::io(path, e))?;
         Ok(Journal {

@@ -337,7 +337,9 @@ pub fn optimise(
             } else {
                 vec![]
             };
-            (Some(Journal::create(&path, &header, &replay)?), replay)
+            // The journal is rewritten from its header: replayed entries are appended again as
+            // the driver replays them, so a resumed journal is complete and resumable.
+            (Some(Journal::create(&path, &header)?), replay)
         }
     };
     let mut driver = Driver::new(problem, budget, batch, journal, replay, progress);

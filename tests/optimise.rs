@@ -1,0 +1,368 @@
+//! Feasibility (Clarabel), the optimisation driver (journal, resume, determinism) and bad input
+//! of optimisation studies.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use tirelab::constraints::clarabel::{check_feasible, project, Projection};
+use tirelab::constraints::{min_stiffness_n_per_cm, RawConstraints};
+use tirelab::design::RawDesign;
+use tirelab::optimise::{optimise, JournalHeader};
+use tirelab::study::optimise::{OptimiseStudy, RawOptimiseStudy};
+
+fn design(text: &str) -> tirelab::design::DesignSpace {
+    toml::from_str::<RawDesign>(text)
+        .unwrap()
+        .resolve()
+        .unwrap()
+}
+
+fn constraints(text: &str) -> tirelab::constraints::Constraints {
+    // Design loads of the pneumatic truck (most loaded wheel per axle) and P_b(1) = 1.
+    toml::from_str::<RawConstraints>(text)
+        .unwrap()
+        .resolve([8673.0, 9246.0], [1.0, 1.0])
+        .unwrap()
+}
+
+fn solved(p: Projection) -> (Vec<f64>, f64) {
+    match p {
+        Projection::Solved { x, distance } => (x, distance),
+        Projection::Failed { status } => panic!("{status}"),
+    }
+}
+
+#[test]
+fn projection_onto_a_box_is_clamping() {
+    let s =
+        design("family = \"linear\"\nc1_n_per_cm = [1000, 9000]\ndamping_n_s_per_m = [1000, 2000]");
+    let c = constraints("min_stiffness_n_per_cm = 500");
+    for (x0, want) in [
+        ([1.7, -0.3], [1.0, 0.0]),
+        ([0.4, 0.6], [0.4, 0.6]),
+        ([-2.0, 0.5], [0.0, 0.5]),
+    ] {
+        let (x, d) = solved(project(&s, &c, &x0));
+        for i in 0..2 {
+            assert!((x[i] - want[i]).abs() < 1e-6, "{x0:?} -> {x:?}");
+        }
+        let dd = ((x0[0] - want[0]).powi(2) + (x0[1] - want[1]).powi(2)).sqrt();
+        assert!((d - dd).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn projection_onto_the_static_deflection_half_space() {
+    // c1 ≥ W / δ_max: with δ_max = 1.5 cm the rear wheel (9246 N) needs c1 ≥ 6164 N/cm, i.e.
+    // x ≥ (6164 − 1000) / 8000 = 0.6455 in the normalised box; damping untouched.
+    let s =
+        design("family = \"linear\"\nc1_n_per_cm = [1000, 9000]\ndamping_n_s_per_m = [1000, 2000]");
+    let c = constraints("min_stiffness_n_per_cm = 500\nmax_static_deflection_cm = 1.5");
+    let xmin = (9246.0 / 1.5 - 1000.0) / 8000.0;
+    let (x, d) = solved(project(&s, &c, &[0.2, 0.3]));
+    assert!(
+        (x[0] - xmin).abs() < 1e-6 && (x[1] - 0.3).abs() < 1e-6,
+        "{x:?}"
+    );
+    assert!((d - (xmin - 0.2)).abs() < 1e-6);
+    // A feasible point does not move.
+    let (x, d) = solved(project(&s, &c, &[0.9, 0.3]));
+    assert!((x[0] - 0.9).abs() < 1e-7 && d < 1e-6);
+}
+
+#[test]
+fn negative_stiffness_between_grid_points_is_caught_exactly() {
+    // k(z) = 2450 − 3900 z + 1500 z² (N/cm): 50 at z = 1, 650 at z = 2, but −85 at z = 1.3.
+    let s = design(
+        "family = \"cubic\"\nc1_n_per_cm = [1000, 9000]\nc2_n_per_cm2 = [-3000, 3000]\nc3_n_per_cm3 = [-1000, 1000]",
+    );
+    let c = constraints("min_stiffness_n_per_cm = 10\nstiffness_range_cm = 4");
+    let x0 = [
+        (2450.0 - 1000.0) / 8000.0,
+        (-1950.0 + 3000.0) / 6000.0,
+        (500.0 + 1000.0) / 2000.0,
+    ];
+    let d0 = s.decode(&x0);
+    assert!((d0.front_cm[0] - 2450.0).abs() < 1e-9 && (d0.front_cm[1] + 1950.0).abs() < 1e-9);
+    let k = |c: &[f64; 3], z: f64| c[0] + 2.0 * c[1] * z + 3.0 * c[2] * z * z;
+    // A coarse sampled check passes it...
+    assert!((0..=4).all(|z| k(&d0.front_cm, z as f64) >= 10.0));
+    // ...the exact certificate does not,
+    let (kmin, zmin) = min_stiffness_n_per_cm(&d0.front_cm, 4.0);
+    assert!(kmin < 0.0 && (zmin - 1.3).abs() < 1e-9, "{kmin} at {zmin}");
+    let cert = c.certify(&d0, [0.01; 4], [1e5; 4]);
+    assert!(!cert.feasible);
+    // ...and the projection moves it to a law whose stiffness is ≥ k_min everywhere.
+    let (x, d) = solved(project(&s, &c, &x0));
+    assert!(d > 1e-4);
+    let d1 = s.decode(&x);
+    let dense = (0..=40_000)
+        .map(|i| k(&d1.front_cm, 4.0 * i as f64 / 40_000.0))
+        .fold(f64::INFINITY, f64::min);
+    assert!(dense >= 10.0 - 1e-3, "min k {dense}");
+    let (exact, _) = min_stiffness_n_per_cm(&d1.front_cm, 4.0);
+    assert!(
+        (exact - dense).abs() < 1e-3,
+        "certificate {exact} vs sampled {dense}"
+    );
+    assert!(c.certify(&d1, [0.01; 4], [1e5; 4]).feasible);
+}
+
+#[test]
+fn an_infeasible_specification_is_a_status_not_a_panic() {
+    // δ_max = 0.3 cm would need c1 ≥ 30 820 N/cm for the rear wheel; the bounds stop at 9000.
+    let s = design("family = \"linear\"\nc1_n_per_cm = [1000, 9000]");
+    let c = constraints("min_stiffness_n_per_cm = 500\nmax_static_deflection_cm = 0.3");
+    let (status, culprits) = check_feasible(&s, &c).unwrap_err();
+    assert!(status.contains("Infeasible"), "{status}");
+    assert_eq!(culprits.len(), 1, "{culprits:?}");
+    assert!(culprits[0].contains("max_static_deflection_cm"));
+    assert!(matches!(project(&s, &c, &[0.5]), Projection::Failed { .. }));
+}
+
+const STUDY: &str = r#"
+schema_version = 1
+name = "opt-test"
+kind = "optimise"
+[problem]
+tire = "pneumatic"
+speeds_kmh = [4, 7, 10, 13]
+[problem.design]
+family = "quadratic"
+c1_n_per_cm = [2000, 9000]
+c2_n_per_cm2 = [-1500, 1500]
+[problem.constraints]
+max_static_deflection_cm = 1.6
+min_stiffness_n_per_cm = 1000
+[[runs]]
+name = "cma"
+optimiser = "cmaes"
+seed = 3
+budget = 24
+"#;
+
+fn study(text: &str) -> OptimiseStudy {
+    let raw: RawOptimiseStudy = toml::from_str(text).unwrap();
+    OptimiseStudy::validate(raw, Path::new(".")).unwrap()
+}
+
+fn header(s: &OptimiseStudy) -> JournalHeader {
+    let r = &s.runs[0];
+    JournalHeader {
+        tirelab_journal: 1,
+        study: s.name.clone(),
+        run: r.name.clone(),
+        optimiser: r.optimiser.clone(),
+        seed: r.seed,
+        fingerprint: r.fingerprint.clone(),
+    }
+}
+
+fn objectives(o: &tirelab::optimise::RunOutcome) -> Vec<Option<f64>> {
+    o.entries.iter().map(|e| e.objective).collect()
+}
+
+#[test]
+fn every_optimiser_respects_the_budget_and_never_simulates_an_infeasible_design() {
+    for opt in tirelab::optimise::OPTIMISERS {
+        let s = study(&STUDY.replace("cmaes", opt));
+        let r = &s.runs[0];
+        let o = optimise(&r.problem, opt, 1, 20, 2, None, false, None).unwrap();
+        assert_eq!(o.evaluations, 20, "{opt}");
+        assert!(
+            o.best_objective.unwrap() < 3.0,
+            "{opt}: {:?}",
+            o.best_objective
+        );
+        for e in &o.entries {
+            let d = r.problem.space.decode(&e.projected);
+            assert!(
+                r.problem
+                    .constraints
+                    .certify(&d, [0.01; 4], [1e5; 4])
+                    .feasible,
+                "{opt}: {d:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_resumed_run_equals_an_uninterrupted_one_and_threads_do_not_matter() {
+    let s = study(STUDY);
+    let r = &s.runs[0];
+    let d = tempfile::tempdir().unwrap();
+    let full_path = d.path().join("full.jsonl");
+    let full = optimise(
+        &r.problem,
+        &r.optimiser,
+        r.seed,
+        r.budget,
+        2,
+        Some((full_path.clone(), header(&s))),
+        false,
+        None,
+    )
+    .unwrap();
+    // "Kill" a run after 9 entries, mid-way through writing the 10th line.
+    let text = std::fs::read_to_string(&full_path).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let cut = lines[..10].join("\n") + "\n" + &lines[10][..lines[10].len() / 2];
+    let part = d.path().join("part.jsonl");
+    std::fs::write(&part, cut).unwrap();
+    let resumed = optimise(
+        &r.problem,
+        &r.optimiser,
+        r.seed,
+        r.budget,
+        2,
+        Some((part.clone(), header(&s))),
+        true,
+        None,
+    )
+    .unwrap();
+    assert_eq!(resumed.replayed, 9);
+    assert_eq!(objectives(&resumed), objectives(&full));
+    assert_eq!(resumed.best_index, full.best_index);
+    // The resumed journal is complete and resumable again (no new evaluations needed).
+    let again = optimise(
+        &r.problem,
+        &r.optimiser,
+        r.seed,
+        r.budget,
+        2,
+        Some((part, header(&s))),
+        true,
+        None,
+    )
+    .unwrap();
+    assert_eq!(again.replayed, r.budget);
+    // One thread gives the same numbers.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let single = pool.install(|| {
+        optimise(
+            &r.problem,
+            &r.optimiser,
+            r.seed,
+            r.budget,
+            2,
+            None,
+            false,
+            None,
+        )
+        .unwrap()
+    });
+    assert_eq!(objectives(&single), objectives(&full));
+}
+
+#[test]
+fn a_journal_of_another_study_is_refused() {
+    let s = study(STUDY);
+    let r = &s.runs[0];
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().join("j.jsonl");
+    optimise(
+        &r.problem,
+        &r.optimiser,
+        r.seed,
+        6,
+        2,
+        Some((p.clone(), header(&s))),
+        false,
+        None,
+    )
+    .unwrap();
+    let mut other = header(&s);
+    other.study = "another".into();
+    let e = optimise(
+        &r.problem,
+        &r.optimiser,
+        r.seed,
+        6,
+        2,
+        Some((p, other)),
+        true,
+        None,
+    )
+    .unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("belongs to another study"), "{msg}");
+    assert_eq!(e.exit_code(), 2);
+}
+
+fn check(text: &str) -> Output {
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("o.toml");
+    std::fs::write(&f, text).unwrap();
+    Command::new(env!("CARGO_BIN_EXE_tirelab"))
+        .args(["study", "--check", f.to_str().unwrap()])
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .unwrap()
+}
+
+fn fails(text: &str, needles: &[&str]) {
+    let o = check(text);
+    let e = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+    for n in needles {
+        assert!(e.contains(n), "missing {n:?} in {e}");
+    }
+}
+
+#[test]
+fn bad_optimisation_studies() {
+    assert!(check(STUDY).status.success());
+    fails(
+        &STUDY.replace("[2000, 9000]", "[9000, 2000]"),
+        &["design.c1_n_per_cm", "lower bound > upper bound"],
+    );
+    fails(
+        &STUDY.replace(
+            "c1_n_per_cm = [2000, 9000]\nc2_n_per_cm2 = [-1500, 1500]",
+            "c1_n_per_cm = 6000\nc2_n_per_cm2 = 0",
+        ),
+        &["empty design space"],
+    );
+    fails(
+        &STUDY.replace("optimiser = \"cmaes\"", "optimiser = \"simplex\""),
+        &["runs[0].optimiser = simplex", "unknown optimiser"],
+    );
+    fails(
+        &STUDY.replace("budget = 24", "budget = 0"),
+        &["runs[0].budget = 0"],
+    );
+    fails(
+        &STUDY.replace("[-1500, 1500]", "[-1500, nan]"),
+        &["c2_n_per_cm2", "finite"],
+    );
+    fails(
+        &STUDY.replace(
+            "max_static_deflection_cm = 1.6",
+            "max_static_deflection_cm = 0.3",
+        ),
+        &["Clarabel status", "max_static_deflection_cm = 0.3"],
+    );
+    fails(
+        &STUDY.replace(
+            "min_stiffness_n_per_cm = 1000",
+            "min_stiffness_n_per_cm = -1",
+        ),
+        &["min_stiffness_n_per_cm = -1"],
+    );
+    fails(
+        &STUDY
+            .replace(
+                "[[runs]]\nname = \"cma\"\noptimiser = \"cmaes\"\nseed = 3\nbudget = 24\n",
+                "runs = []\n",
+            )
+            .replace("[problem]", "runs = []\n[problem]")
+            .replacen("runs = []\n", "", 0),
+        &["runs"],
+    );
+}
