@@ -150,10 +150,23 @@ pub struct RawDesign {
 }
 
 impl RawDesign {
-    /// `self` with the keys of `over` replacing its own.
+    /// `self` with the keys of `over` replacing its own. A lower-degree family in `over` drops
+    /// the base's higher coefficients (the base's quadratic bounds do not apply to a linear run).
     pub fn merged(&self, over: &RawDesign) -> RawDesign {
+        let mut base = self.clone();
+        if let Some(f) = over.family {
+            if f.degree() < 2 {
+                base.c2_n_per_cm2 = None;
+                base.rear_c2_n_per_cm2 = None;
+            }
+            if f.degree() < 3 {
+                base.c3_n_per_cm3 = None;
+                base.rear_c3_n_per_cm3 = None;
+            }
+        }
+        let this = &base;
         macro_rules! pick {
-            ($($f:ident),*) => { RawDesign { $($f: over.$f.clone().or_else(|| self.$f.clone())),* } };
+            ($($f:ident),*) => { RawDesign { $($f: over.$f.clone().or_else(|| this.$f.clone())),* } };
         }
         pick!(
             family,

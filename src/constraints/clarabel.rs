@@ -231,6 +231,19 @@ fn build(space: &DesignSpace, c: &Constraints, x0: &[f64], skip: Option<Group>) 
             r.soc.push([(s0, 0.0), (s1, 0.0), (s2, 0.0)]);
         }
     }
+    // Identical rows (the same law front and rear under the same load) would make the equality
+    // system rank-deficient: keep one of each.
+    let dedupe = |rows: &mut Vec<(Vec<f64>, f64)>| {
+        let mut kept: Vec<(Vec<f64>, f64)> = Vec::with_capacity(rows.len());
+        for row in rows.drain(..) {
+            if !kept.iter().any(|k| k == &row) {
+                kept.push(row);
+            }
+        }
+        *rows = kept;
+    };
+    dedupe(&mut r.eq);
+    dedupe(&mut r.ineq);
     (r, nx)
 }
 
@@ -253,6 +266,7 @@ fn csc(rows: &[&Vec<f64>], ncol: usize) -> CscMatrix<f64> {
 fn solve(space: &DesignSpace, c: &Constraints, x0: &[f64], skip: Option<Group>) -> Projection {
     let (rows, nx) = build(space, c, x0, skip);
     let n = rows.n;
+
     let mut colptr = vec![0usize];
     let mut rowval = vec![];
     let mut nzval = vec![];

@@ -51,6 +51,10 @@ pub struct RawConstraints {
     pub stability_stiffness_n_per_cm: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub monotonicity: Option<Monotonicity>,
+    /// One design wheel load for both axles (N), e.g. the report's 8500 N static point
+    /// [R §V-1-3]; default: the most loaded wheel of each axle of the reference truck.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub design_load_n: Option<f64>,
 }
 
 impl RawConstraints {
@@ -68,6 +72,7 @@ impl RawConstraints {
                 .stability_stiffness_n_per_cm
                 .or(self.stability_stiffness_n_per_cm),
             monotonicity: over.monotonicity.or(self.monotonicity),
+            design_load_n: over.design_load_n.or(self.design_load_n),
         }
     }
 
@@ -105,6 +110,12 @@ impl RawConstraints {
             "stability_stiffness_n_per_cm",
             self.stability_stiffness_n_per_cm,
         )?;
+        // A design load is a property of the law (the report's static point F(z0) = F0), so
+        // the flat-ground factor P_b(1) does not enter then.
+        let (wheel_load_n, flat_factor) = match pos("design_load_n", self.design_load_n)? {
+            Some(w) => ([w, w], [1.0, 1.0]),
+            None => (wheel_load_n, flat_factor),
+        };
         if stab.is_some() && max.is_none() {
             return Err(InputError::new(
                 "constraints.stability_stiffness_n_per_cm",
