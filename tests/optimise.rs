@@ -366,3 +366,80 @@ fn bad_optimisation_studies() {
         &["runs"],
     );
 }
+
+#[test]
+fn an_optimisation_study_end_to_end_with_resume() {
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("o.toml");
+    std::fs::write(&f, STUDY).unwrap();
+    let out = d.path().join("out");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "study",
+            f.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ];
+        args.extend_from_slice(extra);
+        let o = Command::new(env!("CARGO_BIN_EXE_tirelab"))
+            .args(&args)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap())
+                .unwrap();
+        v
+    };
+    let a = run(&[]);
+    let rec = &a["recommended"][0];
+    for k in ["name", "tire_file", "mean_gamma_rms_ms2", "evaluations"] {
+        assert!(!rec[k].is_null(), "{k}");
+    }
+    assert_eq!(rec["evaluations"], 24);
+    assert_eq!(rec["certificate"]["feasible"], true);
+    assert!(
+        rec["mean_gamma_rms_ms2"].as_f64().unwrap()
+            < a["reference"]["mean_gamma_rms_ms2"].as_f64().unwrap()
+    );
+    // The exported law is a tire file `--tire` accepts, and it reproduces the reported mean
+    // over the study's speeds.
+    let tire = out.join(rec["tire_file"].as_str().unwrap());
+    let o = Command::new(env!("CARGO_BIN_EXE_tirelab"))
+        .args([
+            "sweep",
+            "--tire",
+            tire.to_str().unwrap(),
+            "--speeds",
+            "4,7,10,13",
+            "--format",
+            "json",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let m = s["mean_gamma_rms_ms2"].as_f64().unwrap();
+    assert!(
+        (m / rec["mean_gamma_rms_ms2"].as_f64().unwrap() - 1.0).abs() < 1e-9,
+        "{m}"
+    );
+    // Resuming a finished run replays every evaluation and changes nothing.
+    let b = run(&["--resume"]);
+    assert_eq!(b["runs"][0]["replayed"], 24);
+    assert_eq!(
+        a["recommended"][0]["objective"],
+        b["recommended"][0]["objective"]
+    );
+    assert_eq!(a["runs"][0]["best_so_far"], b["runs"][0]["best_so_far"]);
+    for f in [
+        "report.md",
+        "convergence.svg",
+        "gamma_vs_speed.svg",
+        "laws.svg",
+        "journals/cma.jsonl",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+}
