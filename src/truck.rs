@@ -212,20 +212,10 @@ impl SweepResult {
     fn new(tire: String, equilibrium: Equilibrium, runs: Vec<SweepPoint>) -> Self {
         let speeds: Vec<f64> = runs.iter().map(|r| r.speed_kmh).collect();
         let g: Vec<f64> = runs.iter().map(|r| r.gamma_rms_ms2).collect();
-        let mean = g.iter().sum::<f64>() / g.len().max(1) as f64;
-        let (imax, gmax) =
-            g.iter()
-                .enumerate()
-                .fold((0, f64::NEG_INFINITY), |(bi, bv), (i, &v)| {
-                    if v > bv {
-                        (i, v)
-                    } else {
-                        (bi, bv)
-                    }
-                });
+        let (mean, gmax, critical) = summarise(&speeds, &g);
         SweepResult {
             tire,
-            critical_speed_kmh: speeds.get(imax).copied().unwrap_or(f64::NAN),
+            critical_speed_kmh: critical,
             speeds_kmh: speeds,
             gamma_rms_ms2: g,
             mean_gamma_rms_ms2: mean,
@@ -235,6 +225,27 @@ impl SweepResult {
             runs,
         }
     }
+}
+
+/// Mean γRMS, highest γRMS and the speed where it occurs (the "critical speed" [R §III-3]) of
+/// a sweep; the first speed wins a tie. Empty input gives (0, 0, 0).
+pub fn summarise(speeds_kmh: &[f64], gamma_rms_ms2: &[f64]) -> (f64, f64, f64) {
+    if gamma_rms_ms2.is_empty() {
+        return (0.0, 0.0, 0.0);
+    }
+    let mean = gamma_rms_ms2.iter().sum::<f64>() / gamma_rms_ms2.len() as f64;
+    let (imax, gmax) =
+        gamma_rms_ms2
+            .iter()
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |(bi, bv), (i, &v)| {
+                if v > bv {
+                    (i, v)
+                } else {
+                    (bi, bv)
+                }
+            });
+    (mean, gmax, speeds_kmh[imax])
 }
 
 /// The report's sweep: 2, 3, ..., 15 km/h [R §IV-2].

@@ -124,18 +124,7 @@ impl Study {
                 "unknown study kind: expected \"parametric\" or \"optimise\"",
             ));
         }
-        let name = raw.name.trim().to_string();
-        if name.is_empty()
-            || !name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
-        {
-            return Err(InputError::new(
-                "name",
-                &raw.name,
-                "must be non-empty and use only letters, digits, '-', '_' and '.' (it names the output folder)",
-            ));
-        }
+        let name = validate_name("name", &raw.name)?;
         if raw.base.name.is_some() {
             return Err(InputError::new(
                 "base.name",
@@ -250,6 +239,23 @@ impl Study {
             .map(|c| c.speeds_kmh.len() + 1)
             .sum()
     }
+}
+
+/// A study or run name: it names folders and files, so letters, digits, '-', '_' and '.'.
+pub(crate) fn validate_name(field: &str, value: &str) -> Result<String, InputError> {
+    let name = value.trim();
+    if name.is_empty()
+        || !name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+    {
+        return Err(InputError::new(
+            field,
+            value,
+            "must be non-empty and use only letters, digits, '-', '_' and '.' (it names files and folders)",
+        ));
+    }
+    Ok(name.to_string())
 }
 
 /// A built-in name, or a file relative to the study's folder that must exist.

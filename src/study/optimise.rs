@@ -137,18 +137,7 @@ impl OptimiseStudy {
                 ),
             ));
         }
-        let name = raw.name.trim().to_string();
-        if name.is_empty()
-            || !name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
-        {
-            return Err(InputError::new(
-                "name",
-                &raw.name,
-                "must be non-empty and use only letters, digits, '-', '_' and '.'",
-            ));
-        }
+        let name = super::validate_name("name", &raw.name)?;
         if raw.runs.is_empty() {
             return Err(InputError::new(
                 "runs",
@@ -201,14 +190,7 @@ impl OptimiseStudy {
                     "duplicate run name",
                 ));
             }
-            if r.name.trim().is_empty()
-                || !r
-                    .name
-                    .chars()
-                    .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
-            {
-                return Err(InputError::new(format!("{f}.name"), &r.name, "must be non-empty and use only letters, digits, '-', '_' and '.' (it names files)"));
-            }
+            super::validate_name(&format!("{f}.name"), &r.name)?;
             if !OPTIMISERS.contains(&r.optimiser.as_str()) {
                 return Err(InputError::new(
                     format!("{f}.optimiser"),

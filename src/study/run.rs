@@ -194,24 +194,14 @@ pub fn run(study: &Study, opts: &RunOptions) -> Result<StudyResults, Error> {
             unreachable!("one EN 13059 run per configuration")
         };
         rhs += r;
-        let mean = g.iter().sum::<f64>() / g.len() as f64;
-        let (imax, gmax) =
-            g.iter()
-                .enumerate()
-                .fold((0, f64::NEG_INFINITY), |(bi, bv), (i, &v)| {
-                    if v > bv {
-                        (i, v)
-                    } else {
-                        (bi, bv)
-                    }
-                });
+        let (mean, gmax, critical) = crate::truck::summarise(&c.speeds_kmh, &g);
         let t = &c.truck.tires;
         configurations.push(ConfigResult {
             name: c.name.clone(),
             speeds_kmh: c.speeds_kmh.clone(),
             mean_gamma_rms_ms2: mean,
             max_gamma_rms_ms2: gmax,
-            critical_speed_kmh: c.speeds_kmh[imax],
+            critical_speed_kmh: critical,
             gamma_rms_ms2: g,
             en13059: en,
             max_deflection_m: maxd,

@@ -18,6 +18,20 @@ pub struct StatementResult {
     pub agrees: bool,
 }
 
+/// A finite range `[lo, hi]` with lo ≤ hi.
+fn ordered(lo: (&str, f64), hi: (&str, f64)) -> Result<(), InputError> {
+    require_finite(lo.0, lo.1)?;
+    require_finite(hi.0, hi.1)?;
+    if lo.1 > hi.1 {
+        return Err(InputError::new(
+            lo.0,
+            lo.1,
+            format!("must be <= {} ({})", hi.0, hi.1),
+        ));
+    }
+    Ok(())
+}
+
 /// Parameter checks that need no results.
 pub fn validate(c: &CheckSpec) -> Result<(), InputError> {
     let at_least_two = |f: &str, v: &[String]| {
@@ -54,12 +68,7 @@ pub fn validate(c: &CheckSpec) -> Result<(), InputError> {
             if variants.is_empty() {
                 return Err(InputError::new("variants", "[]", "empty list"));
             }
-            require_finite("low_kmh", *low_kmh)?;
-            require_finite("high_kmh", *high_kmh)?;
-            if low_kmh > high_kmh {
-                return Err(InputError::new("low_kmh", low_kmh, "must be <= high_kmh"));
-            }
-            Ok(())
+            ordered(("low_kmh", *low_kmh), ("high_kmh", *high_kmh))
         }
         CheckSpec::RatioBetween {
             speed_kmh,
@@ -70,12 +79,7 @@ pub fn validate(c: &CheckSpec) -> Result<(), InputError> {
             if let Some(v) = speed_kmh {
                 crate::truck::validate_speed("speed_kmh", *v)?;
             }
-            require_finite("low", *low)?;
-            require_finite("high", *high)?;
-            if low > high {
-                return Err(InputError::new("low", low, "must be <= high"));
-            }
-            Ok(())
+            ordered(("low", *low), ("high", *high))
         }
         CheckSpec::OutlierLow {
             group,
