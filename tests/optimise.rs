@@ -443,3 +443,64 @@ fn an_optimisation_study_end_to_end_with_resume() {
         assert!(out.join(f).exists(), "{f}");
     }
 }
+
+#[test]
+fn the_selectable_objectives() {
+    let base = study(STUDY);
+    let x = vec![0.5, 0.5];
+    let p = &base.runs[0].problem;
+    let mean = p.evaluate(&x);
+    let g = mean.gamma_rms_ms2.clone();
+    assert_eq!(g.len(), 4);
+    assert!((mean.objective.unwrap() - g.iter().sum::<f64>() / 4.0).abs() < 1e-12);
+    let with = |extra: &str| {
+        study(&STUDY.replace(
+            "speeds_kmh = [4, 7, 10, 13]",
+            &format!("speeds_kmh = [4, 7, 10, 13]\n{extra}"),
+        ))
+    };
+    let max = with("objective = \"max\"");
+    let m = max.runs[0].problem.evaluate(&x).objective.unwrap();
+    assert_eq!(m, g.iter().cloned().fold(f64::MIN, f64::max));
+    // One-hot weights pick one speed.
+    let w = with("objective = \"weighted\"\nweights = [0, 0, 1, 0]");
+    assert_eq!(w.runs[0].problem.evaluate(&x).objective.unwrap(), g[2]);
+    let en = with("objective = \"en13059\"");
+    let e = en.runs[0].problem.evaluate(&x).objective.unwrap();
+    let d = base.runs[0].problem.space.decode(&x);
+    let truck = base.runs[0].problem.truck(&d);
+    let eq = truck.equilibrium().unwrap();
+    let want = truck
+        .en13059(
+            &eq,
+            &tirelab::sim::SimParams {
+                contact_stats: false,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+        .aw_ms2;
+    assert!((e - want).abs() < 1e-12);
+    let raw: RawOptimiseStudy = toml::from_str(&STUDY.replace(
+        "speeds_kmh = [4, 7, 10, 13]",
+        "speeds_kmh = [4, 7, 10, 13]\nobjective = \"weighted\"\nweights = [1, 2]",
+    ))
+    .unwrap();
+    let e = OptimiseStudy::validate(raw, Path::new(".")).unwrap_err();
+    assert!(e.to_string().contains("one weight per speed"), "{e}");
+}
+
+#[test]
+fn the_split_ratio_is_one_variable_and_projection_keeps_it() {
+    let s = design("family = \"linear\"\nsplit = \"ratio\"\nc1_n_per_cm = [2000, 10000]\nsplit_ratio = [0.5, 1.5]");
+    assert_eq!(s.dim(), 2);
+    let c = constraints("min_stiffness_n_per_cm = 3000");
+    // Front c1 = 4000 is feasible; rear = 0.5 × ... the ratio 0.6 gives a rear c1 of 2400 < k_min:
+    // the projection raises the front law (ratio held) until 0.6 c1 ≥ 3000, i.e. c1 ≥ 5000.
+    let x0 = [(4000.0 - 2000.0) / 8000.0, (0.6 - 0.5) / 1.0];
+    let (x, _) = solved(project(&s, &c, &x0));
+    let d = s.decode(&x);
+    assert!((x[1] - x0[1]).abs() < 1e-9, "ratio kept");
+    assert!((d.front_cm[0] - 5000.0).abs() < 1e-3, "{d:?}");
+    assert!((d.rear_cm[0] - 3000.0).abs() < 1e-3, "{d:?}");
+}
