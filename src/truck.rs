@@ -157,8 +157,11 @@ impl Truck {
         gamma: &GammaRmsSettings,
     ) -> Result<SweepResult, SimError> {
         let eq = self.equilibrium()?;
+        // One speed per task: the low speeds take several times longer than the high ones, so
+        // rayon's default halving would leave one core idle for much of the sweep.
         let runs: Vec<SweepPoint> = speeds_kmh
             .par_iter()
+            .with_max_len(1)
             .map(|&v| {
                 let model = self.model(&Course::single_obstacle(), v);
                 let r = sim::simulate(&model, &eq, params)?;

@@ -136,6 +136,7 @@ pub fn run(study: &Study, opts: &RunOptions) -> Result<StudyResults, Error> {
     bar.set_prefix(study.name.clone());
     let outs: Vec<JobOut> = jobs
         .par_iter()
+        .with_max_len(1)
         .map(|job| {
             let out = match *job {
                 Job::Speed(ci, si) => {
