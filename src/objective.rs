@@ -81,6 +81,8 @@ pub struct Problem {
     pub objective: ObjectiveKind,
     pub sim: SimParams,
     pub gamma: GammaRmsSettings,
+    /// Model extensions of the truck the design is optimised for (a model file's effects).
+    pub effects: crate::effects::Effects,
 }
 
 /// The score of one design.
@@ -108,6 +110,7 @@ impl Problem {
         Truck {
             vehicle: self.vehicle.clone(),
             tires: self.tires(d),
+            effects: self.effects.clone(),
         }
     }
 

@@ -5,6 +5,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::criteria::{self, GammaRmsSettings, WeightedValues};
+use crate::effects::Effects;
 use crate::error::{InputError, SimError};
 use crate::road::Course;
 use crate::sim::{self, modes, Equilibrium, IntegrationStats, Response, SimParams, TruckModel};
@@ -33,6 +34,8 @@ pub fn validate_speed(field: &str, speed_kmh: f64) -> Result<f64, InputError> {
 pub struct Truck {
     pub vehicle: Vehicle,
     pub tires: TireSet,
+    /// Model extensions (none for the base model), see [`crate::effects`].
+    pub effects: Effects,
 }
 
 /// All criteria of one single-obstacle run.
@@ -66,11 +69,105 @@ pub struct RunOutcome {
 impl Truck {
     pub fn new(vehicle: Vehicle, tires: TireSet) -> Result<Self, InputError> {
         vehicle.validate()?;
-        Ok(Truck { vehicle, tires })
+        Ok(Truck {
+            vehicle,
+            tires,
+            effects: Effects::default(),
+        })
     }
 
+    /// The same truck with model extensions.
+    pub fn with_effects(mut self, effects: Effects) -> Self {
+        self.effects = effects;
+        self
+    }
+
+    /// The model of one run, with every effect that acts on the equations of motion applied:
+    /// stiffness error (laws scaled), sensor position (seat offsets), speed-dependent damping
+    /// (per-axle C(v) = C10 + slope (v − 10 km/h), ≥ 0), obstacle height, and the mast's weight
+    /// as a static load (its dynamics are added by [`Truck::simulate`]).
     pub fn model(&self, course: &Course, speed_kmh: f64) -> TruckModel {
-        TruckModel::new(&self.vehicle, &self.tires, course, speed_kmh / 3.6)
+        let mut vehicle = self.vehicle.clone();
+        let mut tires = self.tires.clone();
+        let mut course = course.clone();
+        if let Some(e) = self.effects.find("sensor-position") {
+            vehicle.seat_forward_of_cog_m += e.get("dx_m");
+            vehicle.seat_left_of_cog_m += e.get("dy_m");
+        }
+        if let Some(e) = self.effects.find("stiffness-error") {
+            tires.front.law = tires.front.law.scaled(e.get("front_factor"));
+            tires.rear.law = tires.rear.law.scaled(e.get("rear_factor"));
+        }
+        if let Some(e) = self.effects.find("obstacle-height") {
+            for o in course.obstacles.iter_mut() {
+                o.height_m = e.get("height_m");
+            }
+        }
+        let mut m = TruckModel::new(&vehicle, &tires, &course, speed_kmh / 3.6);
+        if let Some(e) = self.effects.find("speed-dependent-damping") {
+            let dv = speed_kmh - 10.0;
+            for st in m.stations.iter_mut() {
+                let (c10, slope) = if st.wheel.is_front() {
+                    (e.get("front_c10"), e.get("front_slope"))
+                } else {
+                    (e.get("rear_c10"), e.get("rear_slope"))
+                };
+                st.damping_n_s_per_m = (c10 + slope * dv).max(0.0);
+            }
+        }
+        if let Some(e) = self.effects.find("mast-mode") {
+            m.static_load = Some((
+                e.get("mass_kg") * vehicle.gravity_m_per_s2,
+                e.get("position_m"),
+                0.0,
+            ));
+        }
+        m
+    }
+
+    /// Simulate one run over `course`, with every effect: the mast's extra degree of freedom
+    /// and the accelerometer mount's resonance (a base-excited single-DOF filter on the
+    /// measured signal) included.
+    pub fn simulate(
+        &self,
+        course: &Course,
+        speed_kmh: f64,
+        eq: &Equilibrium,
+        params: &SimParams,
+    ) -> Result<Response, SimError> {
+        let model = self.model(course, speed_kmh);
+        let mut r = match self.effects.find("mast-mode") {
+            Some(e) => {
+                let m = sim::mast::MastTruck::new(
+                    &model,
+                    e.get("mass_kg"),
+                    e.get("freq_hz"),
+                    e.get("damping_ratio"),
+                    e.get("position_m"),
+                );
+                sim::mast::simulate(&m, eq, params)?
+            }
+            None => sim::simulate(&model, eq, params)?,
+        };
+        if let Some(e) = self.effects.find("sensor-mount-resonance") {
+            let f = e.get("freq_hz");
+            let w = 2.0 * std::f64::consts::PI * f;
+            let z = e.get("damping_ratio");
+            // Absolute acceleration of a mass on a spring-damper driven by the base:
+            // (2ζω s + ω²) / (s² + 2ζω s + ω²).
+            let fs = 1.0 / r.dt_s;
+            if f < 0.45 * fs {
+                let bq = crate::criteria::filter::Biquad::bilinear(
+                    [w * w, 2.0 * z * w, 0.0],
+                    [w * w, 2.0 * z * w, 1.0],
+                    fs,
+                    f,
+                );
+                let x0 = r.seat_accel_ms2.first().copied().unwrap_or(0.0);
+                bq.run(&mut r.seat_accel_ms2, x0);
+            }
+        }
+        Ok(r)
     }
 
     pub fn equilibrium(&self) -> Result<Equilibrium, SimError> {
@@ -92,8 +189,7 @@ impl Truck {
         params: &SimParams,
         gamma: &GammaRmsSettings,
     ) -> Result<RunOutcome, SimError> {
-        let model = self.model(course, speed_kmh);
-        let response = sim::simulate(&model, eq, params)?;
+        let response = self.simulate(course, speed_kmh, eq, params)?;
         let dt = response.dt_s;
         let filtered = criteria::gamma_rms::lowpass(&response.seat_accel_ms2, dt, gamma);
         let g = criteria::max_moving_rms(&filtered, dt, gamma.window_s);
@@ -130,8 +226,7 @@ impl Truck {
         params: &SimParams,
         gamma: &GammaRmsSettings,
     ) -> Result<(f64, Response), SimError> {
-        let model = self.model(&Course::single_obstacle(), speed_kmh);
-        let response = sim::simulate(&model, eq, params)?;
+        let response = self.simulate(&Course::single_obstacle(), speed_kmh, eq, params)?;
         let (g, _) = criteria::gamma_rms(&response.seat_accel_ms2, response.dt_s, gamma);
         Ok((g, response))
     }
@@ -142,8 +237,7 @@ impl Truck {
         eq: &Equilibrium,
         params: &SimParams,
     ) -> Result<WeightedValues, SimError> {
-        let model = self.model(&Course::en13059(), EN13059_SPEED_KMH);
-        let response = sim::simulate(&model, eq, params)?;
+        let response = self.simulate(&Course::en13059(), EN13059_SPEED_KMH, eq, params)?;
         Ok(criteria::iso2631_evaluate(&response.seat_accel_ms2, response.dt_s).0)
     }
 
@@ -163,8 +257,7 @@ impl Truck {
             .par_iter()
             .with_max_len(1)
             .map(|&v| {
-                let model = self.model(&Course::single_obstacle(), v);
-                let r = sim::simulate(&model, &eq, params)?;
+                let r = self.simulate(&Course::single_obstacle(), v, &eq, params)?;
                 let (g, filtered) = criteria::gamma_rms(&r.seat_accel_ms2, r.dt_s, gamma);
                 let w = criteria::max_moving_rms(&filtered, r.dt_s, gamma.window_s);
                 debug_assert!((w.value - g).abs() < 1e-12);

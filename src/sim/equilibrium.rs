@@ -43,8 +43,10 @@ pub fn solve(model: &TruckModel) -> Result<Equilibrium, SimError> {
     let pb1: [f64; 4] = [0, 1, 2, 3].map(|i| st[i].tire.lower.eval(1.0));
 
     // Residual r(q) = [ΣF − W, Σ a F, Σ b F] and its Jacobian.
+    let (ld, la, lb) = model.static_load.unwrap_or((0.0, 0.0, 0.0));
+    let load = Vector3::new(weight + ld, la * ld, lb * ld);
     let eval = |q: &Vector3<f64>| {
-        let mut r = Vector3::new(-weight, 0.0, 0.0);
+        let mut r = -load;
         let mut j = Matrix3::zeros();
         let mut f = [0.0; 4];
         let mut k = [0.0; 4];
@@ -70,7 +72,7 @@ pub fn solve(model: &TruckModel) -> Result<Equilibrium, SimError> {
     }
     let mut q = k0
         .lu()
-        .solve(&Vector3::new(-weight, 0.0, 0.0))
+        .solve(&(-load))
         .ok_or_else(|| SimError::NoEquilibrium {
             reason: "singular wheel layout (tracks or wheelbase of zero?)".into(),
         })?;

@@ -48,6 +48,9 @@ pub struct TruckModel {
     pub speed_m_s: f64,
     /// Front wheel centre track position at t = 0.
     pub x0_m: f64,
+    /// A static point load on the chassis (N, downward) at (a, b) from the CoG: the weight of a
+    /// secondary mass carried by the chassis (the mast-mode effect).
+    pub static_load: Option<(f64, f64, f64)>,
     inv_mass: f64,
     inv_pitch: f64,
     inv_roll: f64,
@@ -84,6 +87,7 @@ impl TruckModel {
             course: course.clone(),
             speed_m_s,
             x0_m: course.start_front_m(),
+            static_load: None,
             inv_mass: 1.0 / vehicle.mass_kg,
             inv_pitch: 1.0 / vehicle.pitch_inertia_kg_m2,
             inv_roll: 1.0 / vehicle.roll_inertia_kg_m2,
@@ -156,6 +160,11 @@ impl TruckModel {
             fz += e.force_n;
             my += s.a_m * e.force_n;
             mx += s.b_m * e.force_n;
+        }
+        if let Some((l, a, b)) = self.static_load {
+            fz -= l;
+            my -= a * l;
+            mx -= b * l;
         }
         (
             [

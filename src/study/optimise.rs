@@ -265,6 +265,7 @@ impl OptimiseStudy {
                         ..Default::default()
                     },
                     gamma: GammaRmsSettings::default(),
+                    effects: Default::default(),
                 },
                 fingerprint,
             });

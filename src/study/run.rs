@@ -12,7 +12,7 @@ use super::{RawStudy, Study};
 use crate::criteria::{self, GammaRmsSettings, WeightedValues};
 use crate::error::{Error, SimError};
 use crate::road::Course;
-use crate::sim::{self, Equilibrium, Method, SimParams};
+use crate::sim::{Equilibrium, Method, SimParams};
 use crate::truck::EN13059_SPEED_KMH;
 
 /// How to run a study.
@@ -142,8 +142,9 @@ pub fn run(study: &Study, opts: &RunOptions) -> Result<StudyResults, Error> {
                 Job::Speed(ci, si) => {
                     let c = &study.configurations[ci];
                     let v = c.speeds_kmh[si];
-                    let model = c.truck.model(&Course::single_obstacle(), v);
-                    let r = sim::simulate(&model, &eqs[ci], &opts.sim)
+                    let r = c
+                        .truck
+                        .simulate(&Course::single_obstacle(), v, &eqs[ci], &opts.sim)
                         .map_err(|e| fail(study, ci, e))?;
                     let (g, _) = criteria::gamma_rms(&r.seat_accel_ms2, r.dt_s, &opts.gamma);
                     JobOut::Speed {
@@ -155,8 +156,9 @@ pub fn run(study: &Study, opts: &RunOptions) -> Result<StudyResults, Error> {
                 }
                 Job::En13059(ci) => {
                     let c = &study.configurations[ci];
-                    let model = c.truck.model(&Course::en13059(), EN13059_SPEED_KMH);
-                    let r = sim::simulate(&model, &eqs[ci], &opts.sim)
+                    let r = c
+                        .truck
+                        .simulate(&Course::en13059(), EN13059_SPEED_KMH, &eqs[ci], &opts.sim)
                         .map_err(|e| fail(study, ci, e))?;
                     let (w, _) = criteria::iso2631_evaluate(&r.seat_accel_ms2, r.dt_s);
                     JobOut::En13059(w, r.stats.rhs_evals)
