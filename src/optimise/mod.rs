@@ -57,6 +57,38 @@ impl From<Error> for Stop {
     }
 }
 
+/// What the driver optimises: a dimension, a projection onto the feasible set and a pure
+/// evaluation. Tire design problems ([`Problem`]) project with Clarabel; calibrations of model
+/// effects (the discrepancy workflow) clamp to their box.
+pub trait Objective: Sync {
+    fn dim(&self) -> usize;
+    /// The feasible point nearest to `x` and its distance (normalised metric).
+    fn project(&self, x: &[f64]) -> Result<(Vec<f64>, f64), Error>;
+    fn evaluate(&self, x: &[f64]) -> Evaluation;
+}
+
+impl Objective for Problem {
+    fn dim(&self) -> usize {
+        self.space.dim()
+    }
+
+    fn project(&self, x: &[f64]) -> Result<(Vec<f64>, f64), Error> {
+        match project(&self.space, &self.constraints, x) {
+            Projection::Solved { x, distance } => Ok((x, distance)),
+            Projection::Failed { status } => Err(InputError::new(
+                "constraints",
+                status,
+                "Clarabel could not project a candidate onto the feasible set",
+            )
+            .into()),
+        }
+    }
+
+    fn evaluate(&self, x: &[f64]) -> Evaluation {
+        Problem::evaluate(self, x)
+    }
+}
+
 /// One optimisation method: proposes points, reads costs through the driver.
 pub trait Optimiser {
     fn name(&self) -> &'static str;
@@ -89,7 +121,7 @@ pub fn make(name: &str, dim: usize, batch: usize) -> Result<Box<dyn Optimiser>, 
 
 /// The driver of one optimisation run.
 pub struct Driver<'a> {
-    pub problem: &'a Problem,
+    pub problem: &'a dyn Objective,
     pub budget: usize,
     pub batch: usize,
     entries: Vec<JournalEntry>,
@@ -120,7 +152,7 @@ pub struct RunOutcome {
 impl<'a> Driver<'a> {
     /// A driver; with a journal, previous entries (from a resumed run) are replayed first.
     pub fn new(
-        problem: &'a Problem,
+        problem: &'a dyn Objective,
         budget: usize,
         batch: usize,
         journal: Option<Journal>,
@@ -156,7 +188,7 @@ impl<'a> Driver<'a> {
     }
 
     pub fn dim(&self) -> usize {
-        self.problem.space.dim()
+        self.problem.dim()
     }
 
     pub fn remaining(&self) -> usize {
@@ -212,27 +244,16 @@ impl<'a> Driver<'a> {
                 }
             }
         }
-        let space = &self.problem.space;
-        let cons = &self.problem.constraints;
         let todo: Vec<usize> = (0..take).filter(|&i| out[i].is_none()).collect();
         type Fresh = Result<(Vec<f64>, f64, Evaluation, f64), Error>;
+        let problem = self.problem;
         let fresh: Vec<Fresh> = todo
             .par_iter()
             .map(|&i| {
                 let t = Instant::now();
-                let p = &proposed[i];
-                match project(space, cons, p) {
-                    Projection::Solved { x, distance } => {
-                        let ev = self.problem.evaluate(&x);
-                        Ok((x, distance, ev, t.elapsed().as_secs_f64()))
-                    }
-                    Projection::Failed { status } => Err(InputError::new(
-                        "constraints",
-                        status,
-                        "Clarabel could not project a candidate onto the feasible set",
-                    )
-                    .into()),
-                }
+                let (x, distance) = problem.project(&proposed[i])?;
+                let ev = problem.evaluate(&x);
+                Ok((x, distance, ev, t.elapsed().as_secs_f64()))
             })
             .collect();
         for (i, r) in todo.into_iter().zip(fresh) {
@@ -316,7 +337,7 @@ impl<'a> Driver<'a> {
 /// run's journal; with `resume`, its entries are replayed (an absent journal starts afresh).
 #[allow(clippy::too_many_arguments)]
 pub fn optimise(
-    problem: &Problem,
+    problem: &dyn Objective,
     optimiser: &str,
     seed: u64,
     budget: usize,
@@ -328,7 +349,7 @@ pub fn optimise(
     if budget == 0 {
         return Err(InputError::new("budget", 0, "must be >= 1").into());
     }
-    let mut opt = make(optimiser, problem.space.dim(), batch)?;
+    let mut opt = make(optimiser, problem.dim(), batch)?;
     let (journal, replay) = match journal {
         None => (None, vec![]),
         Some((path, header)) => {
