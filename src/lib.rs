@@ -29,6 +29,7 @@
 pub mod constraints;
 pub mod criteria;
 pub mod design;
+pub mod discrepancy;
 pub mod effects;
 pub mod error;
 pub mod objective;

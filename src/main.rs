@@ -41,6 +41,10 @@ enum Cmd {
     Modes(ModesArgs),
     /// Run a study file (a base configuration and variants) and write its report.
     Study(StudyArgs),
+    /// Find where a measurement set and the model disagree, name the missing effect, add it.
+    Discrepancy(DiscrepancyArgs),
+    /// Generate a measurement set from the model with an effect hidden in it.
+    Synth(SynthArgs),
     /// Built-in tire sets.
     #[command(subcommand)]
     Tire(TireCmd),
@@ -68,6 +72,10 @@ enum VehicleCmd {
 
 #[derive(Args, Clone)]
 struct TruckArgs {
+    /// A model file (a truck with model extensions, as `tirelab discrepancy` writes it); it
+    /// replaces --tire and --vehicle.
+    #[arg(long, value_name = "FILE")]
+    model: Option<PathBuf>,
     /// Vehicle: `fd20` (built-in) or a vehicle TOML file.
     #[arg(long, default_value = "fd20")]
     vehicle: String,
@@ -170,6 +178,54 @@ struct SweepArgs {
 }
 
 #[derive(Args)]
+struct DiscrepancyArgs {
+    /// The measurement set folder (measured.toml, gamma_rms.csv, optional traces/).
+    dir: PathBuf,
+    /// Output folder (default: results/discrepancy-<folder name>/).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Ignore the traces (γRMS only).
+    #[arg(long)]
+    no_traces: bool,
+    /// Seed of the calibrations.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Args)]
+struct SynthArgs {
+    /// Hidden effect(s): NAME:param=value,... (repeat for a mix), or `none`.
+    #[arg(long, required = true)]
+    effect: Vec<String>,
+    /// Tire set: pneumatic, solid, mixed or a tire-set TOML file.
+    #[arg(long, default_value = "pneumatic")]
+    tire: String,
+    /// White noise on the raw trace (m/s² RMS).
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
+    noise: f64,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Speeds (km/h): start:stop:step or a list.
+    #[arg(long, default_value = "2:15:1")]
+    speeds: String,
+    /// Runs per speed.
+    #[arg(long, default_value_t = 2)]
+    runs: usize,
+    /// Speed jitter (fraction): actual = nominal × (1 ± jitter).
+    #[arg(long, default_value_t = 0.01)]
+    jitter: f64,
+    /// Write γRMS only (no traces/).
+    #[arg(long)]
+    no_traces: bool,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(Args)]
 struct StudyArgs {
     /// The study file (TOML).
     #[arg(required_unless_present = "list")]
@@ -248,14 +304,21 @@ fn run(cli: Cli) -> Result<(), Error> {
         }
         Cmd::Modes(a) => modes(a),
         Cmd::Study(a) => study(a),
+        Cmd::Discrepancy(a) => discrepancy(a),
+        Cmd::Synth(a) => synth(a),
         Cmd::Simulate(a) => simulate(a),
         Cmd::Sweep(a) => sweep(a),
     }
 }
 
 fn build_truck(tire: &str, t: &TruckArgs) -> Result<Truck, Error> {
-    let vehicle = Vehicle::load(&t.vehicle)?;
-    let mut set = TireSet::load(tire)?;
+    let (vehicle, mut set, effects) = match &t.model {
+        Some(p) => {
+            let m = tirelab::discrepancy::model_file::load(p)?;
+            (m.vehicle, m.tires, m.effects)
+        }
+        None => (Vehicle::load(&t.vehicle)?, TireSet::load(tire)?, Default::default()),
+    };
     let check = |field: &str, v: Option<f64>| -> Result<Option<f64>, InputError> {
         v.map(|x| require_nonnegative(field, x).map_err(|e| e.in_source("command line")))
             .transpose()
@@ -269,7 +332,9 @@ fn build_truck(tire: &str, t: &TruckArgs) -> Result<Truck, Error> {
     if let Some(c) = rear {
         set.rear.damping_n_s_per_m = c;
     }
-    Ok(Truck::new(vehicle, set).map_err(|e| e.in_source(&t.vehicle))?)
+    Ok(Truck::new(vehicle, set)
+        .map_err(|e| e.in_source(&t.vehicle))?
+        .with_effects(effects))
 }
 
 fn sim_params(n: &NumArgs, record_wheels: bool) -> Result<SimParams, Error> {
@@ -344,6 +409,52 @@ fn emit(text: &str, out: Option<&PathBuf>) -> Result<(), Error> {
             Ok(())
         }
     }
+}
+
+fn synth(a: SynthArgs) -> Result<(), Error> {
+    let mut effects = vec![];
+    for e in &a.effect {
+        let e = tirelab::effects::Effect::parse(e, "--effect").map_err(|e| e.in_source("command line"))?;
+        if !e.is_none() {
+            effects.push(e);
+        }
+    }
+    if !(0.0..0.2).contains(&a.jitter) {
+        return Err(InputError::new("--jitter", a.jitter, "must be in [0, 0.2)").in_source("command line").into());
+    }
+    let spec = tirelab::discrepancy::synth::SynthSpec {
+        tire: a.tire.clone(),
+        effects: tirelab::effects::Effects(effects),
+        noise_ms2: a.noise,
+        seed: a.seed,
+        speeds_kmh: truck::parse_speeds(&a.speeds).map_err(|e| e.in_source("command line"))?,
+        runs_per_speed: a.runs,
+        speed_jitter: a.jitter,
+        traces: !a.no_traces,
+        sample_rate_hz: 1000.0,
+    };
+    tirelab::discrepancy::synth::synth(&spec, &a.out)?;
+    println!("measurement set written to {}", a.out.display());
+    Ok(())
+}
+
+fn discrepancy(a: DiscrepancyArgs) -> Result<(), Error> {
+    let set = tirelab::discrepancy::measured::MeasuredSet::load(&a.dir)?;
+    let opts = tirelab::discrepancy::Options {
+        use_traces: !a.no_traces,
+        seed: a.seed,
+        ..Default::default()
+    };
+    let t0 = Instant::now();
+    let (out, _) = with_pool(a.threads, || tirelab::discrepancy::run(&set, &opts))?;
+    let out = out?;
+    let wall = t0.elapsed().as_secs_f64();
+    let name = a.dir.file_name().map_or("set".to_string(), |n| n.to_string_lossy().into_owned());
+    let dir = a.out.clone().unwrap_or_else(|| PathBuf::from("results").join(format!("discrepancy-{name}")));
+    let files = tirelab::report::write_discrepancy(&set, &out, &dir, wall)?;
+    println!("{}", out.verdict);
+    println!("  {} files in {} ({:.1} s)", files.len(), dir.display(), wall);
+    Ok(())
 }
 
 fn study(a: StudyArgs) -> Result<(), Error> {
@@ -564,6 +675,8 @@ fn sweep(a: SweepArgs) -> Result<(), Error> {
             .in_source("command line")
             .into());
     }
+    // A model file defines the truck: one sweep.
+    let names: Vec<&str> = if a.truck.model.is_some() { vec!["model"] } else { names };
     let trucks = names
         .iter()
         .map(|n| build_truck(n, &a.truck))
