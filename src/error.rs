@@ -131,6 +131,8 @@ impl Error {
         match self {
             Error::Input(_) => 2,
             Error::Sim(SimError::NoEquilibrium { .. }) => 2,
+            // A file that cannot be read is bad input too.
+            Error::Io { .. } => 2,
             _ => 1,
         }
     }

@@ -37,7 +37,7 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { held_out_every: 3, evaluations_per_param: 40, seed: 1, use_traces: true }
+        Options { held_out_every: 3, evaluations_per_param: 60, seed: 1, use_traces: true }
     }
 }
 
@@ -79,11 +79,18 @@ fn fft(re: &mut [f64], im: &mut [f64]) {
 /// (the first time the 10 Hz low-passed signal exceeds 20 % of its peak: 0.3 s before to 3 s
 /// after), plus the noise level estimated before that onset (the truck is still at rest there).
 pub fn fingerprint(a: &[f64], dt: f64) -> (Vec<f64>, f64) {
+    let (b, n, _) = fingerprint_quiet(a, dt);
+    (b, n)
+}
+
+/// [`fingerprint`], with the number of quiet samples the noise estimate rests on.
+pub fn fingerprint_quiet(a: &[f64], dt: f64) -> (Vec<f64>, f64, usize) {
     let lp = criteria::gamma_rms::lowpass(a, dt, &GammaRmsSettings::default());
     let peak = lp.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let onset = lp.iter().position(|v| v.abs() > 0.2 * peak).unwrap_or(0);
     let k0 = onset.saturating_sub((0.3 / dt) as usize);
-    let quiet = &a[..onset.saturating_sub((0.3 / dt) as usize).max(1)];
+    let nq = onset.saturating_sub((0.3 / dt) as usize).max(1);
+    let quiet = &a[..nq];
     let m = quiet.iter().sum::<f64>() / quiet.len() as f64;
     let noise = (quiet.iter().map(|v| (v - m).powi(2)).sum::<f64>() / quiet.len() as f64).sqrt();
     let len = (3.3 / dt) as usize;
@@ -111,7 +118,7 @@ pub fn fingerprint(a: &[f64], dt: f64) -> (Vec<f64>, f64) {
             (2.0 * p / (n as f64 * len as f64)).sqrt()
         })
         .collect();
-    (bands, noise)
+    (bands, noise, nq)
 }
 
 /// The measured side, reduced to what the scores use.
@@ -170,18 +177,30 @@ impl Data {
         let s_rel = if dof > 0 { (ss / dof as f64).sqrt().max(0.01) } else { 0.03 };
         let fs_min = set.traces.iter().map(|t| 1.0 / t.dt_s).fold(f64::INFINITY, f64::min);
         let bands_used = BANDS.iter().filter(|b| b.1 < 0.45 * fs_min).count();
-        let traces: Vec<(usize, Vec<f64>, f64, f64)> = if o.use_traces {
+        // The sensor noise: the set's `noise_ms2`, else the quiet head of the traces (the truck
+        // at rest before the first impact), pooled over traces with at least 200 quiet samples.
+        let fps: Vec<(usize, Vec<f64>, f64, usize, f64)> = if o.use_traces {
             set.traces
                 .iter()
                 .filter(|t| speeds.contains(&t.speed_kmh))
                 .map(|t| {
-                    let (b, noise) = fingerprint(&t.accel_ms2, t.dt_s);
-                    (idx(t.speed_kmh), b[..bands_used].iter().map(|v| v.max(1e-9).ln()).collect(), noise, t.dt_s)
+                    let (b, noise, quiet) = fingerprint_quiet(&t.accel_ms2, t.dt_s);
+                    (idx(t.speed_kmh), b[..bands_used].iter().map(|v| v.max(1e-9).ln()).collect(), noise, quiet, t.dt_s)
                 })
                 .collect()
         } else {
             vec![]
         };
+        let pooled = {
+            let (mut ss, mut n) = (0.0, 0usize);
+            for f in fps.iter().filter(|f| f.3 >= 200) {
+                ss += f.2 * f.2 * f.3 as f64;
+                n += f.3;
+            }
+            if n > 0 { (ss / n as f64).sqrt() } else { 0.0 }
+        };
+        let noise = set.noise_ms2.unwrap_or(pooled);
+        let traces: Vec<(usize, Vec<f64>, f64, f64)> = fps.into_iter().map(|f| (f.0, f.1, noise, f.4)).collect();
         let mut ss = 0.0;
         let mut dof = 0usize;
         for i in 0..speeds.len() {
@@ -324,6 +343,8 @@ pub struct Candidate {
     pub delta_bic: f64,
     pub gap_fit: f64,
     pub gap_held_out: f64,
+    /// χ² on the held-out speeds (predicted, not fitted).
+    pub chi2_held_out: f64,
     pub evaluations: usize,
 }
 
@@ -385,6 +406,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     let base_pred = predict(&base, &data.speeds, with_bands)?;
     let (c_base, n_fit) = data.chi2(&base_pred, true);
     let consistent = c_base <= n_fit as f64 + 3.0 * (2.0 * n_fit as f64).sqrt();
+    let chi2_held_base = data.chi2(&base_pred, false).0;
     let bic_base = c_base;
     let gap_before = data.gap(&base_pred, true);
     let gap_before_fit = data.gap(&base_pred, false);
@@ -421,6 +443,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         delta_bic: 0.0,
         gap_fit: gap_before_fit,
         gap_held_out: gap_before,
+        chi2_held_out: data.chi2(&base_pred, false).0,
         evaluations: 0,
     }];
     for name in CATALOGUE {
@@ -441,13 +464,21 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
             delta_bic: bic_base - bic,
             gap_fit: data.gap(&pred, false),
             gap_held_out: data.gap(&pred, true),
+            chi2_held_out: data.chi2(&pred, false).0,
             evaluations: evals,
         });
     }
     ranking.sort_by(|a, b| a.bic.total_cmp(&b.bic));
     let best = ranking[0].clone();
     let runner = ranking.iter().skip(1).find(|c| c.name != "none").cloned();
-    let significant = !consistent && best.name != "none" && best.delta_bic > 10.0 && best.gap_held_out < gap_before;
+    // Named only if it wins on the fitted speeds (ΔBIC > 10) *and* predicts the held-out speeds,
+    // which it never saw, clearly better than the base model (χ² down by 30 % and by more than
+    // 10): an effect that merely absorbs noise on the fitted speeds fails the second test.
+    let significant = !consistent
+        && best.name != "none"
+        && best.delta_bic > 10.0
+        && best.chi2_held_out < 0.7 * chi2_held_base
+        && chi2_held_base - best.chi2_held_out > 10.0;
     let mut second = None;
     let mut effects = Effects::default();
     let mut aug_pred_gamma: Vec<f64> = base_pred.iter().map(|p| p.gamma).collect();
@@ -503,15 +534,22 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
             let (c, n, _) = calf.chi2_at(&xf)?;
             (c, n)
         };
-        if c_one > n_one as f64 + 3.0 * (2.0 * n_one as f64).sqrt() {
+        // Only a clear misfit (χ² per term above 2) is worth a second effect, and the pair must
+        // both win on evidence and cut the remaining held-out gap by a quarter: a calibration
+        // that merely absorbs noise does not generalise to the held-out speeds.
+        if c_one > 2.0 * n_one as f64 {
             let bic_one = best.bic;
             let mut best_pair: Option<(f64, &'static str)> = None;
             for other in CATALOGUE.iter().copied().filter(|n| *n != name) {
                 let (x2, _) = calibrate(&base, &data, vec![name, other], true, o)?;
                 let cal2 = Calibration { base: &base, names: vec![name, other], data: &data, fit_only: true };
-                let (c2, n2, _) = cal2.chi2_at(&x2)?;
+                let (c2, n2, pred2) = cal2.chi2_at(&x2)?;
                 let bic2 = c2 + x2.len() as f64 * (n2 as f64).ln();
-                if bic_one - bic2 > 10.0 && best_pair.is_none_or(|b| bic2 < b.0) {
+                let held2 = data.gap(&pred2, true);
+                if bic_one - bic2 > (0.25 * c_one).max(10.0)
+                    && held2 < 0.75 * best.gap_held_out
+                    && best_pair.is_none_or(|b| bic2 < b.0)
+                {
                     best_pair = Some((bic2, other));
                 }
             }
