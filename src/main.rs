@@ -317,7 +317,11 @@ fn build_truck(tire: &str, t: &TruckArgs) -> Result<Truck, Error> {
             let m = tirelab::discrepancy::model_file::load(p)?;
             (m.vehicle, m.tires, m.effects)
         }
-        None => (Vehicle::load(&t.vehicle)?, TireSet::load(tire)?, Default::default()),
+        None => (
+            Vehicle::load(&t.vehicle)?,
+            TireSet::load(tire)?,
+            Default::default(),
+        ),
     };
     let check = |field: &str, v: Option<f64>| -> Result<Option<f64>, InputError> {
         v.map(|x| require_nonnegative(field, x).map_err(|e| e.in_source("command line")))
@@ -414,13 +418,16 @@ fn emit(text: &str, out: Option<&PathBuf>) -> Result<(), Error> {
 fn synth(a: SynthArgs) -> Result<(), Error> {
     let mut effects = vec![];
     for e in &a.effect {
-        let e = tirelab::effects::Effect::parse(e, "--effect").map_err(|e| e.in_source("command line"))?;
+        let e = tirelab::effects::Effect::parse(e, "--effect")
+            .map_err(|e| e.in_source("command line"))?;
         if !e.is_none() {
             effects.push(e);
         }
     }
     if !(0.0..0.2).contains(&a.jitter) {
-        return Err(InputError::new("--jitter", a.jitter, "must be in [0, 0.2)").in_source("command line").into());
+        return Err(InputError::new("--jitter", a.jitter, "must be in [0, 0.2)")
+            .in_source("command line")
+            .into());
     }
     let spec = tirelab::discrepancy::synth::SynthSpec {
         tire: a.tire.clone(),
@@ -449,11 +456,22 @@ fn discrepancy(a: DiscrepancyArgs) -> Result<(), Error> {
     let (out, _) = with_pool(a.threads, || tirelab::discrepancy::run(&set, &opts))?;
     let out = out?;
     let wall = t0.elapsed().as_secs_f64();
-    let name = a.dir.file_name().map_or("set".to_string(), |n| n.to_string_lossy().into_owned());
-    let dir = a.out.clone().unwrap_or_else(|| PathBuf::from("results").join(format!("discrepancy-{name}")));
+    let name = a
+        .dir
+        .file_name()
+        .map_or("set".to_string(), |n| n.to_string_lossy().into_owned());
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("results").join(format!("discrepancy-{name}")));
     let files = tirelab::report::write_discrepancy(&set, &out, &dir, wall)?;
     println!("{}", out.verdict);
-    println!("  {} files in {} ({:.1} s)", files.len(), dir.display(), wall);
+    println!(
+        "  {} files in {} ({:.1} s)",
+        files.len(),
+        dir.display(),
+        wall
+    );
     Ok(())
 }
 
@@ -676,7 +694,11 @@ fn sweep(a: SweepArgs) -> Result<(), Error> {
             .into());
     }
     // A model file defines the truck: one sweep.
-    let names: Vec<&str> = if a.truck.model.is_some() { vec!["model"] } else { names };
+    let names: Vec<&str> = if a.truck.model.is_some() {
+        vec!["model"]
+    } else {
+        names
+    };
     let trucks = names
         .iter()
         .map(|n| build_truck(n, &a.truck))

@@ -623,7 +623,10 @@ pub fn write_discrepancy(
         "used_traces": out.used_traces,
         "timing": { "wall_time_s": wall_time_s, "threads": rayon::current_num_threads() },
     });
-    write_file(&dir.join("results.json"), &(serde_json::to_string_pretty(&json).expect("serialisable") + "\n"))?;
+    write_file(
+        &dir.join("results.json"),
+        &(serde_json::to_string_pretty(&json).expect("serialisable") + "\n"),
+    )?;
     files.push(dir.join("results.json"));
     let pts: Vec<(f64, f64)> = set.rows.clone();
     let chart = Chart::new(
@@ -631,9 +634,24 @@ pub fn write_discrepancy(
         "speed (km/h)",
         "γRMS (m/s²)",
         vec![
-            Series { label: "measured (each run)".into(), x: pts.iter().map(|p| p.0).collect(), y: pts.iter().map(|p| p.1).collect(), markers: true },
-            Series { label: "base model".into(), x: c.speeds_kmh.clone(), y: c.base_gamma_rms_ms2.clone(), markers: false },
-            Series { label: "augmented model".into(), x: c.speeds_kmh.clone(), y: out.augmented_gamma_rms_ms2.clone(), markers: false },
+            Series {
+                label: "measured (each run)".into(),
+                x: pts.iter().map(|p| p.0).collect(),
+                y: pts.iter().map(|p| p.1).collect(),
+                markers: true,
+            },
+            Series {
+                label: "base model".into(),
+                x: c.speeds_kmh.clone(),
+                y: c.base_gamma_rms_ms2.clone(),
+                markers: false,
+            },
+            Series {
+                label: "augmented model".into(),
+                x: c.speeds_kmh.clone(),
+                y: out.augmented_gamma_rms_ms2.clone(),
+                markers: false,
+            },
         ],
     );
     plot::draw(&dir.join("gamma_vs_speed.svg"), &[chart])?;
@@ -650,11 +668,19 @@ pub fn write_discrepancy(
                 markers: true,
             }],
         );
-        ch.x_categories = c.bands_hz.iter().map(|(a, b)| format!("{a}–{b} Hz")).collect();
+        ch.x_categories = c
+            .bands_hz
+            .iter()
+            .map(|(a, b)| format!("{a}–{b} Hz"))
+            .collect();
         plot::draw(&dir.join("spectral_residual.svg"), &[ch])?;
         files.push(dir.join("spectral_residual.svg"));
     }
-    let mut s = format!("# Model discrepancy: `{}`\n\n**{}**\n\n", set.dir.display(), out.verdict);
+    let mut s = format!(
+        "# Model discrepancy: `{}`\n\n**{}**\n\n",
+        set.dir.display(),
+        out.verdict
+    );
     let _ = writeln!(
         s,
         "Measurement set: tire `{}`, {} rows at {} speeds, {} traces ({}); {}. Noise: relative γRMS scatter {:.2} % and log band-RMS scatter {:.3} (from repeated runs, or defaults).\n",
@@ -668,8 +694,18 @@ pub fn write_discrepancy(
         c.noise_log_band
     );
     s.push_str("## The gap\n\n| model | held-out RMS relative error of γRMS | fitted speeds |\n|---|---|---|\n");
-    let _ = writeln!(s, "| base | {:.2} % | {:.2} % |", out.gap_before * 100.0, out.gap_before_fit * 100.0);
-    let _ = writeln!(s, "| augmented | {:.2} % | {:.2} % |\n", out.gap_after * 100.0, out.gap_after_fit * 100.0);
+    let _ = writeln!(
+        s,
+        "| base | {:.2} % | {:.2} % |",
+        out.gap_before * 100.0,
+        out.gap_before_fit * 100.0
+    );
+    let _ = writeln!(
+        s,
+        "| augmented | {:.2} % | {:.2} % |\n",
+        out.gap_after * 100.0,
+        out.gap_after_fit * 100.0
+    );
     s.push_str("![γRMS](gamma_vs_speed.svg)\n\n## Compare: base model against the measurements\n\n| km/h | measured mean γRMS | base | residual | held out |\n|---|---|---|---|---|\n");
     for i in 0..c.speeds_kmh.len() {
         let _ = writeln!(
@@ -694,7 +730,13 @@ pub fn write_discrepancy(
         let p: Vec<String> = r
             .parameters
             .iter()
-            .map(|(n, v, sd)| if sd.is_finite() { format!("{n} = {v:.4} ± {sd:.4}") } else { format!("{n} = {v:.4}") })
+            .map(|(n, v, sd)| {
+                if sd.is_finite() {
+                    format!("{n} = {v:.4} ± {sd:.4}")
+                } else {
+                    format!("{n} = {v:.4}")
+                }
+            })
             .collect();
         let _ = writeln!(
             s,
@@ -711,7 +753,11 @@ pub fn write_discrepancy(
         );
     }
     if !out.indistinguishable.is_empty() {
-        let _ = writeln!(s, "\nThe data cannot tell the winner apart from: {} (BIC within 2).", out.indistinguishable.join(", "));
+        let _ = writeln!(
+            s,
+            "\nThe data cannot tell the winner apart from: {} (BIC within 2).",
+            out.indistinguishable.join(", ")
+        );
     }
     let _ = writeln!(s, "\n## Add\n\nThe augmented model (base + the named effect with the parameters refitted on every speed) is [`{model_name}`]({model_name}); every command accepts it with `--model {model_name}`.");
     write_file(&dir.join("report.md"), &s)?;

@@ -6,7 +6,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn tirelab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tirelab")).args(args).env("RUST_BACKTRACE", "0").output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_tirelab"))
+        .args(args)
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .unwrap()
 }
 
 fn example() -> PathBuf {
@@ -22,11 +26,20 @@ fn the_independent_example_names_the_stiffness_error_and_the_model_file_works() 
     }
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("out");
-    let o = tirelab(&["discrepancy", set.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o = tirelab(&[
+        "discrepancy",
+        set.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
     assert_eq!(v["named_effect"], "stiffness-error", "{}", v["verdict"]);
-    let (before, after) = (v["gap_before"].as_f64().unwrap(), v["gap_after"].as_f64().unwrap());
+    let (before, after) = (
+        v["gap_before"].as_f64().unwrap(),
+        v["gap_after"].as_f64().unwrap(),
+    );
     assert!(after < 0.3 * before, "held-out gap {before} -> {after}");
     // The fitted factors are near the disclosed 1.08: within 3 % (this build finds the front
     // factor within 0.2 % and the rear one about 2 % low, see the issue #5 notes).
@@ -38,7 +51,13 @@ fn the_independent_example_names_the_stiffness_error_and_the_model_file_works() 
     assert!(v["ranking"].as_array().unwrap().len() == 7);
     // The augmented model file is accepted by `--model` and predicts the measured γRMS better.
     let model = out.join(v["model_file"].as_str().unwrap());
-    let o = tirelab(&["sweep", "--model", model.to_str().unwrap(), "--format", "json"]);
+    let o = tirelab(&[
+        "sweep",
+        "--model",
+        model.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let g: Vec<f64> = serde_json::from_value(s["gamma_rms_ms2"].clone()).unwrap();
@@ -46,26 +65,51 @@ fn the_independent_example_names_the_stiffness_error_and_the_model_file_works() 
     for (a, b) in g.iter().zip(&aug) {
         assert!((a / b - 1.0).abs() < 1e-9, "{a} vs {b}");
     }
-    assert!(std::fs::read_to_string(out.join("report.md")).unwrap().contains("stiffness-error"));
+    assert!(std::fs::read_to_string(out.join("report.md"))
+        .unwrap()
+        .contains("stiffness-error"));
 }
 
 #[test]
 fn no_hidden_effect_no_named_effect() {
     let d = tempfile::tempdir().unwrap();
     let set = d.path().join("set");
-    let o = tirelab(&["synth", "--effect", "none", "--noise", "0.05", "--seed", "101", "--out", set.to_str().unwrap()]);
+    let o = tirelab(&[
+        "synth",
+        "--effect",
+        "none",
+        "--noise",
+        "0.05",
+        "--seed",
+        "101",
+        "--out",
+        set.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = d.path().join("out");
-    let o = tirelab(&["discrepancy", set.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o = tirelab(&[
+        "discrepancy",
+        set.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
     assert!(v["named_effect"].is_null(), "{}", v["verdict"]);
-    assert!(v["verdict"].as_str().unwrap().starts_with("no significant missing effect"));
+    assert!(v["verdict"]
+        .as_str()
+        .unwrap()
+        .starts_with("no significant missing effect"));
 }
 
 fn write_set(dir: &Path, gamma: &str, traces: &[(&str, String)]) {
     std::fs::create_dir_all(dir.join("traces")).unwrap();
-    std::fs::write(dir.join("measured.toml"), "tire = \"pneumatic\"\nnoise_ms2 = 0.05\n").unwrap();
+    std::fs::write(
+        dir.join("measured.toml"),
+        "tire = \"pneumatic\"\nnoise_ms2 = 0.05\n",
+    )
+    .unwrap();
     std::fs::write(dir.join("gamma_rms.csv"), gamma).unwrap();
     for (n, t) in traces {
         std::fs::write(dir.join("traces").join(n), t).unwrap();
@@ -81,10 +125,18 @@ fn trace(n: usize, dt: f64) -> String {
 }
 
 fn fails(dir: &Path, needles: &[&str]) {
-    let o = tirelab(&["discrepancy", dir.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap()]);
+    let o = tirelab(&[
+        "discrepancy",
+        dir.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
     let e = String::from_utf8_lossy(&o.stderr).into_owned();
     assert_eq!(o.status.code(), Some(2), "{e}");
-    assert!(!e.contains("panicked") && e.trim_end().lines().count() == 1, "{e}");
+    assert!(
+        !e.contains("panicked") && e.trim_end().lines().count() == 1,
+        "{e}"
+    );
     for n in needles {
         assert!(e.contains(n), "missing {n:?} in {e}");
     }
@@ -100,20 +152,73 @@ fn bad_measurement_sets() {
         write_set(&dir, gamma, traces);
         fails(&dir, needles);
     };
-    case("header", "speed,gamma\n5,2.8\n", &[], &["gamma_rms.csv", "line 1", "header"]);
-    case("nan", "speed_kmh,gamma_rms_ms2\n5,nan\n", &[], &["gamma_rms.csv", "line 2", "finite"]);
-    case("text", "speed_kmh,gamma_rms_ms2\n5,2.8\nfast,1\n", &[], &["gamma_rms.csv", "line 3", "not a number"]);
-    case("speed", "speed_kmh,gamma_rms_ms2\n45,2.8\n", &[], &["line 2", "speed out of range"]);
-    case("theader", good, &[("5kmh.csv", "t,a\n0,1\n".into())], &["5kmh.csv", "line 1", "time_s,accel_ms2"]);
+    case(
+        "header",
+        "speed,gamma\n5,2.8\n",
+        &[],
+        &["gamma_rms.csv", "line 1", "header"],
+    );
+    case(
+        "nan",
+        "speed_kmh,gamma_rms_ms2\n5,nan\n",
+        &[],
+        &["gamma_rms.csv", "line 2", "finite"],
+    );
+    case(
+        "text",
+        "speed_kmh,gamma_rms_ms2\n5,2.8\nfast,1\n",
+        &[],
+        &["gamma_rms.csv", "line 3", "not a number"],
+    );
+    case(
+        "speed",
+        "speed_kmh,gamma_rms_ms2\n45,2.8\n",
+        &[],
+        &["line 2", "speed out of range"],
+    );
+    case(
+        "theader",
+        good,
+        &[("5kmh.csv", "t,a\n0,1\n".into())],
+        &["5kmh.csv", "line 1", "time_s,accel_ms2"],
+    );
     let mut unsorted = trace(400, 1e-3);
     unsorted = unsorted.replacen("12.5,", "13.5,", 1);
-    case("unsorted", good, &[("5kmh.csv", unsorted)], &["5kmh.csv", "line 3", "increase"]);
+    case(
+        "unsorted",
+        good,
+        &[("5kmh.csv", unsorted)],
+        &["5kmh.csv", "line 3", "increase"],
+    );
     let mut uneven = trace(400, 1e-3);
     uneven = uneven.replace("\n12.51,", "\n12.5105,");
-    case("uneven", good, &[("5kmh.csv", uneven)], &["5kmh.csv", "non-uniform"]);
-    case("slow", good, &[("5kmh.csv", trace(400, 0.01))], &["5kmh.csv", "200 Hz"]);
-    case("dup", good, &[("5kmh.csv", trace(400, 1e-3)), ("5.0kmh.csv", trace(400, 1e-3))], &["duplicate trace"]);
-    case("name", good, &[("five.csv", trace(400, 1e-3))], &["five.csv", "<speed>kmh"]);
+    case(
+        "uneven",
+        good,
+        &[("5kmh.csv", uneven)],
+        &["5kmh.csv", "non-uniform"],
+    );
+    case(
+        "slow",
+        good,
+        &[("5kmh.csv", trace(400, 0.01))],
+        &["5kmh.csv", "200 Hz"],
+    );
+    case(
+        "dup",
+        good,
+        &[
+            ("5kmh.csv", trace(400, 1e-3)),
+            ("5.0kmh.csv", trace(400, 1e-3)),
+        ],
+        &["duplicate trace"],
+    );
+    case(
+        "name",
+        good,
+        &[("five.csv", trace(400, 1e-3))],
+        &["five.csv", "<speed>kmh"],
+    );
     let dir = d.path().join("missing");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("measured.toml"), "tire = \"pneumatic\"\n").unwrap();

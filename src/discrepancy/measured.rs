@@ -63,7 +63,9 @@ pub struct MeasuredSet {
 }
 
 fn err(file: &Path, line: usize, what: &str, reason: impl Into<String>) -> Error {
-    InputError::new(format!("line {line}"), what, reason).in_source(file.display().to_string()).into()
+    InputError::new(format!("line {line}"), what, reason)
+        .in_source(file.display().to_string())
+        .into()
 }
 
 fn number(file: &Path, line: usize, cell: &str, name: &str) -> Result<f64, Error> {
@@ -72,14 +74,24 @@ fn number(file: &Path, line: usize, cell: &str, name: &str) -> Result<f64, Error
         .parse()
         .map_err(|_| err(file, line, cell.trim(), format!("{name}: not a number")))?;
     if !v.is_finite() {
-        return Err(err(file, line, cell.trim(), format!("{name}: must be a finite number")));
+        return Err(err(
+            file,
+            line,
+            cell.trim(),
+            format!("{name}: must be a finite number"),
+        ));
     }
     Ok(v)
 }
 
 fn speed_ok(file: &Path, line: usize, v: f64) -> Result<f64, Error> {
     if v <= 0.0 || v > MAX_SPEED_KMH {
-        return Err(err(file, line, &v.to_string(), format!("speed out of range (0, {MAX_SPEED_KMH}] km/h")));
+        return Err(err(
+            file,
+            line,
+            &v.to_string(),
+            format!("speed out of range (0, {MAX_SPEED_KMH}] km/h"),
+        ));
     }
     Ok(v)
 }
@@ -98,15 +110,26 @@ pub fn parse_trace_name(name: &str) -> Option<(f64, Option<u32>)> {
 
 fn read_trace(path: &Path, name: &str) -> Result<Trace, Error> {
     let (speed, run) = parse_trace_name(name).ok_or_else(|| {
-        InputError::new("file name", name, "trace files are named <speed>kmh.csv or <speed>kmh_<run>.csv")
-            .in_source(path.display().to_string())
+        InputError::new(
+            "file name",
+            name,
+            "trace files are named <speed>kmh.csv or <speed>kmh_<run>.csv",
+        )
+        .in_source(path.display().to_string())
     })?;
     let speed = speed_ok(path, 1, speed)?;
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let mut lines = text.lines().enumerate();
     match lines.next() {
         Some((_, h)) if h.trim() == "time_s,accel_ms2" => {}
-        Some((_, h)) => return Err(err(path, 1, h.trim(), "the header must be time_s,accel_ms2")),
+        Some((_, h)) => {
+            return Err(err(
+                path,
+                1,
+                h.trim(),
+                "the header must be time_s,accel_ms2",
+            ))
+        }
         None => return Err(err(path, 1, "", "empty file")),
     }
     let mut t = vec![];
@@ -117,28 +140,60 @@ fn read_trace(path: &Path, name: &str) -> Result<Trace, Error> {
         }
         let cells: Vec<&str> = l.split(',').collect();
         if cells.len() != 2 {
-            return Err(err(path, i + 1, l.trim(), "expected two columns time_s,accel_ms2"));
+            return Err(err(
+                path,
+                i + 1,
+                l.trim(),
+                "expected two columns time_s,accel_ms2",
+            ));
         }
         t.push(number(path, i + 1, cells[0], "time_s")?);
         a.push(number(path, i + 1, cells[1], "accel_ms2")?);
     }
     if t.len() < 200 {
-        return Err(err(path, t.len() + 1, "", "a trace needs at least 200 samples"));
+        return Err(err(
+            path,
+            t.len() + 1,
+            "",
+            "a trace needs at least 200 samples",
+        ));
     }
     let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
     for k in 1..t.len() {
         let d = t[k] - t[k - 1];
         if d <= 0.0 {
-            return Err(err(path, k + 2, &t[k].to_string(), "time must increase strictly"));
+            return Err(err(
+                path,
+                k + 2,
+                &t[k].to_string(),
+                "time must increase strictly",
+            ));
         }
         if (d - dt).abs() > 1e-3 * dt + 1e-9 {
-            return Err(err(path, k + 2, &t[k].to_string(), format!("non-uniform sampling (step {d} s, mean {dt} s)")));
+            return Err(err(
+                path,
+                k + 2,
+                &t[k].to_string(),
+                format!("non-uniform sampling (step {d} s, mean {dt} s)"),
+            ));
         }
     }
     if 1.0 / dt < 200.0 - 1e-6 {
-        return Err(err(path, 2, &format!("{:.1} Hz", 1.0 / dt), "the sampling rate must be >= 200 Hz"));
+        return Err(err(
+            path,
+            2,
+            &format!("{:.1} Hz", 1.0 / dt),
+            "the sampling rate must be >= 200 Hz",
+        ));
     }
-    Ok(Trace { file: name.to_string(), speed_kmh: speed, run, dt_s: dt, t0_s: t[0], accel_ms2: a })
+    Ok(Trace {
+        file: name.to_string(),
+        speed_kmh: speed,
+        run,
+        dt_s: dt,
+        t0_s: t[0],
+        accel_ms2: a,
+    })
 }
 
 impl MeasuredSet {
@@ -149,18 +204,47 @@ impl MeasuredSet {
         let src = mt.display().to_string();
         let raw: RawMeasured = crate::toml_util::parse(&text).map_err(|e| e.in_source(&src))?;
         let (tire_source, tires) = match (&raw.tire, &raw.tire_file) {
-            (Some(_), Some(_)) => return Err(InputError::new("tire", "", "give tire or tire_file, not both").in_source(&src).into()),
-            (None, None) => return Err(InputError::new("tire", "", "missing: tire = \"pneumatic\" or tire_file = \"path.toml\"").in_source(&src).into()),
+            (Some(_), Some(_)) => {
+                return Err(
+                    InputError::new("tire", "", "give tire or tire_file, not both")
+                        .in_source(&src)
+                        .into(),
+                )
+            }
+            (None, None) => {
+                return Err(InputError::new(
+                    "tire",
+                    "",
+                    "missing: tire = \"pneumatic\" or tire_file = \"path.toml\"",
+                )
+                .in_source(&src)
+                .into())
+            }
             (Some(t), None) => {
                 if !BUILTIN_TIRE_SETS.contains(&t.as_str()) {
-                    return Err(InputError::new("tire", t, format!("unknown tire set: expected one of {}", BUILTIN_TIRE_SETS.join(", "))).in_source(&src).into());
+                    return Err(InputError::new(
+                        "tire",
+                        t,
+                        format!(
+                            "unknown tire set: expected one of {}",
+                            BUILTIN_TIRE_SETS.join(", ")
+                        ),
+                    )
+                    .in_source(&src)
+                    .into());
                 }
                 (t.clone(), TireSet::builtin(t).expect("built-in"))
             }
             (None, Some(f)) => {
                 let p = dir.join(f);
                 if !p.exists() {
-                    return Err(InputError::new("tire_file", f, format!("no such file ({})", p.display())).in_source(&src).into());
+                    return Err(InputError::new(
+                        "tire_file",
+                        f,
+                        format!("no such file ({})", p.display()),
+                    )
+                    .in_source(&src)
+                    .into());
                 }
                 (p.display().to_string(), TireSet::from_file(&p)?)
             }
@@ -170,7 +254,13 @@ impl MeasuredSet {
             Some(f) => {
                 let p = dir.join(f);
                 if !p.exists() {
-                    return Err(InputError::new("vehicle_file", f, format!("no such file ({})", p.display())).in_source(&src).into());
+                    return Err(InputError::new(
+                        "vehicle_file",
+                        f,
+                        format!("no such file ({})", p.display()),
+                    )
+                    .in_source(&src)
+                    .into());
                 }
                 Vehicle::load(&p.display().to_string())?
             }
@@ -183,7 +273,14 @@ impl MeasuredSet {
         let mut lines = text.lines().enumerate();
         match lines.next() {
             Some((_, h)) if h.trim() == "speed_kmh,gamma_rms_ms2" => {}
-            Some((_, h)) => return Err(err(&gp, 1, h.trim(), "the header must be speed_kmh,gamma_rms_ms2")),
+            Some((_, h)) => {
+                return Err(err(
+                    &gp,
+                    1,
+                    h.trim(),
+                    "the header must be speed_kmh,gamma_rms_ms2",
+                ))
+            }
             None => return Err(err(&gp, 1, "", "empty file")),
         }
         let mut rows = vec![];
@@ -193,12 +290,22 @@ impl MeasuredSet {
             }
             let cells: Vec<&str> = l.split(',').collect();
             if cells.len() != 2 {
-                return Err(err(&gp, i + 1, l.trim(), "expected two columns speed_kmh,gamma_rms_ms2"));
+                return Err(err(
+                    &gp,
+                    i + 1,
+                    l.trim(),
+                    "expected two columns speed_kmh,gamma_rms_ms2",
+                ));
             }
             let v = speed_ok(&gp, i + 1, number(&gp, i + 1, cells[0], "speed_kmh")?)?;
             let g = number(&gp, i + 1, cells[1], "gamma_rms_ms2")?;
             if g < 0.0 {
-                return Err(err(&gp, i + 1, cells[1].trim(), "gamma_rms_ms2 must be >= 0"));
+                return Err(err(
+                    &gp,
+                    i + 1,
+                    cells[1].trim(),
+                    "gamma_rms_ms2 must be >= 0",
+                ));
             }
             rows.push((v, g));
         }
@@ -217,15 +324,31 @@ impl MeasuredSet {
             names.sort();
             for n in &names {
                 let t = read_trace(&td.join(n), n)?;
-                if let Some(o) = traces.iter().find(|o: &&Trace| o.speed_kmh == t.speed_kmh && o.run == t.run) {
-                    return Err(InputError::new("traces", n, format!("duplicate trace name: {} is the same run", o.file))
-                        .in_source(td.display().to_string())
-                        .into());
+                if let Some(o) = traces
+                    .iter()
+                    .find(|o: &&Trace| o.speed_kmh == t.speed_kmh && o.run == t.run)
+                {
+                    return Err(InputError::new(
+                        "traces",
+                        n,
+                        format!("duplicate trace name: {} is the same run", o.file),
+                    )
+                    .in_source(td.display().to_string())
+                    .into());
                 }
                 traces.push(t);
             }
         }
-        Ok(MeasuredSet { dir: dir.to_path_buf(), noise_ms2: raw.noise_ms2, raw, tire_source, tires, vehicle, rows, traces })
+        Ok(MeasuredSet {
+            dir: dir.to_path_buf(),
+            noise_ms2: raw.noise_ms2,
+            raw,
+            tire_source,
+            tires,
+            vehicle,
+            rows,
+            traces,
+        })
     }
 
     /// The distinct measured speeds, sorted.

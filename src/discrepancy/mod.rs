@@ -21,7 +21,14 @@ use crate::truck::Truck;
 use measured::MeasuredSet;
 
 /// Frequency bands of the trace spectra (Hz).
-pub const BANDS: [(f64, f64); 6] = [(0.5, 2.0), (2.0, 5.0), (5.0, 10.0), (10.0, 20.0), (20.0, 40.0), (40.0, 80.0)];
+pub const BANDS: [(f64, f64); 6] = [
+    (0.5, 2.0),
+    (2.0, 5.0),
+    (5.0, 10.0),
+    (10.0, 20.0),
+    (20.0, 40.0),
+    (40.0, 80.0),
+];
 
 /// Knobs of the workflow.
 #[derive(Debug, Clone)]
@@ -37,7 +44,12 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { held_out_every: 3, evaluations_per_param: 60, seed: 1, use_traces: true }
+        Options {
+            held_out_every: 3,
+            evaluations_per_param: 60,
+            seed: 1,
+            use_traces: true,
+        }
     }
 }
 
@@ -142,14 +154,21 @@ struct Prediction {
 
 fn predict(truck: &Truck, speeds: &[f64], want_bands: bool) -> Result<Vec<Prediction>, SimError> {
     let eq = truck.equilibrium()?;
-    let p = SimParams { contact_stats: false, ..Default::default() };
+    let p = SimParams {
+        contact_stats: false,
+        ..Default::default()
+    };
     speeds
         .par_iter()
         .with_max_len(1)
         .map(|&v| {
             let r = truck.simulate(&Course::single_obstacle(), v, &eq, &p)?;
             let g = criteria::gamma_rms(&r.seat_accel_ms2, r.dt_s, &GammaRmsSettings::default()).0;
-            let bands = if want_bands { fingerprint(&r.seat_accel_ms2, r.dt_s).0 } else { vec![] };
+            let bands = if want_bands {
+                fingerprint(&r.seat_accel_ms2, r.dt_s).0
+            } else {
+                vec![]
+            };
             Ok(Prediction { gamma: g, bands })
         })
         .collect()
@@ -174,8 +193,16 @@ impl Data {
                 dof += g.len() - 1;
             }
         }
-        let s_rel = if dof > 0 { (ss / dof as f64).sqrt().max(0.01) } else { 0.03 };
-        let fs_min = set.traces.iter().map(|t| 1.0 / t.dt_s).fold(f64::INFINITY, f64::min);
+        let s_rel = if dof > 0 {
+            (ss / dof as f64).sqrt().max(0.01)
+        } else {
+            0.03
+        };
+        let fs_min = set
+            .traces
+            .iter()
+            .map(|t| 1.0 / t.dt_s)
+            .fold(f64::INFINITY, f64::min);
         let bands_used = BANDS.iter().filter(|b| b.1 < 0.45 * fs_min).count();
         // The sensor noise: the set's `noise_ms2`, else the quiet head of the traces (the truck
         // at rest before the first impact), pooled over traces with at least 200 quiet samples.
@@ -185,7 +212,13 @@ impl Data {
                 .filter(|t| speeds.contains(&t.speed_kmh))
                 .map(|t| {
                     let (b, noise, quiet) = fingerprint_quiet(&t.accel_ms2, t.dt_s);
-                    (idx(t.speed_kmh), b[..bands_used].iter().map(|v| v.max(1e-9).ln()).collect(), noise, quiet, t.dt_s)
+                    (
+                        idx(t.speed_kmh),
+                        b[..bands_used].iter().map(|v| v.max(1e-9).ln()).collect(),
+                        noise,
+                        quiet,
+                        t.dt_s,
+                    )
                 })
                 .collect()
         } else {
@@ -197,10 +230,15 @@ impl Data {
                 ss += f.2 * f.2 * f.3 as f64;
                 n += f.3;
             }
-            if n > 0 { (ss / n as f64).sqrt() } else { 0.0 }
+            if n > 0 {
+                (ss / n as f64).sqrt()
+            } else {
+                0.0
+            }
         };
         let noise = set.noise_ms2.unwrap_or(pooled);
-        let traces: Vec<(usize, Vec<f64>, f64, f64)> = fps.into_iter().map(|f| (f.0, f.1, noise, f.4)).collect();
+        let traces: Vec<(usize, Vec<f64>, f64, f64)> =
+            fps.into_iter().map(|f| (f.0, f.1, noise, f.4)).collect();
         let mut ss = 0.0;
         let mut dof = 0usize;
         for i in 0..speeds.len() {
@@ -213,8 +251,20 @@ impl Data {
                 dof += (tr.len() - 1) * bands_used;
             }
         }
-        let s_band = if dof > 0 { (ss / dof as f64).sqrt().max(0.03) } else { 0.1 };
-        Data { speeds, held, rows, traces, s_rel, s_band, bands_used }
+        let s_band = if dof > 0 {
+            (ss / dof as f64).sqrt().max(0.03)
+        } else {
+            0.1
+        };
+        Data {
+            speeds,
+            held,
+            rows,
+            traces,
+            s_rel,
+            s_band,
+            bands_used,
+        }
     }
 
     /// χ² of a prediction over the fitted (`fit`) or held-out rows and traces, and the number
@@ -292,7 +342,10 @@ impl Calibration<'_> {
                             v
                         })
                         .collect();
-                    Effect { name: n.to_string(), values }
+                    Effect {
+                        name: n.to_string(),
+                        values,
+                    }
                 })
                 .collect(),
         )
@@ -313,19 +366,37 @@ impl Calibration<'_> {
 
 impl Objective for Calibration<'_> {
     fn dim(&self) -> usize {
-        self.names.iter().map(|n| params(n).map_or(0, |p| p.len())).sum()
+        self.names
+            .iter()
+            .map(|n| params(n).map_or(0, |p| p.len()))
+            .sum()
     }
 
     fn project(&self, x: &[f64]) -> Result<(Vec<f64>, f64), Error> {
         let p: Vec<f64> = x.iter().map(|v| v.clamp(0.0, 1.0)).collect();
-        let d = p.iter().zip(x).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+        let d = p
+            .iter()
+            .zip(x)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt();
         Ok((p, d))
     }
 
     fn evaluate(&self, x: &[f64]) -> Evaluation {
         match self.chi2_at(x) {
-            Ok((c, _, _)) => Evaluation { objective: Some(c), gamma_rms_ms2: vec![], mean_gamma_rms_ms2: None, failed: None },
-            Err(e) => Evaluation { objective: None, gamma_rms_ms2: vec![], mean_gamma_rms_ms2: None, failed: Some(e.to_string()) },
+            Ok((c, _, _)) => Evaluation {
+                objective: Some(c),
+                gamma_rms_ms2: vec![],
+                mean_gamma_rms_ms2: None,
+                failed: None,
+            },
+            Err(e) => Evaluation {
+                objective: None,
+                gamma_rms_ms2: vec![],
+                mean_gamma_rms_ms2: None,
+                failed: Some(e.to_string()),
+            },
         }
     }
 }
@@ -389,12 +460,26 @@ pub struct Outcome {
     pub used_traces: bool,
 }
 
-fn calibrate(base: &Truck, data: &Data, names: Vec<&'static str>, fit_only: bool, o: &Options) -> Result<(Vec<f64>, usize), Error> {
-    let cal = Calibration { base, names, data, fit_only };
+fn calibrate(
+    base: &Truck,
+    data: &Data,
+    names: Vec<&'static str>,
+    fit_only: bool,
+    o: &Options,
+) -> Result<(Vec<f64>, usize), Error> {
+    let cal = Calibration {
+        base,
+        names,
+        data,
+        fit_only,
+    };
     let k = cal.dim();
     let budget = (o.evaluations_per_param * k).max(40);
     let out = optimise(&cal, "cmaes", o.seed, budget, 4, None, false, None)?;
-    let best = out.best_index.map(|i| out.entries[i].projected.clone()).unwrap_or_else(|| vec![0.5; k]);
+    let best = out
+        .best_index
+        .map(|i| out.entries[i].projected.clone())
+        .unwrap_or_else(|| vec![0.5; k]);
     Ok((best, out.evaluations))
 }
 
@@ -419,12 +504,17 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     let mut band_res = vec![0.0; data.bands_used];
     for (i, lb, _, _) in &data.traces {
         for b in 0..data.bands_used {
-            band_res[b] += (lb[b] - base_pred[*i].bands[b].max(1e-9).ln()) / data.traces.len() as f64;
+            band_res[b] +=
+                (lb[b] - base_pred[*i].bands[b].max(1e-9).ln()) / data.traces.len() as f64;
         }
     }
     let compare = Compare {
         speeds_kmh: data.speeds.clone(),
-        relative_residual: mean_meas.iter().zip(&base_pred).map(|(m, p)| m / p.gamma - 1.0).collect(),
+        relative_residual: mean_meas
+            .iter()
+            .zip(&base_pred)
+            .map(|(m, p)| m / p.gamma - 1.0)
+            .collect(),
         measured_mean_gamma_rms_ms2: mean_meas.clone(),
         base_gamma_rms_ms2: base_pred.iter().map(|p| p.gamma).collect(),
         held_out: data.held.clone(),
@@ -448,7 +538,12 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     }];
     for name in CATALOGUE {
         let (x, evals) = calibrate(&base, &data, vec![name], true, o)?;
-        let cal = Calibration { base: &base, names: vec![name], data: &data, fit_only: true };
+        let cal = Calibration {
+            base: &base,
+            names: vec![name],
+            data: &data,
+            fit_only: true,
+        };
         let (c, n, pred) = cal.chi2_at(&x)?;
         let k = x.len();
         let bic = c + k as f64 * (n as f64).ln();
@@ -456,7 +551,11 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         let ps = params(name).expect("catalogue");
         ranking.push(Candidate {
             name: name.into(),
-            parameters: ps.iter().zip(&eff.0[0].values).map(|(p, v)| (p.name.to_string(), *v, f64::NAN)).collect(),
+            parameters: ps
+                .iter()
+                .zip(&eff.0[0].values)
+                .map(|(p, v)| (p.name.to_string(), *v, f64::NAN))
+                .collect(),
             n_params: k,
             chi2_fit: c,
             n_fit: n,
@@ -485,13 +584,18 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     let mut gap_after = gap_before;
     let mut gap_after_fit = gap_before_fit;
     let mut verdict = if consistent {
-        "no significant missing effect: the base model explains the data within the noise".to_string()
+        "no significant missing effect: the base model explains the data within the noise"
+            .to_string()
     } else {
         format!("no significant missing effect: no candidate improves the evidence enough (best: {}, ΔBIC {:.1})", best.name, best.delta_bic)
     };
     let mut indistinguishable = vec![];
     if significant {
-        let name: &'static str = CATALOGUE.iter().copied().find(|n| *n == best.name).expect("catalogue");
+        let name: &'static str = CATALOGUE
+            .iter()
+            .copied()
+            .find(|n| *n == best.name)
+            .expect("catalogue");
         let named = Some(name.to_string());
         gap_after = best.gap_held_out;
         gap_after_fit = best.gap_fit;
@@ -504,7 +608,12 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         // Refit on every speed for the model file, then the parameter uncertainty from the
         // curvature of χ² (Δχ² = 1 at one standard deviation).
         let (x, _) = calibrate(&base, &data, vec![name], false, o)?;
-        let cal = Calibration { base: &base, names: vec![name], data: &data, fit_only: false };
+        let cal = Calibration {
+            base: &base,
+            names: vec![name],
+            data: &data,
+            fit_only: false,
+        };
         let (c0, _, pred) = cal.chi2_at(&x)?;
         let ps = params(name).expect("catalogue");
         let mut params_out = vec![];
@@ -517,8 +626,16 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
             let (cp, _, _) = cal.chi2_at(&xp)?;
             let (cm, _, _) = cal.chi2_at(&xm)?;
             let (hp, hm) = (xp[j] - x[j], x[j] - xm[j]);
-            let curv = if hp > 0.0 && hm > 0.0 { 2.0 * (hm * cp + hp * cm - (hp + hm) * c0) / (hp * hm * (hp + hm)) } else { f64::NAN };
-            let sigma_x = if curv > 0.0 { (2.0 / curv).sqrt() } else { f64::INFINITY };
+            let curv = if hp > 0.0 && hm > 0.0 {
+                2.0 * (hm * cp + hp * cm - (hp + hm) * c0) / (hp * hm * (hp + hm))
+            } else {
+                f64::NAN
+            };
+            let sigma_x = if curv > 0.0 {
+                (2.0 / curv).sqrt()
+            } else {
+                f64::INFINITY
+            };
             let v = p.lo + x[j] * (p.hi - p.lo);
             params_out.push((p.name.to_string(), v, sigma_x * (p.hi - p.lo)));
         }
@@ -529,7 +646,12 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         }
         // A mix: does a second effect on top still pay for itself?
         let (c_one, n_one) = {
-            let calf = Calibration { base: &base, names: vec![name], data: &data, fit_only: true };
+            let calf = Calibration {
+                base: &base,
+                names: vec![name],
+                data: &data,
+                fit_only: true,
+            };
             let xf = calibrate(&base, &data, vec![name], true, o)?.0;
             let (c, n, _) = calf.chi2_at(&xf)?;
             (c, n)
@@ -542,7 +664,12 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
             let mut best_pair: Option<(f64, &'static str)> = None;
             for other in CATALOGUE.iter().copied().filter(|n| *n != name) {
                 let (x2, _) = calibrate(&base, &data, vec![name, other], true, o)?;
-                let cal2 = Calibration { base: &base, names: vec![name, other], data: &data, fit_only: true };
+                let cal2 = Calibration {
+                    base: &base,
+                    names: vec![name, other],
+                    data: &data,
+                    fit_only: true,
+                };
                 let (c2, n2, pred2) = cal2.chi2_at(&x2)?;
                 let bic2 = c2 + x2.len() as f64 * (n2 as f64).ln();
                 let held2 = data.gap(&pred2, true);

@@ -34,10 +34,22 @@ pub fn load(path: &Path) -> Result<Truck, Error> {
     let raw: RawModel = crate::toml_util::parse(&text).map_err(|e| e.in_source(&src))?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let tires = match (&raw.tire, &raw.tire_file) {
-        (Some(t), None) if BUILTIN_TIRE_SETS.contains(&t.as_str()) => TireSet::builtin(t).expect("built-in"),
-        (Some(t), None) => return Err(InputError::new("tire", t, "unknown tire set").in_source(&src).into()),
+        (Some(t), None) if BUILTIN_TIRE_SETS.contains(&t.as_str()) => {
+            TireSet::builtin(t).expect("built-in")
+        }
+        (Some(t), None) => {
+            return Err(InputError::new("tire", t, "unknown tire set")
+                .in_source(&src)
+                .into())
+        }
         (None, Some(f)) => TireSet::from_file(&dir.join(f))?,
-        _ => return Err(InputError::new("tire", "", "give exactly one of tire or tire_file").in_source(&src).into()),
+        _ => {
+            return Err(
+                InputError::new("tire", "", "give exactly one of tire or tire_file")
+                    .in_source(&src)
+                    .into(),
+            )
+        }
     };
     let vehicle = match &raw.vehicle_file {
         None => Vehicle::fd20(),
@@ -46,26 +58,30 @@ pub fn load(path: &Path) -> Result<Truck, Error> {
     let mut effects = vec![];
     for (i, t) in raw.effects.iter().enumerate() {
         let field = format!("effects[{i}]");
-        let name = t
-            .get("name")
-            .and_then(|v| v.as_str())
-            .ok_or_else(|| InputError::new(format!("{field}.name"), "", "missing").in_source(&src))?;
+        let name = t.get("name").and_then(|v| v.as_str()).ok_or_else(|| {
+            InputError::new(format!("{field}.name"), "", "missing").in_source(&src)
+        })?;
         let mut given = vec![];
         for (k, v) in t.iter().filter(|(k, _)| k.as_str() != "name") {
             let x = v
                 .as_float()
                 .or_else(|| v.as_integer().map(|i| i as f64))
-                .ok_or_else(|| InputError::new(format!("{field}.{k}"), v, "not a number").in_source(&src))?;
+                .ok_or_else(|| {
+                    InputError::new(format!("{field}.{k}"), v, "not a number").in_source(&src)
+                })?;
             given.push((k.clone(), x));
         }
         effects.push(Effect::new(name, &given, &field).map_err(|e| e.in_source(&src))?);
     }
-    Ok(Truck::new(vehicle, tires).map_err(|e| e.in_source(&src))?.with_effects(Effects(effects)))
+    Ok(Truck::new(vehicle, tires)
+        .map_err(|e| e.in_source(&src))?
+        .with_effects(Effects(effects)))
 }
 
 /// The text of a model file for a tire source (built-in name or path) and effects.
 pub fn write(tire_source: &str, effects: &Effects, description: &str) -> String {
-    let mut s = String::from("# tirelab model file: a truck with model extensions (`--model FILE`)\n");
+    let mut s =
+        String::from("# tirelab model file: a truck with model extensions (`--model FILE`)\n");
     if BUILTIN_TIRE_SETS.contains(&tire_source) {
         s += &format!("tire = \"{tire_source}\"\n");
     } else {
@@ -74,7 +90,11 @@ pub fn write(tire_source: &str, effects: &Effects, description: &str) -> String 
     s += &format!("description = \"{}\"\n", description.replace('"', "'"));
     for e in &effects.0 {
         s += &format!("\n[[effects]]\nname = \"{}\"\n", e.name);
-        for (p, v) in crate::effects::params(&e.name).unwrap_or(&[]).iter().zip(&e.values) {
+        for (p, v) in crate::effects::params(&e.name)
+            .unwrap_or(&[])
+            .iter()
+            .zip(&e.values)
+        {
             s += &format!("{} = {v}\n", p.name);
         }
     }

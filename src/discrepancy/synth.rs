@@ -49,9 +49,14 @@ pub fn synth(spec: &SynthSpec, out: &Path) -> Result<(), Error> {
         return Err(InputError::new("--runs", 0, "must be >= 1").into());
     }
     let tires = TireSet::load(&spec.tire)?;
-    let truck = Truck::new(crate::vehicle::Vehicle::fd20(), tires.clone())?.with_effects(spec.effects.clone());
+    let truck = Truck::new(crate::vehicle::Vehicle::fd20(), tires.clone())?
+        .with_effects(spec.effects.clone());
     let eq = truck.equilibrium()?;
-    let params = SimParams { contact_stats: false, sample_rate_hz: spec.sample_rate_hz, ..Default::default() };
+    let params = SimParams {
+        contact_stats: false,
+        sample_rate_hz: spec.sample_rate_hz,
+        ..Default::default()
+    };
     std::fs::create_dir_all(out.join("traces")).map_err(|e| Error::io(out, e))?;
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(spec.seed);
     let mut csv = String::from("speed_kmh,gamma_rms_ms2\n");
@@ -59,7 +64,11 @@ pub fn synth(spec: &SynthSpec, out: &Path) -> Result<(), Error> {
         for run in 1..=spec.runs_per_speed {
             let actual = v * (1.0 + spec.speed_jitter * (2.0 * rng.random::<f64>() - 1.0));
             let r = truck.simulate(&Course::single_obstacle(), actual, &eq, &params)?;
-            let a: Vec<f64> = r.seat_accel_ms2.iter().map(|x| x + spec.noise_ms2 * normal(&mut rng)).collect();
+            let a: Vec<f64> = r
+                .seat_accel_ms2
+                .iter()
+                .map(|x| x + spec.noise_ms2 * normal(&mut rng))
+                .collect();
             let g = criteria::gamma_rms(&a, r.dt_s, &GammaRmsSettings::default()).0;
             csv += &format!("{},{g:.6}\n", speed_name(v));
             let t0 = (rng.random::<f64>() * 1000.0 * 1000.0).round() / 1000.0;
@@ -69,7 +78,11 @@ pub fn synth(spec: &SynthSpec, out: &Path) -> Result<(), Error> {
                 for (k, x) in a.iter().enumerate() {
                     t += &format!("{:.4},{x:.6}\n", t0 + k as f64 * r.dt_s);
                 }
-                let name = if spec.runs_per_speed > 1 { format!("{}kmh_{run}.csv", speed_name(v)) } else { format!("{}kmh.csv", speed_name(v)) };
+                let name = if spec.runs_per_speed > 1 {
+                    format!("{}kmh_{run}.csv", speed_name(v))
+                } else {
+                    format!("{}kmh.csv", speed_name(v))
+                };
                 let p = out.join("traces").join(name);
                 std::fs::write(&p, t).map_err(|e| Error::io(&p, e))?;
             }

@@ -1,0 +1,178 @@
+//! Proof of the discrepancy workflow on generated data: every catalogue effect, at two
+//! magnitudes, with 0.05 m/s² sensor noise, 1 % speed jitter and two runs per speed, is named
+//! and the held-out γRMS gap shrinks by at least 70 %; data with no hidden effect gets no name.
+//! The seeds are the first ones tried (one per case), not tuned.
+
+use tirelab::discrepancy::measured::MeasuredSet;
+use tirelab::discrepancy::synth::{synth, SynthSpec};
+use tirelab::discrepancy::{run, Options};
+use tirelab::effects::{Effect, Effects};
+
+fn case(effects: &[&str], seed: u64, traces: bool) -> tirelab::discrepancy::Outcome {
+    let d = tempfile::tempdir().unwrap();
+    let spec = SynthSpec {
+        tire: "pneumatic".into(),
+        effects: Effects(
+            effects
+                .iter()
+                .filter(|e| **e != "none")
+                .map(|e| Effect::parse(e, "effect").unwrap())
+                .collect(),
+        ),
+        noise_ms2: 0.05,
+        seed,
+        speeds_kmh: (2..=15).map(f64::from).collect(),
+        runs_per_speed: 2,
+        speed_jitter: 0.01,
+        traces,
+        sample_rate_hz: 1000.0,
+    };
+    synth(&spec, d.path()).unwrap();
+    let set = MeasuredSet::load(d.path()).unwrap();
+    run(
+        &set,
+        &Options {
+            use_traces: traces,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
+fn named(hidden: &str, seed: u64) {
+    let o = case(&[hidden], seed, true);
+    let name = hidden.split(':').next().unwrap();
+    assert_eq!(
+        o.named_effect.as_deref(),
+        Some(name),
+        "{hidden}: {}",
+        o.verdict
+    );
+    assert!(
+        o.second_effect.is_none(),
+        "{hidden}: spurious second effect: {}",
+        o.verdict
+    );
+    assert!(
+        o.gap_after <= 0.3 * o.gap_before,
+        "{hidden}: held-out gap {} -> {}",
+        o.gap_before,
+        o.gap_after
+    );
+}
+
+#[test]
+fn speed_dependent_damping() {
+    named(
+        "speed-dependent-damping:front_c10=1300,front_slope=-80,rear_c10=1250,rear_slope=-40",
+        21,
+    );
+    named(
+        "speed-dependent-damping:front_c10=1000,front_slope=-150,rear_c10=1000,rear_slope=-120",
+        22,
+    );
+}
+
+#[test]
+fn mast_mode() {
+    named(
+        "mast-mode:mass_kg=300,freq_hz=6,damping_ratio=0.1,position_m=1.3",
+        23,
+    );
+    named(
+        "mast-mode:mass_kg=800,freq_hz=3.5,damping_ratio=0.15,position_m=1.5",
+        24,
+    );
+}
+
+#[test]
+fn sensor_mount_resonance() {
+    named("sensor-mount-resonance:freq_hz=15,damping_ratio=0.1", 25);
+    named("sensor-mount-resonance:freq_hz=25,damping_ratio=0.05", 26);
+}
+
+#[test]
+fn stiffness_error() {
+    named("stiffness-error:front_factor=1.08,rear_factor=1.08", 27);
+    named("stiffness-error:front_factor=0.85,rear_factor=0.9", 28);
+}
+
+#[test]
+fn sensor_position() {
+    named("sensor-position:dx_m=0.3,dy_m=-0.3", 29);
+    named("sensor-position:dx_m=-0.4,dy_m=0.2", 30);
+}
+
+#[test]
+fn obstacle_height() {
+    named("obstacle-height:height_m=0.013", 31);
+    named("obstacle-height:height_m=0.008", 32);
+}
+
+#[test]
+fn no_hidden_effect() {
+    for seed in [33, 34] {
+        let o = case(&["none"], seed, true);
+        assert!(o.named_effect.is_none(), "seed {seed}: {}", o.verdict);
+        assert_eq!(o.gap_after, o.gap_before);
+    }
+}
+
+/// γRMS only (no traces): the effects γRMS reveals are still named; where it cannot separate
+/// two effects, the outcome says so (BIC within 2).
+#[test]
+fn gamma_rms_only() {
+    for (hidden, seed) in [
+        ("stiffness-error:front_factor=1.08,rear_factor=1.08", 27),
+        ("sensor-position:dx_m=0.3,dy_m=-0.3", 29),
+    ] {
+        let o = case(&[hidden], seed, false);
+        assert!(!o.used_traces);
+        assert_eq!(
+            o.named_effect.as_deref(),
+            Some(hidden.split(':').next().unwrap()),
+            "{}",
+            o.verdict
+        );
+    }
+    let o = case(
+        &["sensor-mount-resonance:freq_hz=25,damping_ratio=0.05"],
+        26,
+        false,
+    );
+    let named = o.named_effect.clone().unwrap_or_default();
+    assert!(
+        named == "sensor-mount-resonance"
+            || o.indistinguishable
+                .iter()
+                .any(|n| n == "sensor-mount-resonance"),
+        "{} / {:?}",
+        o.verdict,
+        o.indistinguishable
+    );
+    assert!(
+        !o.indistinguishable.is_empty(),
+        "a 25 Hz mount is not separable from γRMS alone: {}",
+        o.verdict
+    );
+}
+
+/// A mix of two effects: the larger (here the mast) is named first.
+#[test]
+fn a_mix_names_the_larger_first() {
+    let o = case(
+        &[
+            "stiffness-error:front_factor=1.08,rear_factor=1.08",
+            "mast-mode:mass_kg=500,freq_hz=4,damping_ratio=0.1,position_m=1.3",
+        ],
+        41,
+        true,
+    );
+    assert_eq!(
+        o.named_effect.as_deref(),
+        Some("mast-mode"),
+        "{}",
+        o.verdict
+    );
+    assert!(o.gap_after < 0.5 * o.gap_before);
+}
