@@ -676,6 +676,53 @@ pub fn write_discrepancy(
         plot::draw(&dir.join("spectral_residual.svg"), &[ch])?;
         files.push(dir.join("spectral_residual.svg"));
     }
+    let mut overlay_files = vec![];
+    for ov in &out.overlays {
+        let name = format!("trace_{}kmh.svg", ov.speed_kmh);
+        let series = |label: &str, y: &Vec<f64>| Series {
+            label: label.into(),
+            x: ov.time_s.clone(),
+            y: y.clone(),
+            markers: false,
+        };
+        let t = Chart::new(
+            format!(
+                "{} km/h ({}): seat acceleration, 10 Hz low-pass, aligned on the first impact",
+                ov.speed_kmh, ov.trace
+            ),
+            "time after the first impact (s)",
+            "acceleration (m/s²)",
+            vec![
+                series("measured", &ov.measured_ms2),
+                series("base model", &ov.base_ms2),
+                series("augmented model", &ov.augmented_ms2),
+            ],
+        );
+        let bx: Vec<f64> = (0..ov.bands_measured.len()).map(|i| i as f64).collect();
+        let bs = |label: &str, y: &Vec<f64>| Series {
+            label: label.into(),
+            x: bx.clone(),
+            y: y.clone(),
+            markers: true,
+        };
+        let mut sp = Chart::new(
+            "band RMS of the raw signal (first impact − 0.3 s to + 3 s)",
+            "band",
+            "band RMS (m/s²)",
+            vec![
+                bs("measured", &ov.bands_measured),
+                bs("base model", &ov.bands_base),
+                bs("augmented model", &ov.bands_augmented),
+            ],
+        );
+        sp.x_categories = crate::discrepancy::BANDS
+            .iter()
+            .map(|(a, b)| format!("{a}–{b} Hz"))
+            .collect();
+        plot::draw(&dir.join(&name), &[t, sp])?;
+        files.push(dir.join(&name));
+        overlay_files.push(name);
+    }
     let mut s = format!(
         "# Model discrepancy: `{}`\n\n**{}**\n\n",
         set.dir.display(),
@@ -724,6 +771,16 @@ pub fn write_discrepancy(
             let _ = writeln!(s, "| {a}–{b} Hz | {r:+.3} |");
         }
         s.push_str("\n![spectra](spectral_residual.svg)\n");
+    }
+    if let Some(p) = &c.phase_residual {
+        let _ = writeln!(
+            s,
+            "\nTime-domain residual of the base model (RMS(measured − model) / RMS(measured), 10 Hz low-pass, aligned on the first impact), mean over traces: front-axle impact {:.2}, rear-axle impact {:.2}, free decay {:.2}.",
+            p.front_impact, p.rear_impact, p.free_decay
+        );
+    }
+    for f in &overlay_files {
+        let _ = writeln!(s, "\n![{f}]({f})");
     }
     s.push_str("\n## Explain: the candidates, ranked\n\nχ² over the fitted speeds (γRMS and, with traces, band spectra); BIC = χ² + k ln n; ΔBIC against the base model.\n\n| rank | effect | parameters | χ² (n) | BIC | ΔBIC | held-out gap | evaluations |\n|---|---|---|---|---|---|---|---|\n");
     for (i, r) in out.ranking.iter().enumerate() {

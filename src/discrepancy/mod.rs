@@ -432,9 +432,150 @@ pub struct Compare {
     pub bands_hz: Vec<(f64, f64)>,
     pub noise_rel_gamma: f64,
     pub noise_log_band: f64,
+    /// Time-domain residual of the base model (RMS of measured − simulated over RMS of measured,
+    /// 10 Hz low-passed, aligned on the first impact), mean over traces, per part of the
+    /// crossing: front-axle impact, rear-axle impact, free decay.
+    pub phase_residual: Option<PhaseResidual>,
 }
 
-/// The outcome of the workflow.
+#[derive(Debug, Clone, Serialize)]
+pub struct PhaseResidual {
+    pub front_impact: f64,
+    pub rear_impact: f64,
+    pub free_decay: f64,
+}
+
+/// Measured against simulated at one speed (10 Hz low-passed, aligned on the first impact,
+/// 200 Hz), with the band spectra.
+#[derive(Debug, Clone, Serialize)]
+pub struct Overlay {
+    pub speed_kmh: f64,
+    pub trace: String,
+    pub time_s: Vec<f64>,
+    pub measured_ms2: Vec<f64>,
+    pub base_ms2: Vec<f64>,
+    pub augmented_ms2: Vec<f64>,
+    pub bands_measured: Vec<f64>,
+    pub bands_base: Vec<f64>,
+    pub bands_augmented: Vec<f64>,
+}
+
+/// 10 Hz low-pass and the onset index (first |a| > 20 % of the peak).
+fn lowpassed_with_onset(a: &[f64], dt: f64) -> (Vec<f64>, usize) {
+    let lp = criteria::gamma_rms::lowpass(a, dt, &GammaRmsSettings::default());
+    let peak = lp.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let onset = lp.iter().position(|v| v.abs() > 0.2 * peak).unwrap_or(0);
+    (lp, onset)
+}
+
+fn raw_trace(truck: &Truck, v: f64) -> Result<(Vec<f64>, f64), SimError> {
+    let eq = truck.equilibrium()?;
+    let p = SimParams {
+        contact_stats: false,
+        ..Default::default()
+    };
+    let r = truck.simulate(&Course::single_obstacle(), v, &eq, &p)?;
+    Ok((r.seat_accel_ms2, r.dt_s))
+}
+
+/// Value of an onset-aligned low-passed signal at time `t` after the onset (linear
+/// interpolation, 0 outside).
+fn at(lp: &[f64], onset: usize, dt: f64, t: f64) -> f64 {
+    let x = onset as f64 + t / dt;
+    if x < 0.0 || x >= (lp.len() - 1) as f64 {
+        return 0.0;
+    }
+    let i = x.floor() as usize;
+    let f = x - i as f64;
+    lp[i] * (1.0 - f) + lp[i + 1] * f
+}
+
+fn phase_residuals(set: &MeasuredSet, base: &Truck) -> Result<Option<PhaseResidual>, SimError> {
+    if set.traces.is_empty() {
+        return Ok(None);
+    }
+    let wb = set.vehicle.wheelbase_m;
+    let per: Vec<[f64; 3]> = set
+        .traces
+        .par_iter()
+        .map(|tr| {
+            let (m, om) = lowpassed_with_onset(&tr.accel_ms2, tr.dt_s);
+            let (sraw, sdt) = raw_trace(base, tr.speed_kmh)?;
+            let (sl, os) = lowpassed_with_onset(&sraw, sdt);
+            let tau = wb / (tr.speed_kmh / 3.6);
+            let windows = [
+                (-0.3, tau - 0.15),
+                (tau - 0.15, tau + 0.6),
+                (tau + 0.6, tau + 2.5),
+            ];
+            let mut out = [0.0; 3];
+            for (w, (a, b)) in windows.iter().enumerate() {
+                let (mut num, mut den) = (0.0, 0.0);
+                let mut t = *a;
+                while t < *b {
+                    let (x, y) = (at(&m, om, tr.dt_s, t), at(&sl, os, sdt, t));
+                    num += (x - y) * (x - y);
+                    den += x * x;
+                    t += 0.005;
+                }
+                out[w] = if den > 0.0 { (num / den).sqrt() } else { 0.0 };
+            }
+            Ok(out)
+        })
+        .collect::<Result<_, SimError>>()?;
+    let n = per.len() as f64;
+    let mean = |k: usize| per.iter().map(|p| p[k]).sum::<f64>() / n;
+    Ok(Some(PhaseResidual {
+        front_impact: mean(0),
+        rear_impact: mean(1),
+        free_decay: mean(2),
+    }))
+}
+
+fn overlays(set: &MeasuredSet, base: &Truck, aug: &Truck) -> Result<Vec<Overlay>, SimError> {
+    if set.traces.is_empty() {
+        return Ok(vec![]);
+    }
+    let mut speeds: Vec<f64> = set.traces.iter().map(|t| t.speed_kmh).collect();
+    speeds.sort_by(|a, b| a.total_cmp(b));
+    speeds.dedup();
+    let picks: Vec<f64> = {
+        let mut p = vec![
+            speeds[0],
+            speeds[speeds.len() / 2],
+            speeds[speeds.len() - 1],
+        ];
+        p.dedup();
+        p
+    };
+    picks
+        .iter()
+        .map(|&v| {
+            let tr = set
+                .traces
+                .iter()
+                .find(|t| t.speed_kmh == v)
+                .expect("picked from the traces");
+            let (m, om) = lowpassed_with_onset(&tr.accel_ms2, tr.dt_s);
+            let (braw, bdt) = raw_trace(base, v)?;
+            let (araw, adt) = raw_trace(aug, v)?;
+            let (bl, ob) = lowpassed_with_onset(&braw, bdt);
+            let (al, oa) = lowpassed_with_onset(&araw, adt);
+            let time_s: Vec<f64> = (0..700).map(|k| -0.5 + k as f64 * 0.005).collect();
+            Ok(Overlay {
+                speed_kmh: v,
+                trace: tr.file.clone(),
+                measured_ms2: time_s.iter().map(|&t| at(&m, om, tr.dt_s, t)).collect(),
+                base_ms2: time_s.iter().map(|&t| at(&bl, ob, bdt, t)).collect(),
+                augmented_ms2: time_s.iter().map(|&t| at(&al, oa, adt, t)).collect(),
+                time_s,
+                bands_measured: fingerprint(&tr.accel_ms2, tr.dt_s).0,
+                bands_base: fingerprint(&braw, bdt).0,
+                bands_augmented: fingerprint(&araw, adt).0,
+            })
+        })
+        .collect()
+}
 #[derive(Debug, Clone, Serialize)]
 pub struct Outcome {
     /// A catalogue name, or `None`: "no significant missing effect".
@@ -458,6 +599,8 @@ pub struct Outcome {
     pub augmented_gamma_rms_ms2: Vec<f64>,
     pub base_consistent_with_noise: bool,
     pub used_traces: bool,
+    /// Measured against simulated traces and spectra at a few speeds.
+    pub overlays: Vec<Overlay>,
 }
 
 fn calibrate(
@@ -522,6 +665,11 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         bands_hz: BANDS[..data.bands_used].to_vec(),
         noise_rel_gamma: data.s_rel,
         noise_log_band: data.s_band,
+        phase_residual: if o.use_traces {
+            phase_residuals(set, &base)?
+        } else {
+            None
+        },
     };
     let mut ranking = vec![Candidate {
         name: "none".into(),
@@ -640,6 +788,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
             params_out.push((p.name.to_string(), v, sigma_x * (p.hi - p.lo)));
         }
         effects = cal.effects(&x);
+        let effects_for_overlay = effects.clone();
         aug_pred_gamma = pred.iter().map(|p| p.gamma).collect();
         if let Some(c) = ranking.iter_mut().find(|c| c.name == name) {
             c.parameters = params_out;
@@ -709,6 +858,11 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
             augmented_gamma_rms_ms2: aug_pred_gamma,
             base_consistent_with_noise: consistent,
             used_traces: with_bands,
+            overlays: if with_bands {
+                overlays(set, &base, &base.clone().with_effects(effects_for_overlay))?
+            } else {
+                vec![]
+            },
         });
     }
     let _ = (&mut indistinguishable, &mut verdict);
@@ -728,5 +882,10 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         augmented_gamma_rms_ms2: aug_pred_gamma,
         base_consistent_with_noise: consistent,
         used_traces: with_bands,
+        overlays: if with_bands {
+            overlays(set, &base, &base)?
+        } else {
+            vec![]
+        },
     })
 }
