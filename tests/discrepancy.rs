@@ -237,3 +237,63 @@ fn trace_names() {
     assert_eq!(parse_trace_name("10kmh-2.csv"), None);
     assert_eq!(parse_trace_name("kmh.csv"), None);
 }
+
+#[test]
+fn model_files_work_in_commands_and_studies() {
+    let d = tempfile::tempdir().unwrap();
+    let model = d.path().join("m.toml");
+    std::fs::write(
+        &model,
+        "tire = \"pneumatic\"\n[[effects]]\nname = \"stiffness-error\"\nfront_factor = 1.08\nrear_factor = 1.08\n",
+    )
+    .unwrap();
+    let o = tirelab(&[
+        "sweep",
+        "--model",
+        model.to_str().unwrap(),
+        "--speeds",
+        "5,10",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let base = tirelab(&[
+        "sweep",
+        "--tire",
+        "pneumatic",
+        "--speeds",
+        "5,10",
+        "--format",
+        "json",
+    ]);
+    let b: serde_json::Value = serde_json::from_slice(&base.stdout).unwrap();
+    assert_ne!(m["gamma_rms_ms2"], b["gamma_rms_ms2"]);
+    let study = d.path().join("s.toml");
+    std::fs::write(
+        &study,
+        "schema_version = 1\nname = \"m\"\nkind = \"parametric\"\n[base]\nmodel = \"m.toml\"\nspeeds_kmh = [5, 10]\n[[variants]]\nname = \"corrected\"\n",
+    )
+    .unwrap();
+    let out = d.path().join("out");
+    let o = tirelab(&[
+        "study",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    assert_eq!(r["configurations"][0]["gamma_rms_ms2"], m["gamma_rms_ms2"]);
+    // A broken model file is a one-line input error.
+    std::fs::write(
+        &model,
+        "tire = \"pneumatic\"\n[[effects]]\nname = \"wobble\"\n",
+    )
+    .unwrap();
+    let o = tirelab(&["modes", "--model", model.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown effect"));
+}

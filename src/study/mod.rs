@@ -289,21 +289,67 @@ fn resolve_config(
     dir: &Path,
     field: &str,
 ) -> Result<Configuration, InputError> {
-    // Vehicle and tire set: the variant's, else the base's, else the FD20 on pneumatic tires.
-    let (vsrc, vfield) = match (&v.vehicle, &base.vehicle) {
-        (Some(x), _) => (x.as_str(), format!("{field}.vehicle")),
-        (None, Some(x)) => (x.as_str(), "base.vehicle".to_string()),
-        (None, None) => ("fd20", "base.vehicle".to_string()),
+    // A model file (the variant's, else the base's) defines vehicle, tires and effects.
+    let model = match (&v.model, &base.model) {
+        (Some(m), _) => Some((m, format!("{field}.model"))),
+        (None, Some(m)) if v.vehicle.is_none() && v.tire.is_none() => {
+            Some((m, "base.model".to_string()))
+        }
+        _ => None,
     };
-    let vehicle_source = resolve_source(vsrc, &["fd20"], dir, &vfield)?;
-    let vehicle = Vehicle::load(&vehicle_source).map_err(|e| as_input(e, &vfield))?;
-    let (tsrc, tfield) = match (&v.tire, &base.tire) {
-        (Some(x), _) => (x.as_str(), format!("{field}.tire")),
-        (None, Some(x)) => (x.as_str(), "base.tire".to_string()),
-        (None, None) => ("pneumatic", "base.tire".to_string()),
+    if let Some((m, mf)) = &model {
+        if v.vehicle.is_some()
+            || v.tire.is_some()
+            || (mf == "base.model" && (base.vehicle.is_some() || base.tire.is_some()))
+        {
+            return Err(InputError::new(
+                mf,
+                m.as_str(),
+                "a model file replaces vehicle and tire: give one or the other",
+            ));
+        }
+    }
+    let (vehicle_source, vehicle, tire_source, mut tires, effects) = if let Some((m, mf)) = &model {
+        let p = dir.join(m.as_str());
+        if !p.exists() {
+            return Err(InputError::new(
+                mf,
+                m.as_str(),
+                format!("no such file (looked for {})", p.display()),
+            ));
+        }
+        let t = crate::discrepancy::model_file::load(&p).map_err(|e| as_input(e, mf))?;
+        (
+            p.display().to_string(),
+            t.vehicle,
+            p.display().to_string(),
+            t.tires,
+            t.effects,
+        )
+    } else {
+        // Vehicle and tire set: the variant's, else the base's, else the FD20 on pneumatic tires.
+        let (vsrc, vfield) = match (&v.vehicle, &base.vehicle) {
+            (Some(x), _) => (x.as_str(), format!("{field}.vehicle")),
+            (None, Some(x)) => (x.as_str(), "base.vehicle".to_string()),
+            (None, None) => ("fd20", "base.vehicle".to_string()),
+        };
+        let vehicle_source = resolve_source(vsrc, &["fd20"], dir, &vfield)?;
+        let vehicle = Vehicle::load(&vehicle_source).map_err(|e| as_input(e, &vfield))?;
+        let (tsrc, tfield) = match (&v.tire, &base.tire) {
+            (Some(x), _) => (x.as_str(), format!("{field}.tire")),
+            (None, Some(x)) => (x.as_str(), "base.tire".to_string()),
+            (None, None) => ("pneumatic", "base.tire".to_string()),
+        };
+        let tire_source = resolve_source(tsrc, &BUILTIN_TIRE_SETS, dir, &tfield)?;
+        let tires = TireSet::load(&tire_source).map_err(|e| as_input(e, &tfield))?;
+        (
+            vehicle_source,
+            vehicle,
+            tire_source,
+            tires,
+            Default::default(),
+        )
     };
-    let tire_source = resolve_source(tsrc, &BUILTIN_TIRE_SETS, dir, &tfield)?;
-    let mut tires = TireSet::load(&tire_source).map_err(|e| as_input(e, &tfield))?;
     // A variant that swaps the tire set does not inherit the base's tire overrides.
     if v.tire.is_none() {
         apply(base, &mut tires, "base")?;
@@ -316,7 +362,9 @@ fn resolve_config(
         (None, Some(x)) => parse_speed_value(x, "base.speeds_kmh")?,
         (None, None) => default_speeds(),
     };
-    let truck = Truck::new(vehicle, tires).map_err(|e| e.under(field))?;
+    let truck = Truck::new(vehicle, tires)
+        .map_err(|e| e.under(field))?
+        .with_effects(effects);
     // The static equilibrium must exist: checked now, so `--check` catches it.
     truck
         .equilibrium()

@@ -34,6 +34,10 @@ pub struct RawOptimiseStudy {
 #[derive(Debug, Clone, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RawProblem {
+    /// A model file (a truck with model extensions): its vehicle, tires (shape factors, shock
+    /// advances) and effects are the problem's; the reference defaults to it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub vehicle: Option<String>,
     /// Base tire set: shape factors and shock advances are kept from it.
@@ -146,21 +150,61 @@ impl OptimiseStudy {
             ));
         }
         let p = &raw.problem;
-        let vehicle = match p.vehicle.as_deref() {
-            None | Some("fd20") => Vehicle::fd20(),
-            Some(v) => {
+        let model_truck = match &p.model {
+            None => None,
+            Some(m) => {
+                if p.vehicle.is_some() || p.tire.is_some() {
+                    return Err(InputError::new(
+                        "problem.model",
+                        m,
+                        "a model file replaces vehicle and tire: give one or the other",
+                    ));
+                }
+                let path = dir.join(m);
+                Some(
+                    crate::discrepancy::model_file::load(&path)
+                        .map_err(|e| InputError::new("problem.model", m, e.to_string()))?,
+                )
+            }
+        };
+        let vehicle = match (&model_truck, p.vehicle.as_deref()) {
+            (Some(t), _) => t.vehicle.clone(),
+            (None, None | Some("fd20")) => Vehicle::fd20(),
+            (None, Some(v)) => {
                 let path = dir.join(v);
                 Vehicle::load(&path.display().to_string())
                     .map_err(|e| InputError::new("problem.vehicle", v, e.to_string()))?
             }
         };
-        let base_name = p.tire.clone().unwrap_or_else(|| "pneumatic".into());
-        let base = load_tires(&base_name, dir, "problem.tire")?;
-        let reference_name = p.reference.clone().unwrap_or_else(|| base_name.clone());
-        let reference = Truck::new(
-            vehicle.clone(),
-            load_tires(&reference_name, dir, "problem.reference")?,
-        )?;
+        let base_name = p.tire.clone().unwrap_or_else(|| {
+            if model_truck.is_some() {
+                "model".into()
+            } else {
+                "pneumatic".into()
+            }
+        });
+        let base = match &model_truck {
+            Some(t) => t.tires.clone(),
+            None => load_tires(&base_name, dir, "problem.tire")?,
+        };
+        let effects = model_truck
+            .as_ref()
+            .map(|t| t.effects.clone())
+            .unwrap_or_default();
+        let (reference_name, reference) = match (&p.reference, &model_truck) {
+            (Some(r), _) => (
+                r.clone(),
+                Truck::new(vehicle.clone(), load_tires(r, dir, "problem.reference")?)?,
+            ),
+            (None, Some(t)) => (
+                format!("model {}", p.model.clone().unwrap_or_default()),
+                t.clone(),
+            ),
+            (None, None) => (
+                base_name.clone(),
+                Truck::new(vehicle.clone(), base.clone())?,
+            ),
+        };
         let speeds_kmh = match &p.speeds_kmh {
             None => default_speeds(),
             Some(v) => super::parse_speed_value(v, "problem.speeds_kmh")?,
@@ -265,7 +309,7 @@ impl OptimiseStudy {
                         ..Default::default()
                     },
                     gamma: GammaRmsSettings::default(),
-                    effects: Default::default(),
+                    effects: effects.clone(),
                 },
                 fingerprint,
             });

@@ -33,6 +33,10 @@ pub struct RawConfig {
     /// Variant name (required for variants, not allowed in the base).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
+    /// A model file (a truck with model extensions, as `tirelab discrepancy` writes it),
+    /// relative to the study file; replaces `vehicle` and `tire`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<String>,
     /// `fd20` or a vehicle TOML file (relative to the study file).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub vehicle: Option<String>,
