@@ -738,6 +738,8 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         format!("no significant missing effect: no candidate improves the evidence enough (best: {}, ΔBIC {:.1})", best.name, best.delta_bic)
     };
     let mut indistinguishable = vec![];
+    let mut named_out = None;
+    let mut margin_out = None;
     if significant {
         let name: &'static str = CATALOGUE
             .iter()
@@ -788,7 +790,6 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
             params_out.push((p.name.to_string(), v, sigma_x * (p.hi - p.lo)));
         }
         effects = cal.effects(&x);
-        let effects_for_overlay = effects.clone();
         aug_pred_gamma = pred.iter().map(|p| p.gamma).collect();
         if let Some(c) = ranking.iter_mut().find(|c| c.name == name) {
             c.parameters = params_out;
@@ -842,36 +843,17 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
             gap_before * 100.0,
             gap_after * 100.0
         );
-        return Ok(Outcome {
-            named_effect: named,
-            second_effect: second,
-            verdict,
-            indistinguishable,
-            evidence_margin: margin,
-            ranking,
-            compare,
-            gap_before,
-            gap_after,
-            gap_before_fit,
-            gap_after_fit,
-            effects,
-            augmented_gamma_rms_ms2: aug_pred_gamma,
-            base_consistent_with_noise: consistent,
-            used_traces: with_bands,
-            overlays: if with_bands {
-                overlays(set, &base, &base.clone().with_effects(effects_for_overlay))?
-            } else {
-                vec![]
-            },
-        });
+        named_out = named;
+        margin_out = margin;
     }
-    let _ = (&mut indistinguishable, &mut verdict);
+
+    let augmented = base.clone().with_effects(effects.clone());
     Ok(Outcome {
-        named_effect: None,
-        second_effect: None,
+        named_effect: named_out,
+        second_effect: second,
         verdict,
         indistinguishable,
-        evidence_margin: None,
+        evidence_margin: margin_out,
         ranking,
         compare,
         gap_before,
@@ -883,7 +865,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         base_consistent_with_noise: consistent,
         used_traces: with_bands,
         overlays: if with_bands {
-            overlays(set, &base, &base)?
+            overlays(set, &base, &augmented)?
         } else {
             vec![]
         },
