@@ -297,3 +297,30 @@ fn model_files_work_in_commands_and_studies() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown effect"));
 }
+
+#[test]
+fn bad_synth_arguments() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("s");
+    for (args, needle) in [
+        (vec!["--effect", "wobble"], "unknown effect"),
+        (
+            vec!["--effect", "stiffness-error:front_factor=abc"],
+            "not a number",
+        ),
+        (vec!["--effect", "mast-mode:freq_hz=4"], "mass"),
+        (vec!["--effect", "none", "--noise", "-1"], "--noise"),
+        (vec!["--effect", "none", "--speeds", "0:5:1"], "--speeds"),
+        (vec!["--effect", "none", "--tire", "slick"], "slick"),
+    ] {
+        let mut a = vec!["synth", "--out", out.to_str().unwrap()];
+        a.extend(args.iter());
+        let o = tirelab(&a);
+        let e = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(
+            e.contains(needle) && e.trim_end().lines().count() == 1 && !e.contains("panicked"),
+            "{args:?}: {e}"
+        );
+    }
+}
