@@ -196,6 +196,73 @@ fn read_trace(path: &Path, name: &str) -> Result<Trace, Error> {
     })
 }
 
+/// Resolve the `tire` / `tire_file` / `vehicle_file` keys shared by measurement sets and model
+/// files (paths relative to `dir`): the tire source, the tire set and the vehicle.
+pub(crate) fn truck_sources(
+    tire: Option<&str>,
+    tire_file: Option<&str>,
+    vehicle_file: Option<&str>,
+    dir: &Path,
+    src: &str,
+) -> Result<(String, TireSet, Vehicle), Error> {
+    let missing = |key: &str, f: &str, p: &Path| -> Error {
+        InputError::new(key, f, format!("no such file ({})", p.display()))
+            .in_source(src)
+            .into()
+    };
+    let (source, tires) = match (tire, tire_file) {
+        (Some(_), Some(_)) => {
+            return Err(
+                InputError::new("tire", "", "give tire or tire_file, not both")
+                    .in_source(src)
+                    .into(),
+            )
+        }
+        (None, None) => {
+            return Err(InputError::new(
+                "tire",
+                "",
+                "missing: tire = \"pneumatic\" or tire_file = \"path.toml\"",
+            )
+            .in_source(src)
+            .into())
+        }
+        (Some(t), None) => match TireSet::builtin(t) {
+            Some(set) => (t.to_string(), set),
+            None => {
+                return Err(InputError::new(
+                    "tire",
+                    t,
+                    format!(
+                        "unknown tire set: expected one of {}",
+                        BUILTIN_TIRE_SETS.join(", ")
+                    ),
+                )
+                .in_source(src)
+                .into())
+            }
+        },
+        (None, Some(f)) => {
+            let p = dir.join(f);
+            if !p.exists() {
+                return Err(missing("tire_file", f, &p));
+            }
+            (p.display().to_string(), TireSet::from_file(&p)?)
+        }
+    };
+    let vehicle = match vehicle_file {
+        None => Vehicle::fd20(),
+        Some(f) => {
+            let p = dir.join(f);
+            if !p.exists() {
+                return Err(missing("vehicle_file", f, &p));
+            }
+            Vehicle::load(&p.display().to_string())?
+        }
+    };
+    Ok((source, tires, vehicle))
+}
+
 impl MeasuredSet {
     /// Read and validate a measurement set folder.
     pub fn load(dir: &Path) -> Result<MeasuredSet, Error> {
@@ -203,68 +270,13 @@ impl MeasuredSet {
         let text = std::fs::read_to_string(&mt).map_err(|e| Error::io(&mt, e))?;
         let src = mt.display().to_string();
         let raw: RawMeasured = crate::toml_util::parse(&text).map_err(|e| e.in_source(&src))?;
-        let (tire_source, tires) = match (&raw.tire, &raw.tire_file) {
-            (Some(_), Some(_)) => {
-                return Err(
-                    InputError::new("tire", "", "give tire or tire_file, not both")
-                        .in_source(&src)
-                        .into(),
-                )
-            }
-            (None, None) => {
-                return Err(InputError::new(
-                    "tire",
-                    "",
-                    "missing: tire = \"pneumatic\" or tire_file = \"path.toml\"",
-                )
-                .in_source(&src)
-                .into())
-            }
-            (Some(t), None) => {
-                if !BUILTIN_TIRE_SETS.contains(&t.as_str()) {
-                    return Err(InputError::new(
-                        "tire",
-                        t,
-                        format!(
-                            "unknown tire set: expected one of {}",
-                            BUILTIN_TIRE_SETS.join(", ")
-                        ),
-                    )
-                    .in_source(&src)
-                    .into());
-                }
-                (t.clone(), TireSet::builtin(t).expect("built-in"))
-            }
-            (None, Some(f)) => {
-                let p = dir.join(f);
-                if !p.exists() {
-                    return Err(InputError::new(
-                        "tire_file",
-                        f,
-                        format!("no such file ({})", p.display()),
-                    )
-                    .in_source(&src)
-                    .into());
-                }
-                (p.display().to_string(), TireSet::from_file(&p)?)
-            }
-        };
-        let vehicle = match &raw.vehicle_file {
-            None => Vehicle::fd20(),
-            Some(f) => {
-                let p = dir.join(f);
-                if !p.exists() {
-                    return Err(InputError::new(
-                        "vehicle_file",
-                        f,
-                        format!("no such file ({})", p.display()),
-                    )
-                    .in_source(&src)
-                    .into());
-                }
-                Vehicle::load(&p.display().to_string())?
-            }
-        };
+        let (tire_source, tires, vehicle) = truck_sources(
+            raw.tire.as_deref(),
+            raw.tire_file.as_deref(),
+            raw.vehicle_file.as_deref(),
+            dir,
+            &src,
+        )?;
         if let Some(n) = raw.noise_ms2 {
             crate::error::require_nonnegative("noise_ms2", n).map_err(|e| e.in_source(&src))?;
         }

@@ -7,9 +7,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::effects::{Effect, Effects};
 use crate::error::{Error, InputError};
-use crate::tire::{TireSet, BUILTIN_TIRE_SETS};
+use crate::tire::BUILTIN_TIRE_SETS;
 use crate::truck::Truck;
-use crate::vehicle::Vehicle;
 
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -33,28 +32,13 @@ pub fn load(path: &Path) -> Result<Truck, Error> {
     let src = path.display().to_string();
     let raw: RawModel = crate::toml_util::parse(&text).map_err(|e| e.in_source(&src))?;
     let dir = path.parent().unwrap_or(Path::new("."));
-    let tires = match (&raw.tire, &raw.tire_file) {
-        (Some(t), None) if BUILTIN_TIRE_SETS.contains(&t.as_str()) => {
-            TireSet::builtin(t).expect("built-in")
-        }
-        (Some(t), None) => {
-            return Err(InputError::new("tire", t, "unknown tire set")
-                .in_source(&src)
-                .into())
-        }
-        (None, Some(f)) => TireSet::from_file(&dir.join(f))?,
-        _ => {
-            return Err(
-                InputError::new("tire", "", "give exactly one of tire or tire_file")
-                    .in_source(&src)
-                    .into(),
-            )
-        }
-    };
-    let vehicle = match &raw.vehicle_file {
-        None => Vehicle::fd20(),
-        Some(f) => Vehicle::load(&dir.join(f).display().to_string())?,
-    };
+    let (_, tires, vehicle) = super::measured::truck_sources(
+        raw.tire.as_deref(),
+        raw.tire_file.as_deref(),
+        raw.vehicle_file.as_deref(),
+        dir,
+        &src,
+    )?;
     let mut effects = vec![];
     for (i, t) in raw.effects.iter().enumerate() {
         let field = format!("effects[{i}]");
