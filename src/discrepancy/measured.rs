@@ -108,32 +108,25 @@ pub fn parse_trace_name(name: &str) -> Option<(f64, Option<u32>)> {
     v.is_finite().then_some((v, run))
 }
 
-fn read_trace(path: &Path, name: &str) -> Result<Trace, Error> {
-    let (speed, run) = parse_trace_name(name).ok_or_else(|| {
-        InputError::new(
-            "file name",
-            name,
-            "trace files are named <speed>kmh.csv or <speed>kmh_<run>.csv",
-        )
-        .in_source(path.display().to_string())
-    })?;
-    let speed = speed_ok(path, 1, speed)?;
+/// Read a two-column numeric CSV with the exact header `a,b`: the (line number, a, b) rows,
+/// blank lines skipped; every cell must be a finite number.
+fn read_two_columns(path: &Path, a: &str, b: &str) -> Result<Vec<(usize, f64, f64)>, Error> {
+    let header = format!("{a},{b}");
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let mut lines = text.lines().enumerate();
     match lines.next() {
-        Some((_, h)) if h.trim() == "time_s,accel_ms2" => {}
+        Some((_, h)) if h.trim() == header => {}
         Some((_, h)) => {
             return Err(err(
                 path,
                 1,
                 h.trim(),
-                "the header must be time_s,accel_ms2",
+                format!("the header must be {header}"),
             ))
         }
         None => return Err(err(path, 1, "", "empty file")),
     }
-    let mut t = vec![];
-    let mut a = vec![];
+    let mut rows = vec![];
     for (i, l) in lines {
         if l.trim().is_empty() {
             continue;
@@ -144,12 +137,31 @@ fn read_trace(path: &Path, name: &str) -> Result<Trace, Error> {
                 path,
                 i + 1,
                 l.trim(),
-                "expected two columns time_s,accel_ms2",
+                format!("expected two columns {header}"),
             ));
         }
-        t.push(number(path, i + 1, cells[0], "time_s")?);
-        a.push(number(path, i + 1, cells[1], "accel_ms2")?);
+        rows.push((
+            i + 1,
+            number(path, i + 1, cells[0], a)?,
+            number(path, i + 1, cells[1], b)?,
+        ));
     }
+    Ok(rows)
+}
+
+fn read_trace(path: &Path, name: &str) -> Result<Trace, Error> {
+    let (speed, run) = parse_trace_name(name).ok_or_else(|| {
+        InputError::new(
+            "file name",
+            name,
+            "trace files are named <speed>kmh.csv or <speed>kmh_<run>.csv",
+        )
+        .in_source(path.display().to_string())
+    })?;
+    let speed = speed_ok(path, 1, speed)?;
+    let rows = read_two_columns(path, "time_s", "accel_ms2")?;
+    let t: Vec<f64> = rows.iter().map(|r| r.1).collect();
+    let a: Vec<f64> = rows.iter().map(|r| r.2).collect();
     if t.len() < 200 {
         return Err(err(
             path,
@@ -281,43 +293,11 @@ impl MeasuredSet {
             crate::error::require_nonnegative("noise_ms2", n).map_err(|e| e.in_source(&src))?;
         }
         let gp = dir.join("gamma_rms.csv");
-        let text = std::fs::read_to_string(&gp).map_err(|e| Error::io(&gp, e))?;
-        let mut lines = text.lines().enumerate();
-        match lines.next() {
-            Some((_, h)) if h.trim() == "speed_kmh,gamma_rms_ms2" => {}
-            Some((_, h)) => {
-                return Err(err(
-                    &gp,
-                    1,
-                    h.trim(),
-                    "the header must be speed_kmh,gamma_rms_ms2",
-                ))
-            }
-            None => return Err(err(&gp, 1, "", "empty file")),
-        }
         let mut rows = vec![];
-        for (i, l) in lines {
-            if l.trim().is_empty() {
-                continue;
-            }
-            let cells: Vec<&str> = l.split(',').collect();
-            if cells.len() != 2 {
-                return Err(err(
-                    &gp,
-                    i + 1,
-                    l.trim(),
-                    "expected two columns speed_kmh,gamma_rms_ms2",
-                ));
-            }
-            let v = speed_ok(&gp, i + 1, number(&gp, i + 1, cells[0], "speed_kmh")?)?;
-            let g = number(&gp, i + 1, cells[1], "gamma_rms_ms2")?;
+        for (line, v, g) in read_two_columns(&gp, "speed_kmh", "gamma_rms_ms2")? {
+            let v = speed_ok(&gp, line, v)?;
             if g < 0.0 {
-                return Err(err(
-                    &gp,
-                    i + 1,
-                    cells[1].trim(),
-                    "gamma_rms_ms2 must be >= 0",
-                ));
+                return Err(err(&gp, line, &g.to_string(), "gamma_rms_ms2 must be >= 0"));
             }
             rows.push((v, g));
         }

@@ -18,6 +18,14 @@ pub struct StatementResult {
     pub agrees: bool,
 }
 
+/// (min, max) of a list.
+fn range(v: &[f64]) -> (f64, f64) {
+    (
+        v.iter().cloned().fold(f64::INFINITY, f64::min),
+        v.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+    )
+}
+
 /// A finite range `[lo, hi]` with lo ≤ hi.
 fn ordered(lo: (&str, f64), hi: (&str, f64)) -> Result<(), InputError> {
     require_finite(lo.0, lo.1)?;
@@ -176,8 +184,8 @@ pub fn evaluate(s: &RawStatement, results: &[ConfigResult]) -> StatementResult {
             .join(", ")
     };
     let spread = |xs: &[f64]| {
-        xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
-            - xs.iter().cloned().fold(f64::INFINITY, f64::min)
+        let (lo, hi) = range(xs);
+        hi - lo
     };
     let (finding, agrees) = match &s.check {
         CheckSpec::MeanIncreasing { variants } => {
@@ -360,10 +368,7 @@ pub fn evaluate(s: &RawStatement, results: &[ConfigResult]) -> StatementResult {
                 )
             } else {
                 let v: Vec<f64> = vals.into_iter().flatten().collect();
-                let (lo, hi) = (
-                    v.iter().cloned().fold(f64::INFINITY, f64::min),
-                    v.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
-                );
+                let (lo, hi) = range(&v);
                 (
                     format!(
                         "γRMS at {speed_kmh} km/h from {lo:.3} to {hi:.3} m/s²: ratio {:.2}",
@@ -375,10 +380,7 @@ pub fn evaluate(s: &RawStatement, results: &[ConfigResult]) -> StatementResult {
         }
         CheckSpec::En13059Ratio { variants, at_least } => {
             let v: Vec<f64> = variants.iter().map(|n| get(n).en13059.aw_ms2).collect();
-            let (lo, hi) = (
-                v.iter().cloned().fold(f64::INFINITY, f64::min),
-                v.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
-            );
+            let (lo, hi) = range(&v);
             (
                 format!(
                     "EN 13059 a_w from {lo:.3} to {hi:.3} m/s²: ratio {:.2}",
