@@ -123,6 +123,19 @@ pub enum Error {
     /// A simulation of a batch (study) failed; `context` names the file and the variant.
     #[error("{context}: {error}")]
     Run { context: String, error: SimError },
+    /// The user asked the run to stop (Ctrl-C); see [`crate::cancel`].
+    #[error("interrupted: {what} stopped{}", resume_suffix(.resume))]
+    Interrupted {
+        what: String,
+        resume: Option<String>,
+    },
+}
+
+fn resume_suffix(r: &Option<String>) -> String {
+    match r {
+        Some(r) => format!("; {r}"),
+        None => " (nothing was written)".into(),
+    }
 }
 
 impl Error {
@@ -133,6 +146,8 @@ impl Error {
             Error::Sim(SimError::NoEquilibrium { .. }) => 2,
             // A file that cannot be read is bad input too.
             Error::Io { .. } => 2,
+            // The conventional code of a process ended by SIGINT (128 + 2).
+            Error::Interrupted { .. } => 130,
             _ => 1,
         }
     }

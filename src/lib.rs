@@ -26,16 +26,19 @@
 // the index form is the clearer one there.
 #![allow(clippy::needless_range_loop)]
 
+pub mod cancel;
 pub mod constraints;
 pub mod criteria;
 pub mod design;
 pub mod discrepancy;
 pub mod effects;
 pub mod error;
+pub mod limits;
 pub mod objective;
 pub mod optimise;
 pub mod output;
 pub mod plot;
+pub mod progress;
 pub mod report;
 pub mod road;
 pub mod sim;

@@ -87,7 +87,8 @@ impl Truck {
     /// (per-axle C(v) = C10 + slope (v − 10 km/h), ≥ 0), obstacle height, and the mast's weight
     /// as a static load (its dynamics are added by [`Truck::simulate`]).
     pub fn model(&self, course: &Course, speed_kmh: f64) -> TruckModel {
-        let mut vehicle = self.vehicle.clone();
+        // The equations of motion see the truck and its payload as one rigid body [conv §9].
+        let mut vehicle = self.vehicle.combined();
         let mut tires = self.tires.clone();
         let mut course = course.clone();
         if let Some(e) = self.effects.find("sensor-position") {

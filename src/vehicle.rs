@@ -66,6 +66,79 @@ pub struct Vehicle {
     /// Gravity (m/s²). 9.81: the report's free-fall value, and it makes the conventions' wheel
     /// loads sum to m g.
     pub gravity_m_per_s2: f64,
+    /// Height of the truck's own CoG above the ground (m) [R §I-2-3]: 0.64 for the FD20. Only
+    /// the tilt-table statics use it [conv §9]; a vehicle file without it has no stability
+    /// figures (the vibration model has vertical forces only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cog_height_m: Option<f64>,
+    /// A payload on the forks [conv §9], fixed to the chassis; `None`: unladen.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload: Option<Payload>,
+}
+
+/// A payload [conv §9]: a rigid uniform cube fixed to the chassis (the mast is rigid in the base
+/// model). The seat and the accelerometer stay on the chassis.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Payload {
+    /// Mass (kg); the FD20's rated capacity is 2000 kg.
+    pub mass_kg: f64,
+    /// Its CoG ahead of the front axle (m): 0.95 = fork face 0.45 m ahead of the axle + the
+    /// standard 0.5 m load centre [conv §9].
+    #[serde(default = "Payload::default_ahead_m")]
+    pub ahead_of_front_axle_m: f64,
+    /// Its CoG left of the centre line (m): 0, on the centre line [conv §9].
+    #[serde(default)]
+    pub left_of_centre_m: f64,
+    /// Height of its CoG above the ground (m): 0.6 in travel, lift height + 0.5 raised [conv §9].
+    #[serde(default = "Payload::default_height_m")]
+    pub height_m: f64,
+    /// Side of the uniform cube (m): 1.0; it adds m s²/6 about each axis [conv §9].
+    #[serde(default = "Payload::default_side_m")]
+    pub cube_side_m: f64,
+}
+
+impl Payload {
+    /// The FD20's rated load (kg) [conv §9].
+    pub const RATED_KG: f64 = 2000.0;
+    /// Payload CoG height in travel (m) [conv §9].
+    pub const TRAVEL_HEIGHT_M: f64 = 0.6;
+    /// Load CoG above the fork lift height (m) [conv §9]: h_L = lift + 0.5.
+    pub const ABOVE_LIFT_M: f64 = 0.5;
+
+    fn default_ahead_m() -> f64 {
+        0.95
+    }
+    fn default_height_m() -> f64 {
+        Self::TRAVEL_HEIGHT_M
+    }
+    fn default_side_m() -> f64 {
+        1.0
+    }
+
+    /// A load of `mass_kg` in the travel position [conv §9].
+    pub fn travel(mass_kg: f64) -> Self {
+        Payload {
+            mass_kg,
+            ahead_of_front_axle_m: Self::default_ahead_m(),
+            left_of_centre_m: 0.0,
+            height_m: Self::TRAVEL_HEIGHT_M,
+            cube_side_m: Self::default_side_m(),
+        }
+    }
+
+    /// The same load raised to a fork lift height of `lift_m` (h_L = lift + 0.5 m) [conv §9].
+    pub fn raised(self, lift_m: f64) -> Self {
+        Payload {
+            height_m: lift_m + Self::ABOVE_LIFT_M,
+            ..self
+        }
+    }
+
+    /// Moment of inertia of the cube about any axis through its centre (kg m²).
+    pub fn cube_inertia_kg_m2(&self) -> f64 {
+        self.mass_kg * self.cube_side_m * self.cube_side_m / 6.0
+    }
 }
 
 impl Default for Vehicle {
@@ -90,6 +163,57 @@ impl Vehicle {
             seat_forward_of_cog_m: -0.13,
             seat_left_of_cog_m: 0.32,
             gravity_m_per_s2: 9.81,
+            cog_height_m: Some(0.64),
+            payload: None,
+        }
+    }
+
+    /// The same vehicle carrying `payload` (replacing any payload it had).
+    pub fn with_payload(mut self, payload: Option<Payload>) -> Self {
+        self.payload = payload;
+        self
+    }
+
+    /// The rigid body the equations of motion see [conv §9]: the truck and its payload combined
+    /// (mass, CoG by moments, Iyy/Ixx by the parallel-axis theorem over the horizontal offsets,
+    /// the cube adding m s²/6 about each axis), with the seat where it is on the chassis and so
+    /// at a new offset from the combined CoG. Unladen, the vehicle itself.
+    pub fn combined(&self) -> Vehicle {
+        let Some(p) = self.payload.filter(|p| p.mass_kg > 0.0) else {
+            let mut v = self.clone();
+            v.payload = None;
+            return v;
+        };
+        let (m, ml) = (self.mass_kg, p.mass_kg);
+        let mt = m + ml;
+        // Positions forward of the front axle (x) and left of the centre line (y).
+        let (xt, yt) = (-self.cog_behind_front_axle_m, self.cog_left_of_centre_m);
+        let (xl, yl) = (p.ahead_of_front_axle_m, p.left_of_centre_m);
+        let x = (m * xt + ml * xl) / mt;
+        let y = (m * yt + ml * yl) / mt;
+        let iyy = self.pitch_inertia_kg_m2
+            + m * (xt - x).powi(2)
+            + ml * (xl - x).powi(2)
+            + p.cube_inertia_kg_m2();
+        let ixx = self.roll_inertia_kg_m2
+            + m * (yt - y).powi(2)
+            + ml * (yl - y).powi(2)
+            + p.cube_inertia_kg_m2();
+        // The seat stays on the chassis: its absolute position, then its offset from the new CoG.
+        let seat_x = xt + self.seat_forward_of_cog_m;
+        let seat_y = yt + self.seat_left_of_cog_m;
+        Vehicle {
+            name: format!("{} + {} kg payload", self.name, ml),
+            mass_kg: mt,
+            roll_inertia_kg_m2: ixx,
+            pitch_inertia_kg_m2: iyy,
+            cog_behind_front_axle_m: -x,
+            cog_left_of_centre_m: y,
+            seat_forward_of_cog_m: seat_x - x,
+            seat_left_of_cog_m: seat_y - y,
+            cog_height_m: self.cog_height_m.map(|h| (m * h + ml * p.height_m) / mt),
+            payload: None,
+            ..self.clone()
         }
     }
 
@@ -132,6 +256,16 @@ impl Vehicle {
                     self.wheelbase_m
                 ),
             ));
+        }
+        if let Some(h) = self.cog_height_m {
+            require_positive("cog_height_m", h)?;
+        }
+        if let Some(p) = &self.payload {
+            crate::error::require_nonnegative("payload.mass_kg", p.mass_kg)?;
+            require_finite("payload.ahead_of_front_axle_m", p.ahead_of_front_axle_m)?;
+            require_finite("payload.left_of_centre_m", p.left_of_centre_m)?;
+            require_positive("payload.height_m", p.height_m)?;
+            require_positive("payload.cube_side_m", p.cube_side_m)?;
         }
         let half = 0.5 * self.front_track_m.min(self.rear_track_m);
         if self.cog_left_of_centre_m.abs() >= half {
@@ -184,6 +318,32 @@ mod tests {
         assert!((a - 0.87).abs() < 1e-12 && (b - 0.45).abs() < 1e-12);
         let (a, b) = v.wheel_position_m(Wheel::RearRight);
         assert!((a + 0.805).abs() < 1e-12 && (b + 0.5025).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rated_payload_gives_the_combined_body_of_conv_9() {
+        // [conv §9] reference table: 5420 kg, CoG 0.19841 m behind the front axle, 0.02051 m
+        // left, 0.6252 m high (1.6954 m raised to 3.0 m), Iyy 7613.6, Ixx 1784.7 kg m², seat
+        // (-0.8016, +0.3320) from the combined CoG.
+        let v = Vehicle::fd20().with_payload(Some(Payload::travel(Payload::RATED_KG)));
+        let c = v.combined();
+        let close = |a: f64, b: f64, tol: f64| (a - b).abs() <= tol;
+        assert!(close(c.mass_kg, 5420.0, 1e-9));
+        assert!(close(c.cog_behind_front_axle_m, 0.19841, 5e-6));
+        assert!(close(c.cog_left_of_centre_m, 0.02051, 5e-6));
+        assert!(close(c.cog_height_m.unwrap(), 0.6252, 5e-5));
+        assert!(close(c.pitch_inertia_kg_m2, 7613.6, 0.05));
+        assert!(close(c.roll_inertia_kg_m2, 1784.7, 0.05));
+        assert!(close(c.seat_forward_of_cog_m, -0.8016, 5e-5));
+        assert!(close(c.seat_left_of_cog_m, 0.3320, 5e-5));
+        let raised = Vehicle::fd20()
+            .with_payload(Some(Payload::travel(Payload::RATED_KG).raised(3.0)))
+            .combined();
+        assert!(close(raised.cog_height_m.unwrap(), 1.6954, 5e-5));
+        // Unladen, and a zero payload, are the truck itself.
+        assert_eq!(Vehicle::fd20().combined(), Vehicle::fd20());
+        let zero = Vehicle::fd20().with_payload(Some(Payload::travel(0.0)));
+        assert_eq!(zero.combined(), Vehicle::fd20());
     }
 
     #[test]

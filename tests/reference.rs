@@ -176,3 +176,54 @@ fn skipping_the_rest_phase_changes_nothing() {
         assert!((a / b - 1.0).abs() < 2e-4, "{v} km/h: {a} vs {b}");
     }
 }
+
+/// [conv §9]: the vibration model's laden static loads (rated 2000 kg in travel, §1 statics)
+/// within 0.5 %, and the laden mean γRMS (max, critical speed) of the three built-in sets
+/// within 1 %.
+#[test]
+fn laden_loads_and_laden_sweeps_match_conv_9() {
+    use tirelab::vehicle::Payload;
+    let cases = [
+        (
+            "pneumatic",
+            [24134.0, 22737.0, 3592.0, 2706.0],
+            2.337,
+            3.143,
+            13.0,
+        ),
+        (
+            "solid",
+            [24302.0, 22570.0, 3421.0, 2878.0],
+            3.520,
+            5.920,
+            11.0,
+        ),
+        (
+            "mixed",
+            [24291.0, 22581.0, 3431.0, 2867.0],
+            2.637,
+            3.450,
+            13.0,
+        ),
+    ];
+    for (name, loads, mean, max, critical) in cases {
+        let vehicle = Vehicle::fd20().with_payload(Some(Payload::travel(Payload::RATED_KG)));
+        let t = Truck::new(vehicle, TireSet::builtin(name).unwrap()).unwrap();
+        let eq = t.equilibrium().unwrap();
+        for (got, want) in eq.wheel_loads_n.iter().zip(loads) {
+            assert!((got / want - 1.0).abs() < 0.005, "{name}: {got} vs {want}");
+        }
+        let s = sweep(&t);
+        assert!(
+            (s.mean_gamma_rms_ms2 / mean - 1.0).abs() < 0.01,
+            "{name}: laden mean {} vs {mean}",
+            s.mean_gamma_rms_ms2
+        );
+        assert!(
+            (s.max_gamma_rms_ms2 / max - 1.0).abs() < 0.03,
+            "{name}: max {}",
+            s.max_gamma_rms_ms2
+        );
+        assert_eq!(s.critical_speed_kmh, critical, "{name}");
+    }
+}
