@@ -118,6 +118,27 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// An output file could not be written (full disk, permissions...). Written atomically
+    /// ([`crate::fsutil::write_atomic`]): the previous file, if any, is untouched.
+    #[error("{path}: cannot write: {source}")]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// An output path whose parent (or itself, for a folder) is a file.
+    #[error("{path}: is not a folder (a file of that name exists)")]
+    NotAFolder { path: PathBuf },
+    /// Another tirelab run holds the output folder's lock ([`crate::fsutil::DirLock`]).
+    #[error("{dir}: another tirelab run is writing into this folder (it holds {lock}); wait for it to finish or choose another --out")]
+    Locked { dir: PathBuf, lock: PathBuf },
+    /// Standard output could not be written (other than a closed pipe).
+    #[error("standard output: cannot write: {0}")]
+    Stdout(#[source] std::io::Error),
+    /// Standard output is a closed pipe (`tirelab ... | head -1`): the reader wants no more;
+    /// the CLI ends quietly with exit code 0.
+    #[error("standard output: broken pipe")]
+    BrokenPipe,
     #[error("plot {path}: {reason}")]
     Plot { path: PathBuf, reason: String },
     /// A simulation of a batch (study) failed; `context` names the file and the variant.
@@ -139,16 +160,27 @@ fn resume_suffix(r: &Option<String>) -> String {
 }
 
 impl Error {
-    /// Process exit code: 2 for bad input, 1 for everything else.
+    /// Process exit code: 2 for bad input, 130 for an interrupt, 0 for a closed output pipe,
+    /// 1 for everything else (a failed write, a failed simulation).
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Input(_) => 2,
             Error::Sim(SimError::NoEquilibrium { .. }) => 2,
             // A file that cannot be read is bad input too.
             Error::Io { .. } => 2,
+            Error::NotAFolder { .. } | Error::Locked { .. } => 2,
+            Error::BrokenPipe => 0,
             // The conventional code of a process ended by SIGINT (128 + 2).
             Error::Interrupted { .. } => 130,
             _ => 1,
+        }
+    }
+
+    /// A failed write of `path`.
+    pub fn write(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Write {
+            path: path.into(),
+            source,
         }
     }
 

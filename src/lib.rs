@@ -27,12 +27,14 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod cancel;
+pub mod console;
 pub mod constraints;
 pub mod criteria;
 pub mod design;
 pub mod discrepancy;
 pub mod effects;
 pub mod error;
+pub mod fsutil;
 pub mod limits;
 pub mod objective;
 pub mod optimise;

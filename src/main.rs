@@ -6,8 +6,10 @@ use std::time::Instant;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
+use tirelab::console::{self, note};
 use tirelab::criteria::GammaRmsSettings;
 use tirelab::error::{require_nonnegative, Error, InputError};
+use tirelab::fsutil;
 use tirelab::output::{self, Format, Provenance, SimulateReport, SweepReport};
 use tirelab::plot::{self, Chart, Series};
 use tirelab::road::Course;
@@ -262,13 +264,51 @@ struct ModesArgs {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // clap's own printing (help, version, usage errors) must not panic or lie either.
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            return match e.print() {
+                Err(w) if !e.use_stderr() && w.kind() != std::io::ErrorKind::BrokenPipe => {
+                    note(&format!("error: {}", console::stdout_error(w)));
+                    ExitCode::FAILURE
+                }
+                _ => ExitCode::from(e.exit_code() as u8),
+            };
+        }
+    };
+    install_ctrlc(cli.cmd.stops_cooperatively());
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        // `tirelab ... | head -1`: the reader has what it wanted.
+        Err(Error::BrokenPipe) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            note(&format!("error: {e}"));
             ExitCode::from(e.exit_code() as u8)
         }
+    }
+}
+
+impl Cmd {
+    /// Whether the command's library loops check [`tirelab::cancel`] (then Ctrl-C stops them
+    /// cleanly: journals intact, no partial file); the others end at once on Ctrl-C.
+    fn stops_cooperatively(&self) -> bool {
+        matches!(self, Cmd::Study(_) | Cmd::Discrepancy(_) | Cmd::Synth(_))
+    }
+}
+
+/// Ctrl-C: ask the running loops to stop at their next check ([`tirelab::cancel::request`]),
+/// which ends the run with one line "error: interrupted: ..." and 130; a second Ctrl-C, or one
+/// during a command that does not check, ends the process at once with 130 (128 + SIGINT).
+fn install_ctrlc(cooperative: bool) {
+    let r = ctrlc::set_handler(move || {
+        if !cooperative || tirelab::cancel::requested() {
+            std::process::exit(130);
+        }
+        tirelab::cancel::request();
+    });
+    if let Err(e) = r {
+        note(&format!("warning: no Ctrl-C handler: {e}"));
     }
 }
 
@@ -285,23 +325,20 @@ fn run(cli: Cli) -> Result<(), Error> {
                     ),
                 )
             })?;
-            print!("{}", set.to_toml());
-            Ok(())
+            console::out(&set.to_toml())
         }
         Cmd::Tire(TireCmd::List) => {
+            let mut text = String::new();
             for n in BUILTIN_TIRE_SETS {
                 let s = TireSet::builtin(n).expect("built-in");
-                println!(
-                    "{n:<10} {} / {}: {}",
+                text += &format!(
+                    "{n:<10} {} / {}: {}\n",
                     s.front.name, s.rear.name, s.description
                 );
             }
-            Ok(())
+            console::out(&text)
         }
-        Cmd::Vehicle(VehicleCmd::Show) => {
-            print!("{}", Vehicle::fd20().to_toml());
-            Ok(())
-        }
+        Cmd::Vehicle(VehicleCmd::Show) => console::out(&Vehicle::fd20().to_toml()),
         Cmd::Modes(a) => modes(a),
         Cmd::Study(a) => study(a),
         Cmd::Discrepancy(a) => discrepancy(a),
@@ -400,18 +437,11 @@ fn provenance(truck: &Truck, p: &SimParams, threads: usize, wall_time_s: f64) ->
     }
 }
 
+/// `text` to the `--out` file (atomically: see `tirelab::fsutil`) or to standard output.
 fn emit(text: &str, out: Option<&PathBuf>) -> Result<(), Error> {
     match out {
-        Some(path) => {
-            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-            }
-            std::fs::write(path, text).map_err(|e| Error::io(path, e))
-        }
-        None => {
-            print!("{text}");
-            Ok(())
-        }
+        Some(path) => fsutil::write_atomic(path, text.as_bytes()),
+        None => console::out(text),
     }
 }
 
@@ -440,9 +470,9 @@ fn synth(a: SynthArgs) -> Result<(), Error> {
         traces: !a.no_traces,
         sample_rate_hz: 1000.0,
     };
-    tirelab::discrepancy::synth::synth(&spec, &a.out)?;
-    println!("measurement set written to {}", a.out.display());
-    Ok(())
+    let _lock = fsutil::lock_dir(&a.out)?;
+    tirelab::discrepancy::synth::synth_with_progress(&spec, &a.out, true)?;
+    console::out(&format!("measurement set written to {}\n", a.out.display()))
 }
 
 fn discrepancy(a: DiscrepancyArgs) -> Result<(), Error> {
@@ -452,10 +482,6 @@ fn discrepancy(a: DiscrepancyArgs) -> Result<(), Error> {
         seed: a.seed,
         ..Default::default()
     };
-    let t0 = Instant::now();
-    let (out, _) = with_pool(a.threads, || tirelab::discrepancy::run(&set, &opts))?;
-    let out = out?;
-    let wall = t0.elapsed().as_secs_f64();
     let name = a
         .dir
         .file_name()
@@ -464,55 +490,64 @@ fn discrepancy(a: DiscrepancyArgs) -> Result<(), Error> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("results").join(format!("discrepancy-{name}")));
+    let _lock = fsutil::lock_dir(&dir)?;
+    let t0 = Instant::now();
+    let (out, _) = with_pool(a.threads, || tirelab::discrepancy::run(&set, &opts))?;
+    let out = out?;
+    let wall = t0.elapsed().as_secs_f64();
     let files = tirelab::report::write_discrepancy(&set, &out, &dir, wall)?;
-    println!("{}", out.verdict);
-    println!(
-        "  {} files in {} ({:.1} s)",
+    console::out(&format!(
+        "{}\n  {} files in {} ({:.1} s)\n",
+        out.verdict,
         files.len(),
         dir.display(),
         wall
-    );
-    Ok(())
+    ))
 }
 
 fn study(a: StudyArgs) -> Result<(), Error> {
     use tirelab::study::AnyStudy;
     if let Some(dir) = &a.list {
+        let mut text = String::new();
         for (path, s) in tirelab::study::list(dir)? {
-            match s {
-                Ok(s) => println!(
-                    "{:<40} {:<45} {}",
+            text += &match s {
+                Ok(s) => format!(
+                    "{:<40} {:<45} {}\n",
                     path.display(),
                     s.summary(),
                     s.description().lines().next().unwrap_or("")
                 ),
-                Err(e) => println!("{:<40} invalid: {e}", path.display()),
-            }
+                Err(e) => format!("{:<40} invalid: {e}\n", path.display()),
+            };
         }
-        return Ok(());
+        return console::out(&text);
     }
     let file = a.file.as_ref().expect("clap requires FILE unless --list");
     let any = AnyStudy::load(file)?;
+    // Both kinds simulate with the command line's integrator settings, validated as for sweep.
+    let sim = SimParams {
+        contact_stats: false,
+        ..sim_params(&a.num, false)?
+    };
     if a.check {
-        println!(
-            "{}: valid: study {}, {}",
+        return console::out(&format!(
+            "{}: valid: study {}, {}\n",
             file.display(),
             any.name(),
             any.summary()
-        );
-        return Ok(());
+        ));
     }
     let dir = a
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("results").join(any.name()));
+    // One run at a time per output folder, for the whole run (journals included).
+    let _lock = fsutil::lock_dir(&dir)?;
+    let mut text = String::new();
     match any {
         AnyStudy::Parametric(study) => {
             let opts = tirelab::study::run::RunOptions {
-                sim: SimParams {
-                    contact_stats: false,
-                    ..sim_params(&a.num, false)?
-                },
+                sim,
                 progress: !a.quiet,
                 ..Default::default()
             };
@@ -520,8 +555,8 @@ fn study(a: StudyArgs) -> Result<(), Error> {
             let res = res?;
             let files = tirelab::report::write_study(&study, &res, &dir)?;
             let agree = res.statements.iter().filter(|s| s.agrees).count();
-            println!(
-                "study {}: {} runs in {:.3} s on {} threads; {} files in {}",
+            text += &format!(
+                "study {}: {} runs in {:.3} s on {} threads; {} files in {}\n",
                 study.name,
                 res.runs,
                 res.timing.wall_time_s,
@@ -530,20 +565,21 @@ fn study(a: StudyArgs) -> Result<(), Error> {
                 dir.display()
             );
             if !res.statements.is_empty() {
-                println!(
-                    "  {agree} of {} statements of the report agree (see report.md)",
+                text += &format!(
+                    "  {agree} of {} statements of the report agree (see report.md)\n",
                     res.statements.len()
                 );
             }
         }
-        AnyStudy::Optimise(study) => {
+        AnyStudy::Optimise(mut study) => {
+            study.set_sim(sim);
             let (res, _) = with_pool(a.num.threads, || {
                 tirelab::study::optimise::run(&study, &dir, a.resume, !a.quiet)
             })?;
             let (res, tires) = res?;
             let files = tirelab::report::write_optimise(&res, &tires, &dir)?;
-            println!(
-                "study {}: {} optimisation runs in {:.2} s on {} threads; {} files in {}",
+            text += &format!(
+                "study {}: {} optimisation runs in {:.2} s on {} threads; {} files in {}\n",
                 study.name,
                 res.runs.len(),
                 res.timing.wall_time_s,
@@ -552,8 +588,8 @@ fn study(a: StudyArgs) -> Result<(), Error> {
                 dir.display()
             );
             for r in &res.recommended {
-                println!(
-                    "  {:<28} mean γRMS {:.4} m/s² ({:+.1} % vs {}), {} evaluations -> {}",
+                text += &format!(
+                    "  {:<28} mean γRMS {:.4} m/s² ({:+.1} % vs {}), {} evaluations -> {}\n",
                     r.name,
                     r.mean_gamma_rms_ms2,
                     -r.improvement * 100.0,
@@ -564,7 +600,7 @@ fn study(a: StudyArgs) -> Result<(), Error> {
             }
         }
     }
-    Ok(())
+    console::out(&text)
 }
 
 fn modes(a: ModesArgs) -> Result<(), Error> {
@@ -619,7 +655,7 @@ fn simulate(a: SimulateArgs) -> Result<(), Error> {
         Format::Csv => output::simulate_csv(&report),
         Format::Json => output::json(&report),
     };
-    print!("{text}");
+    console::out(&text)?;
     let wheels = run.response.wheels.as_ref();
     if let (Some(path), Some(w)) = (trace_path.as_ref(), wheels) {
         emit(
@@ -709,11 +745,13 @@ fn sweep(a: SweepArgs) -> Result<(), Error> {
     };
     let gamma = GammaRmsSettings::default();
     let mut reports = vec![];
+    let bar = tirelab::progress::bar((trucks.len() * speeds.len()) as u64, "sweep", "runs", true);
+    let step = || bar.inc(1);
     for truck in &trucks {
         let t0 = Instant::now();
         let (res, threads) = with_pool(a.num.threads, || -> Result<_, Error> {
             let (s, en) = rayon::join(
-                || truck.sweep(&speeds, &params, &gamma),
+                || truck.sweep_observed(&speeds, &params, &gamma, &step),
                 || {
                     truck
                         .equilibrium()
@@ -734,6 +772,7 @@ fn sweep(a: SweepArgs) -> Result<(), Error> {
             provenance: provenance(truck, &params, threads, wall),
         });
     }
+    bar.finish_and_clear();
     let text = match a.out.format {
         Format::Table => output::sweep_table(&reports),
         Format::Csv => output::sweep_csv(&reports),
@@ -757,7 +796,7 @@ fn sweep(a: SweepArgs) -> Result<(), Error> {
         );
         plot::draw(path, &[chart])?;
         if a.out.out.is_some() || a.out.format == Format::Table {
-            eprintln!("plot written to {}", path.display());
+            note(&format!("plot written to {}", path.display()));
         }
     }
     Ok(())

@@ -8,6 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::error::{Error, InputError};
+use crate::fsutil;
 
 /// One line (optionally with markers).
 #[derive(Debug, Clone, PartialEq)]
@@ -71,7 +72,8 @@ fn register_fonts() {
     });
 }
 
-/// Draw `charts` stacked vertically into `path` (`.svg` or `.png`).
+/// Draw `charts` stacked vertically into `path` (`.svg` or `.png`), atomically
+/// ([`crate::fsutil`]): on any error an existing plot of that name is untouched.
 pub fn draw(path: &Path, charts: &[Chart]) -> Result<(), Error> {
     register_fonts();
     let ext = path
@@ -79,26 +81,32 @@ pub fn draw(path: &Path, charts: &[Chart]) -> Result<(), Error> {
         .and_then(|e| e.to_str())
         .map(|e| e.to_ascii_lowercase())
         .unwrap_or_default();
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    }
     let size = (1000u32, 420u32 * charts.len().max(1) as u32);
-    let res = match ext.as_str() {
-        "svg" => render(SVGBackend::new(path, size).into_drawing_area(), charts),
-        "png" => render(BitMapBackend::new(path, size).into_drawing_area(), charts),
-        _ => {
-            return Err(InputError::new(
-                "--plot",
-                path.display(),
-                "plot files must end in .svg or .png",
-            )
-            .into())
-        }
-    };
-    res.map_err(|reason| Error::Plot {
+    let plot_error = |reason| Error::Plot {
         path: path.to_path_buf(),
         reason,
-    })
+    };
+    match ext.as_str() {
+        "svg" => {
+            let mut svg = String::new();
+            render(
+                SVGBackend::with_string(&mut svg, size).into_drawing_area(),
+                charts,
+            )
+            .map_err(plot_error)?;
+            fsutil::write_atomic(path, svg.as_bytes())
+        }
+        // The PNG encoder writes by path: it fills a temporary file that is then renamed.
+        "png" => fsutil::write_atomic_with(path, |tmp| {
+            render(BitMapBackend::new(tmp, size).into_drawing_area(), charts).map_err(plot_error)
+        }),
+        _ => Err(InputError::new(
+            "--plot",
+            path.display(),
+            "plot files must end in .svg or .png",
+        )
+        .into()),
+    }
 }
 
 fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {

@@ -10,8 +10,9 @@ use crate::study::run::{ConfigResult, StudyResults};
 use crate::study::{Figure, FigureKind, Study};
 use crate::vehicle::Wheel;
 
+/// Every report file is written atomically: a failed rerun leaves the previous one intact.
 fn write_file(path: &Path, text: &str) -> Result<(), Error> {
-    std::fs::write(path, text).map_err(|e| Error::io(path, e))
+    crate::fsutil::write_atomic(path, text.as_bytes())
 }
 
 /// The JSON of a study's results.
@@ -21,7 +22,7 @@ pub fn results_json(res: &StudyResults) -> String {
 
 /// Write every output of a study into `dir` (created if needed); returns the files written.
 pub fn write_study(study: &Study, res: &StudyResults, dir: &Path) -> Result<Vec<PathBuf>, Error> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    crate::fsutil::ensure_dir(dir)?;
     let mut files = vec![];
     let mut put = |name: &str, text: String| -> Result<(), Error> {
         let p = dir.join(name);
@@ -411,7 +412,7 @@ pub fn write_optimise(
     tires: &[(String, crate::tire::TireSet)],
     dir: &Path,
 ) -> Result<Vec<PathBuf>, Error> {
-    std::fs::create_dir_all(dir.join("tires")).map_err(|e| Error::io(dir, e))?;
+    crate::fsutil::ensure_dir(&dir.join("tires"))?;
     let mut files = vec![];
     for (rel, set) in tires {
         let p = dir.join(rel);
@@ -593,7 +594,7 @@ pub fn write_discrepancy(
     dir: &Path,
     wall_time_s: f64,
 ) -> Result<Vec<PathBuf>, Error> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    crate::fsutil::ensure_dir(dir)?;
     let mut files = vec![];
     let model_name = "augmented-model.toml";
     let desc = format!("base {} + {}", set.tire_source, out.verdict);

@@ -251,6 +251,18 @@ impl Truck {
         params: &SimParams,
         gamma: &GammaRmsSettings,
     ) -> Result<SweepResult, SimError> {
+        self.sweep_observed(speeds_kmh, params, gamma, &|| {})
+    }
+
+    /// [`Truck::sweep`], calling `done` after each speed (from the worker that ran it): the
+    /// CLI's progress bar.
+    pub fn sweep_observed(
+        &self,
+        speeds_kmh: &[f64],
+        params: &SimParams,
+        gamma: &GammaRmsSettings,
+        done: &(dyn Fn() + Sync),
+    ) -> Result<SweepResult, SimError> {
         let eq = self.equilibrium()?;
         // One speed per task: the low speeds take several times longer than the high ones, so
         // rayon's default halving would leave one core idle for much of the sweep.
@@ -262,6 +274,7 @@ impl Truck {
                 let (g, filtered) = criteria::gamma_rms(&r.seat_accel_ms2, r.dt_s, gamma);
                 let w = criteria::max_moving_rms(&filtered, r.dt_s, gamma.window_s);
                 debug_assert!((w.value - g).abs() < 1e-12);
+                done();
                 Ok(SweepPoint {
                     speed_kmh: v,
                     gamma_rms_ms2: g,

@@ -147,15 +147,7 @@ fn study(text: &str) -> OptimiseStudy {
 }
 
 fn header(s: &OptimiseStudy) -> JournalHeader {
-    let r = &s.runs[0];
-    JournalHeader {
-        tirelab_journal: 1,
-        study: s.name.clone(),
-        run: r.name.clone(),
-        optimiser: r.optimiser.clone(),
-        seed: r.seed,
-        fingerprint: r.fingerprint.clone(),
-    }
+    s.journal_header(&s.runs[0])
 }
 
 fn objectives(o: &tirelab::optimise::RunOutcome) -> Vec<Option<f64>> {

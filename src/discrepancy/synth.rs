@@ -9,6 +9,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use crate::criteria::{self, GammaRmsSettings};
 use crate::effects::Effects;
 use crate::error::{Error, InputError};
+use crate::fsutil::write_atomic;
 use crate::optimise::cmaes::normal;
 use crate::road::Course;
 use crate::sim::SimParams;
@@ -42,6 +43,13 @@ fn speed_name(v: f64) -> String {
 
 /// Write the set into `out` (created).
 pub fn synth(spec: &SynthSpec, out: &Path) -> Result<(), Error> {
+    synth_with_progress(spec, out, false)
+}
+
+/// [`synth`] with a progress bar on a terminal; stops between runs on Ctrl-C
+/// ([`crate::cancel`]) before `measured.toml` is written, so an interrupted set is never
+/// mistaken for a complete one.
+pub fn synth_with_progress(spec: &SynthSpec, out: &Path, progress: bool) -> Result<(), Error> {
     if !(spec.noise_ms2.is_finite() && spec.noise_ms2 >= 0.0) {
         return Err(InputError::new("--noise", spec.noise_ms2, "must be >= 0").into());
     }
@@ -57,11 +65,24 @@ pub fn synth(spec: &SynthSpec, out: &Path) -> Result<(), Error> {
         sample_rate_hz: spec.sample_rate_hz,
         ..Default::default()
     };
-    std::fs::create_dir_all(out.join("traces")).map_err(|e| Error::io(out, e))?;
+    crate::fsutil::ensure_dir(&out.join(if spec.traces { "traces" } else { "" }))?;
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(spec.seed);
     let mut csv = String::from("speed_kmh,gamma_rms_ms2\n");
+    let bar = crate::progress::bar(
+        (spec.speeds_kmh.len() * spec.runs_per_speed) as u64,
+        "synth",
+        "runs",
+        progress,
+    );
     for &v in &spec.speeds_kmh {
         for run in 1..=spec.runs_per_speed {
+            crate::cancel::check(
+                "synth",
+                Some(&format!(
+                    "{} is incomplete (no measured.toml): run synth again",
+                    out.display()
+                )),
+            )?;
             let actual = v * (1.0 + spec.speed_jitter * (2.0 * rng.random::<f64>() - 1.0));
             let r = truck.simulate(&Course::single_obstacle(), actual, &eq, &params)?;
             let a: Vec<f64> = r
@@ -84,17 +105,19 @@ pub fn synth(spec: &SynthSpec, out: &Path) -> Result<(), Error> {
                     format!("{}kmh.csv", speed_name(v))
                 };
                 let p = out.join("traces").join(name);
-                std::fs::write(&p, t).map_err(|e| Error::io(&p, e))?;
+                write_atomic(&p, t.as_bytes())?;
             }
+            bar.inc(1);
         }
     }
+    bar.finish_and_clear();
     let p = out.join("gamma_rms.csv");
-    std::fs::write(&p, csv).map_err(|e| Error::io(&p, e))?;
+    write_atomic(&p, csv.as_bytes())?;
     let tire_line = if crate::tire::BUILTIN_TIRE_SETS.contains(&spec.tire.as_str()) {
         format!("tire = \"{}\"", spec.tire)
     } else {
         let p = out.join("tire.toml");
-        std::fs::write(&p, tires.to_toml()).map_err(|e| Error::io(&p, e))?;
+        write_atomic(&p, tires.to_toml().as_bytes())?;
         "tire_file = \"tire.toml\"".to_string()
     };
     let hidden: Vec<String> = spec.effects.0.iter().map(|e| e.describe()).collect();
@@ -109,9 +132,6 @@ pub fn synth(spec: &SynthSpec, out: &Path) -> Result<(), Error> {
         spec.runs_per_speed
     );
     let p = out.join("measured.toml");
-    std::fs::write(&p, mt).map_err(|e| Error::io(&p, e))?;
-    if !spec.traces {
-        let _ = std::fs::remove_dir(out.join("traces"));
-    }
+    write_atomic(&p, mt.as_bytes())?;
     Ok(())
 }

@@ -1,14 +1,36 @@
 //! The optimisation journal: JSON lines, a header then one entry per evaluation, flushed as it
 //! goes, so that a killed run can resume (`tirelab study FILE --resume`) and give the same
 //! result as an uninterrupted one.
+//!
+//! A resume appends: the file is cut after its last complete entry (a line half-written by a
+//! killed run is dropped) and new entries follow, so killing a resume at any point loses nothing
+//! that was journaled [issue #8 §5]. The header names every input that changes a result, each
+//! with a hash of its content, so that a resume after any of them changed is refused with the
+//! name of what changed.
 
-use std::fs::File;
-use std::io::{BufRead, BufReader, Write};
+use std::fs::{File, OpenOptions};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, InputError};
+
+/// The journal format this tirelab reads and writes (2: per-input content hashes).
+pub const JOURNAL_VERSION: u32 = 2;
+
+/// One input of a run and the hash of its content.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputHash {
+    /// What the input is: `study file`, `vehicle file`, `tire file`, `reference tire file`,
+    /// `model file`, `simulation settings`, `tirelab version`.
+    pub input: String,
+    /// Where it came from (a path as the study names it, a built-in's name, the CLI flags).
+    pub source: String,
+    /// FNV-1a 64 of its content (resolved values included), hex.
+    pub hash: String,
+}
 
 /// What a journal belongs to.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -21,6 +43,8 @@ pub struct JournalHeader {
     pub seed: u64,
     /// Fingerprint of the run's resolved problem (design space, constraints, objective, budget).
     pub fingerprint: String,
+    /// Every input that changes a result, by content.
+    pub inputs: Vec<InputHash>,
 }
 
 /// One evaluation.
@@ -41,6 +65,15 @@ pub struct JournalEntry {
     pub time_s: f64,
 }
 
+/// A journal read back for resuming.
+#[derive(Debug, Clone, Default)]
+pub struct Replay {
+    pub entries: Vec<JournalEntry>,
+    /// Byte offset of the end of the header line (`ends[0]`) and of each entry's line
+    /// (`ends[i + 1]`): where the file is cut to keep the first `i` entries.
+    pub ends: Vec<u64>,
+}
+
 /// An open journal being written.
 pub struct Journal {
     path: PathBuf,
@@ -48,20 +81,41 @@ pub struct Journal {
 }
 
 impl Journal {
-    /// Start the journal at `path` with `header` (entries are appended as they are evaluated
-    /// or replayed).
+    /// Start a fresh journal at `path` with `header` (an existing one is replaced).
     pub fn create(path: &Path, header: &JournalHeader) -> Result<Journal, Error> {
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-        }
-        let mut file = File::create(path).map_err(|e| Error::io(path, e))?;
+        crate::fsutil::ensure_dir(path.parent().unwrap_or(Path::new("")))?;
+        let mut file = File::create(path).map_err(|e| Error::write(path, e))?;
         let text = serde_json::to_string(header).expect("serialisable") + "\n";
         file.write_all(text.as_bytes())
-            .map_err(|e| Error::io(path, e))?;
+            .and_then(|_| file.flush())
+            .map_err(|e| Error::write(path, e))?;
         Ok(Journal {
             path: path.to_path_buf(),
             file,
         })
+    }
+
+    /// Continue the journal at `path` after its first `keep` bytes (the end of its last
+    /// complete entry, [`Replay::ends`]); what follows (a truncated line) is cut off.
+    pub fn append_after(path: &Path, keep: u64) -> Result<Journal, Error> {
+        let file = OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map_err(|e| Error::write(path, e))?;
+        let mut j = Journal {
+            path: path.to_path_buf(),
+            file,
+        };
+        j.truncate(keep)?;
+        Ok(j)
+    }
+
+    /// Cut the journal to its first `len` bytes (appends go on from there).
+    pub fn truncate(&mut self, len: u64) -> Result<(), Error> {
+        self.file
+            .set_len(len)
+            .and_then(|_| self.file.sync_data())
+            .map_err(|e| Error::write(&self.path, e))
     }
 
     pub fn append(&mut self, e: &JournalEntry) -> Result<(), Error> {
@@ -69,82 +123,167 @@ impl Journal {
         self.file
             .write_all(line.as_bytes())
             .and_then(|_| self.file.flush())
-            .map_err(|err| Error::io(&self.path, err))
+            .map_err(|err| Error::write(&self.path, err))
     }
 }
 
-/// Read a journal for resuming: the header must match; a truncated last line is dropped with a
-/// warning on standard error; any other bad line is an error naming the line. A missing journal
-/// is an empty one.
-pub fn read(path: &Path, expected: &JournalHeader) -> Result<Vec<JournalEntry>, Error> {
-    let src = path.display().to_string();
-    let file = match File::open(path) {
-        Ok(f) => f,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(vec![]),
-        Err(e) => return Err(Error::io(path, e)),
-    };
-    let text = {
-        let mut s = String::new();
-        for line in BufReader::new(file).lines() {
-            s += &line.map_err(|e| Error::io(path, e))?;
-            s.push('\n');
-        }
-        s
-    };
-    let raw = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let complete_last = raw.last() == Some(&b'\n');
-    let lines: Vec<&str> = text.lines().collect();
-    let Some(first) = lines.first() else {
-        return Err(InputError::new("line 1", "", "empty journal: no header")
-            .in_source(&src)
-            .into());
-    };
-    let header: JournalHeader = serde_json::from_str(first).map_err(|e| {
-        InputError::new("line 1", "", format!("not a tirelab journal header: {e}")).in_source(&src)
-    })?;
-    if &header != expected {
-        return Err(InputError::new(
-            "header",
-            format!("study {} run {} ({}, seed {})", header.study, header.run, header.optimiser, header.seed),
+/// Why `found` (a journal's header) does not belong to `expected`, naming what changed.
+fn mismatch(found: &JournalHeader, expected: &JournalHeader) -> Option<InputError> {
+    if found.tirelab_journal != expected.tirelab_journal {
+        return Some(InputError::new(
+            "tirelab_journal",
+            found.tirelab_journal,
             format!(
-                "this journal belongs to another study or run (expected study {} run {} ({}, seed {}), same problem)",
+                "journal format {} cannot be resumed by this tirelab (format {}); run without --resume to start afresh",
+                found.tirelab_journal, expected.tirelab_journal
+            ),
+        ));
+    }
+    if (&found.study, &found.run, &found.optimiser, found.seed)
+        != (
+            &expected.study,
+            &expected.run,
+            &expected.optimiser,
+            expected.seed,
+        )
+    {
+        return Some(InputError::new(
+            "header",
+            format!("study {} run {} ({}, seed {})", found.study, found.run, found.optimiser, found.seed),
+            format!(
+                "this journal belongs to another study or run (expected study {} run {} ({}, seed {}))",
                 expected.study, expected.run, expected.optimiser, expected.seed
             ),
-        )
-        .in_source(&src)
-        .into());
+        ));
     }
-    let mut entries = vec![];
-    for (i, line) in lines.iter().enumerate().skip(1) {
-        match serde_json::from_str::<JournalEntry>(line) {
-            Ok(e) if e.index == entries.len() => entries.push(e),
+    for want in &expected.inputs {
+        let same = found
+            .inputs
+            .iter()
+            .find(|i| i.input == want.input)
+            .is_some_and(|i| i.hash == want.hash);
+        if !same {
+            let what = if want.input == "tirelab version" {
+                format!("the tirelab version ({})", want.source)
+            } else if want.source.is_empty() {
+                format!("the {}", want.input)
+            } else {
+                format!("the {} {}", want.input, want.source)
+            };
+            return Some(InputError::new(
+                "",
+                "",
+                format!("{what} changed since this journal was written; run without --resume to start afresh"),
+            ));
+        }
+    }
+    if let Some(gone) = found
+        .inputs
+        .iter()
+        .find(|i| !expected.inputs.iter().any(|w| w.input == i.input))
+    {
+        return Some(InputError::new(
+            "",
+            "",
+            format!(
+                "the study no longer names the {} {} it was journaled with; run without --resume to start afresh",
+                gone.input, gone.source
+            ),
+        ));
+    }
+    (found.fingerprint != expected.fingerprint).then(|| {
+        InputError::new(
+            "",
+            "",
+            format!(
+                "the problem of run {} (design space, constraints, objective, budget) changed since this journal was written; run without --resume to start afresh",
+                expected.run
+            ),
+        )
+    })
+}
+
+/// Read a journal for resuming: the header must match `expected` (else an error naming what
+/// changed); a truncated last line is dropped with a warning on standard error; any other bad
+/// line is an error naming the line. A missing journal is an empty one (`None`).
+pub fn read(path: &Path, expected: &JournalHeader) -> Result<Option<Replay>, Error> {
+    let src = path.display().to_string();
+    let raw = match std::fs::read(path) {
+        Ok(r) => r,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(Error::io(path, e)),
+    };
+    let bad = |line: usize, reason: String| -> Error {
+        InputError::new(format!("line {line}"), "", reason)
+            .in_source(&src)
+            .into()
+    };
+    // Lines with the offset of their end (after the newline; the file's end for a last line
+    // without one).
+    let mut lines = vec![];
+    let mut start = 0usize;
+    while start < raw.len() {
+        let end = raw[start..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(raw.len(), |p| start + p + 1);
+        lines.push((&raw[start..end], end as u64, raw[end - 1] == b'\n'));
+        start = end;
+    }
+    let Some(&(first, header_end, header_complete)) = lines.first() else {
+        return Err(bad(1, "empty journal: no header".into()));
+    };
+    if !header_complete {
+        // Killed while writing its header: nothing was journaled yet.
+        crate::console::note(&format!(
+            "warning: {src}: line 1: truncated header, the journal starts afresh"
+        ));
+        return Ok(None);
+    }
+    let header: JournalHeader = std::str::from_utf8(first)
+        .map_err(|e| e.to_string())
+        .and_then(|t| serde_json::from_str(t.trim_end()).map_err(|e| e.to_string()))
+        .map_err(|e| bad(1, format!("not a tirelab journal header: {e}")))?;
+    if let Some(e) = mismatch(&header, expected) {
+        return Err(e.in_source(&src).into());
+    }
+    let mut replay = Replay {
+        entries: vec![],
+        ends: vec![header_end],
+    };
+    for (i, &(bytes, end, complete)) in lines.iter().enumerate().skip(1) {
+        let parsed = std::str::from_utf8(bytes)
+            .map_err(|e| e.to_string())
+            .and_then(|t| {
+                serde_json::from_str::<JournalEntry>(t.trim_end()).map_err(|e| e.to_string())
+            });
+        match parsed {
+            Ok(e) if e.index == replay.entries.len() && complete => {
+                replay.entries.push(e);
+                replay.ends.push(end);
+            }
+            // A line without its newline (only the last can be one): what a killed run leaves.
+            _ if !complete => {
+                crate::console::note(&format!(
+                    "warning: {src}: line {}: truncated last entry dropped",
+                    i + 1
+                ));
+                break;
+            }
             Ok(e) => {
                 return Err(InputError::new(
                     format!("line {}", i + 1),
                     e.index,
-                    format!("entry index out of sequence (expected {})", entries.len()),
+                    format!(
+                        "entry index out of sequence (expected {})",
+                        replay.entries.len()
+                    ),
                 )
                 .in_source(&src)
                 .into())
             }
-            Err(err) => {
-                let last = i + 1 == lines.len();
-                if last && (!complete_last || err.is_eof()) {
-                    eprintln!(
-                        "warning: {src}: line {}: truncated last entry dropped",
-                        i + 1
-                    );
-                    break;
-                }
-                return Err(InputError::new(
-                    format!("line {}", i + 1),
-                    "",
-                    format!("bad journal entry: {err}"),
-                )
-                .in_source(&src)
-                .into());
-            }
+            Err(err) => return Err(bad(i + 1, format!("bad journal entry: {err}"))),
         }
     }
-    Ok(entries)
+    Ok(Some(replay))
 }

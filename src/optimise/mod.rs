@@ -12,10 +12,11 @@ pub mod methods;
 pub mod random;
 pub mod surrogate;
 
+use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::ProgressBar;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
@@ -24,7 +25,7 @@ use serde::Serialize;
 use crate::constraints::clarabel::{project, Projection};
 use crate::error::{Error, InputError};
 use crate::objective::{Evaluation, Problem};
-pub use journal::{Journal, JournalEntry, JournalHeader};
+pub use journal::{InputHash, Journal, JournalEntry, JournalHeader, Replay, JOURNAL_VERSION};
 
 /// The optimisers tirelab has.
 pub const OPTIMISERS: [&str; 5] = [
@@ -125,7 +126,10 @@ pub struct Driver<'a> {
     pub budget: usize,
     pub batch: usize,
     entries: Vec<JournalEntry>,
-    replay: std::collections::VecDeque<JournalEntry>,
+    /// Journaled entries not replayed yet, with the byte offset of each one's end.
+    replay: VecDeque<(JournalEntry, u64)>,
+    /// End of the last journal line that belongs to `entries` (what a divergence cuts back to).
+    journal_end: u64,
     journal: Option<Journal>,
     bar: ProgressBar,
     best: Option<(usize, f64)>,
@@ -150,35 +154,34 @@ pub struct RunOutcome {
 }
 
 impl<'a> Driver<'a> {
-    /// A driver; with a journal, previous entries (from a resumed run) are replayed first.
+    /// A driver; with a journal, previous entries (from a resumed run, already in the journal,
+    /// which goes on after them) are replayed first.
     pub fn new(
         problem: &'a dyn Objective,
         budget: usize,
         batch: usize,
         journal: Option<Journal>,
-        replay: Vec<JournalEntry>,
+        replay: Replay,
         progress: Option<String>,
     ) -> Self {
-        let bar = match &progress {
-            Some(_) => {
-                ProgressBar::with_draw_target(Some(budget as u64), ProgressDrawTarget::stderr())
-            }
-            None => ProgressBar::hidden(),
-        };
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{prefix} [{bar:30}] {pos}/{len} evaluations, best {msg}, ETA {eta}",
-            )
-            .expect("valid template")
-            .progress_chars("=> "),
+        let bar = crate::progress::bar_with_message(
+            budget as u64,
+            progress.as_deref().unwrap_or(""),
+            "evaluations",
+            progress.is_some(),
         );
-        bar.set_prefix(progress.unwrap_or_default());
+        let journal_end = replay.ends.first().copied().unwrap_or(0);
         Driver {
             problem,
             budget,
             batch: batch.max(1),
             entries: vec![],
-            replay: replay.into(),
+            replay: replay
+                .entries
+                .into_iter()
+                .zip(replay.ends.into_iter().skip(1))
+                .collect(),
+            journal_end,
             journal,
             bar,
             best: None,
@@ -226,21 +229,25 @@ impl<'a> Driver<'a> {
                 ));
             }
         }
+        crate::cancel::check("optimisation", None).map_err(Stop::Error)?;
         // Journal replay: the same seed proposes the same points, in the same order.
-        let mut out: Vec<Option<JournalEntry>> = vec![None; take];
+        // Each point's entry, and whether it is fresh (to be journaled) or replayed.
+        let mut out: Vec<Option<(JournalEntry, bool)>> = vec![None; take];
         for (i, p) in proposed.iter().enumerate() {
-            if let Some(e) = self.replay.front() {
+            if let Some((e, end)) = self.replay.front() {
                 if e.proposed.len() == p.len()
                     && e.proposed
                         .iter()
                         .zip(p)
                         .all(|(a, b)| (a - b).abs() <= 1e-12 * (1.0 + b.abs()))
                 {
-                    out[i] = self.replay.pop_front();
+                    self.journal_end = *end;
+                    out[i] = self.replay.pop_front().map(|(e, _)| (e, false));
                     self.replayed += 1;
                 } else {
-                    // The journal diverged from this run (another study or settings): stop replaying.
-                    self.replay.clear();
+                    // The journal diverged from this run: its entries from here on are not this
+                    // run's, and new ones go after the last that is.
+                    self.drop_unreplayed().map_err(Stop::Error)?;
                 }
             }
         }
@@ -250,6 +257,8 @@ impl<'a> Driver<'a> {
         let fresh: Vec<Fresh> = todo
             .par_iter()
             .map(|&i| {
+                // Ctrl-C: the batch is dropped unjournaled; every earlier entry is in the journal.
+                crate::cancel::check("optimisation", None)?;
                 let t = Instant::now();
                 let (x, distance) = problem.project(&proposed[i])?;
                 let ev = problem.evaluate(&x);
@@ -258,24 +267,29 @@ impl<'a> Driver<'a> {
             .collect();
         for (i, r) in todo.into_iter().zip(fresh) {
             let (x, distance, ev, time) = r.map_err(Stop::Error)?;
-            out[i] = Some(JournalEntry {
-                index: 0,
-                proposed: proposed[i].clone(),
-                projected: x,
-                projection_distance: distance,
-                objective: ev.objective,
-                mean_gamma_rms_ms2: ev.mean_gamma_rms_ms2,
-                gamma_rms_ms2: ev.gamma_rms_ms2,
-                failed: ev.failed,
-                time_s: time,
-            });
+            out[i] = Some((
+                JournalEntry {
+                    index: 0,
+                    proposed: proposed[i].clone(),
+                    projected: x,
+                    projection_distance: distance,
+                    objective: ev.objective,
+                    mean_gamma_rms_ms2: ev.mean_gamma_rms_ms2,
+                    gamma_rms_ms2: ev.gamma_rms_ms2,
+                    failed: ev.failed,
+                    time_s: time,
+                },
+                true,
+            ));
         }
         let mut costs = Vec::with_capacity(take);
         for e in out.into_iter() {
-            let mut e = e.expect("every point evaluated or replayed");
+            let (mut e, fresh) = e.expect("every point evaluated or replayed");
             e.index = self.entries.len();
-            if let Some(j) = self.journal.as_mut() {
-                j.append(&e).map_err(Stop::Error)?;
+            if fresh {
+                if let Some(j) = self.journal.as_mut() {
+                    j.append(&e).map_err(Stop::Error)?;
+                }
             }
             let cost = match e.objective {
                 Some(o) => o + PROJECTION_PENALTY * e.projection_distance,
@@ -290,10 +304,26 @@ impl<'a> Driver<'a> {
             self.entries.push(e);
         }
         self.bar.set_position(self.entries.len() as u64);
-        if let Some((_, b)) = self.best {
-            self.bar.set_message(format!("{b:.4}"));
-        }
+        // The ETA from the fresh evaluations alone: replayed ones take no time, and indicatif's
+        // own estimate, fed whole batches at once, said 1 s with 9 s left [issue #8 §6].
+        let done = (self.entries.len() - self.replayed) as u64;
+        let eta = crate::progress::eta_text(self.t0.elapsed(), done, self.remaining() as u64);
+        self.bar.set_message(match self.best {
+            Some((_, b)) => format!("best {b:.4}, {eta}"),
+            None => eta,
+        });
         Ok(costs)
+    }
+
+    /// Forget the journaled entries not replayed yet and cut them off the journal.
+    fn drop_unreplayed(&mut self) -> Result<(), Error> {
+        if !self.replay.is_empty() {
+            self.replay.clear();
+            if let Some(j) = self.journal.as_mut() {
+                j.truncate(self.journal_end)?;
+            }
+        }
+        Ok(())
     }
 
     /// Evaluate one point.
@@ -314,7 +344,6 @@ impl<'a> Driver<'a> {
                 best
             })
             .collect();
-        let _ = self.t0;
         RunOutcome {
             optimiser: optimiser.to_string(),
             seed,
@@ -351,23 +380,33 @@ pub fn optimise(
     }
     let mut opt = make(optimiser, problem.dim(), batch)?;
     let (journal, replay) = match journal {
-        None => (None, vec![]),
+        None => (None, Replay::default()),
         Some((path, header)) => {
-            let replay = if resume {
+            let previous = if resume {
                 journal::read(&path, &header)?
             } else {
-                vec![]
+                None
             };
-            // The journal is rewritten from its header: replayed entries are appended again as
-            // the driver replays them, so a resumed journal is complete and resumable.
-            (Some(Journal::create(&path, &header)?), replay)
+            match previous {
+                // A resume appends after the last complete entry: killing it at any point
+                // loses nothing that was journaled.
+                Some(r) => {
+                    let end = *r.ends.last().expect("the header's end");
+                    (Some(Journal::append_after(&path, end)?), r)
+                }
+                None => (Some(Journal::create(&path, &header)?), Replay::default()),
+            }
         }
     };
     let mut driver = Driver::new(problem, budget, batch, journal, replay, progress);
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     match opt.run(&mut driver, &mut rng) {
         Ok(()) | Err(Stop::Budget) => {}
-        Err(Stop::Error(e)) => return Err(e),
+        Err(Stop::Error(e)) => {
+            driver.bar.abandon();
+            return Err(e);
+        }
     }
+    driver.drop_unreplayed()?;
     Ok(driver.finish(opt.name(), seed))
 }

@@ -635,7 +635,7 @@ impl AnyStudy {
                 crate::toml_util::parse(&text).map_err(|e| e.in_source(&src))?;
             let mut s =
                 optimise::OptimiseStudy::validate(raw, dir).map_err(|e| e.in_source(&src))?;
-            s.path = Some(path.to_path_buf());
+            s.set_source(path, &text);
             Ok(AnyStudy::Optimise(Box::new(s)))
         } else {
             Ok(AnyStudy::Parametric(Box::new(Study::load(path)?)))

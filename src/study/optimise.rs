@@ -13,8 +13,8 @@ use crate::criteria::{GammaRmsSettings, WeightedValues};
 use crate::design::{Design, RawDesign};
 use crate::error::{Error, InputError};
 use crate::objective::{ObjectiveKind, Problem};
-use crate::optimise::{self, JournalHeader, RunOutcome, OPTIMISERS};
-use crate::sim::SimParams;
+use crate::optimise::{self, InputHash, JournalHeader, RunOutcome, JOURNAL_VERSION, OPTIMISERS};
+use crate::sim::{Method, SimParams};
 use crate::tire::{TireSet, BUILTIN_TIRE_SETS};
 use crate::truck::{default_speeds, Truck};
 use crate::vehicle::Vehicle;
@@ -98,15 +98,43 @@ pub struct OptimiseStudy {
     pub reference: Truck,
     pub reference_name: String,
     pub runs: Vec<Run>,
+    /// The simulation settings of every run and of the reference sweep ([`Self::set_sim`]).
+    pub sim: SimParams,
+    /// Every file the study names (the study file once loaded, tire, vehicle and model
+    /// files), by content: a journal written with other contents is not resumed.
+    pub inputs: Vec<InputHash>,
 }
 
-fn fnv(text: &str) -> String {
+/// FNV-1a 64, hex: a content hash to notice a changed input (not a defence against forgery).
+fn fnv(bytes: &[u8]) -> String {
     let mut h: u64 = 0xcbf29ce484222325;
-    for b in text.bytes() {
+    for &b in bytes {
         h ^= u64::from(b);
         h = h.wrapping_mul(0x100000001b3);
     }
     format!("{h:016x}")
+}
+
+/// The hash of an input file: its bytes and the values resolved from it (which cover the files
+/// it names in turn, such as a model file's tire and vehicle files).
+fn file_input(input: &str, path: &Path, resolved: &str) -> Result<InputHash, InputError> {
+    let mut bytes =
+        std::fs::read(path).map_err(|e| InputError::new(input, path.display(), e.to_string()))?;
+    bytes.extend_from_slice(resolved.as_bytes());
+    Ok(InputHash {
+        input: input.into(),
+        source: path.display().to_string(),
+        hash: fnv(&bytes),
+    })
+}
+
+/// The optimisation studies' simulation settings by default: the production integrator, no
+/// contact statistics (not reported).
+fn default_sim() -> SimParams {
+    SimParams {
+        contact_stats: false,
+        ..Default::default()
+    }
 }
 
 fn load_tires(v: &str, dir: &Path, field: &str) -> Result<TireSet, InputError> {
@@ -167,13 +195,23 @@ impl OptimiseStudy {
                 )
             }
         };
+        let mut inputs = vec![];
+        if let (Some(t), Some(m)) = (&model_truck, &p.model) {
+            inputs.push(file_input(
+                "model file",
+                &dir.join(m),
+                &format!("{:?}{:?}{:?}", t.vehicle, t.tires, t.effects),
+            )?);
+        }
         let vehicle = match (&model_truck, p.vehicle.as_deref()) {
             (Some(t), _) => t.vehicle.clone(),
             (None, None | Some("fd20")) => Vehicle::fd20(),
             (None, Some(v)) => {
                 let path = dir.join(v);
-                Vehicle::load(&path.display().to_string())
-                    .map_err(|e| InputError::new("problem.vehicle", v, e.to_string()))?
+                let vehicle = Vehicle::load(&path.display().to_string())
+                    .map_err(|e| InputError::new("problem.vehicle", v, e.to_string()))?;
+                inputs.push(file_input("vehicle file", &path, &format!("{vehicle:?}"))?);
+                vehicle
             }
         };
         let base_name = p.tire.clone().unwrap_or_else(|| {
@@ -187,6 +225,23 @@ impl OptimiseStudy {
             Some(t) => t.tires.clone(),
             None => load_tires(&base_name, dir, "problem.tire")?,
         };
+        if model_truck.is_none() && !BUILTIN_TIRE_SETS.contains(&base_name.as_str()) {
+            inputs.push(file_input(
+                "tire file",
+                &dir.join(&base_name),
+                &format!("{base:?}"),
+            )?);
+        }
+        if let Some(r) = p.reference.as_deref() {
+            if !BUILTIN_TIRE_SETS.contains(&r) {
+                let t = load_tires(r, dir, "problem.reference")?;
+                inputs.push(file_input(
+                    "reference tire file",
+                    &dir.join(r),
+                    &format!("{t:?}"),
+                )?);
+            }
+        }
         let effects = model_truck
             .as_ref()
             .map(|t| t.effects.clone())
@@ -278,7 +333,7 @@ impl OptimiseStudy {
                     },
                 ));
             }
-            let fingerprint = fnv(&format!(
+            let fingerprint = fnv(format!(
                 "{}|{}|{:?}|{:?}|{:?}|{:?}|{}|{}|{}|{}",
                 env!("CARGO_PKG_VERSION"),
                 raw.name,
@@ -290,7 +345,8 @@ impl OptimiseStudy {
                 r.seed,
                 r.budget,
                 batch
-            ));
+            )
+            .as_bytes());
             runs.push(Run {
                 name: r.name.clone(),
                 optimiser: r.optimiser.clone(),
@@ -304,10 +360,7 @@ impl OptimiseStudy {
                     constraints: cons,
                     speeds_kmh: speeds_kmh.clone(),
                     objective,
-                    sim: SimParams {
-                        contact_stats: false,
-                        ..Default::default()
-                    },
+                    sim: default_sim(),
                     gamma: GammaRmsSettings::default(),
                     effects: effects.clone(),
                 },
@@ -321,11 +374,77 @@ impl OptimiseStudy {
             reference,
             reference_name,
             runs,
+            sim: default_sim(),
+            inputs,
         })
+    }
+
+    /// Record the study file it was read from (`text`: its content, part of every journal's
+    /// fingerprint).
+    pub fn set_source(&mut self, path: &Path, text: &str) {
+        self.path = Some(path.to_path_buf());
+        self.inputs.retain(|i| i.input != "study file");
+        self.inputs.insert(
+            0,
+            InputHash {
+                input: "study file".into(),
+                source: path.display().to_string(),
+                hash: fnv(text.as_bytes()),
+            },
+        );
+    }
+
+    /// Simulate every run and the reference with `sim` (the CLI's `--method`, `--tolerance`,
+    /// `--step-ms`), already validated; contact statistics stay off (not reported).
+    pub fn set_sim(&mut self, sim: SimParams) {
+        self.sim = SimParams {
+            contact_stats: false,
+            ..sim
+        };
+        for r in &mut self.runs {
+            r.problem.sim = self.sim;
+        }
+    }
+
+    /// The header of run `run`'s journal: the run, its resolved problem's fingerprint and every
+    /// input by content, the simulation settings and the tirelab version included.
+    pub fn journal_header(&self, run: &Run) -> JournalHeader {
+        let mut inputs = self.inputs.clone();
+        let gamma = run.problem.gamma;
+        inputs.push(InputHash {
+            input: "simulation settings".into(),
+            source: format!(
+                "(--method, --tolerance, --step-ms: now {})",
+                method_text(&self.sim.method)
+            ),
+            hash: fnv(format!("{:?}{gamma:?}", self.sim).as_bytes()),
+        });
+        let version = env!("CARGO_PKG_VERSION");
+        inputs.push(InputHash {
+            input: "tirelab version".into(),
+            source: version.into(),
+            hash: fnv(version.as_bytes()),
+        });
+        JournalHeader {
+            tirelab_journal: JOURNAL_VERSION,
+            study: self.name.clone(),
+            run: run.name.clone(),
+            optimiser: run.optimiser.clone(),
+            seed: run.seed,
+            fingerprint: run.fingerprint.clone(),
+            inputs,
+        }
     }
 
     pub fn evaluations(&self) -> usize {
         self.runs.iter().map(|r| r.budget).sum()
+    }
+}
+
+fn method_text(m: &Method) -> String {
+    match *m {
+        Method::Rk4 { step_s } => format!("rk4, step {} ms", step_s * 1e3),
+        Method::Dopri5 { tolerance, .. } => format!("dopri5, tolerance {tolerance:e}"),
     }
 }
 
@@ -387,6 +506,9 @@ pub struct OptimiseResults {
     pub tirelab_version: &'static str,
     pub git_revision: &'static str,
     pub inputs: RawOptimiseStudy,
+    /// The integrator of every run (`--method`, `--tolerance`, `--step-ms`).
+    pub method: Method,
+    pub sample_rate_hz: f64,
     pub reference: ReferenceResult,
     pub recommended: Vec<Recommended>,
     pub runs: Vec<RunReport>,
@@ -401,11 +523,25 @@ pub fn run(
     progress: bool,
 ) -> Result<(OptimiseResults, Vec<(String, TireSet)>), Error> {
     let t0 = Instant::now();
-    let params = SimParams {
-        contact_stats: false,
-        ..Default::default()
-    };
+    let params = study.sim;
     let gamma = GammaRmsSettings::default();
+    // Ctrl-C: the journals hold every finished evaluation; say how to go on from them.
+    let resume_hint = format!(
+        "the journals in {} are intact: resume with `tirelab study {} --out {} --resume`",
+        dir.join("journals").display(),
+        study
+            .path
+            .as_ref()
+            .map_or("FILE".into(), |p| p.display().to_string()),
+        dir.display()
+    );
+    let interrupted = |e: Error, what: String| match e {
+        Error::Interrupted { .. } => Error::Interrupted {
+            what,
+            resume: Some(resume_hint.clone()),
+        },
+        e => e,
+    };
     let speeds = study.runs[0].problem.speeds_kmh.clone();
     let rs = study.reference.sweep(&speeds, &params, &gamma)?;
     let reference = ReferenceResult {
@@ -421,14 +557,9 @@ pub fn run(
     for run in &study.runs {
         let tr = Instant::now();
         let journal = dir.join("journals").join(format!("{}.jsonl", run.name));
-        let header = JournalHeader {
-            tirelab_journal: 1,
-            study: study.name.clone(),
-            run: run.name.clone(),
-            optimiser: run.optimiser.clone(),
-            seed: run.seed,
-            fingerprint: run.fingerprint.clone(),
-        };
+        let header: JournalHeader = study.journal_header(run);
+        crate::cancel::check("", None)
+            .map_err(|e| interrupted(e, format!("study {}", study.name)))?;
         let out: RunOutcome = optimise::optimise(
             &run.problem,
             &run.optimiser,
@@ -438,7 +569,8 @@ pub fn run(
             Some((journal.clone(), header)),
             resume,
             progress.then(|| format!("{}/{}", study.name, run.name)),
-        )?;
+        )
+        .map_err(|e| interrupted(e, format!("study {} run {}", study.name, run.name)))?;
         let wall = tr.elapsed().as_secs_f64();
         let mean_dist = out
             .entries
@@ -509,6 +641,8 @@ pub fn run(
             tirelab_version: env!("CARGO_PKG_VERSION"),
             git_revision: crate::output::GIT_REVISION,
             inputs: study.raw.clone(),
+            method: params.method,
+            sample_rate_hz: params.sample_rate_hz,
             reference,
             recommended,
             runs: reports,

@@ -3,7 +3,6 @@
 
 use std::time::Instant;
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -121,23 +120,14 @@ pub fn run(study: &Study, opts: &RunOptions) -> Result<StudyResults, Error> {
         }
         jobs.push(Job::En13059(ci));
     }
-    let bar = if opts.progress {
-        ProgressBar::with_draw_target(Some(jobs.len() as u64), ProgressDrawTarget::stderr())
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{prefix} [{bar:40}] {pos}/{len} runs, {elapsed} elapsed, ETA {eta}",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    bar.set_prefix(study.name.clone());
+    let bar = crate::progress::bar(jobs.len() as u64, &study.name, "runs", opts.progress);
+    let what = format!("study {}", study.name);
     let outs: Vec<JobOut> = jobs
         .par_iter()
         .with_max_len(1)
         .map(|job| {
+            // Ctrl-C: the jobs not started yet stop here; nothing is written.
+            crate::cancel::check(&what, None)?;
             let out = match *job {
                 Job::Speed(ci, si) => {
                     let c = &study.configurations[ci];
@@ -167,7 +157,8 @@ pub fn run(study: &Study, opts: &RunOptions) -> Result<StudyResults, Error> {
             bar.inc(1);
             Ok(out)
         })
-        .collect::<Result<_, Error>>()?;
+        .collect::<Result<_, Error>>()
+        .inspect_err(|_| bar.abandon())?;
     bar.finish_and_clear();
 
     let mut outs = outs.into_iter();
