@@ -34,6 +34,7 @@ pub mod discrepancy;
 pub mod effects;
 pub mod error;
 pub mod limits;
+pub mod model_file;
 pub mod objective;
 pub mod optimise;
 pub mod output;

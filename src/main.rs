@@ -314,7 +314,7 @@ fn run(cli: Cli) -> Result<(), Error> {
 fn build_truck(tire: &str, t: &TruckArgs) -> Result<Truck, Error> {
     let (vehicle, mut set, effects) = match &t.model {
         Some(p) => {
-            let m = tirelab::discrepancy::model_file::load(p)?;
+            let m = tirelab::model_file::load(p)?;
             (m.vehicle, m.tires, m.effects)
         }
         None => (
@@ -423,11 +423,6 @@ fn synth(a: SynthArgs) -> Result<(), Error> {
         if !e.is_none() {
             effects.push(e);
         }
-    }
-    if !(0.0..0.2).contains(&a.jitter) {
-        return Err(InputError::new("--jitter", a.jitter, "must be in [0, 0.2)")
-            .in_source("command line")
-            .into());
     }
     let spec = tirelab::discrepancy::synth::SynthSpec {
         tire: a.tire.clone(),

@@ -597,7 +597,13 @@ pub fn write_discrepancy(
     let mut files = vec![];
     let model_name = "augmented-model.toml";
     let desc = format!("base {} + {}", set.tire_source, out.verdict);
-    let model_text = crate::discrepancy::model_file::write(&set.tire_source, &out.effects, &desc);
+    let model_text = crate::model_file::write(
+        &set.vehicle,
+        &set.tires,
+        &set.tire_source,
+        &out.effects,
+        &desc,
+    );
     write_file(&dir.join(model_name), &model_text)?;
     files.push(dir.join(model_name));
     let c = &out.compare;

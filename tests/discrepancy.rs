@@ -1,6 +1,6 @@
-//! The discrepancy workflow on data tirelab did not make (the shared example, whose README
-//! discloses tires 8 % stiffer than G1/G2), on data with no hidden effect, and the measured-data
-//! format's bad input.
+//! The discrepancy workflow on data tirelab did not make (the example in
+//! `examples/measured/stiffer-tires`, whose README discloses tires 8 % stiffer than G1/G2), on
+//! data with no hidden effect, and the measured-data format's bad input.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -14,16 +14,12 @@ fn tirelab(args: &[&str]) -> Output {
 }
 
 fn example() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/measured-example/stiffer-tires")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/measured/stiffer-tires")
 }
 
 #[test]
 fn the_independent_example_names_the_stiffness_error_and_the_model_file_works() {
     let set = example();
-    if !set.exists() {
-        // The shared folder sits beside the repository on every machine of this project.
-        panic!("missing {}", set.display());
-    }
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("out");
     let o = tirelab(&[
@@ -146,7 +142,7 @@ fn fails(dir: &Path, needles: &[&str]) {
 #[test]
 fn bad_measurement_sets() {
     let d = tempfile::tempdir().unwrap();
-    let good = "speed_kmh,gamma_rms_ms2\n5,2.8\n10,4.5\n";
+    let good = "speed_kmh,gamma_rms_ms2\n5,2.8\n7,3.5\n10,4.5\n12,4.1\n";
     let case = |name: &str, gamma: &str, traces: &[(&str, String)], needles: &[&str]| {
         let dir = d.path().join(name);
         write_set(&dir, gamma, traces);
@@ -174,7 +170,7 @@ fn bad_measurement_sets() {
         "speed",
         "speed_kmh,gamma_rms_ms2\n45,2.8\n",
         &[],
-        &["line 2", "speed out of range"],
+        &["line 2", "speed_kmh", "must be in [0.5, 30] km/h"],
     );
     case(
         "theader",
@@ -182,7 +178,7 @@ fn bad_measurement_sets() {
         &[("5kmh.csv", "t,a\n0,1\n".into())],
         &["5kmh.csv", "line 1", "time_s,accel_ms2"],
     );
-    let mut unsorted = trace(400, 1e-3);
+    let mut unsorted = trace(1500, 1e-3);
     unsorted = unsorted.replacen("12.5,", "13.5,", 1);
     case(
         "unsorted",
@@ -190,7 +186,7 @@ fn bad_measurement_sets() {
         &[("5kmh.csv", unsorted)],
         &["5kmh.csv", "line 3", "increase"],
     );
-    let mut uneven = trace(400, 1e-3);
+    let mut uneven = trace(1500, 1e-3);
     uneven = uneven.replace("\n12.51,", "\n12.5105,");
     case(
         "uneven",
@@ -202,22 +198,91 @@ fn bad_measurement_sets() {
         "slow",
         good,
         &[("5kmh.csv", trace(400, 0.01))],
-        &["5kmh.csv", "200 Hz"],
+        &["5kmh.csv", "sampling rate", "100.0 Hz", "[200, 100000] Hz"],
     );
     case(
         "dup",
         good,
         &[
-            ("5kmh.csv", trace(400, 1e-3)),
-            ("5.0kmh.csv", trace(400, 1e-3)),
+            ("5kmh.csv", trace(1500, 1e-3)),
+            ("5.0kmh.csv", trace(1500, 1e-3)),
         ],
         &["duplicate trace"],
     );
     case(
         "name",
         good,
-        &[("five.csv", trace(400, 1e-3))],
+        &[("five.csv", trace(1500, 1e-3))],
         &["five.csv", "<speed>kmh"],
+    );
+    // One distinct speed (repeated): nothing could be held out.
+    case(
+        "one-speed",
+        "speed_kmh,gamma_rms_ms2\n5,2.8\n5,2.9\n5,2.7\n",
+        &[],
+        &[
+            "gamma_rms.csv",
+            "1 distinct speed(s) [5] km/h",
+            "at least 4 distinct speeds",
+        ],
+    );
+    case(
+        "three-speeds",
+        "speed_kmh,gamma_rms_ms2\n5,2.8\n7,3.1\n9,3.3\n",
+        &[],
+        &["gamma_rms.csv", "3 distinct speed(s)", "held-out"],
+    );
+    case(
+        "huge-gamma",
+        "speed_kmh,gamma_rms_ms2\n5,2.8\n7,1e300\n10,4.5\n12,4.1\n",
+        &[],
+        &["gamma_rms.csv", "line 3", "1e300", "±50 g"],
+    );
+    // Shorter than the 1-s γRMS window (plus the spectral lead): 0.8 s at 1 kHz.
+    case(
+        "short",
+        good,
+        &[("5kmh.csv", trace(800, 1e-3))],
+        &[
+            "5kmh.csv",
+            "duration = 0.800 s (800 samples)",
+            "at least 1.3 s",
+        ],
+    );
+    // One absurd sample: every χ² would be null.
+    let huge = trace(1500, 1e-3).replacen(&format!(",{}\n", (10.0f64 * 0.1).sin()), ",1e300\n", 1);
+    case(
+        "huge-sample",
+        good,
+        &[("5kmh.csv", huge)],
+        &["5kmh.csv", "line 12", "accel_ms2", "1e300", "±50 g"],
+    );
+    case(
+        "orphan-trace",
+        good,
+        &[("6kmh.csv", trace(1500, 1e-3))],
+        &["6kmh.csv", "6 km/h", "no row of gamma_rms.csv"],
+    );
+    case(
+        "fast-logger",
+        good,
+        &[("5kmh.csv", trace(1500, 1e-6))],
+        &["5kmh.csv", "sampling rate", "1000000.0 Hz"],
+    );
+    let dir = d.path().join("noise");
+    write_set(&dir, good, &[]);
+    std::fs::write(
+        dir.join("measured.toml"),
+        "tire = \"pneumatic\"\nnoise_ms2 = 1e20\n",
+    )
+    .unwrap();
+    fails(
+        &dir,
+        &[
+            "measured.toml",
+            "noise_ms2 = 100000000000000000000",
+            "[0, 5]",
+        ],
     );
     let dir = d.path().join("missing");
     std::fs::create_dir_all(&dir).unwrap();
@@ -312,6 +377,41 @@ fn bad_synth_arguments() {
         (vec!["--effect", "none", "--noise", "-1"], "--noise"),
         (vec!["--effect", "none", "--speeds", "0:5:1"], "--speeds"),
         (vec!["--effect", "none", "--tire", "slick"], "slick"),
+        (
+            vec!["--effect", "none", "--noise", "1e20"],
+            "--noise = 100000000000000000000",
+        ),
+        (vec!["--effect", "none", "--noise", "nan"], "--noise = NaN"),
+        (
+            vec!["--effect", "none", "--jitter", "0.5"],
+            "--jitter = 0.5",
+        ),
+        (vec!["--effect", "none", "--runs", "0"], "--runs = 0"),
+        (vec!["--effect", "none", "--runs", "1000"], "--runs = 1000"),
+        (
+            vec!["--effect", "none", "--speeds", "5"],
+            "at least 4 distinct speeds",
+        ),
+        (
+            vec!["--effect", "none", "--speeds", "5,5,7,9,11"],
+            "--speeds",
+        ),
+        (
+            vec!["--effect", "none", "--speeds", "2,5,10,30"],
+            "actual speed reaches",
+        ),
+        (
+            vec!["--effect", "none", "--speeds", "0.1,5,10,20"],
+            "--speeds = 0.1",
+        ),
+        (
+            vec!["--effect", "stiffness-error:front_factor=1000"],
+            "--effect.front_factor = 1000: must be in [0.25, 4]",
+        ),
+        (
+            vec!["--effect", "obstacle-height:height_m=2"],
+            "--effect.height_m = 2: must be in [0.001, 0.05] m",
+        ),
     ] {
         let mut a = vec!["synth", "--out", out.to_str().unwrap()];
         a.extend(args.iter());
@@ -322,5 +422,168 @@ fn bad_synth_arguments() {
             e.contains(needle) && e.trim_end().lines().count() == 1 && !e.contains("panicked"),
             "{args:?}: {e}"
         );
+        assert!(!out.exists(), "{args:?}: nothing is written on bad input");
     }
+}
+
+/// Whatever `synth` writes, the reader accepts: the extremes of every range synth allows
+/// (noise, jitter, runs, fewest speeds, the speed bounds with jitter, effect parameters at the
+/// ends of their ranges), read back by the measurement-set loader.
+#[test]
+fn what_synth_writes_the_reader_accepts() {
+    use tirelab::discrepancy::measured::MeasuredSet;
+    use tirelab::discrepancy::synth::{synth, SynthSpec};
+    use tirelab::effects::{Effect, Effects};
+    use tirelab::limits;
+    let d = tempfile::tempdir().unwrap();
+    // The extreme nominal speeds whose jittered actual speeds stay legal.
+    let hi = (limits::SPEED_KMH.hi / (1.0 + limits::SPEED_JITTER.hi) * 100.0).floor() / 100.0;
+    let lo = (limits::SPEED_KMH.lo / (1.0 - limits::SPEED_JITTER.hi) * 100.0).ceil() / 100.0;
+    // (noise, jitter, runs, speeds, effects)
+    type Case = (f64, f64, usize, Vec<f64>, Vec<&'static str>);
+    let cases: Vec<Case> = vec![
+        (
+            limits::NOISE_MS2.hi,
+            limits::SPEED_JITTER.hi,
+            1,
+            vec![lo, 5.0, 10.0, hi],
+            vec![],
+        ),
+        (
+            0.0,
+            0.0,
+            2,
+            vec![0.5, 7.5, 12.25, 30.0],
+            vec!["stiffness-error:front_factor=0.25,rear_factor=4"],
+        ),
+        (
+            0.05,
+            0.01,
+            1,
+            vec![3.0, 6.0, 9.0, 12.0],
+            vec![
+                "obstacle-height:height_m=0.05",
+                "sensor-position:dx_m=2,dy_m=-2",
+            ],
+        ),
+    ];
+    for (i, (noise, jitter, runs, speeds, effects)) in cases.into_iter().enumerate() {
+        let spec = SynthSpec {
+            tire: "pneumatic".into(),
+            effects: Effects(
+                effects
+                    .iter()
+                    .map(|e| Effect::parse(e, "--effect").unwrap())
+                    .collect(),
+            ),
+            noise_ms2: noise,
+            seed: 3,
+            speeds_kmh: speeds.clone(),
+            runs_per_speed: runs,
+            speed_jitter: jitter,
+            traces: true,
+            sample_rate_hz: 1000.0,
+        };
+        let out = d.path().join(format!("set{i}"));
+        synth(&spec, &out).unwrap_or_else(|e| panic!("case {i}: {e}"));
+        let set = MeasuredSet::load(&out).unwrap_or_else(|e| panic!("case {i}: {e}"));
+        assert_eq!(set.speeds().len(), speeds.len());
+        assert_eq!(set.traces.len(), speeds.len() * runs);
+    }
+    // A rate whose period is not a round number of milliseconds still reads back uniform.
+    let spec = SynthSpec {
+        tire: "solid".into(),
+        effects: Effects::default(),
+        noise_ms2: 0.05,
+        seed: 1,
+        speeds_kmh: vec![4.0, 8.0, 12.0, 16.0],
+        runs_per_speed: 1,
+        speed_jitter: 0.0,
+        traces: true,
+        sample_rate_hz: 300.0,
+    };
+    let out = d.path().join("rate300");
+    synth(&spec, &out).unwrap();
+    let set = MeasuredSet::load(&out).unwrap();
+    assert!((1.0 / set.traces[0].dt_s - 300.0).abs() < 1e-3);
+}
+
+/// A model file reproduces the fitted model bit for bit wherever it is read from: a set whose
+/// `vehicle_file` and `tire_file` sit in other folders, its model file copied to a third one.
+#[test]
+fn model_files_reproduce_the_fitted_model_anywhere() {
+    use tirelab::discrepancy::measured::MeasuredSet;
+    use tirelab::effects::{Effect, Effects};
+    use tirelab::{criteria::GammaRmsSettings, sim::SimParams, tire::TireSet, vehicle::Vehicle};
+    let d = tempfile::tempdir().unwrap();
+    // A heavier truck on a softer, user-defined tire set, in folders of their own.
+    std::fs::create_dir_all(d.path().join("trucks")).unwrap();
+    std::fs::create_dir_all(d.path().join("tires")).unwrap();
+    let mut v = Vehicle::fd20();
+    v.name = "FD20 with a counterweight".into();
+    v.mass_kg = 3700.123456789;
+    v.pitch_inertia_kg_m2 = 3333.3333333333335;
+    std::fs::write(d.path().join("trucks/heavy.toml"), v.to_toml()).unwrap();
+    let mut tires = TireSet::builtin("pneumatic").unwrap();
+    tires.name = "soft".into();
+    tires.front.law = tires.front.law.scaled(0.9137);
+    std::fs::write(d.path().join("tires/soft.toml"), tires.to_toml()).unwrap();
+    let set_dir = d.path().join("sets/heavy");
+    std::fs::create_dir_all(&set_dir).unwrap();
+    std::fs::write(
+        set_dir.join("measured.toml"),
+        "tire_file = \"../../tires/soft.toml\"\nvehicle_file = \"../../trucks/heavy.toml\"\n",
+    )
+    .unwrap();
+    std::fs::write(
+        set_dir.join("gamma_rms.csv"),
+        "speed_kmh,gamma_rms_ms2\n4,2\n8,3\n12,4\n14,4\n",
+    )
+    .unwrap();
+    let set = MeasuredSet::load(&set_dir).unwrap();
+    assert_eq!(set.vehicle.mass_kg, 3700.123456789);
+    let effects = Effects(vec![Effect::parse(
+        "stiffness-error:front_factor=1.0712345678901234,rear_factor=0.987654321",
+        "t",
+    )
+    .unwrap()]);
+    let fitted = tirelab::Truck::new(set.vehicle.clone(), set.tires.clone())
+        .unwrap()
+        .with_effects(effects.clone());
+    let text =
+        tirelab::model_file::write(&set.vehicle, &set.tires, &set.tire_source, &effects, "t");
+    let third = d.path().join("elsewhere/deep");
+    std::fs::create_dir_all(&third).unwrap();
+    let path = third.join("augmented-model.toml");
+    std::fs::write(&path, &text).unwrap();
+    let back = tirelab::model_file::load(&path).unwrap();
+    assert_eq!(back.vehicle, fitted.vehicle);
+    assert_eq!(back.tires, fitted.tires);
+    assert_eq!(back.effects, fitted.effects);
+    let speeds = [4.0, 12.0];
+    let (p, g) = (SimParams::default(), GammaRmsSettings::default());
+    let a = fitted.sweep(&speeds, &p, &g).unwrap();
+    let b = back.sweep(&speeds, &p, &g).unwrap();
+    for (x, y) in a.gamma_rms_ms2.iter().zip(&b.gamma_rms_ms2) {
+        assert_eq!(x.to_bits(), y.to_bits(), "{x} vs {y}");
+    }
+    // The FD20 on pneumatic tires gives other numbers: the file did not fall back to them.
+    let fd20 = tirelab::Truck::new(Vehicle::fd20(), TireSet::builtin("pneumatic").unwrap())
+        .unwrap()
+        .with_effects(effects);
+    assert_ne!(
+        fd20.sweep(&speeds, &p, &g).unwrap().gamma_rms_ms2,
+        b.gamma_rms_ms2
+    );
+    // A hand-written model file's references resolve against its own folder, not the
+    // working directory.
+    let hand = third.join("hand.toml");
+    std::fs::write(
+        &hand,
+        "tire_file = \"../../tires/soft.toml\"\nvehicle_file = \"../../trucks/heavy.toml\"\n",
+    )
+    .unwrap();
+    let h = tirelab::model_file::load(&hand).unwrap();
+    assert_eq!(h.vehicle, set.vehicle);
+    assert_eq!(h.tires, set.tires);
 }

@@ -1,5 +1,5 @@
 //! Layered checks against the independent reference implementation of the model conventions
-//! (`shared/model-conventions.md` §1, §8) and against the report's own statements.
+//! ([conv §1, §8]) and against the report's own statements.
 
 use tirelab::criteria::GammaRmsSettings;
 use tirelab::road::Course;

@@ -8,8 +8,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::criteria::{self, GammaRmsSettings};
 use crate::error::{Error, InputError};
-use crate::tire::{TireSet, BUILTIN_TIRE_SETS};
-use crate::truck::MAX_SPEED_KMH;
+use crate::limits;
+use crate::model_file::{resolve_tires, resolve_vehicle};
+use crate::tire::TireSet;
 use crate::vehicle::Vehicle;
 
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
@@ -48,7 +49,9 @@ impl Trace {
     }
 }
 
-/// A validated measurement set.
+/// A validated measurement set: every row and sample within [`crate::limits`]'s ranges, at
+/// least [`limits::MIN_DISTINCT_SPEEDS`] distinct speeds, every trace at a speed of
+/// `gamma_rms.csv`.
 #[derive(Debug, Clone)]
 pub struct MeasuredSet {
     pub dir: PathBuf,
@@ -84,16 +87,21 @@ fn number(file: &Path, line: usize, cell: &str, name: &str) -> Result<f64, Error
     Ok(v)
 }
 
-fn speed_ok(file: &Path, line: usize, v: f64) -> Result<f64, Error> {
-    if v <= 0.0 || v > MAX_SPEED_KMH {
-        return Err(err(
-            file,
-            line,
-            &v.to_string(),
-            format!("speed out of range (0, {MAX_SPEED_KMH}] km/h"),
-        ));
+/// A number as an error shows it: exponent form when very large or small (`1e300`, not 301
+/// digits).
+fn shown(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && !(1e-6..1e15).contains(&a) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
     }
-    Ok(v)
+}
+
+fn speed_ok(file: &Path, line: usize, v: f64) -> Result<f64, Error> {
+    limits::SPEED_KMH
+        .check("speed_kmh", v)
+        .map_err(|e| err(file, line, &shown(v), format!("speed_kmh {}", e.reason)))
 }
 
 /// Parse a trace file name: `<speed>kmh.csv` or `<speed>kmh_<run>.csv`.
@@ -160,43 +168,68 @@ fn read_trace(path: &Path, name: &str) -> Result<Trace, Error> {
     })?;
     let speed = speed_ok(path, 1, speed)?;
     let rows = read_two_columns(path, "time_s", "accel_ms2")?;
-    let t: Vec<f64> = rows.iter().map(|r| r.1).collect();
-    let a: Vec<f64> = rows.iter().map(|r| r.2).collect();
-    if t.len() < 200 {
+    if rows.len() < 200 {
         return Err(err(
             path,
-            t.len() + 1,
-            "",
+            rows.last().map_or(1, |r| r.0),
+            &format!("{} samples", rows.len()),
             "a trace needs at least 200 samples",
         ));
     }
-    let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+    for &(line, _, a) in &rows {
+        limits::TRACE_ACCEL_MS2
+            .check("accel_ms2", a)
+            .map_err(|e| err(path, line, &shown(a), format!("accel_ms2 {}", e.reason)))?;
+    }
+    let t: Vec<f64> = rows.iter().map(|r| r.1).collect();
+    let a: Vec<f64> = rows.iter().map(|r| r.2).collect();
+    let span = t[t.len() - 1] - t[0];
+    let dt = span / (t.len() - 1) as f64;
     for k in 1..t.len() {
         let d = t[k] - t[k - 1];
         if d <= 0.0 {
             return Err(err(
                 path,
-                k + 2,
-                &t[k].to_string(),
+                rows[k].0,
+                &shown(t[k]),
                 "time must increase strictly",
             ));
         }
         if (d - dt).abs() > 1e-3 * dt + 1e-9 {
             return Err(err(
                 path,
-                k + 2,
-                &t[k].to_string(),
+                rows[k].0,
+                &shown(t[k]),
                 format!("non-uniform sampling (step {d} s, mean {dt} s)"),
             ));
         }
     }
-    if 1.0 / dt < 200.0 - 1e-6 {
+    let rate = 1.0 / dt;
+    let (lo, hi) = (limits::TRACE_RATE_HZ.lo, limits::TRACE_RATE_HZ.hi);
+    if !(lo - 1e-6..=hi + 1e-6).contains(&rate) {
         return Err(err(
             path,
             2,
-            &format!("{:.1} Hz", 1.0 / dt),
-            "the sampling rate must be >= 200 Hz",
+            &format!("{rate:.1} Hz"),
+            format!(
+                "the sampling rate must be in [{lo}, {hi}] Hz ({})",
+                limits::TRACE_RATE_HZ.reason
+            ),
         ));
+    }
+    // The span of n samples is (n - 1) dt; the trace covers n dt of signal.
+    let duration = span + dt;
+    if duration < limits::MIN_TRACE_DURATION_S {
+        return Err(InputError::new(
+            "duration",
+            format!("{duration:.3} s ({} samples)", t.len()),
+            format!(
+                "a trace must last at least {} s (the 1-s γRMS window plus the 0.3-s lead of the spectral window)",
+                limits::MIN_TRACE_DURATION_S
+            ),
+        )
+        .in_source(path.display().to_string())
+        .into());
     }
     Ok(Trace {
         file: name.to_string(),
@@ -208,73 +241,6 @@ fn read_trace(path: &Path, name: &str) -> Result<Trace, Error> {
     })
 }
 
-/// Resolve the `tire` / `tire_file` / `vehicle_file` keys shared by measurement sets and model
-/// files (paths relative to `dir`): the tire source, the tire set and the vehicle.
-pub(crate) fn truck_sources(
-    tire: Option<&str>,
-    tire_file: Option<&str>,
-    vehicle_file: Option<&str>,
-    dir: &Path,
-    src: &str,
-) -> Result<(String, TireSet, Vehicle), Error> {
-    let missing = |key: &str, f: &str, p: &Path| -> Error {
-        InputError::new(key, f, format!("no such file ({})", p.display()))
-            .in_source(src)
-            .into()
-    };
-    let (source, tires) = match (tire, tire_file) {
-        (Some(_), Some(_)) => {
-            return Err(
-                InputError::new("tire", "", "give tire or tire_file, not both")
-                    .in_source(src)
-                    .into(),
-            )
-        }
-        (None, None) => {
-            return Err(InputError::new(
-                "tire",
-                "",
-                "missing: tire = \"pneumatic\" or tire_file = \"path.toml\"",
-            )
-            .in_source(src)
-            .into())
-        }
-        (Some(t), None) => match TireSet::builtin(t) {
-            Some(set) => (t.to_string(), set),
-            None => {
-                return Err(InputError::new(
-                    "tire",
-                    t,
-                    format!(
-                        "unknown tire set: expected one of {}",
-                        BUILTIN_TIRE_SETS.join(", ")
-                    ),
-                )
-                .in_source(src)
-                .into())
-            }
-        },
-        (None, Some(f)) => {
-            let p = dir.join(f);
-            if !p.exists() {
-                return Err(missing("tire_file", f, &p));
-            }
-            (p.display().to_string(), TireSet::from_file(&p)?)
-        }
-    };
-    let vehicle = match vehicle_file {
-        None => Vehicle::fd20(),
-        Some(f) => {
-            let p = dir.join(f);
-            if !p.exists() {
-                return Err(missing("vehicle_file", f, &p));
-            }
-            Vehicle::load(&p.display().to_string())?
-        }
-    };
-    Ok((source, tires, vehicle))
-}
-
 impl MeasuredSet {
     /// Read and validate a measurement set folder.
     pub fn load(dir: &Path) -> Result<MeasuredSet, Error> {
@@ -282,27 +248,39 @@ impl MeasuredSet {
         let text = std::fs::read_to_string(&mt).map_err(|e| Error::io(&mt, e))?;
         let src = mt.display().to_string();
         let raw: RawMeasured = crate::toml_util::parse(&text).map_err(|e| e.in_source(&src))?;
-        let (tire_source, tires, vehicle) = truck_sources(
-            raw.tire.as_deref(),
-            raw.tire_file.as_deref(),
-            raw.vehicle_file.as_deref(),
-            dir,
-            &src,
-        )?;
+        let (tire_source, tires) =
+            resolve_tires(raw.tire.as_deref(), raw.tire_file.as_deref(), dir, &src)?;
+        let vehicle = resolve_vehicle(raw.vehicle_file.as_deref(), dir, &src)?;
+        crate::truck::Truck::new(vehicle.clone(), tires.clone()).map_err(|e| e.in_source(&src))?;
         if let Some(n) = raw.noise_ms2 {
-            crate::error::require_nonnegative("noise_ms2", n).map_err(|e| e.in_source(&src))?;
+            limits::NOISE_MS2
+                .check("noise_ms2", n)
+                .map_err(|e| e.in_source(&src))?;
         }
         let gp = dir.join("gamma_rms.csv");
         let mut rows = vec![];
         for (line, v, g) in read_two_columns(&gp, "speed_kmh", "gamma_rms_ms2")? {
             let v = speed_ok(&gp, line, v)?;
-            if g < 0.0 {
-                return Err(err(&gp, line, &g.to_string(), "gamma_rms_ms2 must be >= 0"));
-            }
+            limits::GAMMA_RMS_MS2
+                .check("gamma_rms_ms2", g)
+                .map_err(|e| err(&gp, line, &shown(g), format!("gamma_rms_ms2 {}", e.reason)))?;
             rows.push((v, g));
         }
-        if rows.is_empty() {
-            return Err(err(&gp, 2, "", "no measured speed"));
+        let mut distinct: Vec<f64> = rows.iter().map(|r| r.0).collect();
+        distinct.sort_by(|a, b| a.total_cmp(b));
+        distinct.dedup();
+        if distinct.len() < limits::MIN_DISTINCT_SPEEDS {
+            let listed: Vec<String> = distinct.iter().map(|v| v.to_string()).collect();
+            return Err(InputError::new(
+                "speed_kmh",
+                format!("{} distinct speed(s) [{}] km/h", distinct.len(), listed.join(", ")),
+                format!(
+                    "a measurement set needs at least {} distinct speeds: the workflow holds out every 3rd speed from the second and fits the others, so both fitted and held-out speeds exist",
+                    limits::MIN_DISTINCT_SPEEDS
+                ),
+            )
+            .in_source(gp.display().to_string())
+            .into());
         }
         let mut traces = vec![];
         let td = dir.join("traces");
@@ -316,6 +294,22 @@ impl MeasuredSet {
             names.sort();
             for n in &names {
                 let t = read_trace(&td.join(n), n)?;
+                if !distinct.contains(&t.speed_kmh) {
+                    return Err(InputError::new(
+                        "speed",
+                        format!("{} km/h", t.speed_kmh),
+                        format!(
+                            "no row of gamma_rms.csv at this speed (measured speeds: {} km/h)",
+                            distinct
+                                .iter()
+                                .map(|v| v.to_string())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    )
+                    .in_source(td.join(n).display().to_string())
+                    .into());
+                }
                 if let Some(o) = traces
                     .iter()
                     .find(|o: &&Trace| o.speed_kmh == t.speed_kmh && o.run == t.run)

@@ -4,7 +4,6 @@
 //! name the winner (or "no significant missing effect"), and write the augmented model.
 
 pub mod measured;
-pub mod model_file;
 pub mod synth;
 
 use rayon::prelude::*;

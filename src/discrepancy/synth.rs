@@ -6,9 +6,11 @@ use std::path::Path;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
+use super::measured::MeasuredSet;
 use crate::criteria::{self, GammaRmsSettings};
 use crate::effects::Effects;
 use crate::error::{Error, InputError};
+use crate::limits;
 use crate::optimise::cmaes::normal;
 use crate::road::Course;
 use crate::sim::SimParams;
@@ -40,13 +42,90 @@ fn speed_name(v: f64) -> String {
     }
 }
 
-/// Write the set into `out` (created).
-pub fn synth(spec: &SynthSpec, out: &Path) -> Result<(), Error> {
-    if !(spec.noise_ms2.is_finite() && spec.noise_ms2 >= 0.0) {
-        return Err(InputError::new("--noise", spec.noise_ms2, "must be >= 0").into());
+fn arg(flag: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> Error {
+    InputError::new(flag, value, reason)
+        .in_source("command line")
+        .into()
+}
+
+/// Check every argument against the ranges the measurement-set reader enforces
+/// ([`crate::limits`]), so that every set `synth` writes is one [`MeasuredSet::load`] accepts.
+pub fn validate(spec: &SynthSpec) -> Result<(), Error> {
+    let in_cli = |e: InputError| -> Error { e.in_source("command line").into() };
+    limits::NOISE_MS2
+        .check("--noise", spec.noise_ms2)
+        .map_err(in_cli)?;
+    limits::RUNS_PER_SPEED
+        .check("--runs", spec.runs_per_speed as f64)
+        .map_err(in_cli)?;
+    limits::SPEED_JITTER
+        .check("--jitter", spec.speed_jitter)
+        .map_err(in_cli)?;
+    limits::TRACE_RATE_HZ
+        .check("sample_rate_hz", spec.sample_rate_hz)
+        .map_err(in_cli)?;
+    let mut seen: Vec<f64> = vec![];
+    for &v in &spec.speeds_kmh {
+        limits::SPEED_KMH.check("--speeds", v).map_err(in_cli)?;
+        // The actual speeds (nominal ± jitter) are simulated: they must be legal speeds too.
+        for actual in [v * (1.0 - spec.speed_jitter), v * (1.0 + spec.speed_jitter)] {
+            if limits::SPEED_KMH.check("--speeds", actual).is_err() {
+                return Err(arg(
+                    "--speeds",
+                    v,
+                    format!(
+                        "with --jitter {} the actual speed reaches {actual} km/h, outside [{}, {}] km/h",
+                        spec.speed_jitter,
+                        limits::SPEED_KMH.lo,
+                        limits::SPEED_KMH.hi
+                    ),
+                ));
+            }
+        }
+        if seen.contains(&v) {
+            return Err(arg(
+                "--speeds",
+                v,
+                "a speed is listed twice: give each speed once and repeats with --runs",
+            ));
+        }
+        seen.push(v);
     }
-    if spec.runs_per_speed == 0 {
-        return Err(InputError::new("--runs", 0, "must be >= 1").into());
+    if seen.len() < limits::MIN_DISTINCT_SPEEDS {
+        return Err(arg(
+            "--speeds",
+            format!("{} speed(s)", seen.len()),
+            format!(
+                "a measurement set needs at least {} distinct speeds (the workflow holds out some and fits the others)",
+                limits::MIN_DISTINCT_SPEEDS
+            ),
+        ));
+    }
+    for e in &spec.effects.0 {
+        crate::model_file::check_effect(e, "--effect").map_err(in_cli)?;
+    }
+    Ok(())
+}
+
+/// Digits after the point that write every sample time of step `dt` within the reader's
+/// uniformity tolerance (a thousandth of a step).
+fn time_decimals(dt: f64) -> usize {
+    ((-dt.log10()).ceil().max(0.0) as usize + 4).min(15)
+}
+
+/// Write the set into `out` (created; it must not hold files yet). Everything is simulated
+/// before anything is written, and the written set is read back by [`MeasuredSet::load`]: on
+/// any failure the folder is removed again.
+pub fn synth(spec: &SynthSpec, out: &Path) -> Result<(), Error> {
+    validate(spec)?;
+    if let Ok(mut entries) = std::fs::read_dir(out) {
+        if entries.next().is_some() {
+            return Err(arg(
+                "--out",
+                out.display(),
+                "the folder exists and is not empty: a new set would mix with the files there",
+            ));
+        }
     }
     let tires = TireSet::load(&spec.tire)?;
     let truck = Truck::new(crate::vehicle::Vehicle::fd20(), tires.clone())?
@@ -57,9 +136,9 @@ pub fn synth(spec: &SynthSpec, out: &Path) -> Result<(), Error> {
         sample_rate_hz: spec.sample_rate_hz,
         ..Default::default()
     };
-    std::fs::create_dir_all(out.join("traces")).map_err(|e| Error::io(out, e))?;
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(spec.seed);
     let mut csv = String::from("speed_kmh,gamma_rms_ms2\n");
+    let mut files: Vec<(String, String)> = vec![];
     for &v in &spec.speeds_kmh {
         for run in 1..=spec.runs_per_speed {
             let actual = v * (1.0 + spec.speed_jitter * (2.0 * rng.random::<f64>() - 1.0));
@@ -73,28 +152,29 @@ pub fn synth(spec: &SynthSpec, out: &Path) -> Result<(), Error> {
             csv += &format!("{},{g:.6}\n", speed_name(v));
             let t0 = (rng.random::<f64>() * 1000.0 * 1000.0).round() / 1000.0;
             if spec.traces {
+                let digits = time_decimals(r.dt_s);
                 let mut t = String::with_capacity(a.len() * 24);
                 t.push_str("time_s,accel_ms2\n");
                 for (k, x) in a.iter().enumerate() {
-                    t += &format!("{:.4},{x:.6}\n", t0 + k as f64 * r.dt_s);
+                    t += &format!("{:.digits$},{x:.6}\n", t0 + k as f64 * r.dt_s);
                 }
                 let name = if spec.runs_per_speed > 1 {
                     format!("{}kmh_{run}.csv", speed_name(v))
                 } else {
                     format!("{}kmh.csv", speed_name(v))
                 };
-                let p = out.join("traces").join(name);
-                std::fs::write(&p, t).map_err(|e| Error::io(&p, e))?;
+                files.push((format!("traces/{name}"), t));
             }
         }
     }
-    let p = out.join("gamma_rms.csv");
-    std::fs::write(&p, csv).map_err(|e| Error::io(&p, e))?;
+    files.push(("gamma_rms.csv".into(), csv));
     let tire_line = if crate::tire::BUILTIN_TIRE_SETS.contains(&spec.tire.as_str()) {
         format!("tire = \"{}\"", spec.tire)
     } else {
-        let p = out.join("tire.toml");
-        std::fs::write(&p, tires.to_toml()).map_err(|e| Error::io(&p, e))?;
+        // SI keys: the laws read back to the bits the set was simulated with.
+        let text = toml::to_string(&crate::model_file::exact_tire_spec(&tires))
+            .expect("a tire set always serialises");
+        files.push(("tire.toml".into(), text));
         "tire_file = \"tire.toml\"".to_string()
     };
     let hidden: Vec<String> = spec.effects.0.iter().map(|e| e.describe()).collect();
@@ -108,10 +188,32 @@ pub fn synth(spec: &SynthSpec, out: &Path) -> Result<(), Error> {
         spec.speed_jitter * 100.0,
         spec.runs_per_speed
     );
-    let p = out.join("measured.toml");
-    std::fs::write(&p, mt).map_err(|e| Error::io(&p, e))?;
-    if !spec.traces {
+    files.push(("measured.toml".into(), mt));
+    let existed = out.exists();
+    let written = write_all(out, &files).and_then(|()| MeasuredSet::load(out).map(|_| ()));
+    if written.is_err() {
+        // Leave nothing half-written behind (the folder held no files before).
+        for (n, _) in &files {
+            let _ = std::fs::remove_file(out.join(n));
+        }
         let _ = std::fs::remove_dir(out.join("traces"));
+        if !existed {
+            let _ = std::fs::remove_dir(out);
+        }
+    }
+    written
+}
+
+fn write_all(out: &Path, files: &[(String, String)]) -> Result<(), Error> {
+    let dir = if files.iter().any(|f| f.0.starts_with("traces/")) {
+        out.join("traces")
+    } else {
+        out.to_path_buf()
+    };
+    std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+    for (name, text) in files {
+        let p = out.join(name);
+        std::fs::write(&p, text).map_err(|e| Error::io(&p, e))?;
     }
     Ok(())
 }

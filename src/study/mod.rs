@@ -318,7 +318,7 @@ fn resolve_config(
                 format!("no such file (looked for {})", p.display()),
             ));
         }
-        let t = crate::discrepancy::model_file::load(&p).map_err(|e| as_input(e, mf))?;
+        let t = crate::model_file::load(&p).map_err(|e| as_input(e, mf))?;
         (
             p.display().to_string(),
             t.vehicle,

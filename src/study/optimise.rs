@@ -162,7 +162,7 @@ impl OptimiseStudy {
                 }
                 let path = dir.join(m);
                 Some(
-                    crate::discrepancy::model_file::load(&path)
+                    crate::model_file::load(&path)
                         .map_err(|e| InputError::new("problem.model", m, e.to_string()))?,
                 )
             }
