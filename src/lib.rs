@@ -36,6 +36,7 @@ pub mod effects;
 pub mod error;
 pub mod fsutil;
 pub mod limits;
+pub mod model_file;
 pub mod objective;
 pub mod optimise;
 pub mod output;
