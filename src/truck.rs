@@ -241,39 +241,103 @@ impl Truck {
         Ok(criteria::iso2631_evaluate(&response.seat_accel_ms2, response.dt_s).0)
     }
 
-    /// Speed sweep: one single-obstacle run per speed, in parallel on the current rayon pool.
-    /// Results are in speed order and identical whatever the number of threads (each run is
-    /// independent and deterministic).
+    /// Speed sweep: one single-obstacle run per speed, in parallel on the current rayon pool
+    /// (scheduled as [`sweep_batch`] does). Results are in speed order and identical whatever
+    /// the number of threads (each run is independent and deterministic).
     pub fn sweep(
         &self,
         speeds_kmh: &[f64],
         params: &SimParams,
         gamma: &GammaRmsSettings,
     ) -> Result<SweepResult, SimError> {
-        let eq = self.equilibrium()?;
-        // One speed per task: the low speeds take several times longer than the high ones, so
-        // rayon's default halving would leave one core idle for much of the sweep.
-        let runs: Vec<SweepPoint> = speeds_kmh
-            .par_iter()
-            .with_max_len(1)
-            .map(|&v| {
-                let r = self.simulate(&Course::single_obstacle(), v, &eq, params)?;
-                let (g, filtered) = criteria::gamma_rms(&r.seat_accel_ms2, r.dt_s, gamma);
-                let w = criteria::max_moving_rms(&filtered, r.dt_s, gamma.window_s);
-                debug_assert!((w.value - g).abs() < 1e-12);
-                Ok(SweepPoint {
-                    speed_kmh: v,
-                    gamma_rms_ms2: g,
-                    gamma_window_start_s: w.window_start_s,
-                    max_deflection_m: r.max_deflection_m,
-                    min_deflection_m: r.min_deflection_m,
-                    air_time_s: r.air_time_s,
-                    stats: r.stats,
-                })
-            })
-            .collect::<Result<_, SimError>>()?;
-        Ok(SweepResult::new(self.tires.name.clone(), eq, runs))
+        let mut out = sweep_batch(std::slice::from_ref(self), speeds_kmh, params, gamma)?;
+        Ok(out.pop().expect("one sweep per truck"))
     }
+
+    /// One speed of a sweep: the γRMS-only path (no Wk filtering, no traces).
+    fn sweep_point(
+        &self,
+        eq: &Equilibrium,
+        speed_kmh: f64,
+        params: &SimParams,
+        gamma: &GammaRmsSettings,
+    ) -> Result<SweepPoint, SimError> {
+        let r = self.simulate(&Course::single_obstacle(), speed_kmh, eq, params)?;
+        let filtered = criteria::gamma_rms::lowpass(&r.seat_accel_ms2, r.dt_s, gamma);
+        let w = criteria::max_moving_rms(&filtered, r.dt_s, gamma.window_s);
+        Ok(SweepPoint {
+            speed_kmh,
+            gamma_rms_ms2: w.value,
+            gamma_window_start_s: w.window_start_s,
+            max_deflection_m: r.max_deflection_m,
+            min_deflection_m: r.min_deflection_m,
+            air_time_s: r.air_time_s,
+            stats: r.stats,
+        })
+    }
+}
+
+/// The same speed sweep of several trucks as one batch of independent runs, on the current
+/// rayon pool. A run's cost grows with its record length (∝ 1/speed plus the settling time),
+/// so the runs are handed out longest first from one shared queue (greedy list scheduling):
+/// the long low-speed runs of every sweep start at once and the short ones fill the gaps at
+/// the end, which keeps both cores busy to the last few milliseconds. Results are in truck
+/// order, each in speed order, and bitwise identical whatever the number of threads (every run
+/// is independent and deterministic); with several failures the first in truck, then speed,
+/// order is reported.
+pub fn sweep_batch(
+    trucks: &[Truck],
+    speeds_kmh: &[f64],
+    params: &SimParams,
+    gamma: &GammaRmsSettings,
+) -> Result<Vec<SweepResult>, SimError> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let eqs = trucks
+        .iter()
+        .map(Truck::equilibrium)
+        .collect::<Result<Vec<_>, _>>()?;
+    let ns = speeds_kmh.len();
+    let course = Course::single_obstacle();
+    let cost = |j: usize| {
+        let t = &trucks[j / ns];
+        course.duration_s(speeds_kmh[j % ns] / 3.6, t.vehicle.wheelbase_m)
+    };
+    let mut order: Vec<usize> = (0..trucks.len() * ns).collect();
+    // Stable sort: equal costs keep their index order, so the schedule is deterministic.
+    order.sort_by(|&a, &b| cost(b).total_cmp(&cost(a)));
+    let next = AtomicUsize::new(0);
+    let workers = rayon::current_num_threads().min(order.len()).max(1);
+    let done: Vec<Vec<(usize, Result<SweepPoint, SimError>)>> = (0..workers)
+        .into_par_iter()
+        .with_max_len(1)
+        .map(|_| {
+            let mut mine = vec![];
+            loop {
+                let q = next.fetch_add(1, Ordering::Relaxed);
+                let Some(&j) = order.get(q) else { break };
+                let (ti, si) = (j / ns, j % ns);
+                let p = trucks[ti].sweep_point(&eqs[ti], speeds_kmh[si], params, gamma);
+                mine.push((j, p));
+            }
+            mine
+        })
+        .collect();
+    let mut slots: Vec<Option<Result<SweepPoint, SimError>>> =
+        (0..trucks.len() * ns).map(|_| None).collect();
+    for (j, p) in done.into_iter().flatten() {
+        slots[j] = Some(p);
+    }
+    let mut points = slots
+        .into_iter()
+        .map(|p| p.expect("every run of the batch was taken from the queue"));
+    trucks
+        .iter()
+        .zip(eqs)
+        .map(|(t, eq)| {
+            let runs = points.by_ref().take(ns).collect::<Result<Vec<_>, _>>()?;
+            Ok(SweepResult::new(t.tires.name.clone(), eq, runs))
+        })
+        .collect()
 }
 
 /// One speed of a sweep.

@@ -127,8 +127,14 @@ impl Cascade {
     /// Causal filtering in place, from the steady state of the first sample. Two sections are
     /// run in one pass (their recursions are independent chains the CPU overlaps).
     pub fn filter(&self, x: &mut [f64]) {
-        let x0 = x.first().copied().unwrap_or(0.0);
-        let mut dc = x0;
+        self.pass(x, false);
+    }
+
+    /// One causal pass over `x` (or over `x` reversed: last sample first), in place, from the
+    /// steady state of the first sample it sees.
+    fn pass(&self, x: &mut [f64], reverse: bool) {
+        let x0 = if reverse { x.last() } else { x.first() };
+        let mut dc = x0.copied().unwrap_or(0.0);
         let mut pairs = self.sections.chunks_exact(2);
         for pair in &mut pairs {
             let (p, q) = (&pair[0], &pair[1]);
@@ -136,14 +142,25 @@ impl Cascade {
             dc = s2 * q.dc_gain();
             let mut zp = p.steady_state(s1);
             let mut zq = q.steady_state(s2);
-            for v in x.iter_mut() {
+            let mut step = |v: &mut f64| {
                 let u = p.step(&mut zp, *v);
                 *v = q.step(&mut zq, u);
+            };
+            if reverse {
+                x.iter_mut().rev().for_each(&mut step);
+            } else {
+                x.iter_mut().for_each(&mut step);
             }
         }
         for s in pairs.remainder() {
-            s.run(x, dc);
+            let mut z = s.steady_state(dc);
             dc *= s.dc_gain();
+            let mut step = |v: &mut f64| *v = s.step(&mut z, *v);
+            if reverse {
+                x.iter_mut().rev().for_each(&mut step);
+            } else {
+                x.iter_mut().for_each(&mut step);
+            }
         }
     }
 
@@ -164,24 +181,11 @@ impl Cascade {
         for i in 1..=pad {
             ext.push(2.0 * x[n - 1] - x[n - 1 - i]);
         }
-        self.filter(&mut ext);
-        self.filter_reverse(&mut ext);
+        self.pass(&mut ext, false);
+        self.pass(&mut ext, true);
         ext.truncate(pad + n);
         ext.drain(..pad);
         ext
-    }
-
-    /// Causal filtering of the time-reversed signal, in place (last sample first).
-    fn filter_reverse(&self, x: &mut [f64]) {
-        let x0 = x.last().copied().unwrap_or(0.0);
-        let mut dc = x0;
-        for s in &self.sections {
-            let mut z = s.steady_state(dc);
-            dc *= s.dc_gain();
-            for v in x.iter_mut().rev() {
-                *v = s.step(&mut z, *v);
-            }
-        }
     }
 }
 

@@ -47,23 +47,24 @@ pub fn max_moving_rms(a: &[f64], dt_s: f64, window_s: f64) -> WindowMax {
         };
     }
     let w = ((window_s / dt_s).round() as usize).clamp(1, n - 1);
-    // Trapezoid over samples k..=k+w: Σ a_j² − (a_k² + a_{k+w}²)/2, from prefix sums of a².
-    // Window sums are differences of prefix sums of ~1e4..1e5 positive terms: the rounding
-    // error is ~n ε relative to the total, far below the 1e-6 the criterion needs.
-    let mut prefix = Vec::with_capacity(n + 1);
-    let mut acc = 0.0;
-    prefix.push(0.0);
-    for &v in a {
-        acc += v * v;
-        prefix.push(acc);
-    }
+    // Trapezoid over samples k..=k+w: Σ a_j² − (a_k² + a_{k+w}²)/2, with Σ a_j² kept as a
+    // running sum (one sample in, one out per window position; no prefix array). The rounding
+    // error of the running sum is ~n ε times the largest window sum, far below the 1e-6 of the
+    // maximum the criterion needs (the same bound as prefix sums of the ~1e4 positive terms).
+    let mut sum: f64 = a[..=w].iter().map(|v| v * v).sum();
     let mut best = f64::NEG_INFINITY;
     let mut best_k = 0;
+    let mut head = a[0] * a[0];
     for k in 0..n - w {
-        let s = prefix[k + w + 1] - prefix[k] - 0.5 * (a[k] * a[k] + a[k + w] * a[k + w]);
+        let tail = a[k + w] * a[k + w];
+        let s = sum - 0.5 * (head + tail);
         if s > best {
             best = s;
             best_k = k;
+        }
+        if let Some(&next) = a.get(k + w + 1) {
+            sum += next * next - head;
+            head = a[k + 1] * a[k + 1];
         }
     }
     let t = w as f64 * dt_s;

@@ -257,10 +257,60 @@ impl OdeSystem<N_STATE> for TruckModel {
         4 * SWITCHES_PER_WHEEL
     }
 
+    /// One function alone, computing only the print it depends on (the root finder calls this
+    /// a few times per located kink); the same expressions as [`Self::switches`], bit for bit.
     fn switch(&self, t: f64, y: &State, j: usize) -> f64 {
-        let mut o = [0.0; SWITCHES_PER_WHEEL];
-        self.wheel_switches(j / SWITCHES_PER_WHEEL, t, y, &mut o);
-        o[j % SWITCHES_PER_WHEEL]
+        use crate::tire::contact::{lower_ratio, print_length_m, upper_ratio};
+        let (i, k) = (j / SWITCHES_PER_WHEEL, j % SWITCHES_PER_WHEEL);
+        let s = &self.stations[i];
+        let w = y[0] + s.a_m * y[1] + s.b_m * y[2];
+        if k == 0 {
+            return -w;
+        }
+        let r = s.tire.radius_m;
+        let z = r + w;
+        let x = self.front_x_m(t) + s.x_offset_m;
+        let Some((rel, ob)) = self.obstacle_in_reach(s, x) else {
+            return 0.0;
+        };
+        let (l, h, d) = (ob.length_m, ob.height_m, s.tire.shock_advance_m);
+        match k {
+            1 => h - w,
+            2..=5 | 10..=13 => {
+                let lg = print_length_m(r, z);
+                match k {
+                    2 => rel + 0.5 * lg + d,
+                    3 => rel - 0.5 * lg + d,
+                    4 => rel + 0.5 * lg - l - d,
+                    5 => rel - 0.5 * lg - l - d,
+                    _ => {
+                        let kb = s.tire.lower_kinks[k - 10];
+                        if kb.is_nan() {
+                            0.0
+                        } else {
+                            lower_ratio(rel, lg, l, d) - kb
+                        }
+                    }
+                }
+            }
+            _ => {
+                let lo = print_length_m(r, z - h);
+                match k {
+                    6 => rel + 0.5 * lo,
+                    7 => rel - 0.5 * lo,
+                    8 => rel + 0.5 * lo - l,
+                    9 => rel - 0.5 * lo - l,
+                    _ => {
+                        let kh = s.tire.upper_kinks[k - 14];
+                        if kh.is_nan() {
+                            0.0
+                        } else {
+                            upper_ratio(rel, lo, l) - kh
+                        }
+                    }
+                }
+            }
+        }
     }
 }
 

@@ -230,6 +230,29 @@ fn run(
                 let k_end = (((t1 + tol - grid.t0) / grid.dt).floor() as usize + 1).min(count);
                 let dth = grid.dt / d.h;
                 let th0 = (grid.time(k) - d.t0) / d.h;
+                // Without air-time counting, the deflections only feed the running max / min.
+                // On θ ∈ [0, 1] each term −p_j θ^j of the deflection lies between min(−p_j, 0)
+                // and max(−p_j, 0), so when that range sits inside [min, max] so far (with a
+                // margin of 1e-12 m, far above the rounding of the samples) no sample of this
+                // step can move them: only the acceleration is sampled.
+                if !contact_stats {
+                    let inside = (0..4).all(|i| {
+                        let (mut up, mut down) = (-pw[0][i], -pw[0][i]);
+                        for c in &pw[1..] {
+                            up += (-c[i]).max(0.0);
+                            down += (-c[i]).min(0.0);
+                        }
+                        up + 1e-12 < hi[i] && down - 1e-12 > lo[i]
+                    });
+                    if inside {
+                        for (j, kk) in (k..k_end).enumerate() {
+                            let th = (th0 + j as f64 * dth).min(1.0);
+                            rec.accel[kk] = ((pa[3] * th + pa[2]) * th + pa[1]) * th + pa[0];
+                        }
+                        k = k_end.max(k);
+                        return;
+                    }
+                }
                 let mut air = [0usize; 4];
                 for (j, kk) in (k..k_end).enumerate() {
                     let th = (th0 + j as f64 * dth).min(1.0);
