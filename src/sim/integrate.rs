@@ -26,6 +26,13 @@ pub trait OdeSystem<const N: usize> {
         0
     }
 
+    /// Factor (≥ 1) on the error tolerance for a step starting at `t`: where the solution is
+    /// known to matter less (the free decay after the last obstacle, see
+    /// [`crate::sim::SimParams::tail_tolerance_factor`]) the step may be coarser. Default 1.
+    fn tolerance_factor(&self, _t: f64) -> f64 {
+        1.0
+    }
+
     /// Switching function `j` alone (used by the root finder); the default evaluates all.
     fn switch(&self, t: f64, y: &[f64; N], j: usize) -> f64 {
         let mut g = [0.0; MAX_SWITCHES];
@@ -479,15 +486,16 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
 ) -> Result<IntegrationStats, IntegrationError> {
     let mut st = IntegrationStats::default();
     let mut inv_w = [0.0; N];
-    for i in 0..N {
-        inv_w[i] = 1.0 / (tol * scale[i]);
-    }
+    let mut tol_factor = f64::NAN;
     let mut t = t_start;
     let mut y = y0;
     let mut k1 = sys.rhs(t, &y);
     st.rhs_evals += 1;
     let mut h = max_step.min(1e-3).min(t_end - t_start);
-    let mut facold: f64 = 1e-4;
+    // Hairer's PI controller, fac = err^0.17 / err_old^0.04, kept in logarithms: one ln and
+    // one exp per step instead of two powers (err = 0 gives ln = −∞ and fac = 0, as the
+    // powers do).
+    let mut ln_facold: f64 = 1e-4f64.ln();
     let mut last_rejected = false;
     let mut g0 = [0.0; MAX_SWITCHES];
     let mut g1 = [0.0; MAX_SWITCHES];
@@ -498,6 +506,13 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
     while t < t_end {
         if t + 1.01 * h >= t_end {
             h = t_end - t;
+        }
+        let f = sys.tolerance_factor(t);
+        if f != tol_factor {
+            tol_factor = f;
+            for i in 0..N {
+                inv_w[i] = 1.0 / (f * tol * scale[i]);
+            }
         }
         let k2 = sys.rhs(t + C2 * h, &comb!(y, h; A21, k1));
         let k3 = sys.rhs(t + C3 * h, &comb!(y, h; A31, k1; A32, k2));
@@ -527,10 +542,14 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
             last_rejected = true;
             continue;
         }
-        let fac11 = err.powf(0.17);
+        let ln_err = err.ln();
         if err <= 1.0 && ng > 0 && !landing {
             sys.switches(t1, &y1, &mut g1);
-            let crossed = (0..ng).any(|j| g0[j] * g1[j] < 0.0);
+            // No short-circuit: a branch-free pass over all functions vectorises.
+            let crossed = g0[..ng]
+                .iter()
+                .zip(&g1[..ng])
+                .fold(false, |c, (a, b)| c | (a * b < 0.0));
             if crossed {
                 // Locate the first crossing on the trial step's dense output.
                 let mut d = Dense {
@@ -608,7 +627,7 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
             t = t1;
             y = y1;
             k1 = k7;
-            let mut fac = fac11 / facold.powf(0.04);
+            let mut fac = (0.17 * ln_err - 0.04 * ln_facold).exp();
             fac = (fac / 0.9).clamp(0.2, 10.0);
             let mut hnew = h / fac;
             if last_rejected {
@@ -629,12 +648,12 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
                     std::mem::swap(&mut g0, &mut g1);
                 }
             }
-            facold = err.max(1e-4);
+            ln_facold = ln_err.max(1e-4f64.ln());
             h = hnew.min(max_step);
             last_rejected = false;
         } else {
             st.rejected += 1;
-            h /= (fac11 / 0.9).min(5.0);
+            h /= ((0.17 * ln_err).exp() / 0.9).min(5.0);
             last_rejected = true;
             landing = false;
             if h < 1e-10 * t.abs().max(1.0) {

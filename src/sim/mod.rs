@@ -10,4 +10,4 @@ pub mod run;
 pub use equilibrium::Equilibrium;
 pub use integrate::{IntegrationStats, Method};
 pub use model::TruckModel;
-pub use run::{simulate, simulate_from, Response, SimParams};
+pub use run::{simulate, simulate_from, Response, SimParams, TAIL_TOLERANCE_FACTOR};

@@ -235,6 +235,27 @@ impl TruckModel {
     }
 }
 
+impl TruckModel {
+    /// Time (s) after which every wheel centre is past the last obstacle's zone of influence
+    /// (its trailing edge plus the radius and the shock advance, the reach of
+    /// [`Self::obstacle_in_reach`]) for good: from then on every contact is the flat-ground
+    /// one and the truck decays freely. `None` with no obstacle.
+    pub fn clear_of_obstacles_s(&self) -> Option<f64> {
+        let last = self
+            .course
+            .obstacles
+            .iter()
+            .map(|o| o.start_m + o.length_m)
+            .reduce(f64::max)?;
+        let x_clear = self
+            .stations
+            .iter()
+            .map(|s| last + s.tire.radius_m + s.tire.shock_advance_m - s.x_offset_m)
+            .fold(f64::NEG_INFINITY, f64::max);
+        Some((x_clear - self.x0_m) / self.speed_m_s)
+    }
+}
+
 /// Switching functions per wheel (see [`OdeSystem::switches`]).
 pub const SWITCHES_PER_WHEEL: usize = 18;
 

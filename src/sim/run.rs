@@ -25,6 +25,15 @@ pub struct SimParams {
     /// Measure the time each wheel spends in the air (needs the contact geometry at every
     /// sample near an obstacle; off in the γRMS-only fast path).
     pub contact_stats: bool,
+    /// Factor on the integration tolerance once every print is clear of the last obstacle's
+    /// zone of influence for good (the free decay, see README "Integrator"); 1 keeps one
+    /// tolerance for the whole run.
+    #[serde(default = "default_tail_tolerance_factor")]
+    pub tail_tolerance_factor: f64,
+}
+
+fn default_tail_tolerance_factor() -> f64 {
+    SimParams::default().tail_tolerance_factor
 }
 
 impl Default for SimParams {
@@ -35,6 +44,7 @@ impl Default for SimParams {
             skip_rest: true,
             record_wheels: false,
             contact_stats: true,
+            tail_tolerance_factor: TAIL_TOLERANCE_FACTOR,
         }
     }
 }
@@ -50,7 +60,49 @@ impl SimParams {
                 "must be within 200..=100000 Hz",
             ));
         }
+        let f = self.tail_tolerance_factor;
+        if !(f.is_finite() && (1.0..=1000.0).contains(&f)) {
+            return Err(InputError::new(
+                "tail_tolerance_factor",
+                f,
+                "must be within 1..=1000",
+            ));
+        }
         Ok(())
+    }
+}
+
+/// Default of [`SimParams::tail_tolerance_factor`], chosen by measurement (README,
+/// "Integrator").
+pub const TAIL_TOLERANCE_FACTOR: f64 = 10.0;
+
+/// The model with a coarser error tolerance after `tail_from_s` (the free decay).
+struct TailRelaxed<'a> {
+    model: &'a TruckModel,
+    tail_from_s: f64,
+    factor: f64,
+}
+
+impl OdeSystem<N_STATE> for TailRelaxed<'_> {
+    #[inline(always)]
+    fn rhs(&self, t: f64, y: &State) -> State {
+        self.model.rhs(t, y)
+    }
+    #[inline(always)]
+    fn switches(&self, t: f64, y: &State, g: &mut [f64; super::integrate::MAX_SWITCHES]) -> usize {
+        self.model.switches(t, y, g)
+    }
+    #[inline(always)]
+    fn switch(&self, t: f64, y: &State, j: usize) -> f64 {
+        self.model.switch(t, y, j)
+    }
+    #[inline(always)]
+    fn tolerance_factor(&self, t: f64) -> f64 {
+        if t >= self.tail_from_s {
+            self.factor
+        } else {
+            1.0
+        }
     }
 }
 
@@ -278,8 +330,13 @@ fn run(
                 rec.min_d = lo;
             }
         };
-        let st = integrate(
+        let sys = TailRelaxed {
             model,
+            tail_from_s: model.clear_of_obstacles_s().unwrap_or(f64::INFINITY),
+            factor: params.tail_tolerance_factor,
+        };
+        let st = integrate(
+            &sys,
             t_start,
             y_eq,
             t_end,
