@@ -1,5 +1,6 @@
-//! Performance targets of issue #2: one speed, the 14-speed sweep on one and two threads, and the
-//! cost of one right-hand-side call. Run with `cargo bench --bench simulate`.
+//! Performance targets of issues #2 and #13: one speed, the 14-speed sweep on one and two threads,
+//! a batch of sweeps (`sweep_batch`, longest run first) on one and two threads, the chapter-5
+//! study and the cost of one right-hand-side call. Run with `cargo bench --bench simulate`.
 
 use std::hint::black_box;
 
@@ -9,7 +10,7 @@ use tirelab::road::Course;
 use tirelab::sim::integrate::OdeSystem;
 use tirelab::sim::SimParams;
 use tirelab::tire::TireSet;
-use tirelab::truck::{default_speeds, Truck};
+use tirelab::truck::{default_speeds, sweep_batch, Truck};
 use tirelab::vehicle::Vehicle;
 
 fn truck() -> Truck {
@@ -58,6 +59,33 @@ fn benches(c: &mut Criterion) {
             })
         });
     }
+    // Issue #13: a batch of sweeps (the three built-in sets at two damping values, 84 runs), as
+    // a design study or an optimiser generation evaluates them.
+    let batch: Vec<Truck> = ["pneumatic", "solid", "mixed"]
+        .iter()
+        .flat_map(|n| {
+            let set = TireSet::builtin(n).unwrap();
+            [1.0, 2.0].map(|k| {
+                let (f, r) = (set.front.damping_n_s_per_m, set.rear.damping_n_s_per_m);
+                Truck::new(Vehicle::fd20(), set.clone().with_damping(k * f, k * r)).unwrap()
+            })
+        })
+        .collect();
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        c.bench_function(
+            &format!("batch of 6 sweeps (84 runs), {threads} thread(s)"),
+            |b| {
+                b.iter(|| {
+                    pool.install(|| sweep_batch(black_box(&batch), &speeds, &p, &g).unwrap().len())
+                })
+            },
+        );
+    }
+
     let full = SimParams::default();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)

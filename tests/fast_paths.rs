@@ -1,0 +1,158 @@
+//! The shortcuts of the sweep's fast path (issue #13) give the answers of the plain paths:
+//! the single switching function, the batch scheduler, the per-step deflection bounds and the
+//! coarser tolerance of the free decay.
+
+use tirelab::criteria::GammaRmsSettings;
+use tirelab::road::Course;
+use tirelab::sim::integrate::{OdeSystem, MAX_SWITCHES};
+use tirelab::sim::{simulate, Method, SimParams};
+use tirelab::tire::TireSet;
+use tirelab::truck::{default_speeds, sweep_batch, Truck};
+use tirelab::vehicle::Vehicle;
+
+fn truck(name: &str) -> Truck {
+    Truck::new(Vehicle::fd20(), TireSet::builtin(name).unwrap()).unwrap()
+}
+
+fn fast() -> SimParams {
+    SimParams {
+        contact_stats: false,
+        ..Default::default()
+    }
+}
+
+/// `switch(j)` is `switches()[j]` bit for bit, over the whole crossing and in the air.
+#[test]
+fn one_switching_function_equals_the_full_set() {
+    for name in ["pneumatic", "solid", "mixed"] {
+        let t = truck(name);
+        let y0 = t.equilibrium().unwrap().state();
+        let m = t.model(&Course::single_obstacle(), 3.0);
+        let mut g = [0.0; MAX_SWITCHES];
+        for step in 0..4000 {
+            let time = step as f64 * 1.5e-3;
+            // Heave from 2 cm up (wheels in the air) to 3 cm down, pitched and rolled.
+            let mut y = y0;
+            y[0] += 0.02 - 0.05 * ((step * 37) % 101) as f64 / 100.0;
+            y[1] += 0.01 * ((step % 7) as f64 - 3.0) / 3.0;
+            y[2] += 0.01 * ((step % 5) as f64 - 2.0) / 2.0;
+            let n = m.switches(time, &y, &mut g);
+            for (j, &gj) in g.iter().enumerate().take(n) {
+                assert_eq!(
+                    m.switch(time, &y, j).to_bits(),
+                    gj.to_bits(),
+                    "{name}: t = {time}, function {j}"
+                );
+            }
+        }
+    }
+}
+
+/// A batch gives each truck's own sweep, bit for bit, at one and at two threads.
+#[test]
+fn batch_equals_the_single_sweeps_at_one_and_two_threads() {
+    let trucks = [truck("pneumatic"), truck("solid"), truck("mixed")];
+    let speeds = [2.0, 7.5, 15.0, 4.0];
+    let g = GammaRmsSettings::default();
+    let single: Vec<_> = trucks
+        .iter()
+        .map(|t| t.sweep(&speeds, &fast(), &g).unwrap())
+        .collect();
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let batch = pool.install(|| sweep_batch(&trucks, &speeds, &fast(), &g).unwrap());
+        assert_eq!(batch.len(), 3);
+        for (b, s) in batch.iter().zip(&single) {
+            assert_eq!(b, s, "{threads} thread(s), {}", s.tire);
+            assert_eq!(b.speeds_kmh, speeds);
+        }
+    }
+    assert!(sweep_batch(&[], &speeds, &fast(), &g).unwrap().is_empty());
+}
+
+/// The extreme deflections of the fast path (per-step bounds, samples only where a bound
+/// reaches the extremes so far) equal those of the full path (every sample evaluated from the
+/// interpolated state) to round-off; a skipped extreme would differ by micrometres.
+#[test]
+fn deflection_extremes_survive_the_per_step_bounds() {
+    for name in ["pneumatic", "solid", "mixed"] {
+        let t = truck(name);
+        let eq = t.equilibrium().unwrap();
+        for v in [2.0, 6.0, 11.0, 15.0] {
+            let m = t.model(&Course::single_obstacle(), v);
+            let a = simulate(&m, &eq, &fast()).unwrap();
+            let full = SimParams {
+                record_wheels: true,
+                ..fast()
+            };
+            let b = simulate(&m, &eq, &full).unwrap();
+            for i in 0..4 {
+                for (x, y) in [
+                    (a.max_deflection_m[i], b.max_deflection_m[i]),
+                    (a.min_deflection_m[i], b.min_deflection_m[i]),
+                ] {
+                    assert!((x - y).abs() < 1e-13, "{name} {v} km/h wheel {i}: {x} vs {y}");
+                }
+            }
+        }
+    }
+}
+
+/// The coarser tolerance after the last obstacle saves work and keeps every γRMS within
+/// 0.02 % of a converged reference (tolerance 1e-10 everywhere, no tail factor), a fifth of
+/// the 0.1 % budget; a factor far too large (1000) is caught by the same check.
+#[test]
+fn coarser_free_decay_keeps_gamma_rms_converged() {
+    let g = GammaRmsSettings::default();
+    let speeds = default_speeds();
+    for name in ["pneumatic", "mixed"] {
+        let t = truck(name);
+        let reference = SimParams {
+            method: Method::Dopri5 {
+                tolerance: 1e-10,
+                max_step_s: 0.01,
+                exact_output: false,
+            },
+            tail_tolerance_factor: 1.0,
+            ..fast()
+        };
+        let truth = t.sweep(&speeds, &reference, &g).unwrap().gamma_rms_ms2;
+        let err = |f: f64| {
+            let p = SimParams {
+                tail_tolerance_factor: f,
+                ..fast()
+            };
+            let s = t.sweep(&speeds, &p, &g).unwrap();
+            let e = s
+                .gamma_rms_ms2
+                .iter()
+                .zip(&truth)
+                .map(|(a, b)| (a / b - 1.0).abs())
+                .fold(0.0, f64::max);
+            (e, s.rhs_evals)
+        };
+        let (e1, n1) = err(1.0);
+        let (e, n) = err(tirelab::sim::TAIL_TOLERANCE_FACTOR);
+        assert!(e < 2e-4, "{name}: {e}");
+        assert!(n < n1, "{name}: {n} RHS calls vs {n1} without the factor");
+        assert!(e < e1 + 1e-4, "{name}: {e} vs {e1} without the factor");
+        let (e_bad, _) = err(1000.0);
+        assert!(e_bad > 2e-4, "{name}: factor 1000 gives {e_bad}");
+    }
+}
+
+#[test]
+fn tail_tolerance_factor_is_validated() {
+    for bad in [0.5, f64::NAN, 1e4] {
+        let p = SimParams {
+            tail_tolerance_factor: bad,
+            ..Default::default()
+        };
+        let e = p.validate().unwrap_err();
+        assert_eq!(e.field, "tail_tolerance_factor", "{bad}");
+    }
+    assert!(SimParams::default().validate().is_ok());
+}
