@@ -80,7 +80,11 @@ fn benches(c: &mut Criterion) {
             &format!("batch of 6 sweeps (84 runs), {threads} thread(s)"),
             |b| {
                 b.iter(|| {
-                    pool.install(|| sweep_batch(black_box(&batch), &speeds, &p, &g).unwrap().len())
+                    pool.install(|| {
+                        sweep_batch(black_box(&batch), &speeds, &p, &g)
+                            .unwrap()
+                            .len()
+                    })
                 })
             },
         );

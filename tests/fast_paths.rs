@@ -94,7 +94,10 @@ fn deflection_extremes_survive_the_per_step_bounds() {
                     (a.max_deflection_m[i], b.max_deflection_m[i]),
                     (a.min_deflection_m[i], b.min_deflection_m[i]),
                 ] {
-                    assert!((x - y).abs() < 1e-13, "{name} {v} km/h wheel {i}: {x} vs {y}");
+                    assert!(
+                        (x - y).abs() < 1e-13,
+                        "{name} {v} km/h wheel {i}: {x} vs {y}"
+                    );
                 }
             }
         }
