@@ -450,6 +450,7 @@ fn discrepancy(a: DiscrepancyArgs) -> Result<(), Error> {
     let opts = tirelab::discrepancy::Options {
         use_traces: !a.no_traces,
         seed: a.seed,
+        progress: true,
         ..Default::default()
     };
     let t0 = Instant::now();

@@ -1,0 +1,126 @@
+//! Calibration of one or more catalogue effects against the data: an [`Objective`] for the
+//! optimisation driver over the effects' normalised parameter box.
+
+use indicatif::ProgressBar;
+
+use super::data::{predict, Data, Prediction};
+use super::Options;
+use crate::effects::{params, Effect, Effects};
+use crate::error::{Error, SimError};
+use crate::objective::Evaluation;
+use crate::optimise::{optimise, Objective};
+use crate::truck::Truck;
+
+/// What an interrupted run tells the user: the workflow keeps no journal, nothing is written.
+pub(crate) const RERUN: &str = "nothing was written; rerun the same command to start again";
+
+/// Calibration of one or more effects (normalised box [0, 1]^k).
+pub(crate) struct Calibration<'a> {
+    pub(crate) base: &'a Truck,
+    pub(crate) names: Vec<&'static str>,
+    pub(crate) data: &'a Data,
+    /// Fit on the fitted speeds only (else on all).
+    pub(crate) fit_only: bool,
+}
+
+impl Calibration<'_> {
+    pub(crate) fn effects(&self, x: &[f64]) -> Effects {
+        let mut k = 0;
+        Effects(
+            self.names
+                .iter()
+                .map(|n| {
+                    let ps = params(n).expect("catalogue");
+                    let values = ps
+                        .iter()
+                        .map(|p| {
+                            let v = p.lo + x[k] * (p.hi - p.lo);
+                            k += 1;
+                            v
+                        })
+                        .collect();
+                    Effect {
+                        name: n.to_string(),
+                        values,
+                    }
+                })
+                .collect(),
+        )
+    }
+
+    pub(crate) fn chi2_at(&self, x: &[f64]) -> Result<(f64, usize, Vec<Prediction>), SimError> {
+        let truck = self.base.clone().with_effects(self.effects(x));
+        let pred = predict(&truck, &self.data.speeds, !self.data.traces.is_empty())?;
+        let (mut c, mut n) = self.data.chi2(&pred, true);
+        if !self.fit_only {
+            let (c2, n2) = self.data.chi2(&pred, false);
+            c += c2;
+            n += n2;
+        }
+        Ok((c, n, pred))
+    }
+}
+
+impl Objective for Calibration<'_> {
+    fn dim(&self) -> usize {
+        self.names
+            .iter()
+            .map(|n| params(n).map_or(0, |p| p.len()))
+            .sum()
+    }
+
+    fn project(&self, x: &[f64]) -> Result<(Vec<f64>, f64), Error> {
+        let p: Vec<f64> = x.iter().map(|v| v.clamp(0.0, 1.0)).collect();
+        let d = p
+            .iter()
+            .zip(x)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        Ok((p, d))
+    }
+
+    fn evaluate(&self, x: &[f64]) -> Evaluation {
+        match self.chi2_at(x) {
+            Ok((c, _, _)) => Evaluation {
+                objective: Some(c),
+                gamma_rms_ms2: vec![],
+                mean_gamma_rms_ms2: None,
+                failed: None,
+            },
+            Err(e) => Evaluation {
+                objective: None,
+                gamma_rms_ms2: vec![],
+                mean_gamma_rms_ms2: None,
+                failed: Some(e.to_string()),
+            },
+        }
+    }
+}
+
+pub(crate) fn calibrate(
+    base: &Truck,
+    data: &Data,
+    names: Vec<&'static str>,
+    fit_only: bool,
+    o: &Options,
+    bar: &ProgressBar,
+) -> Result<(Vec<f64>, usize), Error> {
+    // Between calibrations: a Ctrl-C stops here, before any output is written [issue #8 §5].
+    crate::cancel::check("the discrepancy run", Some(RERUN))?;
+    let cal = Calibration {
+        base,
+        names,
+        data,
+        fit_only,
+    };
+    let k = cal.dim();
+    let budget = (o.evaluations_per_param * k).max(40);
+    let out = optimise(&cal, "cmaes", o.seed, budget, 4, None, false, None)?;
+    let best = out
+        .best_index
+        .map(|i| out.entries[i].projected.clone())
+        .unwrap_or_else(|| vec![0.5; k]);
+    bar.inc(1);
+    Ok((best, out.evaluations))
+}

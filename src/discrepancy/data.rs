@@ -1,0 +1,202 @@
+//! The measured side reduced to what the scores use (speeds, held-out split, γRMS rows, log
+//! band spectra, noise levels), the model's predictions at the measured speeds, and the scores:
+//! χ² over fitted or held-out speeds and the held-out γRMS gap.
+
+use rayon::prelude::*;
+
+use super::measured::MeasuredSet;
+use super::spectra::{fingerprint, fingerprint_quiet, BANDS};
+use super::Options;
+use crate::criteria::{self, GammaRmsSettings};
+use crate::error::SimError;
+use crate::road::Course;
+use crate::sim::SimParams;
+use crate::truck::Truck;
+
+/// The measured side, reduced to what the scores use.
+pub(crate) struct Data {
+    pub(crate) speeds: Vec<f64>,
+    pub(crate) held: Vec<bool>,
+    /// (speed index, γRMS) per row.
+    pub(crate) rows: Vec<(usize, f64)>,
+    /// (speed index, ln band RMS, noise σ, dt) per trace.
+    pub(crate) traces: Vec<(usize, Vec<f64>, f64, f64)>,
+    pub(crate) s_rel: f64,
+    pub(crate) s_band: f64,
+    pub(crate) bands_used: usize,
+}
+
+/// What a model predicts at one speed.
+pub(crate) struct Prediction {
+    pub(crate) gamma: f64,
+    pub(crate) bands: Vec<f64>,
+}
+
+pub(crate) fn predict(
+    truck: &Truck,
+    speeds: &[f64],
+    want_bands: bool,
+) -> Result<Vec<Prediction>, SimError> {
+    let eq = truck.equilibrium()?;
+    let p = SimParams {
+        contact_stats: false,
+        ..Default::default()
+    };
+    speeds
+        .par_iter()
+        .with_max_len(1)
+        .map(|&v| {
+            let r = truck.simulate(&Course::single_obstacle(), v, &eq, &p)?;
+            let g = criteria::gamma_rms(&r.seat_accel_ms2, r.dt_s, &GammaRmsSettings::default()).0;
+            let bands = if want_bands {
+                fingerprint(&r.seat_accel_ms2, r.dt_s).0
+            } else {
+                vec![]
+            };
+            Ok(Prediction { gamma: g, bands })
+        })
+        .collect()
+}
+
+impl Data {
+    pub(crate) fn new(set: &MeasuredSet, o: &Options) -> Data {
+        let speeds = set.speeds();
+        let idx = |v: f64| speeds.iter().position(|s| *s == v).expect("speed listed");
+        let held: Vec<bool> = (0..speeds.len())
+            .map(|i| speeds.len() >= 4 && o.held_out_every > 0 && i % o.held_out_every == 1)
+            .collect();
+        let rows: Vec<(usize, f64)> = set.rows.iter().map(|&(v, g)| (idx(v), g)).collect();
+        // Pooled relative scatter of repeated runs (floor 1 %, 3 % without repeats).
+        let mut ss = 0.0;
+        let mut dof = 0usize;
+        for i in 0..speeds.len() {
+            let g: Vec<f64> = rows.iter().filter(|r| r.0 == i).map(|r| r.1).collect();
+            if g.len() > 1 {
+                let m = g.iter().sum::<f64>() / g.len() as f64;
+                ss += g.iter().map(|x| (x / m - 1.0).powi(2)).sum::<f64>();
+                dof += g.len() - 1;
+            }
+        }
+        let s_rel = if dof > 0 {
+            (ss / dof as f64).sqrt().max(0.01)
+        } else {
+            0.03
+        };
+        let fs_min = set
+            .traces
+            .iter()
+            .map(|t| 1.0 / t.dt_s)
+            .fold(f64::INFINITY, f64::min);
+        let bands_used = BANDS.iter().filter(|b| b.1 < 0.45 * fs_min).count();
+        // The sensor noise: the set's `noise_ms2`, else the quiet head of the traces (the truck
+        // at rest before the first impact), pooled over traces with at least 200 quiet samples.
+        let fps: Vec<(usize, Vec<f64>, f64, usize, f64)> = if o.use_traces {
+            set.traces
+                .iter()
+                .filter(|t| speeds.contains(&t.speed_kmh))
+                .map(|t| {
+                    let (b, noise, quiet) = fingerprint_quiet(&t.accel_ms2, t.dt_s);
+                    (
+                        idx(t.speed_kmh),
+                        b[..bands_used].iter().map(|v| v.max(1e-9).ln()).collect(),
+                        noise,
+                        quiet,
+                        t.dt_s,
+                    )
+                })
+                .collect()
+        } else {
+            vec![]
+        };
+        let pooled = {
+            let (mut ss, mut n) = (0.0, 0usize);
+            for f in fps.iter().filter(|f| f.3 >= 200) {
+                ss += f.2 * f.2 * f.3 as f64;
+                n += f.3;
+            }
+            if n > 0 {
+                (ss / n as f64).sqrt()
+            } else {
+                0.0
+            }
+        };
+        let noise = set.noise_ms2.unwrap_or(pooled);
+        let traces: Vec<(usize, Vec<f64>, f64, f64)> =
+            fps.into_iter().map(|f| (f.0, f.1, noise, f.4)).collect();
+        let mut ss = 0.0;
+        let mut dof = 0usize;
+        for i in 0..speeds.len() {
+            let tr: Vec<&Vec<f64>> = traces.iter().filter(|t| t.0 == i).map(|t| &t.1).collect();
+            if tr.len() > 1 {
+                for b in 0..bands_used {
+                    let m = tr.iter().map(|t| t[b]).sum::<f64>() / tr.len() as f64;
+                    ss += tr.iter().map(|t| (t[b] - m).powi(2)).sum::<f64>();
+                }
+                dof += (tr.len() - 1) * bands_used;
+            }
+        }
+        let s_band = if dof > 0 {
+            (ss / dof as f64).sqrt().max(0.03)
+        } else {
+            0.1
+        };
+        Data {
+            speeds,
+            held,
+            rows,
+            traces,
+            s_rel,
+            s_band,
+            bands_used,
+        }
+    }
+
+    /// χ² of a prediction over the fitted (`fit`) or held-out rows and traces, and the number
+    /// of terms.
+    pub(crate) fn chi2(&self, pred: &[Prediction], fit: bool) -> (f64, usize) {
+        let mut c = 0.0;
+        let mut n = 0;
+        for &(i, g) in &self.rows {
+            if self.held[i] == fit {
+                continue;
+            }
+            let m = pred[i].gamma;
+            c += ((g - m) / (self.s_rel * m.max(1e-6))).powi(2);
+            n += 1;
+        }
+        for (i, lb, noise, dt) in &self.traces {
+            if self.held[*i] == fit {
+                continue;
+            }
+            for b in 0..self.bands_used {
+                // The measured spectrum carries the sensor noise: add its share of the band.
+                let (lo, hi) = BANDS[b];
+                let pn = noise * noise * (hi - lo) / (0.5 / dt);
+                let m = (pred[*i].bands[b].powi(2) + pn).sqrt().max(1e-9).ln();
+                c += ((lb[b] - m) / self.s_band).powi(2);
+                n += 1;
+            }
+        }
+        (c, n)
+    }
+
+    /// RMS relative error of the mean γRMS per speed (held-out or fitted speeds).
+    pub(crate) fn gap(&self, pred: &[Prediction], held: bool) -> f64 {
+        let mut s = 0.0;
+        let mut n = 0;
+        for i in 0..self.speeds.len() {
+            if self.held[i] != held {
+                continue;
+            }
+            let g: Vec<f64> = self.rows.iter().filter(|r| r.0 == i).map(|r| r.1).collect();
+            let m = g.iter().sum::<f64>() / g.len() as f64;
+            s += ((m - pred[i].gamma) / m).powi(2);
+            n += 1;
+        }
+        if n == 0 {
+            0.0
+        } else {
+            (s / n as f64).sqrt()
+        }
+    }
+}
