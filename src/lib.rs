@@ -42,6 +42,7 @@ pub mod progress;
 pub mod report;
 pub mod road;
 pub mod sim;
+pub mod statics;
 pub mod study;
 pub mod tire;
 pub mod toml_util;
