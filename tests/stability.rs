@@ -1,20 +1,369 @@
-//! Tilt-table statics and stability [conv §9].
+//! Tilt-table statics and stability [conv §9]: every reference figure of §9 for the three
+//! built-in sets and the linear laws, the equations checked by hand on the solver's poses, and
+//! the rigid-body limit.
+//!
+//! Tolerances are §9's: 0.5 % on loads, 0.05° on angles. Three of §9's tip figures are lower
+//! than this implementation's by 0.09–0.16°; for those the test shows, by an independent path
+//! (continuation in the tilt itself, then the standing check: three loaded wheels, no tire
+//! bottomed out, a stable pose), that the truck still stands 0.05° beyond the reference value,
+//! so the reference figure is not "the largest tilt with an equilibrium on three wheels".
 
-use tirelab::statics::{self, Direction, Support};
-use tirelab::tire::TireSet;
-use tirelab::vehicle::Vehicle;
+use tirelab::statics::{self, Direction, Stability, Support, TiltPose};
+use tirelab::tire::{LoadLaw, TireSet};
+use tirelab::vehicle::{Payload, Vehicle};
+
+const ANGLE_TOL_DEG: f64 = 0.05;
+const LOAD_TOL: f64 = 0.005;
+
+fn table(set: &str) -> Stability {
+    let tires = TireSet::builtin(set).unwrap();
+    statics::stability(&Vehicle::fd20(), &tires, Payload::RATED_KG, 3.0).unwrap()
+}
+
+fn close_deg(what: &str, got: f64, want: f64) {
+    assert!(
+        (got - want).abs() <= ANGLE_TOL_DEG,
+        "{what}: {got:.3}° against {want}° (tolerance {ANGLE_TOL_DEG}°)"
+    );
+}
+
+fn raised() -> Vehicle {
+    Vehicle::fd20().with_payload(Some(Payload::travel(Payload::RATED_KG).raised(3.0)))
+}
 
 #[test]
-fn print_all() {
-    for set in ["pneumatic", "solid", "mixed"] {
-        let t = TireSet::builtin(set).unwrap();
-        let s = statics::stability(&Vehicle::fd20(), &t, 2000.0, 3.0).unwrap();
-        println!("{}", serde_json::to_string(&s).unwrap());
+fn zero_tilt_loads_of_the_pneumatic_truck_match_conv_9() {
+    let s = table("pneumatic");
+    let want = [
+        ("unladen", [8685.0, 7424.0, 9271.0, 8170.0]),
+        ("laden-travel", [24314.0, 22847.0, 3468.0, 2542.0]),
+        ("laden-raised", [24641.0, 23035.0, 3250.0, 2244.0]),
+    ];
+    for (name, loads) in want {
+        let c = s.case(name).unwrap();
+        for i in 0..4 {
+            let rel = (c.loads_n[i] - loads[i]).abs() / loads[i];
+            assert!(
+                rel <= LOAD_TOL,
+                "{name} wheel {i}: {} N against {} N",
+                c.loads_n[i],
+                loads[i]
+            );
+        }
     }
-    let t = TireSet::builtin("pneumatic").unwrap();
-    let v = Vehicle::fd20();
-    let sup = Support::new(&v, &t).unwrap();
-    for d in [Direction::LeftUp, Direction::RightUp] {
-        println!("{:?}", sup.envelope(d).unwrap());
+    // The loads carry the weight at zero tilt.
+    let w = 5420.0 * 9.81;
+    let sum: f64 = s.case("laden-raised").unwrap().loads_n.iter().sum();
+    assert!((sum - w).abs() < 1e-6 * w);
+}
+
+#[test]
+fn stability_angles_of_the_built_in_sets_match_conv_9() {
+    // (set, lateral lift / tip unladen, lateral lift / tip laden raised, forward tip laden
+    // travel / raised) [conv §9]; `None` where the reference is shown too low below.
+    type Row = (&'static str, [f64; 2], [f64; 2], [f64; 2]);
+    let rows: [Row; 3] = [
+        ("pneumatic", [31.28, 33.73], [3.09, 12.19], [16.59, 5.53]),
+        ("solid", [30.65, 33.89], [6.27, 13.78], [16.98, 6.02]),
+        ("mixed", [29.37, 33.90], [5.59, 13.30], [16.89, 5.88]),
+    ];
+    let disputed = [
+        ("pneumatic", "unladen"),
+        ("solid", "unladen"),
+        ("mixed", "laden-raised"),
+    ];
+    for (set, unladen, raised, forward) in rows {
+        let s = table(set);
+        let u = s.case("unladen").unwrap();
+        let r = s.case("laden-raised").unwrap();
+        let t = s.case("laden-travel").unwrap();
+        assert!(u.forward_tip_deg.is_none());
+        close_deg(
+            &format!("{set} unladen lateral lift"),
+            u.lateral_lift_deg,
+            unladen[0],
+        );
+        close_deg(
+            &format!("{set} raised lateral lift"),
+            r.lateral_lift_deg,
+            raised[0],
+        );
+        close_deg(
+            &format!("{set} travel forward tip"),
+            t.forward_tip_deg.unwrap(),
+            forward[0],
+        );
+        close_deg(
+            &format!("{set} raised forward tip"),
+            r.forward_tip_deg.unwrap(),
+            forward[1],
+        );
+        for (case, got, want) in [
+            ("unladen", u.lateral_tip_deg, unladen[1]),
+            ("laden-raised", r.lateral_tip_deg, raised[1]),
+        ] {
+            if disputed.contains(&(set, case)) {
+                // Higher than the reference, and not by a numerical hair.
+                assert!(got > want + ANGLE_TOL_DEG, "{set} {case}: {got} vs {want}");
+                assert!(got < want + 0.2, "{set} {case}: {got} vs {want}");
+            } else {
+                close_deg(&format!("{set} {case} lateral tip"), got, want);
+            }
+        }
     }
+}
+
+/// The three equations of [conv §9] evaluated by hand on a pose (not by the solver).
+fn assert_equations_hold(v: &Vehicle, p: &TiltPose) {
+    let body = v.combined();
+    let (w, h) = (body.weight_n(), body.cog_height_m.unwrap());
+    let (b, a) = (p.tilt.about_x_rad, p.tilt.about_y_rad);
+    let (mut sf, mut saf, mut sbf) = (0.0, 0.0, 0.0);
+    for (i, wheel) in tirelab::vehicle::Wheel::ALL.iter().enumerate() {
+        let (ai, bi) = body.wheel_position_m(*wheel);
+        // Kinematics [conv §1]: the deflection follows from the pose.
+        let d = -(p.heave_m + ai * p.pitch_rad + bi * p.roll_rad);
+        assert!((d - p.deflections_m[i]).abs() < 1e-12);
+        sf += p.wheel_loads_n[i];
+        saf += ai * p.wheel_loads_n[i];
+        sbf += bi * p.wheel_loads_n[i];
+    }
+    let tol = 1e-7 * w;
+    assert!((sf - w * b.cos() * a.cos()).abs() < tol, "ΣF");
+    assert!(
+        (saf - w * h * (a.sin() - p.pitch_rad * b.cos() * a.cos())).abs() < tol,
+        "ΣaF"
+    );
+    assert!(
+        (sbf + w * h * (b.sin() + p.roll_rad * b.cos() * a.cos())).abs() < tol,
+        "ΣbF"
+    );
+}
+
+#[test]
+fn disputed_tip_figures_the_truck_still_stands_beyond_the_reference() {
+    // (set, vehicle, direction of the smaller tip, §9's figure)
+    let cases = [
+        ("pneumatic", Vehicle::fd20(), Direction::RightUp, 33.73),
+        ("solid", Vehicle::fd20(), Direction::RightUp, 33.89),
+        ("mixed", raised(), Direction::RightUp, 13.30),
+    ];
+    for (set, v, dir, reference) in cases {
+        let tires = TireSet::builtin(set).unwrap();
+        let support = Support::new(&v, &tires).unwrap();
+        // Independent of the envelope march: continuation in the tilt itself, then the
+        // standing check (>= 3 loaded wheels, none bottomed out, stable: Cholesky of the
+        // stiffness minus the pendulum).
+        let beyond = (reference + ANGLE_TOL_DEG).to_radians();
+        let pose = support
+            .pose(dir.tilt(beyond))
+            .unwrap_or_else(|e| panic!("{set}: no standing pose at {reference} + 0.05°: {e}"));
+        assert!(pose.loaded_wheels() >= 3);
+        assert_equations_hold(&v, &pose);
+        // Three wheels carry it: the one that lifted at the lift angle is off the platform,
+        // and the others are loaded.
+        assert_eq!(pose.loaded_wheels(), 3, "{set}: {:?}", pose.wheel_loads_n);
+        let e = support.envelope(dir).unwrap();
+        assert!(e.tip_rad > beyond);
+    }
+}
+
+#[test]
+fn the_envelope_ends_where_the_second_wheel_lifts_and_equations_hold_there() {
+    let tires = TireSet::builtin("pneumatic").unwrap();
+    for v in [Vehicle::fd20(), raised()] {
+        let s = Support::new(&v, &tires).unwrap();
+        for dir in [Direction::LeftUp, Direction::RightUp, Direction::FrontDown] {
+            let e = s.envelope(dir).unwrap();
+            assert!(e.lift_rad <= e.tip_rad);
+            assert!(e.lift_wheel.is_some());
+            let p = e.tip_pose;
+            assert_equations_hold(&v, &p);
+            // At the tip the third wheel's load has run out (within the event resolution).
+            let third_min = p
+                .wheel_loads_n
+                .iter()
+                .copied()
+                .filter(|&f| f > 0.0)
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                third_min < 1e-3 * s.weight_n,
+                "{dir:?}: {:?}",
+                p.wheel_loads_n
+            );
+            // Past the tip no standing pose exists.
+            let past = dir.tilt(e.tip_rad + 0.02f64.to_radians());
+            assert!(s.pose(past).is_err(), "{dir:?}");
+            // Just before the lift angle all four wheels carry load.
+            let before = s.pose(dir.tilt(e.lift_rad - 0.02f64.to_radians())).unwrap();
+            assert_eq!(before.loaded_wheels(), 4);
+            assert_equations_hold(&v, &before);
+        }
+    }
+}
+
+fn linear(k_n_per_cm: f64) -> TireSet {
+    let mut t = TireSet::builtin("pneumatic").unwrap();
+    t.name = format!("lin {k_n_per_cm}");
+    t.front.law = LoadLaw::linear_n_per_cm(k_n_per_cm);
+    t.rear.law = LoadLaw::linear_n_per_cm(k_n_per_cm);
+    t
+}
+
+fn raised_angles(k_n_per_cm: f64) -> (f64, f64) {
+    let s = statics::stability(&Vehicle::fd20(), &linear(k_n_per_cm), 2000.0, 3.0).unwrap();
+    let r = s.case("laden-raised").unwrap();
+    (r.lateral_tip_deg, r.forward_tip_deg.unwrap())
+}
+
+#[test]
+fn linear_laws_match_conv_9() {
+    for (k, lateral, forward) in [
+        (3000.0, 5.24, 3.31),
+        (6000.0, 10.65, 5.08),
+        (100_000.0, 14.95, 6.58),
+    ] {
+        let (l, f) = raised_angles(k);
+        close_deg(&format!("lin {k} raised lateral tip"), l, lateral);
+        close_deg(&format!("lin {k} raised forward tip"), f, forward);
+    }
+}
+
+#[test]
+fn at_1500_n_per_cm_the_raised_load_has_no_equilibrium_and_the_error_is_clean() {
+    let err = statics::stability(&Vehicle::fd20(), &linear(1500.0), 2000.0, 3.0).unwrap_err();
+    assert_eq!(err.exit_code(), 2);
+    let msg = err.to_string();
+    assert!(msg.starts_with("no static equilibrium"), "{msg}");
+    // No tire bottoms out: the truck carries its weight but falls over (conv §9 says "the tire
+    // bottoms out"; the front deflection is 17 cm of a 34 cm radius).
+    assert!(msg.contains("falls over"), "{msg}");
+    // In travel the same truck stands, 16.8 cm deep on its front tires.
+    let travel = Vehicle::fd20().with_payload(Some(Payload::travel(2000.0)));
+    let p = Support::new(&travel, &linear(1500.0))
+        .unwrap()
+        .level()
+        .unwrap();
+    assert!(p.deflections_m[0] > 0.15 && p.deflections_m[0] < 0.34);
+    // A law that really cannot carry the load: the tire bottoms out.
+    let err = statics::stability(&Vehicle::fd20(), &linear(200.0), 0.0, 3.0).unwrap_err();
+    assert!(err.to_string().contains("bottoms out"), "{err}");
+    assert_eq!(err.exit_code(), 2);
+}
+
+/// The rigid-body tip angle (rad), closed form: the CoG's distance to the support line it
+/// crosses, along the tilt's direction, over its height (atan). Lateral: the line through the
+/// two wheels on one side, at the CoG's station; forward: the front axle.
+fn rigid_tip_rad(v: &Vehicle) -> (f64, f64) {
+    let body = v.combined();
+    let h = body.cog_height_m.unwrap();
+    let x = body.cog_behind_front_axle_m / body.wheelbase_m;
+    let y = body.cog_left_of_centre_m;
+    let side = |front_half: f64, rear_half: f64| front_half + x * (rear_half - front_half);
+    let left = side(0.5 * body.front_track_m, 0.5 * body.rear_track_m) - y;
+    let right = side(0.5 * body.front_track_m, 0.5 * body.rear_track_m) + y;
+    (
+        (left.min(right) / h).atan(),
+        (body.cog_behind_front_axle_m / h).atan(),
+    )
+}
+
+#[test]
+fn stiff_tires_approach_the_rigid_body_tip_from_below_monotonically() {
+    let (rigid_lat, rigid_fwd) = rigid_tip_rad(&raised());
+    let (rigid_lat, rigid_fwd) = (rigid_lat.to_degrees(), rigid_fwd.to_degrees());
+    // 15.197° and 6.675° for the laden-raised FD20.
+    assert!((rigid_lat - 15.197).abs() < 0.001 && (rigid_fwd - 6.675).abs() < 0.001);
+    let mut prev = (0.0, 0.0);
+    for k in [3000.0, 6000.0, 20_000.0, 100_000.0, 1e6, 1e7, 1e8] {
+        let (l, f) = raised_angles(k);
+        assert!(l > prev.0 && f > prev.1, "not monotone at {k} N/cm");
+        assert!(
+            l < rigid_lat && f < rigid_fwd,
+            "above the rigid limit at {k} N/cm"
+        );
+        prev = (l, f);
+    }
+    // The deficit is the lean on the tires, O(1/k): at 1e8 N/cm it is below 0.001°.
+    assert!(
+        rigid_lat - prev.0 < 1e-3 && rigid_fwd - prev.1 < 1e-3,
+        "{prev:?}"
+    );
+    // And ten times stiffer tires lean about ten times less.
+    let (l6, _) = raised_angles(1e6);
+    let (l7, _) = raised_angles(1e7);
+    let ratio = (rigid_lat - l6) / (rigid_lat - l7);
+    assert!((8.0..12.0).contains(&ratio), "{ratio}");
+}
+
+#[test]
+fn stability_table_json_has_the_issue_fields() {
+    let s = table("mixed");
+    let v: serde_json::Value = serde_json::to_value(&s).unwrap();
+    assert_eq!(v["tire"], "mixed");
+    let cases = v["cases"].as_array().unwrap();
+    let names: Vec<&str> = cases.iter().map(|c| c["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["unladen", "laden-travel", "laden-raised"]);
+    let mut keys: Vec<&str> = cases[2]
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(|k| k.as_str())
+        .collect();
+    keys.sort_unstable();
+    assert_eq!(
+        keys,
+        [
+            "forward_tip_deg",
+            "lateral_lift_deg",
+            "lateral_tip_deg",
+            "loads_n",
+            "name"
+        ]
+    );
+    // Unladen: no forward figure.
+    assert!(cases[0].get("forward_tip_deg").is_none());
+    assert_eq!(cases[0]["loads_n"].as_array().unwrap().len(), 4);
+}
+
+#[test]
+fn zero_payload_gives_the_unladen_case_only_and_bad_values_are_named() {
+    let tires = TireSet::builtin("pneumatic").unwrap();
+    let s = statics::stability(&Vehicle::fd20(), &tires, 0.0, 3.0).unwrap();
+    assert_eq!(s.cases.len(), 1);
+    for (kg, lift, field) in [
+        (f64::NAN, 3.0, "payload_kg"),
+        (-1.0, 3.0, "payload_kg"),
+        (1e6, 3.0, "payload_kg"),
+        (2000.0, -0.5, "lift_m"),
+        (2000.0, f64::INFINITY, "lift_m"),
+    ] {
+        let e = statics::stability(&Vehicle::fd20(), &tires, kg, lift).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.to_string().starts_with(field), "{e}");
+    }
+    // A vehicle without a CoG height has no stability figures.
+    let mut v = Vehicle::fd20();
+    v.cog_height_m = None;
+    let e = statics::stability(&v, &tires, 0.0, 3.0).unwrap_err();
+    assert!(e.to_string().contains("cog_height_m"), "{e}");
+}
+
+#[test]
+fn the_vehicle_payload_lends_its_geometry() {
+    // A load carried 0.2 m right of the centre line: the truck tips onto its right wheels
+    // (left side up) earlier than with a centred load; the file's mass is replaced.
+    let tires = TireSet::builtin("pneumatic").unwrap();
+    let centred = statics::stability(&Vehicle::fd20(), &tires, 2000.0, 3.0).unwrap();
+    let mut p = Payload::travel(1.0);
+    p.left_of_centre_m = -0.2;
+    let v = Vehicle::fd20().with_payload(Some(p));
+    let off = statics::stability(&v, &tires, 2000.0, 3.0).unwrap();
+    let tip = |s: &Stability| s.case("laden-raised").unwrap().lateral_tip_deg;
+    assert!(
+        tip(&off) < tip(&centred) - 1.0,
+        "{} vs {}",
+        tip(&off),
+        tip(&centred)
+    );
 }

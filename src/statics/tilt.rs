@@ -422,9 +422,34 @@ impl Support {
         Ok(p)
     }
 
-    /// Diagnose a failed level solve: what each axle's law can carry before its tire bottoms
-    /// out, against its share of the weight.
+    /// Diagnose a failed level solve. Without the pendulum term (a CoG on the platform) the
+    /// problem is the vibration model's level statics [conv §1]: if that has a pose, the tires
+    /// carry the weight and it is the CoG height that throws the truck over; if not, the laws
+    /// cannot carry the weight before a tire bottoms out.
     fn why_no_level(&self, start: &Vector3<f64>) -> SimError {
+        let low = Support {
+            cog_height_m: 0.0,
+            ..self.clone()
+        };
+        let tilt = Tilt::default();
+        let grounded = low
+            .newton_at_tilt(tilt, *start)
+            .map(|q| low.pose_at(&q, tilt))
+            .filter(|p| p.loaded_wheels() == 4 && low.bottomed(p).is_none());
+        if let Some(p) = grounded {
+            let d = p
+                .deflections_m
+                .map(|d| format!("{:.1}", d * 100.0))
+                .join(" / ");
+            return SimError::NoEquilibrium {
+                reason: format!(
+                    "the truck falls over on the level platform: its tires carry the weight {:.0} N \
+                     (deflections FL/FR/RL/RR {d} cm without the lean) but are too soft to hold \
+                     the CoG {:.3} m high once it leans on them",
+                    self.weight_n, self.cog_height_m
+                ),
+            };
+        }
         let mut parts = vec![];
         for i in [0usize, 2] {
             let wh = &self.wheels[i];
@@ -439,20 +464,16 @@ impl Support {
                 }
             }
             let axle = if wh.wheel.is_front() { "front" } else { "rear" };
-            let d0 = -(start[0] + wh.a_m * start[1] + wh.b_m * start[2]);
             parts.push(format!(
-                "{axle} tire carries at most {fmax:.0} N (at {:.1} cm) before it bottoms out at \
-                 {:.0} cm (linear estimate of its deflection {:.1} cm)",
+                "{axle} tire carries at most {fmax:.0} N (at {:.1} cm) before it bottoms out at {:.0} cm",
                 zmax * 100.0,
                 wh.radius_m * 100.0,
-                d0 * 100.0
             ));
         }
         SimError::NoEquilibrium {
             reason: format!(
-                "no level tilt-table pose carries the weight {:.0} N with the CoG {:.3} m high; {}",
+                "no level tilt-table pose carries the weight {:.0} N: {}",
                 self.weight_n,
-                self.cog_height_m,
                 parts.join("; ")
             ),
         }
