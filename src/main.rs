@@ -39,6 +39,9 @@ enum Cmd {
     Sweep(SweepArgs),
     /// Static equilibrium and the heave / pitch / roll modes of the linearised truck.
     Modes(ModesArgs),
+    /// Tilt-table stability [conv §9]: wheel loads, lateral lift / tip and forward tip angles,
+    /// unladen and with a payload in travel and raised.
+    Stability(StabilityArgs),
     /// Run a study file (a base configuration and variants) and write its report.
     Study(StudyArgs),
     /// Find where a measurement set and the model disagree, name the missing effect, add it.
@@ -98,6 +101,15 @@ struct TruckArgs {
         allow_negative_numbers = true
     )]
     damping_rear: Option<f64>,
+    /// Payload on the forks (kg; the FD20's rated load is 2000), carried in travel [conv §9]:
+    /// a 1 m cube 0.95 m ahead of the front axle, or the vehicle file's [payload]. Default: the
+    /// vehicle file's payload, else none.
+    #[arg(long, value_name = "KG", allow_negative_numbers = true)]
+    payload_kg: Option<f64>,
+    /// Static only: vibration runs carry the load in travel [conv §9], so this is rejected
+    /// here; use `tirelab stability --lift-m`.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    lift_m: Option<f64>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -251,6 +263,29 @@ struct StudyArgs {
 }
 
 #[derive(Args)]
+struct StabilityArgs {
+    /// Tire set: pneumatic, solid, mixed or a tire-set TOML file.
+    #[arg(long, default_value = "pneumatic")]
+    tire: String,
+    /// Vehicle: `fd20` (built-in) or a vehicle TOML file (its [payload], if any, gives the
+    /// load's geometry and default mass).
+    #[arg(long, default_value = "fd20")]
+    vehicle: String,
+    /// A model file (a truck with model extensions); it replaces --tire and --vehicle.
+    #[arg(long, value_name = "FILE")]
+    model: Option<PathBuf>,
+    /// Payload (kg; rated 2000). 0: the unladen case only. Default: the vehicle file's
+    /// payload, else 0.
+    #[arg(long, value_name = "KG", allow_negative_numbers = true)]
+    payload_kg: Option<f64>,
+    /// Fork lift height of the raised case (m); the load's CoG is 0.5 m above it [conv §9].
+    #[arg(long, value_name = "M", default_value_t = tirelab::statics::DEFAULT_LIFT_M, allow_negative_numbers = true)]
+    lift_m: f64,
+    #[command(flatten)]
+    out: OutArgs,
+}
+
+#[derive(Args)]
 struct ModesArgs {
     /// Tire set: pneumatic, solid, mixed or a tire-set TOML file.
     #[arg(long, default_value = "pneumatic")]
@@ -303,6 +338,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             Ok(())
         }
         Cmd::Modes(a) => modes(a),
+        Cmd::Stability(a) => stability(a),
         Cmd::Study(a) => study(a),
         Cmd::Discrepancy(a) => discrepancy(a),
         Cmd::Synth(a) => synth(a),
@@ -312,7 +348,7 @@ fn run(cli: Cli) -> Result<(), Error> {
 }
 
 fn build_truck(tire: &str, t: &TruckArgs) -> Result<Truck, Error> {
-    let (vehicle, mut set, effects) = match &t.model {
+    let (mut vehicle, mut set, effects) = match &t.model {
         Some(p) => {
             let m = tirelab::discrepancy::model_file::load(p)?;
             (m.vehicle, m.tires, m.effects)
@@ -335,6 +371,22 @@ fn build_truck(tire: &str, t: &TruckArgs) -> Result<Truck, Error> {
     }
     if let Some(c) = rear {
         set.rear.damping_n_s_per_m = c;
+    }
+    if let Some(h) = t.lift_m {
+        return Err(InputError::new(
+            "--lift-m",
+            h,
+            "vibration runs carry the load in travel only [conv §9]; a raised load is a \
+             tilt-table case: use `tirelab stability --lift-m`",
+        )
+        .in_source("command line")
+        .into());
+    }
+    if let Some(kg) = t.payload_kg {
+        let kg = tirelab::statics::check_payload_kg("--payload-kg", kg)
+            .map_err(|e| e.in_source("command line"))?;
+        let p = tirelab::statics::payload_of(&vehicle, kg);
+        vehicle = vehicle.with_payload(p);
     }
     Ok(Truck::new(vehicle, set)
         .map_err(|e| e.in_source(&t.vehicle))?
@@ -567,6 +619,32 @@ fn study(a: StudyArgs) -> Result<(), Error> {
     Ok(())
 }
 
+fn stability(a: StabilityArgs) -> Result<(), Error> {
+    use tirelab::statics;
+    let (vehicle, tires) = match &a.model {
+        Some(p) => {
+            let m = tirelab::discrepancy::model_file::load(p)?;
+            let tires = statics::static_tires(&m.tires, &m.effects)
+                .map_err(|e| e.in_source(p.display().to_string()))?;
+            (m.vehicle, tires)
+        }
+        None => (Vehicle::load(&a.vehicle)?, TireSet::load(&a.tire)?),
+    };
+    let cl = |e: InputError| e.in_source("command line");
+    let kg = match a.payload_kg {
+        Some(kg) => statics::check_payload_kg("--payload-kg", kg).map_err(cl)?,
+        None => vehicle.payload.map_or(0.0, |p| p.mass_kg),
+    };
+    let lift = statics::check_lift_m("--lift-m", a.lift_m).map_err(cl)?;
+    let s = statics::stability(&vehicle, &tires, kg, lift)?;
+    let text = match a.out.format {
+        Format::Table => s.to_table(),
+        Format::Csv => s.to_csv(),
+        Format::Json => output::json(&s),
+    };
+    emit(&text, a.out.out.as_ref())
+}
+
 fn modes(a: ModesArgs) -> Result<(), Error> {
     let truck = build_truck(&a.tire, &a.truck)?;
     let m = truck.modes()?;
@@ -604,6 +682,12 @@ fn simulate(a: SimulateArgs) -> Result<(), Error> {
     })
     .and_then(|(r, n)| r.map(|v| (v, n)))?;
     let wall = t0.elapsed().as_secs_f64();
+    for w in truck
+        .tires
+        .stiffness_warnings(&run.criteria.max_deflection_m)
+    {
+        eprintln!("warning: {} km/h: {w}", speed);
+    }
     let report = SimulateReport {
         tire: truck.tires.name.clone(),
         criteria: run.criteria.clone(),
@@ -724,6 +808,9 @@ fn sweep(a: SweepArgs) -> Result<(), Error> {
         })?;
         let (sweep, en) = res?;
         let wall = t0.elapsed().as_secs_f64();
+        for w in truck.tires.stiffness_warnings(&sweep.max_deflection_m()) {
+            eprintln!("warning: {}: {w}", sweep.tire);
+        }
         reports.push(SweepReport {
             damping_n_s_per_m: [
                 truck.tires.front.damping_n_s_per_m,

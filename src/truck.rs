@@ -324,6 +324,19 @@ impl SweepResult {
     }
 }
 
+impl SweepResult {
+    /// The largest ground deflection each wheel (FL, FR, RL, RR) reached over the sweep (m).
+    pub fn max_deflection_m(&self) -> [f64; 4] {
+        let mut m = self.equilibrium.deflections_m;
+        for r in &self.runs {
+            for i in 0..4 {
+                m[i] = m[i].max(r.max_deflection_m[i]);
+            }
+        }
+        m
+    }
+}
+
 /// Mean γRMS, highest γRMS and the speed where it occurs (the "critical speed" [R §III-3]) of
 /// a sweep; the first speed wins a tie. Empty input gives (0, 0, 0).
 pub fn summarise(speeds_kmh: &[f64], gamma_rms_ms2: &[f64]) -> (f64, f64, f64) {

@@ -94,6 +94,63 @@ impl Stability {
     pub fn case(&self, name: &str) -> Option<&StabilityCase> {
         self.cases.iter().find(|c| c.name == name)
     }
+
+    /// A fixed-width table: one row per case, loads in N, angles in degrees.
+    pub fn to_table(&self) -> String {
+        use std::fmt::Write;
+        let mut s = format!(
+            "{}: tilt-table stability [conv §9] (loads at zero tilt; lateral = the smaller of left-up and right-up; forward = front down)\n",
+            self.tire
+        );
+        let _ = writeln!(
+            s,
+            "{:<14} {:>8} {:>8} {:>8} {:>8}  {:>9} {:>9} {:>9}",
+            "case", "FL N", "FR N", "RL N", "RR N", "lift °", "tip °", "fwd tip °"
+        );
+        for c in &self.cases {
+            let fwd = c
+                .forward_tip_deg
+                .map_or_else(|| "-".to_string(), |f| format!("{f:.2}"));
+            let _ = writeln!(
+                s,
+                "{:<14} {:>8.0} {:>8.0} {:>8.0} {:>8.0}  {:>9.2} {:>9.2} {:>9}",
+                c.name,
+                c.loads_n[0],
+                c.loads_n[1],
+                c.loads_n[2],
+                c.loads_n[3],
+                c.lateral_lift_deg,
+                c.lateral_tip_deg,
+                fwd
+            );
+        }
+        s
+    }
+
+    /// CSV: one row per case; an empty `forward_tip_deg` for the unladen case.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from(
+            "tire,case,load_fl_n,load_fr_n,load_rl_n,load_rr_n,lateral_lift_deg,lateral_tip_deg,forward_tip_deg\n",
+        );
+        for c in &self.cases {
+            let fwd = c
+                .forward_tip_deg
+                .map_or_else(String::new, |f| format!("{f:.4}"));
+            s += &format!(
+                "{},{},{:.1},{:.1},{:.1},{:.1},{:.4},{:.4},{}\n",
+                self.tire,
+                c.name,
+                c.loads_n[0],
+                c.loads_n[1],
+                c.loads_n[2],
+                c.loads_n[3],
+                c.lateral_lift_deg,
+                c.lateral_tip_deg,
+                fwd
+            );
+        }
+        s
+    }
 }
 
 /// Lateral lift and tip angles (rad): the smaller of left-up and right-up [conv §9].

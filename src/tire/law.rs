@@ -91,6 +91,38 @@ impl LoadLaw {
         None
     }
 
+    /// The smallest deflection (m) in `[0, up_to_m]` where the tangent stiffness
+    /// `k(z) = c1 + 2 c2 z + 3 c3 z²` is zero or below (the law stops carrying more load: in
+    /// rubber, a buckling structure), or `None`. Exact: the first root of the quadratic.
+    pub fn first_nonpositive_stiffness_m(&self, up_to_m: f64) -> Option<f64> {
+        let (c1, c2, c3) = (self.c1_n_per_m, self.c2_n_per_m2, self.c3_n_per_m3);
+        if c1 <= 0.0 {
+            return Some(0.0);
+        }
+        // k(0) = c1 > 0: the first zero of k is its smallest positive root.
+        let root = if c3 == 0.0 {
+            (c2 < 0.0).then(|| -c1 / (2.0 * c2))
+        } else {
+            let disc = 4.0 * c2 * c2 - 12.0 * c3 * c1;
+            if disc < 0.0 {
+                None
+            } else {
+                let sq = disc.sqrt();
+                // The roots of A z² + B z + C (A = 3 c3, B = 2 c2, C = c1) without cancellation:
+                // q = −(B + sign(B) √disc) / 2, roots q / A and C / q.
+                let sign = if c2 >= 0.0 { 1.0 } else { -1.0 };
+                let q = -0.5 * (2.0 * c2 + sign * sq);
+                let r1 = q / (3.0 * c3);
+                let r2 = if q != 0.0 { c1 / q } else { f64::NAN };
+                [r1, r2]
+                    .into_iter()
+                    .filter(|r| r.is_finite() && *r > 0.0)
+                    .reduce(f64::min)
+            }
+        };
+        root.filter(|&z| z <= up_to_m)
+    }
+
     /// Validate: finite coefficients and a positive initial stiffness.
     pub fn validate(&self) -> Result<(), InputError> {
         let [c1, c2, c3] = self.cm_coefficients();
@@ -208,6 +240,38 @@ mod tests {
         assert!((law.force_n(0.01) - 6726.0).abs() < 1e-9);
         // k(1 cm) = 5788 + 2*1024 - 3*86 N/cm
         assert!((law.stiffness_n_per_m(0.01) - 7578.0e2).abs() < 1e-6);
+    }
+
+    #[test]
+    fn first_nonpositive_stiffness_is_the_first_root_of_k() {
+        // The report's q1 = 9454 z − 1570 z²: k = 0 at 9454 / 3140 = 3.011 cm.
+        let q1 = LoadLaw::from_cm(9454.0, -1570.0, 0.0);
+        let z = q1.first_nonpositive_stiffness_m(0.05).unwrap();
+        assert!((z - 9454.0 / 3140.0 * 1e-2).abs() < 1e-12, "{z}");
+        assert!(q1.stiffness_n_per_m(z).abs() < 1e-6);
+        assert!(q1.first_nonpositive_stiffness_m(0.03).is_none());
+        // Hardening and the built-in pneumatic front law: none in the working range.
+        assert!(LoadLaw::from_cm(5719.0, 474.0, 0.0)
+            .first_nonpositive_stiffness_m(1.0)
+            .is_none());
+        let g1 = LoadLaw::from_cm(5788.0, 1024.0, -86.0);
+        let z = g1.first_nonpositive_stiffness_m(1.0).unwrap();
+        assert!(
+            z > 0.05 && g1.stiffness_n_per_m(z).abs() < 1e-3 * g1.c1_n_per_m,
+            "{z}"
+        );
+        // Cubic with both roots positive (c2 < 0, c3 > 0): the smaller one, checked on a grid.
+        let law = LoadLaw::from_cm(3000.0, -2000.0, 400.0);
+        let z = law.first_nonpositive_stiffness_m(1.0).unwrap();
+        let grid = (0..100_000)
+            .map(|i| i as f64 * 1e-7)
+            .find(|&z| law.stiffness_n_per_m(z) <= 0.0)
+            .unwrap();
+        assert!((z - grid).abs() < 2e-7, "{z} vs {grid}");
+        // Discriminant < 0: k stays positive.
+        assert!(LoadLaw::from_cm(3000.0, -100.0, 400.0)
+            .first_nonpositive_stiffness_m(1.0)
+            .is_none());
     }
 
     #[test]

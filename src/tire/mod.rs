@@ -209,6 +209,61 @@ impl TireSet {
     }
 }
 
+/// A law whose tangent stiffness reaches zero or below inside the deflection a run reached
+/// [issue: the operating envelope]: past that point the tire stops carrying more load.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StiffnessWarning {
+    /// FL, FR, RL or RR.
+    pub wheel: &'static str,
+    pub tire: String,
+    /// Deflection where the tangent stiffness reaches zero (m).
+    pub zero_stiffness_m: f64,
+    /// Largest ground deflection R − z the run reached at that wheel (m).
+    pub reached_m: f64,
+}
+
+impl std::fmt::Display for StiffnessWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "wheel {} (tire {}): the load/deflection law's tangent stiffness reaches zero at \
+             {:.2} cm, inside the {:.2} cm deflection the run reached (past it the tire gives way: \
+             more deflection carries less load)",
+            self.wheel,
+            self.tire,
+            self.zero_stiffness_m * 100.0,
+            self.reached_m * 100.0
+        )
+    }
+}
+
+impl TireSet {
+    /// The wheels whose law's tangent stiffness reaches zero or below within the largest
+    /// deflection each reached (`max_deflection_m`, FL, FR, RL, RR: the ground deflection
+    /// R − z of a run or a sweep, the report's "wheel deflection" [R §V-1-3-1]).
+    pub fn stiffness_warnings(&self, max_deflection_m: &[f64; 4]) -> Vec<StiffnessWarning> {
+        crate::vehicle::Wheel::ALL
+            .iter()
+            .enumerate()
+            .filter_map(|(i, w)| {
+                let t = if w.is_front() {
+                    &self.front
+                } else {
+                    &self.rear
+                };
+                let reached = max_deflection_m[i];
+                let z = t.law.first_nonpositive_stiffness_m(reached)?;
+                Some(StiffnessWarning {
+                    wheel: w.label(),
+                    tire: t.name.clone(),
+                    zero_stiffness_m: z,
+                    reached_m: reached,
+                })
+            })
+            .collect()
+    }
+}
+
 /// Serde form of one tire.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]

@@ -1,0 +1,285 @@
+//! The operating envelope on the command line: `tirelab stability`, `--payload-kg` / `--lift-m`
+//! on the vibration commands, a vehicle file's `[payload]`, and the zero-stiffness warning.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn tirelab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tirelab"))
+        .args(args)
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .expect("runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn json(o: &Output) -> serde_json::Value {
+    assert!(o.status.success(), "{}", stderr(o));
+    serde_json::from_slice(&o.stdout).expect("JSON on stdout")
+}
+
+/// A clean failure: exit 2, one line naming every needle, no panic.
+fn fails(o: &Output, needles: &[&str]) {
+    let e = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "stderr: {e}");
+    assert!(!e.contains("panicked"), "panic: {e}");
+    assert_eq!(e.trim_end().lines().count(), 1, "one line expected: {e}");
+    assert!(e.starts_with("error:"), "{e}");
+    for n in needles {
+        assert!(e.contains(n), "missing {n:?} in: {e}");
+    }
+}
+
+fn close(got: f64, want: f64, rel: f64) -> bool {
+    (got - want).abs() <= rel * want.abs()
+}
+
+/// The FD20 with the rated load in travel as a vehicle file's `[payload]`.
+fn laden_vehicle_file(dir: &Path) -> PathBuf {
+    let fd20 = String::from_utf8(tirelab(&["vehicle", "show"]).stdout).unwrap();
+    let path = dir.join("laden.toml");
+    std::fs::write(&path, format!("{fd20}\n[payload]\nmass_kg = 2000.0\n")).unwrap();
+    path
+}
+
+/// The pneumatic set with the report's q1 law, 9454 z − 1570 z² (k = 0 at 3.01 cm), on both
+/// axles.
+fn q1_tire_file(dir: &Path) -> PathBuf {
+    let set = String::from_utf8(tirelab(&["tire", "show", "pneumatic"]).stdout).unwrap();
+    let mut out = String::new();
+    for line in set.lines() {
+        let line = if line.starts_with("c1_n_per_cm") {
+            "c1_n_per_cm = 9454.0"
+        } else if line.starts_with("c2_n_per_cm2") {
+            "c2_n_per_cm2 = -1570.0"
+        } else if line.starts_with("c3_n_per_cm3") {
+            "c3_n_per_cm3 = 0.0"
+        } else if line == "name = \"pneumatic\"" {
+            "name = \"q1\""
+        } else {
+            line
+        };
+        out += line;
+        out.push('\n');
+    }
+    assert_eq!(out.matches("9454").count(), 2);
+    let path = dir.join("q1.toml");
+    std::fs::write(&path, out).unwrap();
+    path
+}
+
+#[test]
+fn stability_json_reproduces_conv_9_for_the_pneumatic_truck() {
+    let v = json(&tirelab(&[
+        "stability",
+        "--tire",
+        "pneumatic",
+        "--payload-kg",
+        "2000",
+        "--lift-m",
+        "3.0",
+        "--format",
+        "json",
+    ]));
+    assert_eq!(v["tire"], "pneumatic");
+    let cases = v["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 3);
+    let raised = &cases[2];
+    assert_eq!(raised["name"], "laden-raised");
+    let f = |k: &str| raised[k].as_f64().unwrap();
+    assert!((f("lateral_lift_deg") - 3.09).abs() < 0.05);
+    assert!((f("lateral_tip_deg") - 12.19).abs() < 0.05);
+    assert!((f("forward_tip_deg") - 5.53).abs() < 0.05);
+    let loads: Vec<f64> = raised["loads_n"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    for (g, w) in loads.iter().zip([24641.0, 23035.0, 3250.0, 2244.0]) {
+        assert!(close(*g, w, 0.005), "{loads:?}");
+    }
+    // Default: no payload, the unladen case only; table and CSV print the same figures.
+    let v = json(&tirelab(&["stability", "--format", "json"]));
+    assert_eq!(v["cases"].as_array().unwrap().len(), 1);
+    assert!(v["cases"][0].get("forward_tip_deg").is_none());
+    let t = tirelab(&["stability", "--tire", "solid", "--payload-kg", "2000"]);
+    let text = String::from_utf8_lossy(&t.stdout);
+    assert!(t.status.success() && text.contains("laden-raised") && text.contains("13.78"));
+    let c = tirelab(&[
+        "stability",
+        "--tire",
+        "mixed",
+        "--format",
+        "csv",
+        "--payload-kg",
+        "2000",
+    ]);
+    let csv = String::from_utf8_lossy(&c.stdout);
+    assert_eq!(csv.lines().count(), 4, "{csv}");
+    assert!(csv
+        .lines()
+        .nth(3)
+        .unwrap()
+        .starts_with("mixed,laden-raised,"));
+}
+
+#[test]
+fn payload_and_lift_flags_are_validated() {
+    for bad in ["-1", "nan", "inf", "20000"] {
+        fails(
+            &tirelab(&["stability", "--payload-kg", bad]),
+            &["--payload-kg", "payload must be in [0, 10000] kg"],
+        );
+        fails(
+            &tirelab(&["sweep", "--tire", "pneumatic", "--payload-kg", bad]),
+            &["--payload-kg"],
+        );
+    }
+    for bad in ["-0.5", "nan", "11"] {
+        fails(
+            &tirelab(&["stability", "--payload-kg", "2000", "--lift-m", bad]),
+            &["--lift-m", "lift height must be in [0, 10] m"],
+        );
+    }
+    // Vibration runs carry the load in travel only [conv §9]: --lift-m is a static flag.
+    for cmd in [
+        vec!["sweep", "--tire", "pneumatic"],
+        vec!["simulate"],
+        vec!["modes"],
+    ] {
+        let mut args = cmd.clone();
+        args.extend(["--payload-kg", "2000", "--lift-m", "3"]);
+        fails(
+            &tirelab(&args),
+            &["--lift-m = 3", "travel only", "tirelab stability --lift-m"],
+        );
+    }
+}
+
+#[test]
+fn a_vehicle_file_payload_gives_the_laden_loads() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = laden_vehicle_file(dir.path());
+    let p = path.to_str().unwrap();
+    // The vibration model's laden static loads [conv §9 table, §1 statics].
+    let m = json(&tirelab(&["modes", "--vehicle", p, "--format", "json"]));
+    let loads = m["modal"]["equilibrium"]["wheel_loads_n"]
+        .as_array()
+        .unwrap();
+    for (g, w) in loads.iter().zip([24134.0, 22737.0, 3592.0, 2706.0]) {
+        assert!(close(g.as_f64().unwrap(), w, 0.005), "{loads:?}");
+    }
+    // The same loads from the built-in truck with --payload-kg.
+    let m2 = json(&tirelab(&[
+        "modes",
+        "--payload-kg",
+        "2000",
+        "--format",
+        "json",
+    ]));
+    assert_eq!(m["modal"]["equilibrium"], m2["modal"]["equilibrium"]);
+    // --payload-kg 0 unloads the file's truck.
+    let m0 = json(&tirelab(&[
+        "modes",
+        "--vehicle",
+        p,
+        "--payload-kg",
+        "0",
+        "--format",
+        "json",
+    ]));
+    let fl = m0["modal"]["equilibrium"]["wheel_loads_n"][0]
+        .as_f64()
+        .unwrap();
+    assert!(close(fl, 8673.0, 0.005), "{fl}");
+    // stability takes the file's payload as its default mass.
+    let s = json(&tirelab(&["stability", "--vehicle", p, "--format", "json"]));
+    let travel = &s["cases"][1];
+    assert_eq!(travel["name"], "laden-travel");
+    assert!(close(
+        travel["loads_n"][0].as_f64().unwrap(),
+        24314.0,
+        0.005
+    ));
+}
+
+#[test]
+fn laden_sweep_json_keeps_the_sweep_fields() {
+    let o = tirelab(&[
+        "sweep",
+        "--tire",
+        "pneumatic",
+        "--payload-kg",
+        "2000",
+        "--speeds",
+        "13",
+        "--format",
+        "json",
+    ]);
+    let v = json(&o);
+    let r = if v.is_array() { &v[0] } else { &v };
+    for key in [
+        "tire",
+        "speeds_kmh",
+        "gamma_rms_ms2",
+        "mean_gamma_rms_ms2",
+        "max_gamma_rms_ms2",
+        "critical_speed_kmh",
+        "equilibrium",
+        "runs",
+    ] {
+        assert!(r.get(key).is_some(), "missing {key}");
+    }
+    // Laden: the front wheels carry the load [conv §9]; laden max 3.143 m/s² at 13 km/h.
+    let fl = r["equilibrium"]["wheel_loads_n"][0].as_f64().unwrap();
+    assert!(close(fl, 24134.0, 0.005), "{fl}");
+    let g = r["gamma_rms_ms2"][0].as_f64().unwrap();
+    assert!(close(g, 3.143, 0.03), "{g}");
+}
+
+#[test]
+fn zero_stiffness_inside_the_reached_deflection_warns() {
+    let dir = tempfile::tempdir().unwrap();
+    let q1 = q1_tire_file(dir.path());
+    let q1 = q1.to_str().unwrap();
+    // At 6 km/h the rear tires of q1 reach 3.3 cm, past the 3.01 cm where k = 0.
+    let o = tirelab(&["simulate", "--tire", q1, "--speed", "6", "--format", "json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("warning: 6 km/h: wheel RL (tire G2)"), "{e}");
+    assert!(e.contains("reaches zero at 3.01 cm"), "{e}");
+    assert!(
+        !e.contains("wheel FL"),
+        "the front stays below 3.01 cm at 6 km/h: {e}"
+    );
+    serde_json::from_slice::<serde_json::Value>(&o.stdout).expect("stdout stays JSON");
+    // At 10 km/h no wheel gets there: no warning.
+    let o = tirelab(&["simulate", "--tire", q1, "--speed", "10"]);
+    assert!(
+        o.status.success() && !stderr(&o).contains("warning"),
+        "{}",
+        stderr(&o)
+    );
+    // A sweep warns once per wheel, naming the set.
+    let o = tirelab(&[
+        "sweep", "--tire", q1, "--speeds", "2:15:1", "--format", "csv",
+    ]);
+    let e = stderr(&o);
+    assert!(o.status.success(), "{e}");
+    assert!(
+        e.contains("warning: q1: wheel RL") && e.contains("warning: q1: wheel RR"),
+        "{e}"
+    );
+    assert_eq!(e.matches("warning").count(), 2, "{e}");
+    // The built-in sets never get there.
+    let o = tirelab(&["sweep", "--tire", "pneumatic", "--speeds", "6,8"]);
+    assert!(
+        o.status.success() && !stderr(&o).contains("warning"),
+        "{}",
+        stderr(&o)
+    );
+}
