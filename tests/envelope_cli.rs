@@ -283,3 +283,75 @@ fn zero_stiffness_inside_the_reached_deflection_warns() {
         stderr(&o)
     );
 }
+
+const LADEN_STUDY: &str = r#"
+schema_version = 1
+name = "laden"
+kind = "parametric"
+[base]
+tire = "pneumatic"
+speeds_kmh = [13]
+[[variants]]
+name = "unladen"
+[[variants]]
+name = "laden"
+payload_kg = 2000
+[[variants]]
+name = "solid laden"
+tire = "solid"
+payload_kg = 2000
+"#;
+
+#[test]
+fn study_variants_can_carry_a_payload() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = tirelab::study::Study::from_toml(LADEN_STUDY, dir.path()).unwrap();
+    let loads = |i: usize| {
+        study.configurations[i]
+            .truck
+            .equilibrium()
+            .unwrap()
+            .wheel_loads_n
+    };
+    assert!(close(loads(0)[0], 8673.0, 0.005), "{:?}", loads(0));
+    for (g, w) in loads(1).iter().zip([24134.0, 22737.0, 3592.0, 2706.0]) {
+        assert!(close(*g, w, 0.005), "{:?}", loads(1));
+    }
+    for (g, w) in loads(2).iter().zip([24302.0, 22570.0, 3421.0, 2878.0]) {
+        assert!(close(*g, w, 0.005), "{:?}", loads(2));
+    }
+    // The whole study runs, and the laden variant's γRMS at 13 km/h is conv §9's 3.143.
+    let res = tirelab::study::run::run(&study, &Default::default()).unwrap();
+    let laden = &res.configurations[1];
+    assert!(
+        close(laden.gamma_rms_ms2[0], 3.143, 0.03),
+        "{:?}",
+        laden.gamma_rms_ms2
+    );
+    assert_eq!(
+        (res.configurations[0].payload_kg, laden.payload_kg),
+        (0.0, 2000.0)
+    );
+    // A base payload applies to every variant unless a variant overrides it (0 unloads).
+    let text = LADEN_STUDY
+        .replace("speeds_kmh = [13]", "speeds_kmh = [13]\npayload_kg = 2000")
+        .replace("name = \"unladen\"", "name = \"unladen\"\npayload_kg = 0");
+    let s = tirelab::study::Study::from_toml(&text, dir.path()).unwrap();
+    assert!(s.configurations[0].truck.vehicle.payload.is_none());
+    assert_eq!(
+        s.configurations[1].truck.vehicle.payload.unwrap().mass_kg,
+        2000.0
+    );
+    // Bad values name the variant's key.
+    for (bad, field) in [
+        ("payload_kg = -5", "variants[1].payload_kg = -5"),
+        ("payload_kg = nan", "variants[1].payload_kg = NaN"),
+        ("payload_kg = 1e9", "variants[1].payload_kg = 1000000000"),
+    ] {
+        let text = LADEN_STUDY.replacen("payload_kg = 2000", bad, 1);
+        let f = dir.path().join("bad.toml");
+        std::fs::write(&f, text).unwrap();
+        let o = tirelab(&["study", "--check", f.to_str().unwrap()]);
+        fails(&o, &[field, "payload must be in [0, 10000] kg"]);
+    }
+}

@@ -309,47 +309,48 @@ fn resolve_config(
             ));
         }
     }
-    let (vehicle_source, vehicle, tire_source, mut tires, effects) = if let Some((m, mf)) = &model {
-        let p = dir.join(m.as_str());
-        if !p.exists() {
-            return Err(InputError::new(
-                mf,
-                m.as_str(),
-                format!("no such file (looked for {})", p.display()),
-            ));
-        }
-        let t = crate::discrepancy::model_file::load(&p).map_err(|e| as_input(e, mf))?;
-        (
-            p.display().to_string(),
-            t.vehicle,
-            p.display().to_string(),
-            t.tires,
-            t.effects,
-        )
-    } else {
-        // Vehicle and tire set: the variant's, else the base's, else the FD20 on pneumatic tires.
-        let (vsrc, vfield) = match (&v.vehicle, &base.vehicle) {
-            (Some(x), _) => (x.as_str(), format!("{field}.vehicle")),
-            (None, Some(x)) => (x.as_str(), "base.vehicle".to_string()),
-            (None, None) => ("fd20", "base.vehicle".to_string()),
+    let (vehicle_source, mut vehicle, tire_source, mut tires, effects) =
+        if let Some((m, mf)) = &model {
+            let p = dir.join(m.as_str());
+            if !p.exists() {
+                return Err(InputError::new(
+                    mf,
+                    m.as_str(),
+                    format!("no such file (looked for {})", p.display()),
+                ));
+            }
+            let t = crate::discrepancy::model_file::load(&p).map_err(|e| as_input(e, mf))?;
+            (
+                p.display().to_string(),
+                t.vehicle,
+                p.display().to_string(),
+                t.tires,
+                t.effects,
+            )
+        } else {
+            // Vehicle and tire set: the variant's, else the base's, else the FD20 on pneumatic tires.
+            let (vsrc, vfield) = match (&v.vehicle, &base.vehicle) {
+                (Some(x), _) => (x.as_str(), format!("{field}.vehicle")),
+                (None, Some(x)) => (x.as_str(), "base.vehicle".to_string()),
+                (None, None) => ("fd20", "base.vehicle".to_string()),
+            };
+            let vehicle_source = resolve_source(vsrc, &["fd20"], dir, &vfield)?;
+            let vehicle = Vehicle::load(&vehicle_source).map_err(|e| as_input(e, &vfield))?;
+            let (tsrc, tfield) = match (&v.tire, &base.tire) {
+                (Some(x), _) => (x.as_str(), format!("{field}.tire")),
+                (None, Some(x)) => (x.as_str(), "base.tire".to_string()),
+                (None, None) => ("pneumatic", "base.tire".to_string()),
+            };
+            let tire_source = resolve_source(tsrc, &BUILTIN_TIRE_SETS, dir, &tfield)?;
+            let tires = TireSet::load(&tire_source).map_err(|e| as_input(e, &tfield))?;
+            (
+                vehicle_source,
+                vehicle,
+                tire_source,
+                tires,
+                Default::default(),
+            )
         };
-        let vehicle_source = resolve_source(vsrc, &["fd20"], dir, &vfield)?;
-        let vehicle = Vehicle::load(&vehicle_source).map_err(|e| as_input(e, &vfield))?;
-        let (tsrc, tfield) = match (&v.tire, &base.tire) {
-            (Some(x), _) => (x.as_str(), format!("{field}.tire")),
-            (None, Some(x)) => (x.as_str(), "base.tire".to_string()),
-            (None, None) => ("pneumatic", "base.tire".to_string()),
-        };
-        let tire_source = resolve_source(tsrc, &BUILTIN_TIRE_SETS, dir, &tfield)?;
-        let tires = TireSet::load(&tire_source).map_err(|e| as_input(e, &tfield))?;
-        (
-            vehicle_source,
-            vehicle,
-            tire_source,
-            tires,
-            Default::default(),
-        )
-    };
     // A variant that swaps the tire set does not inherit the base's tire overrides.
     if v.tire.is_none() {
         apply(base, &mut tires, "base")?;
@@ -362,6 +363,17 @@ fn resolve_config(
         (None, Some(x)) => parse_speed_value(x, "base.speeds_kmh")?,
         (None, None) => default_speeds(),
     };
+    // The payload: the variant's, else the base's, else the vehicle's own [conv §9].
+    let payload = match (v.payload_kg, base.payload_kg) {
+        (Some(kg), _) => Some((kg, format!("{field}.payload_kg"))),
+        (None, Some(kg)) => Some((kg, "base.payload_kg".to_string())),
+        (None, None) => None,
+    };
+    if let Some((kg, pf)) = payload {
+        let kg = crate::statics::check_payload_kg(&pf, kg)?;
+        let p = crate::statics::payload_of(&vehicle, kg);
+        vehicle = vehicle.with_payload(p);
+    }
     let truck = Truck::new(vehicle, tires)
         .map_err(|e| e.under(field))?
         .with_effects(effects);

@@ -58,6 +58,8 @@ pub struct ConfigResult {
     pub shock_advance_m: [f64; 2],
     pub vehicle: String,
     pub tire: String,
+    /// Payload carried in travel (kg) [conv §9]; 0: unladen.
+    pub payload_kg: f64,
     pub equilibrium: Equilibrium,
     pub rhs_evals: u64,
 }
@@ -215,6 +217,7 @@ pub fn run(study: &Study, opts: &RunOptions) -> Result<StudyResults, Error> {
             shock_advance_m: [t.front.shock_advance_m, t.rear.shock_advance_m],
             vehicle: c.vehicle_source.clone(),
             tire: c.tire_source.clone(),
+            payload_kg: c.truck.vehicle.payload.map_or(0.0, |p| p.mass_kg),
             equilibrium: eqs[ci],
             rhs_evals: rhs,
         });
