@@ -41,13 +41,11 @@ fn zero_tilt_loads_of_the_pneumatic_truck_match_conv_9() {
     ];
     for (name, loads) in want {
         let c = s.case(name).unwrap();
-        for i in 0..4 {
-            let rel = (c.loads_n[i] - loads[i]).abs() / loads[i];
+        for (i, (got, want)) in c.loads_n.iter().zip(loads).enumerate() {
+            let rel = (got - want).abs() / want;
             assert!(
                 rel <= LOAD_TOL,
-                "{name} wheel {i}: {} N against {} N",
-                c.loads_n[i],
-                loads[i]
+                "{name} wheel {i}: {got} N against {want} N"
             );
         }
     }
