@@ -260,14 +260,16 @@ mod tests {
             z > 0.05 && g1.stiffness_n_per_m(z).abs() < 1e-3 * g1.c1_n_per_m,
             "{z}"
         );
-        // Cubic with both roots positive (c2 < 0, c3 > 0): the smaller one, checked on a grid.
+        // Cubic with both roots positive (c2 < 0, c3 > 0; k = 0 at 1.14 and 2.19 cm): the
+        // smaller one, checked on a 5-µm grid over 0..5 cm.
         let law = LoadLaw::from_cm(3000.0, -2000.0, 400.0);
         let z = law.first_nonpositive_stiffness_m(1.0).unwrap();
-        let grid = (0..100_000)
-            .map(|i| i as f64 * 1e-7)
+        let grid = (0..10_000)
+            .map(|i| i as f64 * 5e-6)
             .find(|&z| law.stiffness_n_per_m(z) <= 0.0)
             .unwrap();
-        assert!((z - grid).abs() < 2e-7, "{z} vs {grid}");
+        assert!(z <= grid && grid - z < 5e-6, "{z} vs {grid}");
+        assert!((z - 0.011396).abs() < 1e-5, "{z}");
         // Discriminant < 0: k stays positive.
         assert!(LoadLaw::from_cm(3000.0, -100.0, 400.0)
             .first_nonpositive_stiffness_m(1.0)
