@@ -355,3 +355,45 @@ fn study_variants_can_carry_a_payload() {
         fails(&o, &[field, "payload must be in [0, 10000] kg"]);
     }
 }
+
+#[test]
+fn stability_on_a_model_file_scales_the_laws_and_refuses_a_mast_it_cannot_place() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("stiff.toml");
+    std::fs::write(
+        &model,
+        "tire = \"pneumatic\"\n[[effects]]\nname = \"stiffness-error\"\nfront_factor = 1.08\nrear_factor = 1.08\n",
+    )
+    .unwrap();
+    let m = model.to_str().unwrap();
+    let v = json(&tirelab(&[
+        "stability",
+        "--model",
+        m,
+        "--payload-kg",
+        "2000",
+        "--format",
+        "json",
+    ]));
+    // The library on the same laws scaled by 1.08.
+    let mut tires = tirelab::tire::TireSet::builtin("pneumatic").unwrap();
+    tires.front.law = tires.front.law.scaled(1.08);
+    tires.rear.law = tires.rear.law.scaled(1.08);
+    let want = tirelab::statics::stability(&tirelab::vehicle::Vehicle::fd20(), &tires, 2000.0, 3.0)
+        .unwrap();
+    let got = v["cases"][2]["lateral_tip_deg"].as_f64().unwrap();
+    let want = want.case("laden-raised").unwrap().lateral_tip_deg;
+    assert!((got - want).abs() < 1e-9, "{got} vs {want}");
+    // Stiffer tires: the raised load tips later than on the plain set (12.19°).
+    assert!(got > 12.19 + 0.05, "{got}");
+    let mast = dir.path().join("mast.toml");
+    std::fs::write(
+        &mast,
+        "tire = \"pneumatic\"\n[[effects]]\nname = \"mast-mode\"\nmass_kg = 300\nfreq_hz = 4\ndamping_ratio = 0.1\nposition_m = 1.0\n",
+    )
+    .unwrap();
+    fails(
+        &tirelab(&["stability", "--model", mast.to_str().unwrap()]),
+        &["mast-mode", "cannot place it"],
+    );
+}
