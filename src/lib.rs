@@ -7,7 +7,8 @@
 //!
 //! Data flows one way: vehicle + tire set ([`vehicle`], [`tire`]) → model and static
 //! equilibrium ([`sim`]) → time integration → seat acceleration → criteria ([`criteria`]) →
-//! sweeps ([`truck`]) → output ([`output`], [`plot`]).
+//! sweeps ([`truck`]) → output ([`output`], [`plot`]). Beside it, vehicle + tire set →
+//! tilt-table statics and stability ([`statics`], [conv §9]).
 //!
 //! ```
 //! use tirelab::{criteria::GammaRmsSettings, sim::SimParams, tire::TireSet, truck, vehicle::Vehicle, Truck};

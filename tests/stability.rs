@@ -365,3 +365,42 @@ fn the_vehicle_payload_lends_its_geometry() {
         tip(&centred)
     );
 }
+
+#[test]
+fn any_law_in_a_wide_box_gives_figures_below_the_rigid_limit_or_a_clean_error() {
+    // A deterministic grid over softening and hardening cubics (N/cm, N/cm², N/cm³), the kind
+    // of law an optimiser proposes: never a panic or a hang; figures ordered and bounded.
+    let (rigid_lat, rigid_fwd) = rigid_tip_rad(&raised());
+    let mut ok = 0;
+    let mut errors = 0;
+    for c1 in [1500.0, 4000.0, 8000.0, 12000.0] {
+        for c2 in [-3000.0, -1000.0, 0.0, 2000.0] {
+            for c3 in [-400.0, 0.0, 800.0] {
+                let mut t = TireSet::builtin("pneumatic").unwrap();
+                t.front.law = LoadLaw::from_cm(c1, c2, c3);
+                t.rear.law = LoadLaw::from_cm(c1, c2, c3);
+                match statics::stability(&Vehicle::fd20(), &t, 2000.0, 3.0) {
+                    Ok(s) => {
+                        ok += 1;
+                        for c in &s.cases {
+                            assert!(
+                                0.0 <= c.lateral_lift_deg
+                                    && c.lateral_lift_deg <= c.lateral_tip_deg
+                            );
+                            assert!(c.lateral_tip_deg < 60.0);
+                        }
+                        let r = s.case("laden-raised").unwrap();
+                        assert!(r.lateral_tip_deg < rigid_lat.to_degrees());
+                        assert!(r.forward_tip_deg.unwrap() < rigid_fwd.to_degrees());
+                    }
+                    Err(e) => {
+                        errors += 1;
+                        assert_eq!(e.exit_code(), 2, "{e}");
+                        assert!(e.to_string().starts_with("no static equilibrium"), "{e}");
+                    }
+                }
+            }
+        }
+    }
+    assert!(ok > 20 && errors > 0, "{ok} standing, {errors} not");
+}
