@@ -655,7 +655,7 @@ fn stability(a: StabilityArgs) -> Result<(), Error> {
     use tirelab::statics;
     let (vehicle, tires) = match &a.model {
         Some(p) => {
-            let m = tirelab::discrepancy::model_file::load(p)?;
+            let m = tirelab::model_file::load(p)?;
             let tires = statics::static_tires(&m.tires, &m.effects)
                 .map_err(|e| e.in_source(p.display().to_string()))?;
             (m.vehicle, tires)
