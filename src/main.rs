@@ -604,6 +604,9 @@ fn simulate(a: SimulateArgs) -> Result<(), Error> {
     })
     .and_then(|(r, n)| r.map(|v| (v, n)))?;
     let wall = t0.elapsed().as_secs_f64();
+    for w in truck.tires.range_warnings(run.response.max_deflection_m) {
+        eprintln!("warning: {w}");
+    }
     let report = SimulateReport {
         tire: truck.tires.name.clone(),
         criteria: run.criteria.clone(),
@@ -724,6 +727,12 @@ fn sweep(a: SweepArgs) -> Result<(), Error> {
         })?;
         let (sweep, en) = res?;
         let wall = t0.elapsed().as_secs_f64();
+        let reach = sweep.runs.iter().fold([0.0f64; 4], |a, r| {
+            [0, 1, 2, 3].map(|i| a[i].max(r.max_deflection_m[i]))
+        });
+        for w in truck.tires.range_warnings(reach) {
+            eprintln!("warning: {w}");
+        }
         reports.push(SweepReport {
             damping_n_s_per_m: [
                 truck.tires.front.damping_n_s_per_m,

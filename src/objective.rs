@@ -1,16 +1,44 @@
-//! The objective of a tire design: one speed sweep (speeds in parallel) reduced to one number.
+//! The objective of a tire design: one speed sweep (speeds in parallel) per load case reduced
+//! to one number, the load cases weighted [issue 9], and every constraint of the envelope
+//! assessed at the design's own equilibria and sweeps.
 //! Pure: no budget, journal or threads here (the optimisation driver owns those).
 
 use serde::{Deserialize, Serialize};
 
-use crate::constraints::Constraints;
+use crate::constraints::envelope::{assess, total_violation, CaseState, ConstraintValue};
+use crate::constraints::{Constraints, LoadSet};
 use crate::criteria::GammaRmsSettings;
 use crate::design::{Design, DesignSpace};
 use crate::error::InputError;
 use crate::sim::SimParams;
 use crate::tire::TireSet;
 use crate::truck::Truck;
-use crate::vehicle::Vehicle;
+use crate::vehicle::{Payload, Vehicle};
+
+/// One load case of a design problem: a payload in the travel position [conv §9] and its
+/// weight in the objective.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadCase {
+    pub name: String,
+    pub payload_kg: f64,
+    pub weight: f64,
+}
+
+impl LoadCase {
+    /// The report's only case: the unladen truck.
+    pub fn unladen() -> Self {
+        LoadCase {
+            name: "unladen".into(),
+            payload_kg: 0.0,
+            weight: 1.0,
+        }
+    }
+
+    pub fn payload(&self) -> Option<Payload> {
+        (self.payload_kg > 0.0).then(|| Payload::travel(self.payload_kg))
+    }
+}
 
 /// What is minimised.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -79,6 +107,8 @@ pub struct Problem {
     pub constraints: Constraints,
     pub speeds_kmh: Vec<f64>,
     pub objective: ObjectiveKind,
+    /// The load cases the objective weights (default: the unladen truck alone).
+    pub load_cases: Vec<LoadCase>,
     pub sim: SimParams,
     pub gamma: GammaRmsSettings,
     /// Model extensions of the truck the design is optimised for (a model file's effects).
@@ -86,13 +116,22 @@ pub struct Problem {
 }
 
 /// The score of one design.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Evaluation {
     /// `None` when the simulation failed (an infinite cost).
     pub objective: Option<f64>,
+    /// γRMS per speed of the first load case.
     pub gamma_rms_ms2: Vec<f64>,
+    /// Mean γRMS of the first load case.
     pub mean_gamma_rms_ms2: Option<f64>,
     pub failed: Option<String>,
+    /// Mean γRMS of each load case, in order.
+    pub case_mean_gamma_rms_ms2: Vec<f64>,
+    /// Every constraint, assessed at the design's own equilibria and sweeps.
+    pub constraints: Vec<ConstraintValue>,
+    /// Total violation (0 = feasible) and the violated constraints.
+    pub violation: f64,
+    pub violated: Vec<String>,
 }
 
 impl Problem {
@@ -114,48 +153,191 @@ impl Problem {
         }
     }
 
-    /// Score a (projected) normalised design.
+    /// The truck of a design carrying a payload in the travel position.
+    pub fn truck_with(&self, d: &Design, payload: Option<Payload>) -> Truck {
+        let mut t = self.truck(d);
+        t.vehicle = t.vehicle.with_payload(payload);
+        t
+    }
+
+    /// Payloads of the laden static cases of the constraints (every load case with a payload,
+    /// then the rated load when a capacity is set and no load case carries it).
+    pub fn laden_payloads(&self) -> Vec<f64> {
+        laden_payloads(&self.load_cases, self.constraints.capacity.is_some())
+    }
+
+    /// The design's own wheel loads (most loaded wheel per axle) for the convex rows.
+    pub fn own_loads(&self, d: &Design) -> Result<LoadSet, String> {
+        let axle = |payload_kg: f64| -> Result<[f64; 2], String> {
+            let p = (payload_kg > 0.0).then(|| Payload::travel(payload_kg));
+            self.truck_with(d, p)
+                .equilibrium()
+                .map(|eq| LoadSet::axle_max(eq.wheel_loads_n))
+                .map_err(|e| format!("no static equilibrium with {payload_kg} kg: {e}"))
+        };
+        let laden = if self.constraints.laden.is_empty() {
+            vec![]
+        } else {
+            self.laden_payloads()
+                .into_iter()
+                .map(axle)
+                .collect::<Result<_, _>>()?
+        };
+        Ok(LoadSet {
+            unladen: axle(0.0)?,
+            laden,
+            rated: match self.constraints.capacity {
+                Some(_) => Some(axle(Payload::RATED_KG)?),
+                None => None,
+            },
+        })
+    }
+
+    /// Score a (projected) normalised design: the weighted objective over the load cases and
+    /// every constraint at the design's own equilibria and sweeps.
     pub fn evaluate(&self, x: &[f64]) -> Evaluation {
-        let truck = self.truck(&self.space.decode(x));
+        let design = self.space.decode(x);
         let fail = |e: String| Evaluation {
             objective: None,
-            gamma_rms_ms2: vec![],
-            mean_gamma_rms_ms2: None,
             failed: Some(e),
+            ..Default::default()
         };
-        if self.objective == ObjectiveKind::En13059 {
-            return match truck
-                .equilibrium()
-                .and_then(|eq| truck.en13059(&eq, &self.sim))
-            {
-                Ok(w) => Evaluation {
-                    objective: Some(w.aw_ms2),
-                    gamma_rms_ms2: vec![],
-                    mean_gamma_rms_ms2: None,
-                    failed: None,
-                },
-                Err(e) => fail(e.to_string()),
-            };
-        }
-        match truck.sweep(&self.speeds_kmh, &self.sim, &self.gamma) {
-            Ok(s) => {
-                let g = s.gamma_rms_ms2;
-                let obj = match &self.objective {
-                    ObjectiveKind::Mean => s.mean_gamma_rms_ms2,
-                    ObjectiveKind::Max => s.max_gamma_rms_ms2,
-                    ObjectiveKind::Weighted(w) => {
-                        g.iter().zip(w).map(|(a, b)| a * b).sum::<f64>() / w.iter().sum::<f64>()
-                    }
-                    ObjectiveKind::En13059 => unreachable!("handled above"),
-                };
-                Evaluation {
-                    objective: Some(obj),
-                    mean_gamma_rms_ms2: Some(s.mean_gamma_rms_ms2),
-                    gamma_rms_ms2: g,
-                    failed: None,
+        let mut states = vec![];
+        let mut objective = 0.0;
+        let mut first: Option<(Vec<f64>, Option<f64>)> = None;
+        let mut means = vec![];
+        for case in &self.load_cases {
+            let truck = self.truck_with(&design, case.payload());
+            let (obj, g, mean, eq, max_d, air) = if self.objective == ObjectiveKind::En13059 {
+                match truck
+                    .equilibrium()
+                    .and_then(|eq| truck.en13059(&eq, &self.sim).map(|w| (eq, w)))
+                {
+                    Ok((eq, w)) => (w.aw_ms2, vec![], None, eq, None, None),
+                    Err(e) => return fail(format!("load case {}: {e}", case.name)),
                 }
+            } else {
+                match truck.sweep(&self.speeds_kmh, &self.sim, &self.gamma) {
+                    Ok(s) => {
+                        let obj = match &self.objective {
+                            ObjectiveKind::Mean => s.mean_gamma_rms_ms2,
+                            ObjectiveKind::Max => s.max_gamma_rms_ms2,
+                            ObjectiveKind::Weighted(w) => {
+                                s.gamma_rms_ms2.iter().zip(w).map(|(a, b)| a * b).sum::<f64>()
+                                    / w.iter().sum::<f64>()
+                            }
+                            ObjectiveKind::En13059 => unreachable!("handled above"),
+                        };
+                        let fold = |f: &dyn Fn(&crate::truck::SweepPoint) -> [f64; 4]| {
+                            s.runs.iter().map(f).fold([f64::NEG_INFINITY; 4], |a, b| {
+                                [0, 1, 2, 3].map(|i| a[i].max(b[i]))
+                            })
+                        };
+                        let max_d = fold(&|r| r.max_deflection_m);
+                        let air = s
+                            .runs
+                            .iter()
+                            .all(|r| r.air_time_s.is_some())
+                            .then(|| fold(&|r| r.air_time_s.unwrap_or_default()));
+                        (
+                            obj,
+                            s.gamma_rms_ms2,
+                            Some(s.mean_gamma_rms_ms2),
+                            s.equilibrium,
+                            Some(max_d),
+                            air,
+                        )
+                    }
+                    Err(e) => return fail(format!("load case {}: {e}", case.name)),
+                }
+            };
+            objective += case.weight * obj;
+            means.push(mean.unwrap_or(f64::NAN));
+            if first.is_none() {
+                first = Some((g, mean));
             }
-            Err(e) => fail(e.to_string()),
+            states.push(CaseState {
+                name: case.name.clone(),
+                payload_kg: case.payload_kg,
+                static_deflection_m: eq.deflections_m,
+                max_deflection_m: max_d,
+                air_time_s: air,
+            });
+        }
+        let constraints = self.assess(&design, states);
+        let (violation, violated) = total_violation(&constraints);
+        let (g, mean) = first.unwrap_or_default();
+        Evaluation {
+            objective: Some(objective / self.load_cases.iter().map(|c| c.weight).sum::<f64>()),
+            gamma_rms_ms2: g,
+            mean_gamma_rms_ms2: mean,
+            failed: None,
+            case_mean_gamma_rms_ms2: means,
+            constraints,
+            violation,
+            violated,
         }
     }
+
+    /// Every constraint of the design given its load cases' states (the unladen and laden
+    /// static cases that are not load cases are solved here).
+    pub fn assess(&self, design: &Design, mut states: Vec<CaseState>) -> Vec<ConstraintValue> {
+        let statics = |payload_kg: f64, name: &str| -> Option<CaseState> {
+            let p = (payload_kg > 0.0).then(|| Payload::travel(payload_kg));
+            self.truck_with(design, p)
+                .equilibrium()
+                .ok()
+                .map(|eq| CaseState {
+                    name: name.into(),
+                    payload_kg,
+                    static_deflection_m: eq.deflections_m,
+                    max_deflection_m: None,
+                    air_time_s: None,
+                })
+        };
+        if !states.iter().any(|s| s.payload_kg == 0.0) {
+            states.extend(statics(0.0, "unladen"));
+        }
+        let mut missing = vec![];
+        if !self.constraints.laden.is_empty() {
+            for p in self.laden_payloads() {
+                if !states.iter().any(|s| s.payload_kg == p) {
+                    match statics(p, "rated") {
+                        Some(s) => states.push(s),
+                        None => missing.push(p),
+                    }
+                }
+            }
+        }
+        let rated = self.constraints.capacity.as_ref().map(|_| {
+            self.truck_with(design, Some(Payload::travel(Payload::RATED_KG)))
+                .equilibrium()
+                .map(|eq| LoadSet::axle_max(eq.wheel_loads_n))
+                .map_err(|e| e.to_string())
+        });
+        let mut out = assess(&self.constraints, design, &states, rated);
+        for p in missing {
+            // No static equilibrium at this payload: the tire bottoms out [conv §9].
+            out.push(ConstraintValue::upper(
+                format!("static_equilibrium_{p}_kg"),
+                f64::INFINITY,
+                0.0,
+            ));
+        }
+        out
+    }
+}
+
+/// Payloads of the laden static cases: every load case with a payload, then the rated load
+/// when `capacity` is set and no load case carries it.
+pub fn laden_payloads(cases: &[LoadCase], capacity: bool) -> Vec<f64> {
+    let mut p: Vec<f64> = cases
+        .iter()
+        .filter(|c| c.payload_kg > 0.0)
+        .map(|c| c.payload_kg)
+        .collect();
+    if capacity && !p.contains(&Payload::RATED_KG) {
+        p.push(Payload::RATED_KG);
+    }
+    p
 }

@@ -502,6 +502,67 @@ pub fn write_optimise(
     Ok(files)
 }
 
+/// The operating envelope of each recommended law [issue 9]: unladen and laden comfort, the
+/// certified range, and every constraint with its margin and whether it is active.
+fn envelope_md(s: &mut String, res: &crate::study::optimise::OptimiseResults) {
+    let rf = &res.reference;
+    let laden_ref = rf
+        .laden_mean_gamma_rms_ms2
+        .map_or("–".into(), |v| format!("{v:.4}"));
+    let _ = writeln!(
+        s,
+        "\n## Operating envelope\n\nLaden: {} kg in the travel position [conv §9]. Reference `{}`: mean γRMS {:.4} m/s² unladen, {} laden.\n",
+        rf.laden_payload_kg, rf.name, rf.mean_gamma_rms_ms2, laden_ref
+    );
+    s.push_str("| run | feasible | mean γRMS unladen (vs reference) | mean γRMS laden (vs reference) | certified range front / rear (cm) | active constraints |\n|---|---|---|---|---|---|\n");
+    for r in &res.recommended {
+        let active: Vec<&str> = r
+            .constraints
+            .iter()
+            .filter(|c| c.active)
+            .map(|c| c.name.as_str())
+            .collect();
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.4} ({:+.1} %) | {} | {:.2} / {:.2} | {} |",
+            r.name,
+            if r.feasible { "yes" } else { "**no**" },
+            r.mean_gamma_rms_ms2,
+            -r.improvement * 100.0,
+            match (r.laden_mean_gamma_rms_ms2, r.laden_improvement) {
+                (Some(v), Some(i)) => format!("{v:.4} ({:+.1} %)", -i * 100.0),
+                (Some(v), None) => format!("{v:.4}"),
+                _ => "no laden run".into(),
+            },
+            r.certified_range_cm[0],
+            r.certified_range_cm[1],
+            if active.is_empty() {
+                "none".into()
+            } else {
+                active.join(", ")
+            }
+        );
+    }
+    for r in &res.recommended {
+        let _ = writeln!(
+            s,
+            "\n### Constraints of `{}`\n\nMargin: relative, positive when satisfied; active: margin < 1 %.\n\n| constraint | value | limit | margin | active |\n|---|---|---|---|---|",
+            r.name
+        );
+        for c in &r.constraints {
+            let _ = writeln!(
+                s,
+                "| {} | {:.4} | {:.4} | {:+.2} % | {} |",
+                c.name,
+                c.value,
+                c.limit,
+                c.margin * 100.0,
+                if c.active { "**yes**" } else { "no" }
+            );
+        }
+    }
+}
+
 fn optimise_md(res: &crate::study::optimise::OptimiseResults) -> String {
     let mut s = format!("# Optimisation study `{}`\n\n", res.study);
     let intro = res.description.split("\n---\n").next().unwrap_or("").trim();
@@ -544,6 +605,7 @@ fn optimise_md(res: &crate::study::optimise::OptimiseResults) -> String {
             r.tire_file
         );
     }
+    envelope_md(&mut s, res);
     s.push_str("\n![γRMS](gamma_vs_speed.svg)\n\n![laws](laws.svg)\n\n## Runs\n\n");
     s.push_str("| run | optimiser | seed | family | split | variables | evaluations | best objective | mean projection distance | stability floor active | deflection limit active | wall (s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (r, rec) in res.runs.iter().zip(

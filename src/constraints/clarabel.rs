@@ -31,15 +31,19 @@ pub enum Group {
     StiffnessFloor,
     StabilityFloor,
     Monotonicity,
+    LadenStatic,
+    Capacity,
 }
 
 impl Group {
-    pub const ALL: [Group; 5] = [
+    pub const ALL: [Group; 7] = [
         Group::StaticMax,
         Group::StaticMin,
         Group::StiffnessFloor,
         Group::StabilityFloor,
         Group::Monotonicity,
+        Group::LadenStatic,
+        Group::Capacity,
     ];
 
     fn describe(self, c: &Constraints) -> String {
@@ -61,6 +65,17 @@ impl Group {
                 c.stability_stiffness_n_per_cm.unwrap_or_default()
             ),
             Group::Monotonicity => format!("monotonicity = {:?}", c.monotonicity),
+            Group::LadenStatic => format!(
+                "laden_max_static_deflection_cm = {:?}",
+                c.laden_max_static_deflection_cm.unwrap_or_default()
+            ),
+            Group::Capacity => match &c.capacity {
+                Some(cap) => format!(
+                    "capacity_factor = {} within capacity_deflection_cm = {}",
+                    cap.factor, cap.deflection_cm
+                ),
+                None => "capacity".into(),
+            },
         }
     }
 }
@@ -90,6 +105,10 @@ fn build(space: &DesignSpace, c: &Constraints, x0: &[f64], skip: Option<Group>) 
     )];
     if let (Some(ks), Some(dm)) = (c.stability_stiffness_n_per_cm, c.max_static_deflection_cm) {
         floors.push((ks, dm, Group::StabilityFloor));
+    }
+    if let Some(cap) = &c.capacity {
+        // Monotone up to the capacity load: k ≥ k_min on [0, capacity deflection] [issue 9].
+        floors.push((c.min_stiffness_n_per_cm, cap.deflection_cm, Group::Capacity));
     }
     let floors: Vec<_> = floors.into_iter().filter(|f| Some(f.2) != skip).collect();
     let naux = 4 * floors.len() * 2;
@@ -165,6 +184,30 @@ fn build(space: &DesignSpace, c: &Constraints, x0: &[f64], skip: Option<Group>) 
                 let (k, g) = force_at(dm);
                 r.ineq.push((g, w - k));
             }
+        }
+        // Laden cases and the capacity load: P_b(1) F(δ) ≥ W_case, rows scaled by W_case.
+        let mut lower_force_rows: Vec<(f64, f64, Group)> = vec![];
+        if let Some(dm) = c.laden_max_static_deflection_cm {
+            for case in &c.laden {
+                lower_force_rows.push((dm, case.wheel_load_n[ax], Group::LadenStatic));
+            }
+        }
+        if let Some(cap) = &c.capacity {
+            lower_force_rows.push((
+                cap.deflection_cm,
+                cap.factor * cap.wheel_load_n[ax],
+                Group::Capacity,
+            ));
+        }
+        for (dm, load_n, group) in lower_force_rows {
+            if skip == Some(group) {
+                continue;
+            }
+            // Relative to this row's own load: F(δ)·(W_n/W) with force_at scaled by 1/W_n.
+            let (k, g) = force_at(dm);
+            let s = w_n * c.tire_flat_factor[ax] / load_n;
+            r.ineq
+                .push((g.iter().map(|v| -v * s).collect(), k * s - 1.0));
         }
         if skip != Some(Group::Monotonicity)
             && c.monotonicity != Monotonicity::Any

@@ -17,6 +17,8 @@
 //! and reports infeasible specifications with the solver's status.
 
 pub mod clarabel;
+pub mod envelope;
+pub mod fixed_point;
 
 use serde::{Deserialize, Serialize};
 
@@ -55,6 +57,26 @@ pub struct RawConstraints {
     /// [R §V-1-3]; default: the most loaded wheel of each axle of the reference truck.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub design_load_n: Option<f64>,
+    /// Static deflection limit of every laden load case (payload > 0) and of the rated load, at
+    /// the design's own laden equilibrium (cm).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub laden_max_static_deflection_cm: Option<f64>,
+    /// Load capacity: the law reaches `capacity_factor` × the rated-load static wheel load
+    /// within `capacity_deflection_cm`, with k ≥ k_min on [0, capacity_deflection_cm].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub capacity_factor: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub capacity_deflection_cm: Option<f64>,
+    /// Working range: k ≥ k_min up to the largest dynamic deflection of the design's own sweeps
+    /// (every load case) plus this margin (cm); a black-box constraint.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub working_range_margin_cm: Option<f64>,
+    /// Contact loss: the longest time any wheel spends in the air in one run (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_air_time_s: Option<f64>,
+    /// The same for the laden load cases (default: `max_air_time_s`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub laden_max_air_time_s: Option<f64>,
 }
 
 impl RawConstraints {
@@ -73,15 +95,29 @@ impl RawConstraints {
                 .or(self.stability_stiffness_n_per_cm),
             monotonicity: over.monotonicity.or(self.monotonicity),
             design_load_n: over.design_load_n.or(self.design_load_n),
+            laden_max_static_deflection_cm: over
+                .laden_max_static_deflection_cm
+                .or(self.laden_max_static_deflection_cm),
+            capacity_factor: over.capacity_factor.or(self.capacity_factor),
+            capacity_deflection_cm: over.capacity_deflection_cm.or(self.capacity_deflection_cm),
+            working_range_margin_cm: over
+                .working_range_margin_cm
+                .or(self.working_range_margin_cm),
+            max_air_time_s: over.max_air_time_s.or(self.max_air_time_s),
+            laden_max_air_time_s: over.laden_max_air_time_s.or(self.laden_max_air_time_s),
         }
     }
 
-    /// Validate, with the design wheel loads and flat-ground factors of each axle.
+    /// Validate, with the reference truck's wheel loads (starting point of the own-equilibrium
+    /// fixed point) and the flat-ground factors of each axle.
     pub fn resolve(
         &self,
-        wheel_load_n: [f64; 2],
+        loads: &LoadSet,
+        laden_cases: &[String],
         flat_factor: [f64; 2],
     ) -> Result<Constraints, InputError> {
+        let wheel_load_n = loads.unladen;
+        let tire_flat_factor = flat_factor;
         let pos = |k: &str, v: Option<f64>| {
             v.map(|v| require_positive(&format!("constraints.{k}"), v))
                 .transpose()
@@ -123,7 +159,105 @@ impl RawConstraints {
                 "needs max_static_deflection_cm (the floor holds on [0, δ_max])",
             ));
         }
+        let laden_max = pos(
+            "laden_max_static_deflection_cm",
+            self.laden_max_static_deflection_cm,
+        )?;
+        if laden_max.is_some() && laden_cases.is_empty() && loads.rated.is_none() {
+            return Err(InputError::new(
+                "constraints.laden_max_static_deflection_cm",
+                laden_max.unwrap_or_default(),
+                "needs a laden load case (problem.load_cases with payload_kg > 0) or capacity_factor",
+            ));
+        }
+        if laden_cases.len() != loads.laden.len() {
+            return Err(InputError::new(
+                "problem.load_cases",
+                laden_cases.len(),
+                format!("{} laden reference loads given", loads.laden.len()),
+            ));
+        }
+        let laden = match laden_max {
+            None => vec![],
+            Some(_) => laden_cases
+                .iter()
+                .zip(&loads.laden)
+                .map(|(n, w)| StaticCase {
+                    name: n.clone(),
+                    wheel_load_n: *w,
+                })
+                .collect(),
+        };
+        let factor = pos("capacity_factor", self.capacity_factor)?;
+        let zcap = pos("capacity_deflection_cm", self.capacity_deflection_cm)?;
+        let capacity = match (factor, zcap, loads.rated) {
+            (None, None, _) => None,
+            (Some(f), Some(z), Some(w)) => {
+                if f < 1.0 {
+                    return Err(InputError::new(
+                        "constraints.capacity_factor",
+                        f,
+                        "must be >= 1 (a multiple of the rated-load static wheel load)",
+                    ));
+                }
+                Some(Capacity {
+                    factor: f,
+                    deflection_cm: z,
+                    wheel_load_n: w,
+                })
+            }
+            (Some(_), Some(_), None) => {
+                return Err(InputError::new(
+                    "constraints.capacity_factor",
+                    factor.unwrap_or_default(),
+                    "the reference truck has no static equilibrium at the rated load",
+                ))
+            }
+            (Some(f), None, _) => {
+                return Err(InputError::new(
+                    "constraints.capacity_factor",
+                    f,
+                    "needs capacity_deflection_cm (the deflection allowed at the capacity load)",
+                ))
+            }
+            (None, Some(z), _) => {
+                return Err(InputError::new(
+                    "constraints.capacity_deflection_cm",
+                    z,
+                    "needs capacity_factor (the capacity load as a multiple of the rated-load static wheel load)",
+                ))
+            }
+        };
+        let margin = self
+            .working_range_margin_cm
+            .map(|v| {
+                crate::error::require_nonnegative("constraints.working_range_margin_cm", v)
+            })
+            .transpose()?;
+        let air = self
+            .max_air_time_s
+            .map(|v| crate::error::require_nonnegative("constraints.max_air_time_s", v))
+            .transpose()?;
+        let laden_air = self
+            .laden_max_air_time_s
+            .map(|v| crate::error::require_nonnegative("constraints.laden_max_air_time_s", v))
+            .transpose()?;
+        if laden_air.is_some() && air.is_none() {
+            return Err(InputError::new(
+                "constraints.laden_max_air_time_s",
+                laden_air.unwrap_or_default(),
+                "needs max_air_time_s (the unladen limit)",
+            ));
+        }
         Ok(Constraints {
+            laden_max_static_deflection_cm: laden_max,
+            laden,
+            capacity,
+            working_range_margin_cm: margin,
+            max_air_time_s: air,
+            laden_max_air_time_s: laden_air.or(air),
+            design_load_fixed: self.design_load_n.is_some(),
+            tire_flat_factor,
             max_static_deflection_cm: max,
             min_static_deflection_cm: min,
             stiffness_range_cm: range,
@@ -136,9 +270,81 @@ impl RawConstraints {
     }
 }
 
+/// Wheel loads (most loaded wheel of each axle: front, rear; N) of the truck's static
+/// equilibria: unladen, each laden load case, and the rated load in travel.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LoadSet {
+    pub unladen: [f64; 2],
+    pub laden: Vec<[f64; 2]>,
+    pub rated: Option<[f64; 2]>,
+}
+
+impl LoadSet {
+    /// The most loaded wheel of each axle from FL, FR, RL, RR.
+    pub fn axle_max(wheel_loads_n: [f64; 4]) -> [f64; 2] {
+        [
+            wheel_loads_n[0].max(wheel_loads_n[1]),
+            wheel_loads_n[2].max(wheel_loads_n[3]),
+        ]
+    }
+
+    /// Largest relative difference of two load sets of the same shape (∞ if they differ).
+    pub fn relative_change(&self, other: &LoadSet) -> f64 {
+        let mut a: Vec<f64> = self.unladen.to_vec();
+        let mut b: Vec<f64> = other.unladen.to_vec();
+        if self.laden.len() != other.laden.len() || self.rated.is_some() != other.rated.is_some() {
+            return f64::INFINITY;
+        }
+        for (x, y) in self.laden.iter().zip(&other.laden) {
+            a.extend(x);
+            b.extend(y);
+        }
+        if let (Some(x), Some(y)) = (self.rated, other.rated) {
+            a.extend(x);
+            b.extend(y);
+        }
+        a.iter()
+            .zip(&b)
+            .map(|(x, y)| (x - y).abs() / x.abs().max(y.abs()).max(1.0))
+            .fold(0.0, f64::max)
+    }
+}
+
+/// A laden load case's static deflection limit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StaticCase {
+    pub name: String,
+    /// Most loaded wheel of each axle (N), updated to the design's own equilibrium.
+    pub wheel_load_n: [f64; 2],
+}
+
+/// Load capacity [issue 9]: `P_b(1) F(capacity_deflection) ≥ factor × W_rated` and
+/// `k ≥ k_min` on `[0, capacity_deflection]`. The exact condition (k > 0 up to the deflection
+/// z_cap where the law carries factor × W) is not convex in the coefficients, since z_cap
+/// depends on them; fixing the deflection bound at `capacity_deflection_cm` ≥ z_cap makes both
+/// rows convex (one linear row, one sum-of-squares floor), a conservative restriction.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Capacity {
+    pub factor: f64,
+    pub deflection_cm: f64,
+    /// Most loaded wheel of each axle at the rated load in travel (N), own equilibrium.
+    pub wheel_load_n: [f64; 2],
+}
+
 /// A validated constraint set.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Constraints {
+    pub laden_max_static_deflection_cm: Option<f64>,
+    /// Laden static cases (empty without `laden_max_static_deflection_cm`).
+    pub laden: Vec<StaticCase>,
+    pub capacity: Option<Capacity>,
+    pub working_range_margin_cm: Option<f64>,
+    pub max_air_time_s: Option<f64>,
+    pub laden_max_air_time_s: Option<f64>,
+    /// The unladen design load is the study's `design_load_n` (not the equilibrium's).
+    pub design_load_fixed: bool,
+    /// P_b(1) of each axle's tire, whatever the design load (laden and capacity rows).
+    pub tire_flat_factor: [f64; 2],
     pub max_static_deflection_cm: Option<f64>,
     pub min_static_deflection_cm: Option<f64>,
     pub stiffness_range_cm: f64,
@@ -191,6 +397,38 @@ pub struct Certificate {
 }
 
 impl Constraints {
+    /// The wheel loads the convex rows use.
+    pub fn loads(&self) -> LoadSet {
+        LoadSet {
+            unladen: self.wheel_load_n,
+            laden: self.laden.iter().map(|c| c.wheel_load_n).collect(),
+            rated: self.capacity.as_ref().map(|c| c.wheel_load_n),
+        }
+    }
+
+    /// The same constraints at other wheel loads (a fixed design load stays).
+    pub fn with_loads(&self, loads: &LoadSet) -> Constraints {
+        let mut c = self.clone();
+        if !self.design_load_fixed {
+            c.wheel_load_n = loads.unladen;
+        }
+        for (case, w) in c.laden.iter_mut().zip(&loads.laden) {
+            case.wheel_load_n = *w;
+        }
+        if let (Some(cap), Some(w)) = (c.capacity.as_mut(), loads.rated) {
+            cap.wheel_load_n = w;
+        }
+        c
+    }
+
+    /// Whether any convex row depends on the design's own loads.
+    pub fn needs_own_loads(&self) -> bool {
+        (!self.design_load_fixed
+            && (self.max_static_deflection_cm.is_some() || self.min_static_deflection_cm.is_some()))
+            || !self.laden.is_empty()
+            || self.capacity.is_some()
+    }
+
     /// The certificate of a design; `static_*` come from the truck's equilibrium.
     pub fn certify(
         &self,

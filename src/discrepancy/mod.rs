@@ -390,12 +390,14 @@ impl Objective for Calibration<'_> {
                 gamma_rms_ms2: vec![],
                 mean_gamma_rms_ms2: None,
                 failed: None,
+                ..Default::default()
             },
             Err(e) => Evaluation {
                 objective: None,
                 gamma_rms_ms2: vec![],
                 mean_gamma_rms_ms2: None,
                 failed: Some(e.to_string()),
+                ..Default::default()
             },
         }
     }

@@ -39,6 +39,29 @@ pub struct JournalEntry {
     pub gamma_rms_ms2: Vec<f64>,
     pub failed: Option<String>,
     pub time_s: f64,
+    /// Total constraint violation of the simulated design (absent: feasible, or a journal
+    /// written before black-box constraints) [issue 9].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub violation: Option<f64>,
+    /// The constraints that failed (absent when none did).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failed_constraints: Option<Vec<String>>,
+    /// Every black-box-checked constraint (name, value, limit, margin), for the surrogate's
+    /// constraint models; absent for problems without constraints.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub constraints: Option<Vec<crate::constraints::envelope::ConstraintValue>>,
+}
+
+impl JournalEntry {
+    /// Total violation (0 when feasible).
+    pub fn violation(&self) -> f64 {
+        self.violation.unwrap_or(0.0)
+    }
+
+    /// Whether this evaluation is feasible (simulated, no constraint violated).
+    pub fn feasible(&self) -> bool {
+        self.objective.is_some() && self.violation() <= 0.0
+    }
 }
 
 /// An open journal being written.

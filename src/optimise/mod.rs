@@ -7,6 +7,7 @@
 //! [`Optimiser`] only proposes points and reads back costs through `Driver::evaluate`.
 
 pub mod cmaes;
+pub mod feasibility;
 pub mod journal;
 pub mod methods;
 pub mod random;
@@ -21,7 +22,9 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::constraints::clarabel::{project, Projection};
+use crate::constraints::fixed_point::{
+    project_at_own_loads, FixedPoint, LOAD_TOLERANCE, MAX_ITERATIONS,
+};
 use crate::error::{Error, InputError};
 use crate::objective::{Evaluation, Problem};
 pub use journal::{Journal, JournalEntry, JournalHeader};
@@ -72,10 +75,23 @@ impl Objective for Problem {
         self.space.dim()
     }
 
+    /// The projection at the design's own equilibrium loads (a fixed point); a design whose
+    /// fixed point stalls or does not converge is still simulated, and the own-equilibrium
+    /// constraints of its evaluation say whether it holds.
     fn project(&self, x: &[f64]) -> Result<(Vec<f64>, f64), Error> {
-        match project(&self.space, &self.constraints, x) {
-            Projection::Solved { x, distance } => Ok((x, distance)),
-            Projection::Failed { status } => Err(InputError::new(
+        let fp = project_at_own_loads(
+            &self.space,
+            &self.constraints,
+            x,
+            |p| self.own_loads(&self.space.decode(p)),
+            LOAD_TOLERANCE,
+            MAX_ITERATIONS,
+        );
+        match fp {
+            FixedPoint::Converged { x, distance, .. }
+            | FixedPoint::NotConverged { x, distance, .. }
+            | FixedPoint::Stalled { x, distance, .. } => Ok((x, distance)),
+            FixedPoint::Failed { status } => Err(InputError::new(
                 "constraints",
                 status,
                 "Clarabel could not project a candidate onto the feasible set",
@@ -143,7 +159,7 @@ pub struct RunOutcome {
     /// Index of the best entry.
     pub best_index: Option<usize>,
     pub best_objective: Option<f64>,
-    /// Best objective after each evaluation (for the convergence plot).
+    /// Best feasible objective after each evaluation (for the convergence plot).
     pub best_so_far: Vec<Option<f64>>,
     pub replayed: usize,
     pub entries: Vec<JournalEntry>,
@@ -199,15 +215,17 @@ impl<'a> Driver<'a> {
         &self.entries
     }
 
-    /// Best (index, objective) so far.
+    /// Best (index, objective) so far by Deb's rules (a feasible design if there is one).
     pub fn best(&self) -> Option<(usize, f64)> {
         self.best
     }
 
     /// Evaluate a batch of proposed points (normalised; may lie outside the feasible set): each
     /// is projected, then the batch's simulations run in parallel. Returns the costs the
-    /// optimiser sees (objective + projection penalty, [`FAILED_COST`] for a failure), for as many
-    /// points as the budget allows; `Err(Stop::Budget)` when none is left.
+    /// optimiser sees ([`feasibility::cost`]: objective + projection penalty when feasible, a
+    /// violation-ranked cost above every feasible one when a black-box constraint fails,
+    /// [`FAILED_COST`] for a failure), for as many points as the budget allows;
+    /// `Err(Stop::Budget)` when none is left.
     pub fn evaluate(&mut self, proposed: &[Vec<f64>]) -> Result<Vec<f64>, Stop> {
         if self.remaining() == 0 {
             return Err(Stop::Budget);
@@ -268,6 +286,9 @@ impl<'a> Driver<'a> {
                 gamma_rms_ms2: ev.gamma_rms_ms2,
                 failed: ev.failed,
                 time_s: time,
+                violation: (ev.violation > 0.0).then_some(ev.violation),
+                failed_constraints: (!ev.violated.is_empty()).then_some(ev.violated),
+                constraints: (!ev.constraints.is_empty()).then_some(ev.constraints),
             });
         }
         let mut costs = Vec::with_capacity(take);
@@ -277,14 +298,17 @@ impl<'a> Driver<'a> {
             if let Some(j) = self.journal.as_mut() {
                 j.append(&e).map_err(Stop::Error)?;
             }
-            let cost = match e.objective {
-                Some(o) => o + PROJECTION_PENALTY * e.projection_distance,
-                None => FAILED_COST,
-            };
-            if let Some(o) = e.objective {
-                if self.best.is_none_or(|(_, b)| o < b) {
-                    self.best = Some((e.index, o));
-                }
+            let cost = feasibility::cost(e.objective, e.violation(), e.projection_distance);
+            if e.objective.is_some()
+                && self.best.is_none_or(|(b, _)| {
+                    let eb = &self.entries[b];
+                    feasibility::better(
+                        (e.objective, e.violation()),
+                        (eb.objective, eb.violation()),
+                    )
+                })
+            {
+                self.best = Some((e.index, e.objective.unwrap_or(f64::INFINITY)));
             }
             costs.push(cost);
             self.entries.push(e);
@@ -308,7 +332,7 @@ impl<'a> Driver<'a> {
             .entries
             .iter()
             .map(|e| {
-                if let Some(o) = e.objective {
+                if let (Some(o), true) = (e.objective, e.feasible()) {
                     best = Some(best.map_or(o, |b: f64| b.min(o)));
                 }
                 best

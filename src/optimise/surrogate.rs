@@ -2,6 +2,12 @@
 //! improvement, batch proposals by the kriging believer (each proposal is added to the model at
 //! its predicted mean before the next is chosen), so a batch keeps both cores busy.
 //!
+//! Black-box constraints [issue 9]: one GP per constraint on its relative margin (≥ 0 is
+//! feasible), and the acquisition is EI × the probability of feasibility Π Φ(μ_i/σ_i), with EI
+//! measured from the best *feasible* objective; before any feasible point, the probability of
+//! feasibility alone. Constraints whose every observed margin is ≥ 5 % (those the projection
+//! already guarantees) are not modelled: their probability is one.
+//!
 //! Written on nalgebra rather than egobox: egobox brings ~150 crates and minutes of build time,
 //! and the model needed here is small (≤ a few hundred points, ≤ 8 dimensions): a Matérn-5/2
 //! kernel with one length scale per dimension, fitted by maximising the log marginal likelihood
@@ -169,6 +175,64 @@ pub fn expected_improvement(mu: f64, sd: f64, best: f64) -> f64 {
     (best - mu) * norm_cdf(z) + sd * norm_pdf(z)
 }
 
+/// A GP per constraint that the observations do not show as always satisfied (margin < 5 %
+/// somewhere); a failed simulation counts as the worst margin observed.
+fn constraint_models(
+    entries: &[super::JournalEntry],
+    refit: bool,
+    ls: &mut Vec<(String, Vec<f64>)>,
+) -> Vec<Gp> {
+    let mut names: Vec<String> = vec![];
+    for e in entries {
+        for c in e.constraints.iter().flatten() {
+            if c.margin < 0.05 && !names.contains(&c.name) {
+                names.push(c.name.clone());
+            }
+        }
+    }
+    let mut out = vec![];
+    for name in names {
+        let margins: Vec<Option<f64>> = entries
+            .iter()
+            .map(|e| {
+                e.constraints
+                    .iter()
+                    .flatten()
+                    .find(|c| c.name == name)
+                    .map(|c| c.margin.clamp(-10.0, 10.0))
+            })
+            .collect();
+        let worst = margins.iter().flatten().cloned().fold(f64::INFINITY, f64::min);
+        let x: Vec<Vec<f64>> = entries.iter().map(|e| e.projected.clone()).collect();
+        let y: Vec<f64> = margins.iter().map(|m| m.unwrap_or(worst)).collect();
+        let prev = ls.iter().find(|(n, _)| *n == name).map(|(_, l)| l.clone());
+        let gp = match (&prev, refit) {
+            (Some(l), false) => Gp::fit(&x, &y, l).map(|g| g.0),
+            _ => None,
+        }
+        .or_else(|| Gp::fit_ml(&x, &y, None));
+        if let Some(g) = gp {
+            match ls.iter_mut().find(|(n, _)| *n == name) {
+                Some(slot) => slot.1 = g.ls.clone(),
+                None => ls.push((name, g.ls.clone())),
+            }
+            out.push(g);
+        }
+    }
+    out
+}
+
+/// Probability that every modelled margin is ≥ 0 (independent GPs).
+pub fn probability_of_feasibility(models: &[Gp], p: &[f64]) -> f64 {
+    models
+        .iter()
+        .map(|g| {
+            let (mu, sd) = g.predict(p);
+            norm_cdf(mu / sd.max(1e-12))
+        })
+        .product()
+}
+
 impl Optimiser for Surrogate {
     fn name(&self) -> &'static str {
         "surrogate"
@@ -180,6 +244,7 @@ impl Optimiser for Surrogate {
         let init = latin_hypercube(n0, d, rng);
         driver.evaluate(&init)?;
         let mut ls: Option<Vec<f64>> = None;
+        let mut cons_ls: Vec<(String, Vec<f64>)> = vec![];
         let mut iter = 0usize;
         loop {
             // Train on the simulated (projected) points and their objectives; a failure is the
@@ -200,7 +265,13 @@ impl Optimiser for Surrogate {
                     })
                 })
                 .collect();
-            let best = y.iter().cloned().fold(f64::INFINITY, f64::min);
+            // EI from the best feasible objective; none yet: search for feasibility alone.
+            let best = entries
+                .iter()
+                .filter(|e| e.feasible())
+                .filter_map(|e| e.objective)
+                .fold(f64::INFINITY, f64::min);
+            let cons = constraint_models(entries, iter % 5 == 0, &mut cons_ls);
             // Refit the length scales every 5 iterations; reuse them in between.
             let refit = iter % 5 == 0 || ls.is_none();
             let mut gp = match Gp::fit_ml(&x, &y, if refit { None } else { ls.as_deref() }) {
@@ -215,7 +286,12 @@ impl Optimiser for Surrogate {
                     .map(|_| (0..d).map(|_| rng.random::<f64>()).collect())
                     .collect();
                 let mut idx: Vec<usize> = (0..x.len()).collect();
-                idx.sort_by(|&a, &b| y[a].total_cmp(&y[b]));
+                // Perturb the best points by Deb's rules (feasible first).
+                let key = |i: usize| match entries.get(i) {
+                    Some(e) => super::feasibility::rank(e.objective, e.violation()),
+                    None => (0, y[i]),
+                };
+                idx.sort_by(|&a, &b| key(a).partial_cmp(&key(b)).unwrap_or(std::cmp::Ordering::Equal));
                 for &i in idx.iter().take(5) {
                     for s in [0.02, 0.05, 0.1] {
                         for _ in 0..20 {
@@ -230,8 +306,13 @@ impl Optimiser for Surrogate {
                 let (pick, _) = cands
                     .iter()
                     .map(|c| {
-                        let (mu, sd) = gp.predict(c);
-                        expected_improvement(mu, sd, best)
+                        let pof = probability_of_feasibility(&cons, c);
+                        if best.is_finite() {
+                            let (mu, sd) = gp.predict(c);
+                            expected_improvement(mu, sd, best) * pof
+                        } else {
+                            pof
+                        }
                     })
                     .enumerate()
                     .fold((0, f64::NEG_INFINITY), |(bi, bv), (i, v)| {

@@ -12,7 +12,10 @@ use crate::constraints::{Certificate, RawConstraints};
 use crate::criteria::{GammaRmsSettings, WeightedValues};
 use crate::design::{Design, RawDesign};
 use crate::error::{Error, InputError};
-use crate::objective::{ObjectiveKind, Problem};
+use crate::constraints::envelope::ConstraintValue;
+use crate::constraints::LoadSet;
+use crate::objective::{laden_payloads, LoadCase, ObjectiveKind, Problem};
+use crate::vehicle::Payload;
 use crate::optimise::{self, JournalHeader, RunOutcome, OPTIMISERS};
 use crate::sim::SimParams;
 use crate::tire::{TireSet, BUILTIN_TIRE_SETS};
@@ -57,6 +60,51 @@ pub struct RawProblem {
     pub design: RawDesign,
     #[serde(default)]
     pub constraints: RawConstraints,
+    /// Load cases the objective weights (`[[problem.load_cases]]` name, payload_kg, weight);
+    /// default: the unladen truck alone [issue 9].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub load_cases: Option<Vec<LoadCase>>,
+}
+
+/// Validate the load cases of a study (one-line errors naming the key).
+pub fn validate_load_cases(cases: &[LoadCase], field: &str) -> Result<(), InputError> {
+    if cases.is_empty() {
+        return Err(InputError::new(field, "[]", "give at least one load case"));
+    }
+    for (i, c) in cases.iter().enumerate() {
+        let f = format!("{field}[{i}]");
+        super::validate_name(&format!("{f}.name"), &c.name)?;
+        if cases[..i].iter().any(|o| o.name == c.name) {
+            return Err(InputError::new(
+                format!("{f}.name"),
+                &c.name,
+                "duplicate load case name",
+            ));
+        }
+        let max = 2.0 * Payload::RATED_KG;
+        if !c.payload_kg.is_finite() || !(0.0..=max).contains(&c.payload_kg) {
+            return Err(InputError::new(
+                format!("{f}.payload_kg"),
+                c.payload_kg,
+                format!("must be within 0..={max} kg (twice the FD20's rated load)"),
+            ));
+        }
+        if !c.weight.is_finite() || c.weight < 0.0 {
+            return Err(InputError::new(
+                format!("{f}.weight"),
+                c.weight,
+                "must be finite and >= 0",
+            ));
+        }
+    }
+    if cases.iter().map(|c| c.weight).sum::<f64>() <= 0.0 {
+        return Err(InputError::new(
+            format!("{field}[*].weight"),
+            0,
+            "the weights must not all be zero",
+        ));
+    }
+    Ok(())
 }
 
 #[derive(Debug, Clone, Default, Deserialize, Serialize, PartialEq)]
@@ -216,10 +264,29 @@ impl OptimiseStudy {
         let eq = reference
             .equilibrium()
             .map_err(|e| InputError::new("problem.reference", &reference_name, e.to_string()))?;
-        let w = [
-            eq.wheel_loads_n[0].max(eq.wheel_loads_n[1]),
-            eq.wheel_loads_n[2].max(eq.wheel_loads_n[3]),
-        ];
+        let w = LoadSet::axle_max(eq.wheel_loads_n);
+        let load_cases = match &p.load_cases {
+            None => vec![LoadCase::unladen()],
+            Some(c) => {
+                validate_load_cases(c, "problem.load_cases")?;
+                c.clone()
+            }
+        };
+        // The reference truck's laden equilibria start the own-load fixed point of every
+        // laden static case (and of the capacity, at the rated load).
+        let reference_loads = |payload_kg: f64| -> Result<[f64; 2], InputError> {
+            let mut t = reference.clone();
+            t.vehicle = t.vehicle.with_payload(Some(Payload::travel(payload_kg)));
+            t.equilibrium()
+                .map(|eq| LoadSet::axle_max(eq.wheel_loads_n))
+                .map_err(|e| {
+                    InputError::new(
+                        "problem.reference",
+                        &reference_name,
+                        format!("no static equilibrium with {payload_kg} kg: {e}"),
+                    )
+                })
+        };
         let pb = [
             base.front.lower_shape.eval(1.0),
             base.rear.lower_shape.eval(1.0),
@@ -254,11 +321,34 @@ impl OptimiseStudy {
             }
             let design = p.design.merged(&r.design);
             let space = design.resolve().map_err(|e| e.under(&f))?;
-            let cons = p
-                .constraints
-                .merged(&r.constraints)
-                .resolve(w, pb)
+            let raw_cons = p.constraints.merged(&r.constraints);
+            let capacity = raw_cons.capacity_factor.is_some();
+            let laden_p = laden_payloads(&load_cases, capacity);
+            let laden_names: Vec<String> = laden_p
+                .iter()
+                .map(|&m| {
+                    load_cases
+                        .iter()
+                        .find(|c| c.payload_kg == m)
+                        .map_or("rated".to_string(), |c| c.name.clone())
+                })
+                .collect();
+            let loads = LoadSet {
+                unladen: w,
+                laden: laden_p
+                    .iter()
+                    .map(|&m| reference_loads(m))
+                    .collect::<Result<_, _>>()?,
+                rated: if capacity {
+                    Some(reference_loads(Payload::RATED_KG)?)
+                } else {
+                    None
+                },
+            };
+            let cons = raw_cons
+                .resolve(&loads, &laden_names, pb)
                 .map_err(|e| e.under(&f))?;
+            let air_time = cons.max_air_time_s.is_some();
             let objective_name = r
                 .objective
                 .clone()
@@ -279,7 +369,7 @@ impl OptimiseStudy {
                 ));
             }
             let fingerprint = fnv(&format!(
-                "{}|{}|{:?}|{:?}|{:?}|{:?}|{}|{}|{}|{}",
+                "{}|{}|{:?}|{:?}|{:?}|{:?}|{}|{}|{}|{}|{}",
                 env!("CARGO_PKG_VERSION"),
                 raw.name,
                 serde_json::to_string(&design).unwrap_or_default(),
@@ -289,7 +379,8 @@ impl OptimiseStudy {
                 r.optimiser,
                 r.seed,
                 r.budget,
-                batch
+                batch,
+                serde_json::to_string(&load_cases).unwrap_or_default()
             ));
             runs.push(Run {
                 name: r.name.clone(),
@@ -304,8 +395,10 @@ impl OptimiseStudy {
                     constraints: cons,
                     speeds_kmh: speeds_kmh.clone(),
                     objective,
+                    load_cases: load_cases.clone(),
+                    // Air times need the contact geometry at every sample near an obstacle.
                     sim: SimParams {
-                        contact_stats: false,
+                        contact_stats: air_time,
                         ..Default::default()
                     },
                     gamma: GammaRmsSettings::default(),
@@ -348,6 +441,25 @@ pub struct Recommended {
     pub en13059: WeightedValues,
     /// Improvement of the mean γRMS over the reference truck (fraction, positive = better).
     pub improvement: f64,
+    /// Mean γRMS laden (the first laden load case, else the rated load in travel).
+    pub laden_mean_gamma_rms_ms2: Option<f64>,
+    pub laden_improvement: Option<f64>,
+    /// Every constraint at the design's own equilibria and sweeps [issue 9].
+    pub constraints: Vec<ConstraintValue>,
+    /// No constraint violated (Deb's best is infeasible when the run found no feasible design).
+    pub feasible: bool,
+    /// Certified stiffness range of each axle (cm): k ≥ k_min on [0, range]; exported.
+    pub certified_range_cm: [f64; 2],
+    /// Mean γRMS of each load case.
+    pub load_cases: Vec<CaseResult>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct CaseResult {
+    pub name: String,
+    pub payload_kg: f64,
+    pub weight: f64,
+    pub mean_gamma_rms_ms2: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -357,6 +469,9 @@ pub struct ReferenceResult {
     pub gamma_rms_ms2: Vec<f64>,
     pub mean_gamma_rms_ms2: f64,
     pub en13059: WeightedValues,
+    /// Laden (as [`Recommended::laden_mean_gamma_rms_ms2`]) and its payload.
+    pub laden_mean_gamma_rms_ms2: Option<f64>,
+    pub laden_payload_kg: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -408,12 +523,28 @@ pub fn run(
     let gamma = GammaRmsSettings::default();
     let speeds = study.runs[0].problem.speeds_kmh.clone();
     let rs = study.reference.sweep(&speeds, &params, &gamma)?;
+    // The laden comparison: the first laden load case, else the rated load in travel.
+    let laden_kg = study.runs[0]
+        .problem
+        .load_cases
+        .iter()
+        .find(|c| c.payload_kg > 0.0)
+        .map_or(Payload::RATED_KG, |c| c.payload_kg);
+    let laden = |t: &Truck| -> Option<f64> {
+        let mut t = t.clone();
+        t.vehicle = t.vehicle.with_payload(Some(Payload::travel(laden_kg)));
+        t.sweep(&speeds, &params, &gamma)
+            .ok()
+            .map(|s| s.mean_gamma_rms_ms2)
+    };
     let reference = ReferenceResult {
         name: study.reference_name.clone(),
         speeds_kmh: rs.speeds_kmh.clone(),
         gamma_rms_ms2: rs.gamma_rms_ms2.clone(),
         mean_gamma_rms_ms2: rs.mean_gamma_rms_ms2,
         en13059: study.reference.en13059(&rs.equilibrium, &params)?,
+        laden_mean_gamma_rms_ms2: laden(&study.reference),
+        laden_payload_kg: laden_kg,
     };
     let mut recommended = vec![];
     let mut reports = vec![];
@@ -453,11 +584,20 @@ pub fn run(
             let eq = truck.equilibrium()?;
             let sweep = truck.sweep(&speeds, &params, &gamma)?;
             let en = truck.en13059(&eq, &params)?;
-            let certificate =
-                run.problem
-                    .constraints
-                    .certify(&design, eq.deflections_m, eq.stiffness_n_per_m);
+            // Certified at the design's own loads (the fixed point's), not the reference's.
+            let own = match run.problem.own_loads(&design) {
+                Ok(l) => run.problem.constraints.with_loads(&l),
+                Err(_) => run.problem.constraints.clone(),
+            };
+            let certificate = own.certify(&design, eq.deflections_m, eq.stiffness_n_per_m);
+            let ev = run.problem.evaluate(&e.projected);
+            let kmin = run.problem.constraints.min_stiffness_n_per_cm;
+            let range = [design.front_cm, design.rear_cm]
+                .map(|c| crate::constraints::envelope::certified_range_cm(&c, kmin));
+            let laden_mean = laden(&truck);
             let mut set = truck.tires.clone();
+            set.front.certified_range_cm = Some(range[0]);
+            set.rear.certified_range_cm = Some(range[1]);
             set.name = format!("{}-{}", study.name, run.name);
             set.description = format!(
                 "tirelab {} optimum of study {} run {} ({}, seed {}): mean γRMS {:.4} m/s² over {} speeds",
@@ -480,6 +620,25 @@ pub fn run(
                 certificate,
                 en13059: en,
                 improvement: 1.0 - sweep.mean_gamma_rms_ms2 / reference.mean_gamma_rms_ms2,
+                laden_improvement: laden_mean
+                    .zip(reference.laden_mean_gamma_rms_ms2)
+                    .map(|(a, b)| 1.0 - a / b),
+                laden_mean_gamma_rms_ms2: laden_mean,
+                feasible: ev.failed.is_none() && ev.violation <= 0.0,
+                constraints: ev.constraints,
+                certified_range_cm: range,
+                load_cases: run
+                    .problem
+                    .load_cases
+                    .iter()
+                    .zip(&ev.case_mean_gamma_rms_ms2)
+                    .map(|(c, m)| CaseResult {
+                        name: c.name.clone(),
+                        payload_kg: c.payload_kg,
+                        weight: c.weight,
+                        mean_gamma_rms_ms2: *m,
+                    })
+                    .collect(),
             });
         }
         reports.push(RunReport {

@@ -30,6 +30,24 @@ pub struct Tire {
     pub upper_shape: ShapeFactor,
     /// Lower shape factor P_b (ground print), ascending powers.
     pub lower_shape: ShapeFactor,
+    /// Deflection range (cm, as the laws) over which the law's stiffness is certified
+    /// (k ≥ the optimisation's floor on [0, range]); `sweep`/`simulate` warn beyond it
+    /// [issue 9]. `None` for measured tires.
+    pub certified_range_cm: Option<f64>,
+}
+
+impl Tire {
+    /// A warning when a run's largest deflection (m) leaves the certified range.
+    pub fn range_warning(&self, max_deflection_m: f64) -> Option<String> {
+        let r = self.certified_range_cm?;
+        (max_deflection_m * 100.0 > r).then(|| {
+            format!(
+                "tire {}: the run reaches {:.2} cm, beyond its certified range of {r} cm (the stiffness floor is not certified there)",
+                self.name,
+                max_deflection_m * 100.0
+            )
+        })
+    }
 }
 
 impl Tire {
@@ -77,6 +95,7 @@ fn tire(
         law: LoadLaw::from_cm(law[0], law[1], law[2]),
         upper_shape: ShapeFactor::new(&upper).expect("built-in shape factor"),
         lower_shape: ShapeFactor::new(&lower).expect("built-in shape factor"),
+        certified_range_cm: None,
     }
 }
 
@@ -201,6 +220,17 @@ impl TireSet {
         toml::to_string(&self.to_spec()).expect("a tire set always serialises")
     }
 
+    /// Warnings for the wheels (FL, FR, RL, RR) whose largest deflection (m) leaves their
+    /// tire's certified range [issue 9].
+    pub fn range_warnings(&self, max_deflection_m: [f64; 4]) -> Vec<String> {
+        let front = max_deflection_m[0].max(max_deflection_m[1]);
+        let rear = max_deflection_m[2].max(max_deflection_m[3]);
+        [self.front.range_warning(front), self.rear.range_warning(rear)]
+            .into_iter()
+            .flatten()
+            .collect()
+    }
+
     /// The same set with both dampers replaced (N s/m).
     pub fn with_damping(mut self, front_n_s_per_m: f64, rear_n_s_per_m: f64) -> Self {
         self.front.damping_n_s_per_m = front_n_s_per_m;
@@ -222,6 +252,9 @@ pub struct TireSpec {
     /// Lower shape factor P_b, ascending powers a0..a5.
     pub lower_shape: Vec<f64>,
     pub law: LoadLawSpec,
+    /// Certified stiffness range (cm), written by optimisation studies [issue 9].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub certified_range_cm: Option<f64>,
 }
 
 impl TireSpec {
@@ -234,6 +267,7 @@ impl TireSpec {
             upper_shape: t.upper_shape.coefficients().to_vec(),
             lower_shape: t.lower_shape.coefficients().to_vec(),
             law: LoadLawSpec::from_law_cm(&t.law),
+            certified_range_cm: t.certified_range_cm,
         }
     }
 
@@ -272,7 +306,19 @@ impl TireSpec {
                 "the ground shape factor must be > 0 on flat ground (ratio 1), or the tire carries no load",
             ));
         }
+        let certified_range_cm = match self.certified_range_cm {
+            None => None,
+            Some(r) if r.is_finite() && (0.0..=radius_m * 100.0).contains(&r) => Some(r),
+            Some(r) => {
+                return Err(InputError::new(
+                    "certified_range_cm",
+                    r,
+                    format!("must be within 0..={} cm (the radius)", radius_m * 100.0),
+                ))
+            }
+        };
         Ok(Tire {
+            certified_range_cm,
             name: self.name.clone(),
             radius_m,
             shock_advance_m: shock,

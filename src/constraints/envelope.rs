@@ -1,0 +1,311 @@
+//! Every constraint of a design, assessed where it holds: at the design's own equilibria
+//! (unladen, laden, rated load) and over the deflections its own sweeps reach [issue 9].
+//!
+//! The convex rows (static deflection, stiffness floors, monotonicity, capacity) are enforced
+//! by the projection and re-checked here at the design's own loads; the black-box ones need a
+//! simulation: the working range (k ≥ k_min up to the largest dynamic deflection + a margin)
+//! and contact loss (time in the air per wheel). Pure: the caller supplies the equilibria and
+//! the sweep statistics.
+
+use serde::{Deserialize, Serialize};
+
+use super::{min_stiffness_n_per_cm, Constraints, Monotonicity};
+use crate::design::Design;
+use crate::tire::LoadLaw;
+
+/// Relative tolerance of a margin before a constraint counts as violated (the projection and
+/// the equilibrium are solved to ~1e-9; the fixed point to 1e-7 on the loads).
+pub const FEASIBILITY_TOLERANCE: f64 = 1e-5;
+/// A constraint is active when its relative margin is below this (1 %).
+pub const ACTIVE_MARGIN: f64 = 0.01;
+/// Largest certified range (cm): no 54–68 cm forklift tire deflects further before its rim
+/// [R §II: the laws are measured up to ~4 cm].
+pub const CERTIFIED_RANGE_CAP_CM: f64 = 10.0;
+
+/// One assessed constraint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ConstraintValue {
+    pub name: String,
+    pub value: f64,
+    pub limit: f64,
+    /// Relative margin, positive when satisfied: (limit − value)/scale for an upper limit,
+    /// (value − limit)/scale for a floor.
+    pub margin: f64,
+    pub active: bool,
+}
+
+impl ConstraintValue {
+    /// `value ≤ limit`.
+    pub fn upper(name: impl Into<String>, value: f64, limit: f64) -> Self {
+        Self::make(name.into(), value, limit, (limit - value) / limit.abs().max(1e-12))
+    }
+
+    /// `value ≥ limit` (relative to `scale`, e.g. the limit itself).
+    pub fn lower(name: impl Into<String>, value: f64, limit: f64, scale: f64) -> Self {
+        Self::make(name.into(), value, limit, (value - limit) / scale.abs().max(1e-12))
+    }
+
+    fn make(name: String, value: f64, limit: f64, margin: f64) -> Self {
+        // A NaN or infinite value (no deflection reaches the load) is a full violation.
+        let margin = if margin.is_finite() { margin } else { -1.0 };
+        ConstraintValue {
+            name,
+            value,
+            limit,
+            margin,
+            active: margin < ACTIVE_MARGIN,
+        }
+    }
+
+    pub fn violated(&self) -> bool {
+        self.margin < -FEASIBILITY_TOLERANCE
+    }
+
+    /// This constraint's share of the total violation (0 when satisfied).
+    pub fn violation(&self) -> f64 {
+        if self.violated() {
+            -self.margin
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Total violation (Deb's rules rank infeasible designs by it) and the violated names.
+pub fn total_violation(cs: &[ConstraintValue]) -> (f64, Vec<String>) {
+    let v = cs.iter().map(|c| c.violation()).sum();
+    let names = cs
+        .iter()
+        .filter(|c| c.violated())
+        .map(|c| c.name.clone())
+        .collect();
+    (v, names)
+}
+
+/// One load case of a design: its own static equilibrium and, when simulated, its sweep's
+/// largest deflection and air time per wheel (FL, FR, RL, RR).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseState {
+    pub name: String,
+    pub payload_kg: f64,
+    pub static_deflection_m: [f64; 4],
+    pub max_deflection_m: Option<[f64; 4]>,
+    pub air_time_s: Option<[f64; 4]>,
+}
+
+/// The largest Z ≤ [`CERTIFIED_RANGE_CAP_CM`] with k(z) ≥ k_min on [0, Z] (cm): the first
+/// crossing of k = k_min, 0 if k(0) < k_min.
+pub fn certified_range_cm(c: &[f64; 3], k_min: f64) -> f64 {
+    let k = |z: f64| c[0] + 2.0 * c[1] * z + 3.0 * c[2] * z * z;
+    if k(0.0) < k_min * (1.0 - 1e-9) {
+        return 0.0;
+    }
+    // Roots of 3 c3 z² + 2 c2 z + (c1 − k_min) = 0.
+    let (a, b, cc) = (3.0 * c[2], 2.0 * c[1], c[0] - k_min);
+    let mut roots = vec![];
+    if a.abs() < 1e-12 {
+        if b.abs() > 1e-12 {
+            roots.push(-cc / b);
+        }
+    } else {
+        let disc = b * b - 4.0 * a * cc;
+        if disc >= 0.0 {
+            let s = disc.sqrt();
+            roots.push((-b - s) / (2.0 * a));
+            roots.push((-b + s) / (2.0 * a));
+        }
+    }
+    roots
+        .into_iter()
+        // A tangency (k touches k_min) is not a crossing.
+        .filter(|&z| z > 1e-12 && k(z + 1e-6) < k_min)
+        .fold(CERTIFIED_RANGE_CAP_CM, f64::min)
+}
+
+const AXLES: [&str; 2] = ["front", "rear"];
+const WHEELS: [&str; 4] = ["FL", "FR", "RL", "RR"];
+
+/// Every constraint of `c` for design `d` in the load cases `cases` (the first with payload 0
+/// is the unladen one) and, for the capacity, the rated-load static equilibrium (`rated`:
+/// most loaded wheel per axle, N; `Err` when it has none).
+pub fn assess(
+    c: &Constraints,
+    d: &Design,
+    cases: &[CaseState],
+    rated: Option<Result<[f64; 2], String>>,
+) -> Vec<ConstraintValue> {
+    let laws = [d.front_cm, d.rear_cm];
+    let mut out = vec![];
+    let axle_max = |v: [f64; 4], a: usize| v[2 * a].max(v[2 * a + 1]);
+    let unladen = cases.iter().find(|s| s.payload_kg == 0.0);
+    for a in 0..2 {
+        let ax = AXLES[a];
+        let law = LoadLaw::from_cm(laws[a][0], laws[a][1], laws[a][2]);
+        // Static deflection: at the design load (law alone) when one is given [R §V-1-3],
+        // else at the unladen own equilibrium.
+        let static_cm = if c.design_load_fixed {
+            Some(
+                law.deflection_at_load_m(c.wheel_load_n[a] / c.flat_factor[a], 0.2)
+                    .map_or(f64::INFINITY, |z| z * 100.0),
+            )
+        } else {
+            unladen.map(|s| axle_max(s.static_deflection_m, a) * 100.0)
+        };
+        if let Some(z) = static_cm {
+            if let Some(m) = c.max_static_deflection_cm {
+                out.push(ConstraintValue::upper(
+                    format!("static_deflection_max_{ax}"),
+                    z,
+                    m,
+                ));
+            }
+            if let Some(m) = c.min_static_deflection_cm {
+                out.push(ConstraintValue::lower(
+                    format!("static_deflection_min_{ax}"),
+                    z,
+                    m,
+                    m,
+                ));
+            }
+        }
+        if let Some(m) = c.laden_max_static_deflection_cm {
+            for s in cases.iter().filter(|s| s.payload_kg > 0.0) {
+                out.push(ConstraintValue::upper(
+                    format!("static_deflection_{}_{ax}", s.name),
+                    axle_max(s.static_deflection_m, a) * 100.0,
+                    m,
+                ));
+            }
+        }
+        let kmin = c.min_stiffness_n_per_cm;
+        let (k, _) = min_stiffness_n_per_cm(&laws[a], c.stiffness_range_cm);
+        out.push(ConstraintValue::lower(
+            format!("stiffness_floor_{ax}"),
+            k,
+            kmin,
+            kmin,
+        ));
+        if let (Some(ks), Some(dm)) = (c.stability_stiffness_n_per_cm, c.max_static_deflection_cm)
+        {
+            let (k, _) = min_stiffness_n_per_cm(&laws[a], dm);
+            out.push(ConstraintValue::lower(
+                format!("stability_stiffness_{ax}"),
+                k,
+                ks,
+                ks,
+            ));
+        }
+        if c.monotonicity != Monotonicity::Any {
+            // k'(z) = 2 c2 + 6 c3 z is linear: its extremes are at 0 and the range's end.
+            let kp = |z: f64| 2.0 * laws[a][1] + 6.0 * laws[a][2] * z;
+            let ends = [kp(0.0), kp(c.stiffness_range_cm)];
+            let scale = laws[a][0].abs().max(1.0);
+            let (name, v) = match c.monotonicity {
+                Monotonicity::Softening => ("softening", ends[0].max(ends[1])),
+                _ => ("hardening", -ends[0].min(ends[1])),
+            };
+            // k' ≤ 0 (softening) or −k' ≤ 0 (hardening), relative to c1 per cm.
+            out.push(ConstraintValue::make(
+                format!("monotonicity_{name}_{ax}"),
+                v,
+                0.0,
+                if v <= 1e-9 * scale { 0.0 } else { -v / scale },
+            ));
+        }
+        if let Some(cap) = &c.capacity {
+            let zlim = cap.deflection_cm;
+            match &rated {
+                Some(Ok(w)) => {
+                    let load = cap.factor * w[a] / c.tire_flat_factor[a];
+                    let z = law
+                        .deflection_at_load_m(load, 0.2)
+                        .map_or(f64::INFINITY, |z| z * 100.0);
+                    out.push(ConstraintValue::upper(
+                        format!("capacity_deflection_{ax}"),
+                        z,
+                        zlim,
+                    ));
+                    let zk = if z.is_finite() { z } else { zlim };
+                    let (k, _) = min_stiffness_n_per_cm(&laws[a], zk);
+                    out.push(ConstraintValue::lower(
+                        format!("capacity_stiffness_{ax}"),
+                        k,
+                        kmin,
+                        kmin,
+                    ));
+                }
+                _ => out.push(ConstraintValue::make(
+                    format!("capacity_deflection_{ax}"),
+                    f64::INFINITY,
+                    zlim,
+                    -1.0,
+                )),
+            }
+        }
+        if let Some(margin) = c.working_range_margin_cm {
+            let reach = cases
+                .iter()
+                .filter_map(|s| s.max_deflection_m.map(|m| axle_max(m, a) * 100.0))
+                .fold(f64::NEG_INFINITY, f64::max);
+            if reach.is_finite() {
+                out.push(ConstraintValue::upper(
+                    format!("working_range_{ax}"),
+                    reach + margin,
+                    certified_range_cm(&laws[a], kmin),
+                ));
+            }
+        }
+    }
+    for s in cases {
+        let limit = if s.payload_kg > 0.0 {
+            c.laden_max_air_time_s
+        } else {
+            c.max_air_time_s
+        };
+        if let (Some(limit), Some(air)) = (limit, s.air_time_s) {
+            for (w, name) in WHEELS.iter().enumerate() {
+                // Relative to the limit (or 10 ms for a zero limit).
+                out.push(ConstraintValue::make(
+                    format!("air_time_{}_{name}", s.name),
+                    air[w],
+                    limit,
+                    (limit - air[w]) / limit.max(0.01),
+                ));
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn certified_range_is_the_first_crossing_of_the_floor() {
+        // Linear: never crosses.
+        assert_eq!(certified_range_cm(&[6000.0, 0.0, 0.0], 1000.0), CERTIFIED_RANGE_CAP_CM);
+        // Softening quadratic: k = 6000 − 1000 z crosses 1000 at 5 cm.
+        assert!((certified_range_cm(&[6000.0, -500.0, 0.0], 1000.0) - 5.0).abs() < 1e-12);
+        // Below the floor at 0.
+        assert_eq!(certified_range_cm(&[500.0, 0.0, 0.0], 1000.0), 0.0);
+        // Cubic dipping below the floor and back: the first crossing counts.
+        let c = [5000.0, -3000.0, 500.0];
+        let z = certified_range_cm(&c, 1000.0);
+        let k = |z: f64| c[0] + 2.0 * c[1] * z + 3.0 * c[2] * z * z;
+        assert!((k(z) - 1000.0).abs() < 1e-6 && z < 2.0, "{z}");
+        assert!(min_stiffness_n_per_cm(&c, z * 0.999).0 >= 1000.0);
+    }
+
+    #[test]
+    fn margins_are_signed_and_relative() {
+        let a = ConstraintValue::upper("x", 1.612, 1.6);
+        assert!(a.violated() && a.active && (a.violation() - 0.0075).abs() < 1e-12);
+        let b = ConstraintValue::lower("k", 1500.0, 1000.0, 1000.0);
+        assert!(!b.violated() && !b.active && (b.margin - 0.5).abs() < 1e-12);
+        let c = ConstraintValue::upper("z", f64::INFINITY, 5.0);
+        assert!(c.violated() && c.violation() == 1.0);
+        let (v, names) = total_violation(&[a, b, c]);
+        assert!((v - 1.0075).abs() < 1e-12 && names == ["x", "z"]);
+    }
+}
