@@ -279,6 +279,28 @@ impl Problem {
         }
     }
 
+    /// The stability table of a design [conv §9]: unladen, and the rated load in travel and
+    /// raised by [`crate::statics::DEFAULT_LIFT_M`].
+    pub fn stability(&self, design: &Design) -> Result<crate::statics::Stability, crate::Error> {
+        let tires = crate::statics::static_tires(&self.tires(design), &self.effects)?;
+        crate::statics::stability(
+            &self.vehicle,
+            &tires,
+            Payload::RATED_KG,
+            crate::statics::DEFAULT_LIFT_M,
+        )
+    }
+
+    fn raised_stability(
+        &self,
+        design: &Design,
+    ) -> Result<crate::statics::StabilityCase, crate::Error> {
+        let s = self.stability(design)?;
+        s.case("laden-raised")
+            .cloned()
+            .ok_or_else(|| crate::error::InputError::new("stability", "", "no laden-raised case").into())
+    }
+
     /// Every constraint of the design given its load cases' states (the unladen and laden
     /// static cases that are not load cases are solved here).
     pub fn assess(&self, design: &Design, mut states: Vec<CaseState>) -> Vec<ConstraintValue> {
@@ -316,6 +338,30 @@ impl Problem {
                 .map_err(|e| e.to_string())
         });
         let mut out = assess(&self.constraints, design, &states, rated);
+        if let Some([lat, fwd]) = self.constraints.tip_floor_deg {
+            match self.raised_stability(design) {
+                Ok(c) => {
+                    out.push(ConstraintValue::lower(
+                        "lateral_tip_laden_raised",
+                        c.lateral_tip_deg,
+                        lat,
+                        lat.max(1.0),
+                    ));
+                    out.push(ConstraintValue::lower(
+                        "forward_tip_laden_raised",
+                        c.forward_tip_deg.unwrap_or(0.0),
+                        fwd,
+                        fwd.max(1.0),
+                    ));
+                }
+                Err(_) => out.push(ConstraintValue::lower(
+                    "lateral_tip_laden_raised",
+                    f64::NEG_INFINITY,
+                    lat,
+                    lat.max(1.0),
+                )),
+            }
+        }
         for p in missing {
             // No static equilibrium at this payload: the tire bottoms out [conv §9].
             out.push(ConstraintValue::upper(

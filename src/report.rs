@@ -514,7 +514,26 @@ fn envelope_md(s: &mut String, res: &crate::study::optimise::OptimiseResults) {
         "\n## Operating envelope\n\nLaden: {} kg in the travel position [conv §9]. Reference `{}`: mean γRMS {:.4} m/s² unladen, {} laden.\n",
         rf.laden_payload_kg, rf.name, rf.mean_gamma_rms_ms2, laden_ref
     );
-    s.push_str("| run | feasible | mean γRMS unladen (vs reference) | mean γRMS laden (vs reference) | certified range front / rear (cm) | active constraints |\n|---|---|---|---|---|---|\n");
+    let tips = |cases: &[crate::statics::StabilityCase]| -> String {
+        let get = |n: &str| cases.iter().find(|c| c.name == n);
+        match (get("unladen"), get("laden-travel"), get("laden-raised")) {
+            (Some(u), Some(t), Some(r)) => format!(
+                "{:.2} / {:.2} / {:.2} | {:.2} / {:.2}",
+                u.lateral_tip_deg,
+                r.lateral_tip_deg,
+                r.lateral_lift_deg,
+                t.forward_tip_deg.unwrap_or(f64::NAN),
+                r.forward_tip_deg.unwrap_or(f64::NAN)
+            ),
+            _ => "no static equilibrium | –".into(),
+        }
+    };
+    let _ = writeln!(
+        s,
+        "Stability [conv §9] (rated load, raised 3.0 m) of the reference: lateral tip unladen / laden raised / lateral lift laden raised {} forward tip laden travel / raised (°).\n",
+        tips(&rf.stability).replace(" | ", "; ")
+    );
+    s.push_str("| run | feasible | mean γRMS unladen (vs reference) | mean γRMS laden (vs reference) | lateral tip unladen / laden raised, lateral lift laden raised (°) | forward tip laden travel / raised (°) | certified range front / rear (cm) | active constraints |\n|---|---|---|---|---|---|---|---|\n");
     for r in &res.recommended {
         let active: Vec<&str> = r
             .constraints
@@ -524,7 +543,7 @@ fn envelope_md(s: &mut String, res: &crate::study::optimise::OptimiseResults) {
             .collect();
         let _ = writeln!(
             s,
-            "| {} | {} | {:.4} ({:+.1} %) | {} | {:.2} / {:.2} | {} |",
+            "| {} | {} | {:.4} ({:+.1} %) | {} | {} | {:.2} / {:.2} | {} |",
             r.name,
             if r.feasible { "yes" } else { "**no**" },
             r.mean_gamma_rms_ms2,
@@ -534,6 +553,7 @@ fn envelope_md(s: &mut String, res: &crate::study::optimise::OptimiseResults) {
                 (Some(v), None) => format!("{v:.4}"),
                 _ => "no laden run".into(),
             },
+            tips(&r.stability),
             r.certified_range_cm[0],
             r.certified_range_cm[1],
             if active.is_empty() {
@@ -608,12 +628,8 @@ fn optimise_md(res: &crate::study::optimise::OptimiseResults) -> String {
     envelope_md(&mut s, res);
     s.push_str("\n![γRMS](gamma_vs_speed.svg)\n\n![laws](laws.svg)\n\n## Runs\n\n");
     s.push_str("| run | optimiser | seed | family | split | variables | evaluations | best objective | mean projection distance | stability floor active | deflection limit active | wall (s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-    for (r, rec) in res.runs.iter().zip(
-        res.recommended
-            .iter()
-            .map(Some)
-            .chain(std::iter::repeat(None)),
-    ) {
+    for r in &res.runs {
+        let rec = res.recommended.iter().find(|x| x.name == r.name);
         let act = |v: Option<bool>| {
             v.map_or("–".to_string(), |b| {
                 if b {
@@ -638,6 +654,15 @@ fn optimise_md(res: &crate::study::optimise::OptimiseResults) -> String {
             act(rec.and_then(|x| x.certificate.stability_floor_active)),
             act(rec.and_then(|x| x.certificate.deflection_limit_active)),
             r.wall_time_s
+        );
+    }
+    for r in res.runs.iter().filter(|r| r.feasible_evaluations == 0) {
+        let _ = writeln!(
+            s,
+            "\nRun `{}` found no feasible design in {} evaluations (smallest total violation {}): nothing is recommended.",
+            r.name,
+            r.evaluations,
+            r.best_violation.map_or("–".into(), |v| format!("{v:.4}"))
         );
     }
     s.push_str("\n![convergence](convergence.svg)\n");

@@ -21,7 +21,16 @@ fn constraints(text: &str) -> tirelab::constraints::Constraints {
     // Design loads of the pneumatic truck (most loaded wheel per axle) and P_b(1) = 1.
     toml::from_str::<RawConstraints>(text)
         .unwrap()
-        .resolve([8673.0, 9246.0], [1.0, 1.0])
+        .resolve(
+            &tirelab::constraints::LoadSet {
+                unladen: [8673.0, 9246.0],
+                laden: vec![],
+                rated: None,
+            },
+            &[],
+            [1.0, 1.0],
+            None,
+        )
         .unwrap()
 }
 

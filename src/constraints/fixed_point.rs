@@ -148,7 +148,7 @@ mod tests {
             laden: vec![],
             rated: None,
         };
-        let c = raw.resolve(&loads, &[], [1.0, 1.0]).unwrap();
+        let c = raw.resolve(&loads, &[], [1.0, 1.0], None).unwrap();
         (space.resolve().unwrap(), c)
     }
 

@@ -68,7 +68,8 @@ pub struct RawConstraints {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub capacity_deflection_cm: Option<f64>,
     /// Working range: k ≥ k_min up to the largest dynamic deflection of the design's own sweeps
-    /// (every load case) plus this margin (cm); a black-box constraint.
+    /// (every load case) plus this margin (cm, default 0: the check is always on); a black-box
+    /// constraint.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub working_range_margin_cm: Option<f64>,
     /// Contact loss: the longest time any wheel spends in the air in one run (s).
@@ -77,6 +78,15 @@ pub struct RawConstraints {
     /// The same for the laden load cases (default: `max_air_time_s`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub laden_max_air_time_s: Option<f64>,
+    /// Stability floors [conv §9], rated load raised 3.0 m: lateral and forward tip angles
+    /// (degrees), absolute...
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_lateral_tip_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_forward_tip_deg: Option<f64>,
+    /// ... or as a fraction of the reference truck's (e.g. 0.95: no worse than 95 %).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tip_floor_fraction: Option<f64>,
 }
 
 impl RawConstraints {
@@ -105,16 +115,22 @@ impl RawConstraints {
                 .or(self.working_range_margin_cm),
             max_air_time_s: over.max_air_time_s.or(self.max_air_time_s),
             laden_max_air_time_s: over.laden_max_air_time_s.or(self.laden_max_air_time_s),
+            min_lateral_tip_deg: over.min_lateral_tip_deg.or(self.min_lateral_tip_deg),
+            min_forward_tip_deg: over.min_forward_tip_deg.or(self.min_forward_tip_deg),
+            tip_floor_fraction: over.tip_floor_fraction.or(self.tip_floor_fraction),
         }
     }
 
     /// Validate, with the reference truck's wheel loads (starting point of the own-equilibrium
     /// fixed point) and the flat-ground factors of each axle.
+    /// `reference_tip_deg`: the reference truck's laden-raised lateral and forward tip angles
+    /// (needed with `tip_floor_fraction`).
     pub fn resolve(
         &self,
         loads: &LoadSet,
         laden_cases: &[String],
         flat_factor: [f64; 2],
+        reference_tip_deg: Option<[f64; 2]>,
     ) -> Result<Constraints, InputError> {
         let wheel_load_n = loads.unladen;
         let tire_flat_factor = flat_factor;
@@ -228,12 +244,11 @@ impl RawConstraints {
                 ))
             }
         };
-        let margin = self
-            .working_range_margin_cm
-            .map(|v| {
-                crate::error::require_nonnegative("constraints.working_range_margin_cm", v)
-            })
-            .transpose()?;
+        // Always on: a design that leaves its certified range is infeasible [issue 9].
+        let margin = Some(crate::error::require_nonnegative(
+            "constraints.working_range_margin_cm",
+            self.working_range_margin_cm.unwrap_or(0.0),
+        )?);
         let air = self
             .max_air_time_s
             .map(|v| crate::error::require_nonnegative("constraints.max_air_time_s", v))
@@ -249,7 +264,56 @@ impl RawConstraints {
                 "needs max_air_time_s (the unladen limit)",
             ));
         }
+        let tip_floor = match (
+            self.tip_floor_fraction,
+            self.min_lateral_tip_deg,
+            self.min_forward_tip_deg,
+        ) {
+            (None, None, None) => None,
+            (Some(f), None, None) => {
+                if !(f > 0.0 && f <= 1.0) {
+                    return Err(InputError::new(
+                        "constraints.tip_floor_fraction",
+                        f,
+                        "must be within (0, 1] (a fraction of the reference truck's tip angles)",
+                    ));
+                }
+                let r = reference_tip_deg.ok_or_else(|| {
+                    InputError::new(
+                        "constraints.tip_floor_fraction",
+                        f,
+                        "the reference truck's stability could not be computed",
+                    )
+                })?;
+                Some([f * r[0], f * r[1]])
+            }
+            (Some(f), _, _) => {
+                return Err(InputError::new(
+                    "constraints.tip_floor_fraction",
+                    f,
+                    "give either tip_floor_fraction or min_lateral_tip_deg/min_forward_tip_deg",
+                ))
+            }
+            (None, lat, fwd) => {
+                let check = |k: &str, v: Option<f64>| -> Result<f64, InputError> {
+                    match v {
+                        None => Ok(0.0),
+                        Some(v) if v.is_finite() && (0.0..90.0).contains(&v) => Ok(v),
+                        Some(v) => Err(InputError::new(
+                            format!("constraints.{k}"),
+                            v,
+                            "must be an angle within [0, 90) degrees",
+                        )),
+                    }
+                };
+                Some([
+                    check("min_lateral_tip_deg", lat)?,
+                    check("min_forward_tip_deg", fwd)?,
+                ])
+            }
+        };
         Ok(Constraints {
+            tip_floor_deg: tip_floor,
             laden_max_static_deflection_cm: laden_max,
             laden,
             capacity,
@@ -341,6 +405,8 @@ pub struct Constraints {
     pub working_range_margin_cm: Option<f64>,
     pub max_air_time_s: Option<f64>,
     pub laden_max_air_time_s: Option<f64>,
+    /// Floors of the laden-raised lateral and forward tip angles (degrees) [conv §9].
+    pub tip_floor_deg: Option<[f64; 2]>,
     /// The unladen design load is the study's `design_load_n` (not the equilibrium's).
     pub design_load_fixed: bool,
     /// P_b(1) of each axle's tire, whatever the design load (laden and capacity rows).

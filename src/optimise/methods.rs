@@ -80,6 +80,13 @@ impl Optimiser for NelderMead {
                 p[i] += if p[i] + size <= 1.0 { size } else { -size };
                 simplex.push(p);
             }
+            // argmin evaluates the whole initial simplex at once and panics when the budget
+            // runs out inside it: with too little budget left, spend it on the vertices.
+            if driver.remaining() < simplex.len() {
+                let left = driver.remaining();
+                driver.evaluate(&simplex[..left])?;
+                return Err(Stop::Budget);
+            }
             let solver = ArgminNm::new(simplex)
                 .with_sd_tolerance(1e-8)
                 .map_err(|e| {

@@ -177,6 +177,26 @@ fn load_tires(v: &str, dir: &Path, field: &str) -> Result<TireSet, InputError> {
     TireSet::load(&src).map_err(|e| InputError::new(field, v, e.to_string()))
 }
 
+/// Stability table of a truck [conv §9]: rated load, raised 3.0 m.
+pub fn truck_stability(t: &Truck) -> Result<crate::statics::Stability, Error> {
+    let tires = crate::statics::static_tires(&t.tires, &t.effects)?;
+    crate::statics::stability(
+        &t.vehicle,
+        &tires,
+        Payload::RATED_KG,
+        crate::statics::DEFAULT_LIFT_M,
+    )
+}
+
+/// The reference truck's laden-raised lateral and forward tip angles (degrees).
+fn reference_tip(t: &Truck) -> Result<[f64; 2], Error> {
+    let s = truck_stability(t)?;
+    let c = s.case("laden-raised").ok_or_else(|| {
+        InputError::new("problem.reference", &s.tire, "no laden-raised stability case")
+    })?;
+    Ok([c.lateral_tip_deg, c.forward_tip_deg.unwrap_or(0.0)])
+}
+
 impl OptimiseStudy {
     pub fn validate(raw: RawOptimiseStudy, dir: &Path) -> Result<OptimiseStudy, InputError> {
         if raw.schema_version != super::SCHEMA_VERSION {
@@ -345,8 +365,18 @@ impl OptimiseStudy {
                     None
                 },
             };
+            let tip_ref = match raw_cons.tip_floor_fraction {
+                None => None,
+                Some(_) => Some(reference_tip(&reference).map_err(|e| {
+                    InputError::new(
+                        "problem.reference",
+                        &reference_name,
+                        format!("no stability table: {e}"),
+                    )
+                })?),
+            };
             let cons = raw_cons
-                .resolve(&loads, &laden_names, pb)
+                .resolve(&loads, &laden_names, pb, tip_ref)
                 .map_err(|e| e.under(&f))?;
             let air_time = cons.max_air_time_s.is_some();
             let objective_name = r
@@ -452,6 +482,8 @@ pub struct Recommended {
     pub certified_range_cm: [f64; 2],
     /// Mean γRMS of each load case.
     pub load_cases: Vec<CaseResult>,
+    /// The stability table [conv §9] (rated load; raised 3.0 m); empty if it has none.
+    pub stability: Vec<crate::statics::StabilityCase>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -472,6 +504,7 @@ pub struct ReferenceResult {
     /// Laden (as [`Recommended::laden_mean_gamma_rms_ms2`]) and its payload.
     pub laden_mean_gamma_rms_ms2: Option<f64>,
     pub laden_payload_kg: f64,
+    pub stability: Vec<crate::statics::StabilityCase>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -489,6 +522,10 @@ pub struct RunReport {
     pub best_objective: Option<f64>,
     pub best_so_far: Vec<Option<f64>>,
     pub mean_projection_distance: f64,
+    /// Evaluations that satisfied every constraint; 0 means no design is recommended.
+    pub feasible_evaluations: usize,
+    /// The smallest total violation seen when none was feasible.
+    pub best_violation: Option<f64>,
     pub journal: String,
     pub wall_time_s: f64,
 }
@@ -545,6 +582,9 @@ pub fn run(
         en13059: study.reference.en13059(&rs.equilibrium, &params)?,
         laden_mean_gamma_rms_ms2: laden(&study.reference),
         laden_payload_kg: laden_kg,
+        stability: truck_stability(&study.reference)
+            .map(|s| s.cases)
+            .unwrap_or_default(),
     };
     let mut recommended = vec![];
     let mut reports = vec![];
@@ -577,7 +617,9 @@ pub fn run(
             .map(|e| e.projection_distance)
             .sum::<f64>()
             / out.entries.len().max(1) as f64;
-        if let Some(bi) = out.best_index {
+        // Only a feasible design is recommended (Deb's best is infeasible when the run found
+        // none: the run report says so).
+        if let Some(bi) = out.best_index.filter(|&i| out.entries[i].feasible()) {
             let e = &out.entries[bi];
             let design = run.problem.space.decode(&e.projected);
             let truck = run.problem.truck(&design);
@@ -627,6 +669,11 @@ pub fn run(
                 feasible: ev.failed.is_none() && ev.violation <= 0.0,
                 constraints: ev.constraints,
                 certified_range_cm: range,
+                stability: run
+                    .problem
+                    .stability(&design)
+                    .map(|s| s.cases)
+                    .unwrap_or_default(),
                 load_cases: run
                     .problem
                     .load_cases
@@ -655,6 +702,11 @@ pub fn run(
             best_objective: out.best_objective,
             best_so_far: out.best_so_far,
             mean_projection_distance: mean_dist,
+            feasible_evaluations: out.entries.iter().filter(|e| e.feasible()).count(),
+            best_violation: out
+                .best_index
+                .map(|i| out.entries[i].violation())
+                .filter(|v| *v > 0.0),
             journal: format!("journals/{}.jsonl", run.name),
             wall_time_s: wall,
         });
