@@ -562,6 +562,12 @@ fn study(a: StudyArgs) -> Result<(), Error> {
                     dir.join(&r.tire_file).display()
                 );
             }
+            for r in res.runs.iter().filter(|r| r.feasible_evaluations == 0) {
+                println!(
+                    "  {:<28} no feasible design in {} evaluations: nothing recommended",
+                    r.name, r.evaluations
+                );
+            }
         }
     }
     Ok(())

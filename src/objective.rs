@@ -223,7 +223,11 @@ impl Problem {
                             ObjectiveKind::Mean => s.mean_gamma_rms_ms2,
                             ObjectiveKind::Max => s.max_gamma_rms_ms2,
                             ObjectiveKind::Weighted(w) => {
-                                s.gamma_rms_ms2.iter().zip(w).map(|(a, b)| a * b).sum::<f64>()
+                                s.gamma_rms_ms2
+                                    .iter()
+                                    .zip(w)
+                                    .map(|(a, b)| a * b)
+                                    .sum::<f64>()
                                     / w.iter().sum::<f64>()
                             }
                             ObjectiveKind::En13059 => unreachable!("handled above"),
@@ -296,9 +300,9 @@ impl Problem {
         design: &Design,
     ) -> Result<crate::statics::StabilityCase, crate::Error> {
         let s = self.stability(design)?;
-        s.case("laden-raised")
-            .cloned()
-            .ok_or_else(|| crate::error::InputError::new("stability", "", "no laden-raised case").into())
+        s.case("laden-raised").cloned().ok_or_else(|| {
+            crate::error::InputError::new("stability", "", "no laden-raised case").into()
+        })
     }
 
     /// Every constraint of the design given its load cases' states (the unladen and laden

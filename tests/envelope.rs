@@ -72,12 +72,22 @@ fn recheck(study_file: &Path, out: &Path) -> usize {
         }
         let c = &p.constraints;
         let set = TireSet::from_file(&file).unwrap();
-        let laws = [set.front.law.cm_coefficients(), set.rear.law.cm_coefficients()];
-        let range = [
-            set.front.certified_range_cm.expect("certified range exported"),
-            set.rear.certified_range_cm.expect("certified range exported"),
+        let laws = [
+            set.front.law.cm_coefficients(),
+            set.rear.law.cm_coefficients(),
         ];
-        let pb = [set.front.lower_shape.eval(1.0), set.rear.lower_shape.eval(1.0)];
+        let range = [
+            set.front
+                .certified_range_cm
+                .expect("certified range exported"),
+            set.rear
+                .certified_range_cm
+                .expect("certified range exported"),
+        ];
+        let pb = [
+            set.front.lower_shape.eval(1.0),
+            set.rear.lower_shape.eval(1.0),
+        ];
         let truck = |kg: f64| {
             let v = p
                 .vehicle
@@ -181,7 +191,10 @@ fn recheck(study_file: &Path, out: &Path) -> usize {
             let s = tirelab::statics::stability(&p.vehicle, &set, Payload::RATED_KG, 3.0).unwrap();
             let r = s.case("laden-raised").unwrap();
             assert!(r.lateral_tip_deg >= lat * (1.0 - 1e-6), "{name}: {r:?}");
-            assert!(r.forward_tip_deg.unwrap() >= fwd * (1.0 - 1e-6), "{name}: {r:?}");
+            assert!(
+                r.forward_tip_deg.unwrap() >= fwd * (1.0 - 1e-6),
+                "{name}: {r:?}"
+            );
             // The reported table is the statics' own.
             let rep = &rec["stability"];
             assert_eq!(rep.as_array().unwrap().len(), 3);
@@ -209,7 +222,11 @@ fn every_exported_tire_of_every_optimisation_study_holds_its_envelope() {
             out.to_str().unwrap(),
             "--quiet",
         ]);
-        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            o.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         let n = recheck(&f, &out);
         assert!(n > 0, "{name}: no recommended design to check");
         checked += n;
@@ -241,7 +258,9 @@ fn bad_envelope_keys_are_one_line_errors_naming_the_key() {
     let d = tempfile::tempdir().unwrap();
     let f = d.path().join("s.toml");
     std::fs::write(&f, &b).unwrap();
-    assert!(tirelab(&["study", "--check", f.to_str().unwrap()]).status.success());
+    assert!(tirelab(&["study", "--check", f.to_str().unwrap()])
+        .status
+        .success());
     let sub = |from: &str, to: &str| {
         assert!(b.contains(from), "{from}");
         b.replacen(from, to, 1)
@@ -278,7 +297,10 @@ fn bad_envelope_keys_are_one_line_errors_naming_the_key() {
         &["laden_max_air_time_s", "max_air_time_s"],
     );
     check_fails(
-        &sub("working_range_margin_cm = 0.5", "working_range_margin_cm = -1"),
+        &sub(
+            "working_range_margin_cm = 0.5",
+            "working_range_margin_cm = -1",
+        ),
         &["working_range_margin_cm", "-1"],
     );
     check_fails(
@@ -298,7 +320,10 @@ fn bad_envelope_keys_are_one_line_errors_naming_the_key() {
         &["weight", "not all be zero"],
     );
     check_fails(
-        &sub("payload_kg = 2000\nweight = 0.5\n", "payload_kg = 2000\nweight = 0.5\nmass = 3\n"),
+        &sub(
+            "payload_kg = 2000\nweight = 0.5\n",
+            "payload_kg = 2000\nweight = 0.5\nmass = 3\n",
+        ),
         &["mass"],
     );
     // A laden limit without a laden case or a capacity.

@@ -37,12 +37,22 @@ pub struct ConstraintValue {
 impl ConstraintValue {
     /// `value ≤ limit`.
     pub fn upper(name: impl Into<String>, value: f64, limit: f64) -> Self {
-        Self::make(name.into(), value, limit, (limit - value) / limit.abs().max(1e-12))
+        Self::make(
+            name.into(),
+            value,
+            limit,
+            (limit - value) / limit.abs().max(1e-12),
+        )
     }
 
     /// `value ≥ limit` (relative to `scale`, e.g. the limit itself).
     pub fn lower(name: impl Into<String>, value: f64, limit: f64, scale: f64) -> Self {
-        Self::make(name.into(), value, limit, (value - limit) / scale.abs().max(1e-12))
+        Self::make(
+            name.into(),
+            value,
+            limit,
+            (value - limit) / scale.abs().max(1e-12),
+        )
     }
 
     fn make(name: String, value: f64, limit: f64, margin: f64) -> Self {
@@ -185,8 +195,7 @@ pub fn assess(
             kmin,
             kmin,
         ));
-        if let (Some(ks), Some(dm)) = (c.stability_stiffness_n_per_cm, c.max_static_deflection_cm)
-        {
+        if let (Some(ks), Some(dm)) = (c.stability_stiffness_n_per_cm, c.max_static_deflection_cm) {
             let (k, _) = min_stiffness_n_per_cm(&laws[a], dm);
             out.push(ConstraintValue::lower(
                 format!("stability_stiffness_{ax}"),
@@ -284,7 +293,10 @@ mod tests {
     #[test]
     fn certified_range_is_the_first_crossing_of_the_floor() {
         // Linear: never crosses.
-        assert_eq!(certified_range_cm(&[6000.0, 0.0, 0.0], 1000.0), CERTIFIED_RANGE_CAP_CM);
+        assert_eq!(
+            certified_range_cm(&[6000.0, 0.0, 0.0], 1000.0),
+            CERTIFIED_RANGE_CAP_CM
+        );
         // Softening quadratic: k = 6000 − 1000 z crosses 1000 at 5 cm.
         assert!((certified_range_cm(&[6000.0, -500.0, 0.0], 1000.0) - 5.0).abs() < 1e-12);
         // Below the floor at 0.

@@ -107,7 +107,10 @@ pub fn project_at_own_loads(
         }
         cons = cons.with_loads(&loads);
         match project(space, &cons, x0) {
-            Projection::Solved { x: xn, distance: dn } => {
+            Projection::Solved {
+                x: xn,
+                distance: dn,
+            } => {
                 x = xn;
                 distance = dn;
             }
@@ -203,7 +206,14 @@ mod tests {
             matches!(r, FixedPoint::NotConverged { iterations: 1, change, .. } if change > 1e-3),
             "{r:?}"
         );
-        let r = project_at_own_loads(&space, &c, &[0.0], |_| Err("no equilibrium".into()), 1e-9, 5);
+        let r = project_at_own_loads(
+            &space,
+            &c,
+            &[0.0],
+            |_| Err("no equilibrium".into()),
+            1e-9,
+            5,
+        );
         assert!(
             matches!(&r, FixedPoint::Stalled { reason, .. } if reason == "no equilibrium"),
             "{r:?}"

@@ -202,7 +202,11 @@ fn constraint_models(
                     .map(|c| c.margin.clamp(-10.0, 10.0))
             })
             .collect();
-        let worst = margins.iter().flatten().cloned().fold(f64::INFINITY, f64::min);
+        let worst = margins
+            .iter()
+            .flatten()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
         let x: Vec<Vec<f64>> = entries.iter().map(|e| e.projected.clone()).collect();
         let y: Vec<f64> = margins.iter().map(|m| m.unwrap_or(worst)).collect();
         let prev = ls.iter().find(|(n, _)| *n == name).map(|(_, l)| l.clone());
@@ -291,7 +295,11 @@ impl Optimiser for Surrogate {
                     Some(e) => super::feasibility::rank(e.objective, e.violation()),
                     None => (0, y[i]),
                 };
-                idx.sort_by(|&a, &b| key(a).partial_cmp(&key(b)).unwrap_or(std::cmp::Ordering::Equal));
+                idx.sort_by(|&a, &b| {
+                    key(a)
+                        .partial_cmp(&key(b))
+                        .unwrap_or(std::cmp::Ordering::Equal)
+                });
                 for &i in idx.iter().take(5) {
                     for s in [0.02, 0.05, 0.1] {
                         for _ in 0..20 {

@@ -8,18 +8,18 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::constraints::clarabel::check_feasible;
+use crate::constraints::envelope::ConstraintValue;
+use crate::constraints::LoadSet;
 use crate::constraints::{Certificate, RawConstraints};
 use crate::criteria::{GammaRmsSettings, WeightedValues};
 use crate::design::{Design, RawDesign};
 use crate::error::{Error, InputError};
-use crate::constraints::envelope::ConstraintValue;
-use crate::constraints::LoadSet;
 use crate::objective::{laden_payloads, LoadCase, ObjectiveKind, Problem};
-use crate::vehicle::Payload;
 use crate::optimise::{self, JournalHeader, RunOutcome, OPTIMISERS};
 use crate::sim::SimParams;
 use crate::tire::{TireSet, BUILTIN_TIRE_SETS};
 use crate::truck::{default_speeds, Truck};
+use crate::vehicle::Payload;
 use crate::vehicle::Vehicle;
 
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
@@ -192,7 +192,11 @@ pub fn truck_stability(t: &Truck) -> Result<crate::statics::Stability, Error> {
 fn reference_tip(t: &Truck) -> Result<[f64; 2], Error> {
     let s = truck_stability(t)?;
     let c = s.case("laden-raised").ok_or_else(|| {
-        InputError::new("problem.reference", &s.tire, "no laden-raised stability case")
+        InputError::new(
+            "problem.reference",
+            &s.tire,
+            "no laden-raised stability case",
+        )
     })?;
     Ok([c.lateral_tip_deg, c.forward_tip_deg.unwrap_or(0.0)])
 }

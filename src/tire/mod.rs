@@ -225,10 +225,13 @@ impl TireSet {
     pub fn range_warnings(&self, max_deflection_m: [f64; 4]) -> Vec<String> {
         let front = max_deflection_m[0].max(max_deflection_m[1]);
         let rear = max_deflection_m[2].max(max_deflection_m[3]);
-        [self.front.range_warning(front), self.rear.range_warning(rear)]
-            .into_iter()
-            .flatten()
-            .collect()
+        [
+            self.front.range_warning(front),
+            self.rear.range_warning(rear),
+        ]
+        .into_iter()
+        .flatten()
+        .collect()
     }
 
     /// The same set with both dampers replaced (N s/m).
