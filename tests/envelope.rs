@@ -110,15 +110,12 @@ fn recheck(study_file: &Path, out: &Path) -> usize {
         // Static deflections at the design's own equilibria.
         let eq0 = truck(0.0).equilibrium().unwrap();
         let d0 = axles(eq0.deflections_m).map(|d| d * 100.0);
-        for a in 0..2 {
-            if c.design_load_fixed {
-                continue;
-            }
+        for d in d0.iter().filter(|_| !c.design_load_fixed) {
             if let Some(m) = c.max_static_deflection_cm {
-                assert!(d0[a] <= m * (1.0 + tol), "{name}: unladen {} > {m}", d0[a]);
+                assert!(*d <= m * (1.0 + tol), "{name}: unladen {d} > {m}");
             }
             if let Some(m) = c.min_static_deflection_cm {
-                assert!(d0[a] >= m * (1.0 - tol), "{name}: unladen {} < {m}", d0[a]);
+                assert!(*d >= m * (1.0 - tol), "{name}: unladen {d} < {m}");
             }
         }
         let mut laden: Vec<f64> = p
@@ -345,11 +342,7 @@ fn sweep_warns_when_a_run_leaves_the_certified_range_and_bad_ranges_are_refused(
     let d = tempfile::tempdir().unwrap();
     let spec = TireSet::builtin("pneumatic").unwrap().to_toml();
     // The pneumatic truck's wheels reach ~2.4–3.1 cm over the obstacle unladen.
-    let narrow = spec.replace("[front.law]", "[front.law]").replacen(
-        "[front]\n",
-        "[front]\ncertified_range_cm = 1.0\n",
-        1,
-    );
+    let narrow = spec.replacen("[front]\n", "[front]\ncertified_range_cm = 1.0\n", 1);
     assert!(narrow.contains("certified_range_cm = 1.0"), "{narrow}");
     let f = d.path().join("narrow.toml");
     std::fs::write(&f, &narrow).unwrap();
