@@ -646,6 +646,12 @@ fn study(a: StudyArgs) -> Result<(), Error> {
                     dir.join(&r.tire_file).display()
                 );
             }
+            for r in res.runs.iter().filter(|r| r.feasible_evaluations == 0) {
+                text += &format!(
+                    "  {:<28} no feasible design in {} evaluations: nothing recommended\n",
+                    r.name, r.evaluations
+                );
+            }
         }
     }
     console::out(&text)
@@ -718,7 +724,10 @@ fn simulate(a: SimulateArgs) -> Result<(), Error> {
         .tires
         .stiffness_warnings(&run.criteria.max_deflection_m)
     {
-        eprintln!("warning: {} km/h: {w}", speed);
+        console::note(&format!("warning: {} km/h: {w}", speed));
+    }
+    for w in truck.tires.range_warnings(run.response.max_deflection_m) {
+        console::note(&format!("warning: {w}"));
     }
     let report = SimulateReport {
         tire: truck.tires.name.clone(),
@@ -843,7 +852,10 @@ fn sweep(a: SweepArgs) -> Result<(), Error> {
         let (sweep, en) = res?;
         let wall = t0.elapsed().as_secs_f64();
         for w in truck.tires.stiffness_warnings(&sweep.max_deflection_m()) {
-            eprintln!("warning: {}: {w}", sweep.tire);
+            console::note(&format!("warning: {}: {w}", sweep.tire));
+        }
+        for w in truck.tires.range_warnings(sweep.max_deflection_m()) {
+            console::note(&format!("warning: {w}"));
         }
         reports.push(SweepReport {
             damping_n_s_per_m: [

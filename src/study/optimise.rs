@@ -8,15 +8,18 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::constraints::clarabel::check_feasible;
+use crate::constraints::envelope::ConstraintValue;
+use crate::constraints::LoadSet;
 use crate::constraints::{Certificate, RawConstraints};
 use crate::criteria::{GammaRmsSettings, WeightedValues};
 use crate::design::{Design, RawDesign};
 use crate::error::{Error, InputError};
-use crate::objective::{ObjectiveKind, Problem};
+use crate::objective::{laden_payloads, LoadCase, ObjectiveKind, Problem};
 use crate::optimise::{self, InputHash, JournalHeader, RunOutcome, JOURNAL_VERSION, OPTIMISERS};
 use crate::sim::{Method, SimParams};
 use crate::tire::{TireSet, BUILTIN_TIRE_SETS};
 use crate::truck::{default_speeds, Truck};
+use crate::vehicle::Payload;
 use crate::vehicle::Vehicle;
 
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
@@ -57,6 +60,51 @@ pub struct RawProblem {
     pub design: RawDesign,
     #[serde(default)]
     pub constraints: RawConstraints,
+    /// Load cases the objective weights (`[[problem.load_cases]]` name, payload_kg, weight);
+    /// default: the unladen truck alone [issue 9].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub load_cases: Option<Vec<LoadCase>>,
+}
+
+/// Validate the load cases of a study (one-line errors naming the key).
+pub fn validate_load_cases(cases: &[LoadCase], field: &str) -> Result<(), InputError> {
+    if cases.is_empty() {
+        return Err(InputError::new(field, "[]", "give at least one load case"));
+    }
+    for (i, c) in cases.iter().enumerate() {
+        let f = format!("{field}[{i}]");
+        super::validate_name(&format!("{f}.name"), &c.name)?;
+        if cases[..i].iter().any(|o| o.name == c.name) {
+            return Err(InputError::new(
+                format!("{f}.name"),
+                &c.name,
+                "duplicate load case name",
+            ));
+        }
+        let max = 2.0 * Payload::RATED_KG;
+        if !c.payload_kg.is_finite() || !(0.0..=max).contains(&c.payload_kg) {
+            return Err(InputError::new(
+                format!("{f}.payload_kg"),
+                c.payload_kg,
+                format!("must be within 0..={max} kg (twice the FD20's rated load)"),
+            ));
+        }
+        if !c.weight.is_finite() || c.weight < 0.0 {
+            return Err(InputError::new(
+                format!("{f}.weight"),
+                c.weight,
+                "must be finite and >= 0",
+            ));
+        }
+    }
+    if cases.iter().map(|c| c.weight).sum::<f64>() <= 0.0 {
+        return Err(InputError::new(
+            format!("{field}[*].weight"),
+            0,
+            "the weights must not all be zero",
+        ));
+    }
+    Ok(())
 }
 
 #[derive(Debug, Clone, Default, Deserialize, Serialize, PartialEq)]
@@ -155,6 +203,30 @@ fn load_tires(v: &str, dir: &Path, field: &str) -> Result<TireSet, InputError> {
         p.display().to_string()
     };
     TireSet::load(&src).map_err(|e| InputError::new(field, v, e.to_string()))
+}
+
+/// Stability table of a truck [conv §9]: rated load, raised 3.0 m.
+pub fn truck_stability(t: &Truck) -> Result<crate::statics::Stability, Error> {
+    let tires = crate::statics::static_tires(&t.tires, &t.effects)?;
+    crate::statics::stability(
+        &t.vehicle,
+        &tires,
+        Payload::RATED_KG,
+        crate::statics::DEFAULT_LIFT_M,
+    )
+}
+
+/// The reference truck's laden-raised lateral and forward tip angles (degrees).
+fn reference_tip(t: &Truck) -> Result<[f64; 2], Error> {
+    let s = truck_stability(t)?;
+    let c = s.case("laden-raised").ok_or_else(|| {
+        InputError::new(
+            "problem.reference",
+            &s.tire,
+            "no laden-raised stability case",
+        )
+    })?;
+    Ok([c.lateral_tip_deg, c.forward_tip_deg.unwrap_or(0.0)])
 }
 
 impl OptimiseStudy {
@@ -271,10 +343,29 @@ impl OptimiseStudy {
         let eq = reference
             .equilibrium()
             .map_err(|e| InputError::new("problem.reference", &reference_name, e.to_string()))?;
-        let w = [
-            eq.wheel_loads_n[0].max(eq.wheel_loads_n[1]),
-            eq.wheel_loads_n[2].max(eq.wheel_loads_n[3]),
-        ];
+        let w = LoadSet::axle_max(eq.wheel_loads_n);
+        let load_cases = match &p.load_cases {
+            None => vec![LoadCase::unladen()],
+            Some(c) => {
+                validate_load_cases(c, "problem.load_cases")?;
+                c.clone()
+            }
+        };
+        // The reference truck's laden equilibria start the own-load fixed point of every
+        // laden static case (and of the capacity, at the rated load).
+        let reference_loads = |payload_kg: f64| -> Result<[f64; 2], InputError> {
+            let mut t = reference.clone();
+            t.vehicle = t.vehicle.with_payload(Some(Payload::travel(payload_kg)));
+            t.equilibrium()
+                .map(|eq| LoadSet::axle_max(eq.wheel_loads_n))
+                .map_err(|e| {
+                    InputError::new(
+                        "problem.reference",
+                        &reference_name,
+                        format!("no static equilibrium with {payload_kg} kg: {e}"),
+                    )
+                })
+        };
         let pb = [
             base.front.lower_shape.eval(1.0),
             base.rear.lower_shape.eval(1.0),
@@ -309,11 +400,44 @@ impl OptimiseStudy {
             }
             let design = p.design.merged(&r.design);
             let space = design.resolve().map_err(|e| e.under(&f))?;
-            let cons = p
-                .constraints
-                .merged(&r.constraints)
-                .resolve(w, pb)
+            let raw_cons = p.constraints.merged(&r.constraints);
+            let capacity = raw_cons.capacity_factor.is_some();
+            let laden_p = laden_payloads(&load_cases, capacity);
+            let laden_names: Vec<String> = laden_p
+                .iter()
+                .map(|&m| {
+                    load_cases
+                        .iter()
+                        .find(|c| c.payload_kg == m)
+                        .map_or("rated".to_string(), |c| c.name.clone())
+                })
+                .collect();
+            let loads = LoadSet {
+                unladen: w,
+                laden: laden_p
+                    .iter()
+                    .map(|&m| reference_loads(m))
+                    .collect::<Result<_, _>>()?,
+                rated: if capacity {
+                    Some(reference_loads(Payload::RATED_KG)?)
+                } else {
+                    None
+                },
+            };
+            let tip_ref = match raw_cons.tip_floor_fraction {
+                None => None,
+                Some(_) => Some(reference_tip(&reference).map_err(|e| {
+                    InputError::new(
+                        "problem.reference",
+                        &reference_name,
+                        format!("no stability table: {e}"),
+                    )
+                })?),
+            };
+            let cons = raw_cons
+                .resolve(&loads, &laden_names, pb, tip_ref)
                 .map_err(|e| e.under(&f))?;
+            let air_time = cons.max_air_time_s.is_some();
             let objective_name = r
                 .objective
                 .clone()
@@ -334,7 +458,7 @@ impl OptimiseStudy {
                 ));
             }
             let fingerprint = fnv(format!(
-                "{}|{}|{:?}|{:?}|{:?}|{:?}|{}|{}|{}|{}",
+                "{}|{}|{:?}|{:?}|{:?}|{:?}|{}|{}|{}|{}|{}",
                 env!("CARGO_PKG_VERSION"),
                 raw.name,
                 serde_json::to_string(&design).unwrap_or_default(),
@@ -344,7 +468,8 @@ impl OptimiseStudy {
                 r.optimiser,
                 r.seed,
                 r.budget,
-                batch
+                batch,
+                serde_json::to_string(&load_cases).unwrap_or_default()
             )
             .as_bytes());
             runs.push(Run {
@@ -360,7 +485,12 @@ impl OptimiseStudy {
                     constraints: cons,
                     speeds_kmh: speeds_kmh.clone(),
                     objective,
-                    sim: default_sim(),
+                    load_cases: load_cases.clone(),
+                    // Air times need the contact geometry at every sample near an obstacle.
+                    sim: SimParams {
+                        contact_stats: air_time,
+                        ..default_sim()
+                    },
                     gamma: GammaRmsSettings::default(),
                     effects: effects.clone(),
                 },
@@ -402,7 +532,11 @@ impl OptimiseStudy {
             ..sim
         };
         for r in &mut self.runs {
-            r.problem.sim = self.sim;
+            // A run that constrains air times keeps the contact statistics it needs.
+            r.problem.sim = SimParams {
+                contact_stats: r.problem.sim.contact_stats,
+                ..self.sim
+            };
         }
     }
 
@@ -467,6 +601,27 @@ pub struct Recommended {
     pub en13059: WeightedValues,
     /// Improvement of the mean γRMS over the reference truck (fraction, positive = better).
     pub improvement: f64,
+    /// Mean γRMS laden (the first laden load case, else the rated load in travel).
+    pub laden_mean_gamma_rms_ms2: Option<f64>,
+    pub laden_improvement: Option<f64>,
+    /// Every constraint at the design's own equilibria and sweeps [issue 9].
+    pub constraints: Vec<ConstraintValue>,
+    /// No constraint violated (Deb's best is infeasible when the run found no feasible design).
+    pub feasible: bool,
+    /// Certified stiffness range of each axle (cm): k ≥ k_min on [0, range]; exported.
+    pub certified_range_cm: [f64; 2],
+    /// Mean γRMS of each load case.
+    pub load_cases: Vec<CaseResult>,
+    /// The stability table [conv §9] (rated load; raised 3.0 m); empty if it has none.
+    pub stability: Vec<crate::statics::StabilityCase>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct CaseResult {
+    pub name: String,
+    pub payload_kg: f64,
+    pub weight: f64,
+    pub mean_gamma_rms_ms2: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -476,6 +631,10 @@ pub struct ReferenceResult {
     pub gamma_rms_ms2: Vec<f64>,
     pub mean_gamma_rms_ms2: f64,
     pub en13059: WeightedValues,
+    /// Laden (as [`Recommended::laden_mean_gamma_rms_ms2`]) and its payload.
+    pub laden_mean_gamma_rms_ms2: Option<f64>,
+    pub laden_payload_kg: f64,
+    pub stability: Vec<crate::statics::StabilityCase>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -493,6 +652,10 @@ pub struct RunReport {
     pub best_objective: Option<f64>,
     pub best_so_far: Vec<Option<f64>>,
     pub mean_projection_distance: f64,
+    /// Evaluations that satisfied every constraint; 0 means no design is recommended.
+    pub feasible_evaluations: usize,
+    /// The smallest total violation seen when none was feasible.
+    pub best_violation: Option<f64>,
     pub journal: String,
     pub wall_time_s: f64,
 }
@@ -544,12 +707,31 @@ pub fn run(
     };
     let speeds = study.runs[0].problem.speeds_kmh.clone();
     let rs = study.reference.sweep(&speeds, &params, &gamma)?;
+    // The laden comparison: the first laden load case, else the rated load in travel.
+    let laden_kg = study.runs[0]
+        .problem
+        .load_cases
+        .iter()
+        .find(|c| c.payload_kg > 0.0)
+        .map_or(Payload::RATED_KG, |c| c.payload_kg);
+    let laden = |t: &Truck| -> Option<f64> {
+        let mut t = t.clone();
+        t.vehicle = t.vehicle.with_payload(Some(Payload::travel(laden_kg)));
+        t.sweep(&speeds, &params, &gamma)
+            .ok()
+            .map(|s| s.mean_gamma_rms_ms2)
+    };
     let reference = ReferenceResult {
         name: study.reference_name.clone(),
         speeds_kmh: rs.speeds_kmh.clone(),
         gamma_rms_ms2: rs.gamma_rms_ms2.clone(),
         mean_gamma_rms_ms2: rs.mean_gamma_rms_ms2,
         en13059: study.reference.en13059(&rs.equilibrium, &params)?,
+        laden_mean_gamma_rms_ms2: laden(&study.reference),
+        laden_payload_kg: laden_kg,
+        stability: truck_stability(&study.reference)
+            .map(|s| s.cases)
+            .unwrap_or_default(),
     };
     let mut recommended = vec![];
     let mut reports = vec![];
@@ -578,18 +760,29 @@ pub fn run(
             .map(|e| e.projection_distance)
             .sum::<f64>()
             / out.entries.len().max(1) as f64;
-        if let Some(bi) = out.best_index {
+        // Only a feasible design is recommended (Deb's best is infeasible when the run found
+        // none: the run report says so).
+        if let Some(bi) = out.best_index.filter(|&i| out.entries[i].feasible()) {
             let e = &out.entries[bi];
             let design = run.problem.space.decode(&e.projected);
             let truck = run.problem.truck(&design);
             let eq = truck.equilibrium()?;
             let sweep = truck.sweep(&speeds, &params, &gamma)?;
             let en = truck.en13059(&eq, &params)?;
-            let certificate =
-                run.problem
-                    .constraints
-                    .certify(&design, eq.deflections_m, eq.stiffness_n_per_m);
+            // Certified at the design's own loads (the fixed point's), not the reference's.
+            let own = match run.problem.own_loads(&design) {
+                Ok(l) => run.problem.constraints.with_loads(&l),
+                Err(_) => run.problem.constraints.clone(),
+            };
+            let certificate = own.certify(&design, eq.deflections_m, eq.stiffness_n_per_m);
+            let ev = run.problem.evaluate(&e.projected);
+            let kmin = run.problem.constraints.min_stiffness_n_per_cm;
+            let range = [design.front_cm, design.rear_cm]
+                .map(|c| crate::constraints::envelope::certified_range_cm(&c, kmin));
+            let laden_mean = laden(&truck);
             let mut set = truck.tires.clone();
+            set.front.certified_range_cm = Some(range[0]);
+            set.rear.certified_range_cm = Some(range[1]);
             set.name = format!("{}-{}", study.name, run.name);
             set.description = format!(
                 "tirelab {} optimum of study {} run {} ({}, seed {}): mean γRMS {:.4} m/s² over {} speeds",
@@ -612,6 +805,30 @@ pub fn run(
                 certificate,
                 en13059: en,
                 improvement: 1.0 - sweep.mean_gamma_rms_ms2 / reference.mean_gamma_rms_ms2,
+                laden_improvement: laden_mean
+                    .zip(reference.laden_mean_gamma_rms_ms2)
+                    .map(|(a, b)| 1.0 - a / b),
+                laden_mean_gamma_rms_ms2: laden_mean,
+                feasible: ev.failed.is_none() && ev.violation <= 0.0,
+                constraints: ev.constraints,
+                certified_range_cm: range,
+                stability: run
+                    .problem
+                    .stability(&design)
+                    .map(|s| s.cases)
+                    .unwrap_or_default(),
+                load_cases: run
+                    .problem
+                    .load_cases
+                    .iter()
+                    .zip(&ev.case_mean_gamma_rms_ms2)
+                    .map(|(c, m)| CaseResult {
+                        name: c.name.clone(),
+                        payload_kg: c.payload_kg,
+                        weight: c.weight,
+                        mean_gamma_rms_ms2: *m,
+                    })
+                    .collect(),
             });
         }
         reports.push(RunReport {
@@ -628,6 +845,11 @@ pub fn run(
             best_objective: out.best_objective,
             best_so_far: out.best_so_far,
             mean_projection_distance: mean_dist,
+            feasible_evaluations: out.entries.iter().filter(|e| e.feasible()).count(),
+            best_violation: out
+                .best_index
+                .map(|i| out.entries[i].violation())
+                .filter(|v| *v > 0.0),
             journal: format!("journals/{}.jsonl", run.name),
             wall_time_s: wall,
         });
