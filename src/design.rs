@@ -8,6 +8,10 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{require_finite, InputError};
+use crate::limits::{
+    fmt_num, Limit, DAMPING_N_S_PER_M, LAW_C1_N_PER_CM, LAW_C2_N_PER_CM2, LAW_C3_N_PER_CM3,
+    SPLIT_RATIO,
+};
 use crate::tire::LoadLaw;
 
 /// Polynomial family of the load law.
@@ -196,7 +200,29 @@ impl RawDesign {
                         field: &str|
          -> Result<Source, InputError> {
             let r = match (v, default) {
-                (Some(v), _) => Range::from_toml(v, field)?,
+                (Some(v), _) => {
+                    let r = Range::from_toml(v, field)?;
+                    // Bounds inside the physical range of the quantity [crate::limits].
+                    let limit = limit_of(field);
+                    match r {
+                        Range::Fixed(x) => {
+                            limit.check(field, x)?;
+                        }
+                        Range::Free { lo, hi } => {
+                            limit.check(field, lo).map_err(|e| InputError {
+                                value: format!("[{}, {}]", fmt_num(lo), fmt_num(hi)),
+                                reason: format!("lower bound {}", e.reason),
+                                ..e
+                            })?;
+                            limit.check(field, hi).map_err(|e| InputError {
+                                value: format!("[{}, {}]", fmt_num(lo), fmt_num(hi)),
+                                reason: format!("upper bound {}", e.reason),
+                                ..e
+                            })?;
+                        }
+                    }
+                    r
+                }
                 (None, Some(d)) => Range::Fixed(d),
                 (None, None) => {
                     return Err(InputError::new(
@@ -359,6 +385,21 @@ impl RawDesign {
     }
 }
 
+/// The physical range of a design key (`design.c1_n_per_cm`, `design.rear_damping_n_s_per_m`...).
+fn limit_of(field: &str) -> Limit {
+    if field.contains("c1_") {
+        LAW_C1_N_PER_CM
+    } else if field.contains("c2_") {
+        LAW_C2_N_PER_CM2
+    } else if field.contains("c3_") {
+        LAW_C3_N_PER_CM3
+    } else if field.contains("damping") {
+        DAMPING_N_S_PER_M
+    } else {
+        SPLIT_RATIO
+    }
+}
+
 /// A decoded design: physical laws and dampings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Design {
@@ -488,6 +529,15 @@ mod tests {
             .resolve()
             .unwrap_err();
         assert!(e.to_string().contains("not used"), "{e}");
+        let e = raw("family = \"linear\"\nc1_n_per_cm = [4000, 1e12]")
+            .resolve()
+            .unwrap_err();
+        assert_eq!(e.field, "design.c1_n_per_cm");
+        assert!(e.to_string().contains("upper bound must be in [100, 1e5]"), "{e}");
+        let e = raw("family = \"linear\"\nc1_n_per_cm = [4000, 8000]\ndamping_n_s_per_m = [0, 1e9]")
+            .resolve()
+            .unwrap_err();
+        assert_eq!(e.field, "design.damping_n_s_per_m", "{e}");
         let e = raw("family = \"linear\"\nc1_n_per_cm = [4000, nan]")
             .resolve()
             .unwrap_err();

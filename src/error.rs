@@ -162,6 +162,28 @@ impl Error {
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
+/// The OS's reason for an I/O error, without the "(os error N)" suffix and in lower case:
+/// "no such file or directory", "file name too long", "not a directory"...
+pub fn os_reason(e: &std::io::Error) -> String {
+    let s = e.to_string();
+    let s = match s.find(" (os error") {
+        Some(i) => &s[..i],
+        None => &s[..],
+    };
+    // Lower-case the first letter: the reason follows a colon in a one-line message.
+    let mut c = s.chars();
+    match c.next() {
+        Some(f) => f.to_lowercase().chain(c).collect(),
+        None => String::new(),
+    }
+}
+
+/// Whether a command-line argument names a file rather than a built-in (a tire set, `fd20`):
+/// it has a path separator or ends in `.toml`.
+pub fn looks_like_path(arg: &str) -> bool {
+    arg.contains('/') || arg.contains(std::path::MAIN_SEPARATOR) || arg.ends_with(".toml")
+}
+
 /// Check a value is finite and strictly positive.
 pub fn require_positive(field: &str, value: f64) -> Result<f64, InputError> {
     if !value.is_finite() {

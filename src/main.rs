@@ -7,7 +7,7 @@ use std::time::Instant;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use tirelab::criteria::GammaRmsSettings;
-use tirelab::error::{require_nonnegative, Error, InputError};
+use tirelab::error::{Error, InputError};
 use tirelab::output::{self, Format, Provenance, SimulateReport, SweepReport};
 use tirelab::plot::{self, Chart, Series};
 use tirelab::road::Course;
@@ -324,8 +324,12 @@ fn build_truck(tire: &str, t: &TruckArgs) -> Result<Truck, Error> {
         ),
     };
     let check = |field: &str, v: Option<f64>| -> Result<Option<f64>, InputError> {
-        v.map(|x| require_nonnegative(field, x).map_err(|e| e.in_source("command line")))
-            .transpose()
+        v.map(|x| {
+            tirelab::limits::DAMPING_N_S_PER_M
+                .check_warn(field, x)
+                .map_err(|e| e.in_source("command line"))
+        })
+        .transpose()
     };
     let all = check("--damping", t.damping)?;
     let front = check("--damping-front", t.damping_front)?.or(all);
@@ -336,9 +340,16 @@ fn build_truck(tire: &str, t: &TruckArgs) -> Result<Truck, Error> {
     if let Some(c) = rear {
         set.rear.damping_n_s_per_m = c;
     }
-    Ok(Truck::new(vehicle, set)
+    let (tire_source, vehicle_source) = match &t.model {
+        Some(p) => (format!("--model {}", p.display()), format!("--model {}", p.display())),
+        None => (format!("--tire {tire}"), format!("--vehicle {}", t.vehicle)),
+    };
+    let truck = Truck::new(vehicle, set)
         .map_err(|e| e.in_source(&t.vehicle))?
-        .with_effects(effects))
+        .with_effects(effects);
+    // No static pose is bad input: say which file and which law (or payload) [issue #8 §4].
+    truck.checked_equilibrium(&tire_source, &vehicle_source)?;
+    Ok(truck)
 }
 
 fn sim_params(n: &NumArgs, record_wheels: bool) -> Result<SimParams, Error> {
@@ -359,10 +370,16 @@ fn sim_params(n: &NumArgs, record_wheels: bool) -> Result<SimParams, Error> {
     };
     p.validate().map_err(|e| {
         let e = match (n.method, e.field.as_str()) {
-            (MethodName::Rk4, "step_s") => {
-                InputError::new("--step-ms", n.step_ms, "must be in (0, 50] ms")
-            }
-            (_, "tolerance") => InputError::new("--tolerance", n.tolerance, e.reason),
+            (MethodName::Rk4, "step_s") => InputError::new(
+                "--step-ms",
+                tirelab::limits::fmt_num(n.step_ms),
+                tirelab::limits::RK4_STEP_MS.expected(),
+            ),
+            (_, "tolerance") => InputError::new(
+                "--tolerance",
+                tirelab::limits::fmt_num(n.tolerance),
+                e.reason,
+            ),
             _ => e,
         };
         e.in_source("command line")
@@ -370,13 +387,18 @@ fn sim_params(n: &NumArgs, record_wheels: bool) -> Result<SimParams, Error> {
     Ok(p)
 }
 
+/// `--threads` and `RAYON_NUM_THREADS`, checked against [`tirelab::limits::THREADS`].
+fn check_threads(threads: Option<usize>) -> Result<Option<usize>, Error> {
+    let env = std::env::var_os("RAYON_NUM_THREADS");
+    Ok(tirelab::limits::threads(threads, env.as_deref()).map_err(|e| e.in_source("command line"))?)
+}
+
 fn with_pool<T: Send>(
     threads: Option<usize>,
     f: impl FnOnce() -> T + Send,
 ) -> Result<(T, usize), Error> {
-    match threads {
+    match check_threads(threads)? {
         None => Ok((f(), rayon::current_num_threads())),
-        Some(0) => Err(InputError::new("--threads", 0, "must be >= 1").into()),
         Some(n) => {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
@@ -493,6 +515,9 @@ fn study(a: StudyArgs) -> Result<(), Error> {
     }
     let file = a.file.as_ref().expect("clap requires FILE unless --list");
     let any = AnyStudy::load(file)?;
+    // The numeric flags are checked by --check too (they would be at the start of the run).
+    sim_params(&a.num, false)?;
+    check_threads(a.num.threads)?;
     if a.check {
         println!(
             "{}: valid: study {}, {}",

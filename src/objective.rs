@@ -40,7 +40,10 @@ impl ObjectiveKind {
                         format!("one weight per speed: {n_speeds} expected"),
                     ));
                 }
-                if w.iter().any(|v| !v.is_finite() || *v < 0.0) || w.iter().sum::<f64>() <= 0.0 {
+                for (i, &v) in w.iter().enumerate() {
+                    crate::limits::OBJECTIVE_WEIGHT.check(&format!("weights[{i}]"), v)?;
+                }
+                if w.iter().sum::<f64>() <= 0.0 {
                     return Err(InputError::new(
                         "weights",
                         format!("{w:?}"),

@@ -10,23 +10,45 @@ use crate::error::{InputError, SimError};
 use crate::road::Course;
 use crate::sim::{self, modes, Equilibrium, IntegrationStats, Response, SimParams, TruckModel};
 use crate::tire::TireSet;
-use crate::vehicle::Vehicle;
+use crate::vehicle::{Vehicle, Wheel};
 
-/// Speeds must lie in (0, 30] km/h: a forklift truck, and the model has no tire slip.
-pub const MAX_SPEED_KMH: f64 = 30.0;
+/// Highest travel speed (km/h): [`crate::limits::SPEED_KMH`].
+pub const MAX_SPEED_KMH: f64 = crate::limits::SPEED_KMH.hi;
 
 /// EN 13059 test speed (km/h) [R §V-3].
 pub const EN13059_SPEED_KMH: f64 = 10.0;
 
+/// One travel speed, inside [`crate::limits::SPEED_KMH`] (0.5..30 km/h).
 pub fn validate_speed(field: &str, speed_kmh: f64) -> Result<f64, InputError> {
-    if !speed_kmh.is_finite() || speed_kmh <= 0.0 || speed_kmh > MAX_SPEED_KMH {
-        return Err(InputError::new(
-            field,
-            speed_kmh,
-            format!("speed must be in (0, {MAX_SPEED_KMH}] km/h"),
-        ));
+    crate::limits::SPEED_KMH.check(field, speed_kmh)
+}
+
+/// The speeds of one sweep: each valid, at most [`crate::limits::SPEED_COUNT`] of them, none
+/// twice (a repeated speed would count twice in the mean γRMS [R §V-1-1]). `field_of(i)`
+/// names the `i`-th value in errors.
+pub fn validate_speeds(
+    speeds_kmh: &[f64],
+    field: &str,
+    field_of: impl Fn(usize) -> String,
+) -> Result<(), InputError> {
+    if speeds_kmh.is_empty() {
+        return Err(InputError::new(field, "[]", "no speeds"));
     }
-    Ok(speed_kmh)
+    crate::limits::SPEED_COUNT.check_count(field, speeds_kmh.len() as u64)?;
+    for (i, &v) in speeds_kmh.iter().enumerate() {
+        validate_speed(&field_of(i), v)?;
+        if let Some(j) = speeds_kmh[..i].iter().position(|&w| w == v) {
+            return Err(InputError::new(
+                field_of(i),
+                v,
+                format!(
+                    "duplicate speed (also value {} of the list): each speed counts once in the mean γRMS",
+                    j + 1
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Vehicle + tires, validated.
@@ -67,8 +89,10 @@ pub struct RunOutcome {
 }
 
 impl Truck {
+    /// Vehicle and tire set, each value inside its range in [`crate::limits`].
     pub fn new(vehicle: Vehicle, tires: TireSet) -> Result<Self, InputError> {
         vehicle.validate()?;
+        tires.validate()?;
         Ok(Truck {
             vehicle,
             tires,
@@ -173,6 +197,67 @@ impl Truck {
 
     pub fn equilibrium(&self) -> Result<Equilibrium, SimError> {
         sim::equilibrium::solve(&self.model(&Course::flat(), 1.0))
+    }
+
+    /// The static equilibrium, or bad input naming where it comes from: the tire set and the
+    /// axle's law that cannot carry its load (`--tire t.toml: front.law: no static
+    /// equilibrium: ...`), or the vehicle (`payload.mass_kg`, `cog_behind_front_axle_m`) when
+    /// a wheel is left without load. `tire_source` and `vehicle_source` name the two inputs
+    /// (a flag and its value, or a file).
+    pub fn checked_equilibrium(
+        &self,
+        tire_source: &str,
+        vehicle_source: &str,
+    ) -> Result<Equilibrium, InputError> {
+        let reason = match self.equilibrium() {
+            Ok(eq) => return Ok(eq),
+            Err(SimError::NoEquilibrium { reason }) => reason,
+            Err(other) => return Err(InputError::new("", "", other.to_string())),
+        };
+        let reason = format!("no static equilibrium: {reason}");
+        let wheel_axle = Wheel::ALL.iter().find_map(|w| {
+            reason
+                .contains(&format!("wheel {}", w.label()))
+                .then_some(if w.is_front() { "front" } else { "rear" })
+        });
+        if reason.contains("carries no load") {
+            // A wheel lifts: the mass distribution, not a law.
+            let field = match self.vehicle.payload {
+                Some(p) if p.mass_kg > 0.0 => "payload.mass_kg",
+                _ => "cog_behind_front_axle_m",
+            };
+            return Err(InputError::new(field, "", reason).in_source(vehicle_source));
+        }
+        let axle = wheel_axle.or_else(|| self.weakest_axle());
+        let field = match axle {
+            Some(a) => format!("{a}.law"),
+            None => "law".to_string(),
+        };
+        Err(InputError::new(field, "", reason).in_source(tire_source))
+    }
+
+    /// The axle whose law cannot carry its share of the weight on flat ground before the tire
+    /// bottoms out (the axle loads are statically determinate), if one cannot.
+    fn weakest_axle(&self) -> Option<&'static str> {
+        let v = self.vehicle.combined();
+        let w = v.weight_n();
+        let x = v.cog_behind_front_axle_m / v.wheelbase_m;
+        let mut worst: Option<(&'static str, f64)> = None;
+        for (axle, tire, share) in [
+            ("front", &self.tires.front, 1.0 - x),
+            ("rear", &self.tires.rear, x),
+        ] {
+            let pb1 = tire.lower_shape.eval(1.0);
+            let capacity = (1..=400)
+                .map(|i| pb1 * tire.law.force_n(tire.radius_m * i as f64 / 400.0))
+                .fold(f64::MIN, f64::max);
+            // Half the axle load per wheel, with a margin for the left/right split.
+            let ratio = capacity / (0.5 * share * w);
+            if ratio < 1.2 && worst.is_none_or(|(_, r)| ratio < r) {
+                worst = Some((axle, ratio));
+            }
+        }
+        worst.map(|(a, _)| a)
     }
 
     pub fn modes(&self) -> Result<modes::Modal, SimError> {
@@ -350,13 +435,22 @@ pub fn default_speeds() -> Vec<f64> {
     (2..=15).map(f64::from).collect()
 }
 
-/// Parse `a:b:step` (inclusive) or a comma list `2,3,7.5`.
+/// Parse `a:b:step` (inclusive) or a comma list `2,3,7.5`; every speed in
+/// [`crate::limits::SPEED_KMH`], no duplicates, at most [`crate::limits::SPEED_COUNT`].
 pub fn parse_speeds(text: &str) -> Result<Vec<f64>, InputError> {
     let field = "--speeds";
-    let num = |s: &str| -> Result<f64, InputError> {
-        s.trim()
-            .parse::<f64>()
-            .map_err(|_| InputError::new(field, s.trim(), "not a number"))
+    let num = |what: &str, s: &str| -> Result<f64, InputError> {
+        let v = s.trim().parse::<f64>().map_err(|_| {
+            InputError::new(field, text, format!("{what} {:?} is not a number", s.trim()))
+        })?;
+        if !v.is_finite() {
+            return Err(InputError::new(
+                field,
+                text,
+                format!("{what} {:?} must be a finite number", s.trim()),
+            ));
+        }
+        Ok(v)
     };
     let speeds = if text.contains(':') {
         let parts: Vec<&str> = text.split(':').collect();
@@ -367,26 +461,76 @@ pub fn parse_speeds(text: &str) -> Result<Vec<f64>, InputError> {
                 "range form is start:stop:step, e.g. 2:15:1",
             ));
         }
-        let (a, b, s) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
-        if !(s.is_finite() && s > 0.0) {
+        let (a, b, s) = (
+            num("start", parts[0])?,
+            num("stop", parts[1])?,
+            num("step", parts[2])?,
+        );
+        validate_speed(field, a).map_err(|e| InputError {
+            value: text.into(),
+            reason: format!("start: {}", e.reason),
+            ..e
+        })?;
+        validate_speed(field, b).map_err(|e| InputError {
+            value: text.into(),
+            reason: format!("stop: {}", e.reason),
+            ..e
+        })?;
+        if s <= 0.0 {
             return Err(InputError::new(field, text, "step must be > 0"));
         }
         if b < a {
             return Err(InputError::new(field, text, "stop must be >= start"));
         }
-        let n = ((b - a) / s + 1e-9).floor() as usize;
-        if n > 10_000 {
-            return Err(InputError::new(field, text, "more than 10000 speeds"));
+        // Count in f64 first: a tiny step must not become an enormous allocation.
+        let n = ((b - a) / s + 1e-9).floor();
+        let max = crate::limits::SPEED_COUNT.hi;
+        if n + 1.0 > max {
+            return Err(InputError::new(
+                field,
+                text,
+                format!(
+                    "{} speeds: {}",
+                    n + 1.0,
+                    crate::limits::SPEED_COUNT.expected()
+                ),
+            ));
         }
-        (0..=n).map(|i| a + i as f64 * s).collect()
+        (0..=n as usize).map(|i| a + i as f64 * s).collect()
     } else {
-        text.split(',').map(num).collect::<Result<Vec<_>, _>>()?
+        text.split(',')
+            .map(|s| num("speed", s))
+            .collect::<Result<Vec<_>, _>>()?
     };
-    if speeds.is_empty() {
-        return Err(InputError::new(field, text, "no speeds"));
-    }
-    for &v in &speeds {
-        validate_speed(field, v)?;
-    }
+    validate_speeds(&speeds, field, |_| field.to_string())?;
     Ok(speeds)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn speeds_parse_and_reject_nonsense() {
+        assert_eq!(parse_speeds("2:4:1").unwrap(), vec![2.0, 3.0, 4.0]);
+        assert_eq!(parse_speeds("5, 7.5").unwrap(), vec![5.0, 7.5]);
+        for (bad, needle) in [
+            ("2:nan:1", "finite"),
+            ("2:15:nan", "finite"),
+            ("2:15:0", "step must be > 0"),
+            ("2:15:1e-9", "speeds"),
+            ("5,5,5", "duplicate speed"),
+            ("5,7,5.0", "duplicate speed"),
+            ("0.00001", "[0.5, 30] km/h"),
+            ("0.00001:1:0.1", "start"),
+            ("2:45:1", "stop"),
+            ("2,x", "not a number"),
+            ("", "not a number"),
+            ("2:15", "start:stop:step"),
+        ] {
+            let e = parse_speeds(bad).unwrap_err();
+            assert_eq!(e.field, "--speeds", "{bad}");
+            assert!(e.to_string().contains(needle), "{bad}: {e}");
+        }
+    }
 }

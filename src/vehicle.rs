@@ -7,7 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{require_finite, require_positive, Error, InputError};
+use crate::error::{require_finite, Error, InputError};
 
 /// Wheel stations in a fixed order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -234,18 +234,36 @@ impl Vehicle {
         self.mass_kg * self.gravity_m_per_s2
     }
 
+    /// Every value inside its range in [`crate::limits`], and the geometry consistent: the CoG
+    /// between the axles and inside the tracks, radii of gyration √(I/m) of a real body.
     pub fn validate(&self) -> Result<(), InputError> {
-        require_positive("mass_kg", self.mass_kg)?;
-        require_positive("roll_inertia_kg_m2", self.roll_inertia_kg_m2)?;
-        require_positive("pitch_inertia_kg_m2", self.pitch_inertia_kg_m2)?;
-        require_positive("wheelbase_m", self.wheelbase_m)?;
-        require_positive("front_track_m", self.front_track_m)?;
-        require_positive("rear_track_m", self.rear_track_m)?;
-        require_positive("gravity_m_per_s2", self.gravity_m_per_s2)?;
+        use crate::limits::*;
+        let m = VEHICLE_MASS_KG.check_warn("mass_kg", self.mass_kg)?;
+        for (field, i) in [
+            ("roll_inertia_kg_m2", self.roll_inertia_kg_m2),
+            ("pitch_inertia_kg_m2", self.pitch_inertia_kg_m2),
+        ] {
+            INERTIA_KG_M2.check(field, i)?;
+            let r = (i / m).sqrt();
+            if GYRATION_RADIUS_M.check(field, r).is_err() {
+                return Err(InputError::new(
+                    field,
+                    fmt_num(i),
+                    format!(
+                        "radius of gyration √(I / mass_kg) = {r:.3} m: {}",
+                        GYRATION_RADIUS_M.expected()
+                    ),
+                ));
+            }
+        }
+        WHEELBASE_M.check("wheelbase_m", self.wheelbase_m)?;
+        TRACK_M.check("front_track_m", self.front_track_m)?;
+        TRACK_M.check("rear_track_m", self.rear_track_m)?;
+        GRAVITY_M_PER_S2.check("gravity_m_per_s2", self.gravity_m_per_s2)?;
         require_finite("cog_behind_front_axle_m", self.cog_behind_front_axle_m)?;
         require_finite("cog_left_of_centre_m", self.cog_left_of_centre_m)?;
-        require_finite("seat_forward_of_cog_m", self.seat_forward_of_cog_m)?;
-        require_finite("seat_left_of_cog_m", self.seat_left_of_cog_m)?;
+        SEAT_OFFSET_M.check("seat_forward_of_cog_m", self.seat_forward_of_cog_m)?;
+        SEAT_OFFSET_M.check("seat_left_of_cog_m", self.seat_left_of_cog_m)?;
         if !(0.0 < self.cog_behind_front_axle_m && self.cog_behind_front_axle_m < self.wheelbase_m)
         {
             return Err(InputError::new(
@@ -258,14 +276,14 @@ impl Vehicle {
             ));
         }
         if let Some(h) = self.cog_height_m {
-            require_positive("cog_height_m", h)?;
+            COG_HEIGHT_M.check("cog_height_m", h)?;
         }
         if let Some(p) = &self.payload {
-            crate::error::require_nonnegative("payload.mass_kg", p.mass_kg)?;
-            require_finite("payload.ahead_of_front_axle_m", p.ahead_of_front_axle_m)?;
-            require_finite("payload.left_of_centre_m", p.left_of_centre_m)?;
-            require_positive("payload.height_m", p.height_m)?;
-            require_positive("payload.cube_side_m", p.cube_side_m)?;
+            PAYLOAD_MASS_KG.check_warn("payload.mass_kg", p.mass_kg)?;
+            PAYLOAD_AHEAD_M.check_warn("payload.ahead_of_front_axle_m", p.ahead_of_front_axle_m)?;
+            PAYLOAD_LEFT_M.check("payload.left_of_centre_m", p.left_of_centre_m)?;
+            PAYLOAD_HEIGHT_M.check("payload.height_m", p.height_m)?;
+            PAYLOAD_CUBE_SIDE_M.check("payload.cube_side_m", p.cube_side_m)?;
         }
         let half = 0.5 * self.front_track_m.min(self.rear_track_m);
         if self.cog_left_of_centre_m.abs() >= half {
@@ -284,19 +302,45 @@ impl Vehicle {
         Ok(v)
     }
 
-    /// `fd20` (built-in) or a vehicle TOML file.
+    /// `fd20` (built-in) or a vehicle TOML file (named `--vehicle` in errors).
     pub fn load(name_or_path: &str) -> Result<Vehicle, Error> {
+        Self::load_as(name_or_path, "--vehicle")
+    }
+
+    /// `fd20` or a vehicle TOML file, `field` naming the flag or key in errors; a path that
+    /// cannot be read says why (the OS's reason), a bare unknown name says what is expected.
+    pub fn load_as(name_or_path: &str, field: &str) -> Result<Vehicle, Error> {
         if name_or_path == "fd20" {
             return Ok(Self::fd20());
         }
         let path = std::path::Path::new(name_or_path);
-        if !path.exists() {
-            return Err(InputError::new(
-                "--vehicle",
-                name_or_path,
-                "unknown vehicle: expected fd20 or the path of a vehicle TOML file",
-            )
-            .into());
+        let expected = "expected fd20 or the path of a vehicle TOML file";
+        match std::fs::metadata(path) {
+            Ok(m) if m.is_dir() => {
+                return Err(InputError::new(
+                    field,
+                    name_or_path,
+                    "is a folder: expected a vehicle TOML file",
+                )
+                .into())
+            }
+            Ok(_) => {}
+            Err(e) if crate::error::looks_like_path(name_or_path) => {
+                return Err(InputError::new(
+                    field,
+                    name_or_path,
+                    format!("{} ({expected})", crate::error::os_reason(&e)),
+                )
+                .into())
+            }
+            Err(_) => {
+                return Err(InputError::new(
+                    field,
+                    name_or_path,
+                    format!("unknown vehicle and no such file: {expected}"),
+                )
+                .into())
+            }
         }
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         Self::from_toml(&text).map_err(|e| e.in_source(path.display().to_string()).into())

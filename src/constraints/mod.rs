@@ -21,7 +21,10 @@ pub mod clarabel;
 use serde::{Deserialize, Serialize};
 
 use crate::design::Design;
-use crate::error::{require_positive, InputError};
+use crate::error::InputError;
+use crate::limits::{
+    CONSTRAINT_STIFFNESS_N_PER_CM, DESIGN_LOAD_N, STATIC_DEFLECTION_CM, STIFFNESS_RANGE_CM,
+};
 use crate::tire::LoadLaw;
 
 /// Monotonicity of the stiffness over the working range.
@@ -82,8 +85,15 @@ impl RawConstraints {
         wheel_load_n: [f64; 2],
         flat_factor: [f64; 2],
     ) -> Result<Constraints, InputError> {
+        // Each value inside its physical range [crate::limits].
         let pos = |k: &str, v: Option<f64>| {
-            v.map(|v| require_positive(&format!("constraints.{k}"), v))
+            let limit = match k {
+                "max_static_deflection_cm" | "min_static_deflection_cm" => STATIC_DEFLECTION_CM,
+                "stiffness_range_cm" => STIFFNESS_RANGE_CM,
+                "design_load_n" => DESIGN_LOAD_N,
+                _ => CONSTRAINT_STIFFNESS_N_PER_CM,
+            };
+            v.map(|v| limit.check(&format!("constraints.{k}"), v))
                 .transpose()
         };
         let max = pos("max_static_deflection_cm", self.max_static_deflection_cm)?;

@@ -60,25 +60,32 @@ impl Method {
         exact_output: false,
     };
 
+    /// Knobs inside their documented ranges ([`crate::limits`]): the RK4 step within
+    /// [`crate::limits::RK4_STEP_MS`] (field `step_s`, in s), the DOPRI5 tolerance within
+    /// [`crate::limits::DOPRI5_TOLERANCE`], its largest step within
+    /// [`crate::limits::DOPRI5_MAX_STEP_S`].
     pub fn validate(&self) -> Result<(), crate::error::InputError> {
-        use crate::error::{require_positive, InputError};
+        use crate::limits::{DOPRI5_MAX_STEP_S, DOPRI5_TOLERANCE, RK4_STEP_MS};
         match *self {
             Method::Rk4 { step_s } => {
-                require_positive("step_s", step_s)?;
-                if step_s > 0.05 {
-                    return Err(InputError::new("step_s", step_s, "must be <= 0.05 s"));
-                }
+                RK4_STEP_MS
+                    .check("step_s", step_s * 1e3)
+                    .map_err(|e| crate::error::InputError {
+                        value: format!(
+                            "{} s ({} ms)",
+                            crate::limits::fmt_num(step_s),
+                            crate::limits::fmt_num(step_s * 1e3)
+                        ),
+                        ..e
+                    })?;
             }
             Method::Dopri5 {
                 tolerance,
                 max_step_s,
                 ..
             } => {
-                require_positive("tolerance", tolerance)?;
-                require_positive("max_step_s", max_step_s)?;
-                if tolerance > 1e-2 {
-                    return Err(InputError::new("tolerance", tolerance, "must be <= 1e-2"));
-                }
+                DOPRI5_TOLERANCE.check("tolerance", tolerance)?;
+                DOPRI5_MAX_STEP_S.check("max_step_s", max_step_s)?;
             }
         }
         Ok(())

@@ -40,16 +40,10 @@ impl Default for SimParams {
 }
 
 impl SimParams {
+    /// Every knob inside its range in [`crate::limits`].
     pub fn validate(&self) -> Result<(), InputError> {
         self.method.validate()?;
-        let fs = crate::error::require_positive("sample_rate_hz", self.sample_rate_hz)?;
-        if !(200.0..=100_000.0).contains(&fs) {
-            return Err(InputError::new(
-                "sample_rate_hz",
-                fs,
-                "must be within 200..=100000 Hz",
-            ));
-        }
+        crate::limits::SAMPLE_RATE_HZ.check("sample_rate_hz", self.sample_rate_hz)?;
         Ok(())
     }
 }

@@ -14,10 +14,10 @@ use std::path::{Path, PathBuf};
 
 pub use schema::{CheckSpec, RawConfig, RawFigure, RawStatement, RawStudy, SCHEMA_VERSION};
 
-use crate::error::{require_nonnegative, require_positive, Error, InputError};
+use crate::error::{Error, InputError};
 use crate::tire::named::{named_law, named_law_names};
 use crate::tire::{LoadLaw, LoadLawSpec, ShapeFactor, TireSet, BUILTIN_TIRE_SETS};
-use crate::truck::{default_speeds, parse_speeds, validate_speed, Truck};
+use crate::truck::{default_speeds, parse_speeds, validate_speeds, Truck};
 use crate::vehicle::Vehicle;
 
 /// One fully resolved configuration of a study.
@@ -203,7 +203,8 @@ impl Study {
             };
             let max_deflection_cm = match f.max_deflection_cm {
                 None => 4.0,
-                Some(v) => require_positive(&format!("{field}.max_deflection_cm"), v)?,
+                Some(v) => crate::limits::PLOT_DEFLECTION_CM
+                    .check(&format!("{field}.max_deflection_cm"), v)?,
             };
             figures.push(Figure {
                 id: f.id.clone(),
@@ -269,13 +270,14 @@ fn resolve_source(
         return Ok(value.to_string());
     }
     let p = dir.join(value);
-    if !p.exists() {
+    if let Err(e) = std::fs::metadata(&p) {
         return Err(InputError::new(
             field,
             value,
             format!(
-                "not a built-in ({}) and no such file (looked for {})",
+                "not a built-in ({}) and {} (looked for {})",
                 builtins.join(", "),
+                crate::error::os_reason(&e),
                 p.display()
             ),
         ));
@@ -311,11 +313,11 @@ fn resolve_config(
     }
     let (vehicle_source, vehicle, tire_source, mut tires, effects) = if let Some((m, mf)) = &model {
         let p = dir.join(m.as_str());
-        if !p.exists() {
+        if let Err(e) = std::fs::metadata(&p) {
             return Err(InputError::new(
                 mf,
                 m.as_str(),
-                format!("no such file (looked for {})", p.display()),
+                format!("{} (looked for {})", crate::error::os_reason(&e), p.display()),
             ));
         }
         let t = crate::discrepancy::model_file::load(&p).map_err(|e| as_input(e, mf))?;
@@ -334,14 +336,15 @@ fn resolve_config(
             (None, None) => ("fd20", "base.vehicle".to_string()),
         };
         let vehicle_source = resolve_source(vsrc, &["fd20"], dir, &vfield)?;
-        let vehicle = Vehicle::load(&vehicle_source).map_err(|e| as_input(e, &vfield))?;
+        let vehicle =
+            Vehicle::load_as(&vehicle_source, "").map_err(|e| as_input(e, &vfield))?;
         let (tsrc, tfield) = match (&v.tire, &base.tire) {
             (Some(x), _) => (x.as_str(), format!("{field}.tire")),
             (None, Some(x)) => (x.as_str(), "base.tire".to_string()),
             (None, None) => ("pneumatic", "base.tire".to_string()),
         };
         let tire_source = resolve_source(tsrc, &BUILTIN_TIRE_SETS, dir, &tfield)?;
-        let tires = TireSet::load(&tire_source).map_err(|e| as_input(e, &tfield))?;
+        let tires = TireSet::load_as(&tire_source, "").map_err(|e| as_input(e, &tfield))?;
         (
             vehicle_source,
             vehicle,
@@ -365,10 +368,23 @@ fn resolve_config(
     let truck = Truck::new(vehicle, tires)
         .map_err(|e| e.under(field))?
         .with_effects(effects);
-    // The static equilibrium must exist: checked now, so `--check` catches it.
+    // The static equilibrium must exist: checked now, so `--check` catches it; the error names
+    // the variant, the tire set (or vehicle) and the axle's law.
     truck
-        .equilibrium()
-        .map_err(|e| InputError::new(field, "", e.to_string()))?;
+        .checked_equilibrium(
+            &format!("tire {tire_source}"),
+            &format!("vehicle {vehicle_source}"),
+        )
+        .map_err(|e| {
+            let src = e.source.clone();
+            let mut e = InputError {
+                source: String::new(),
+                ..e
+            }
+            .under(field);
+            e.reason = format!("{} (with {src})", e.reason);
+            e
+        })?;
     Ok(Configuration {
         name: String::new(),
         truck,
@@ -399,21 +415,17 @@ pub(crate) fn parse_speed_value(v: &toml::Value, field: &str) -> Result<Vec<f64>
             ..e
         }),
         toml::Value::Array(a) => {
-            if a.is_empty() {
-                return Err(InputError::new(field, "[]", "empty list of speeds"));
-            }
-            a.iter()
+            let speeds = a
+                .iter()
                 .enumerate()
-                .map(|(i, x)| {
-                    let f = format!("{field}[{i}]");
-                    let s = match x {
-                        toml::Value::Float(f) => *f,
-                        toml::Value::Integer(i) => *i as f64,
-                        other => return Err(InputError::new(&f, other, "not a number")),
-                    };
-                    validate_speed(&f, s)
+                .map(|(i, x)| match x {
+                    toml::Value::Float(f) => Ok(*f),
+                    toml::Value::Integer(i) => Ok(*i as f64),
+                    other => Err(InputError::new(format!("{field}[{i}]"), other, "not a number")),
                 })
-                .collect()
+                .collect::<Result<Vec<f64>, _>>()?;
+            validate_speeds(&speeds, field, |i| format!("{field}[{i}]"))?;
+            Ok(speeds)
         }
         other => Err(InputError::new(
             field,
@@ -487,14 +499,7 @@ fn apply(c: &RawConfig, tires: &mut TireSet, field: &str) -> Result<(), InputErr
         return Err(conflict("rear_law", "rear_stiffness_n_per_cm"));
     }
     let stiff = |k: &str, v: f64| -> Result<LoadLaw, InputError> {
-        let v = require_positive(&f(k), v).map_err(|e| InputError {
-            reason: if v.is_finite() {
-                "stiffness must be > 0".into()
-            } else {
-                e.reason.clone()
-            },
-            ..e
-        })?;
+        let v = crate::limits::LAW_C1_N_PER_CM.check_warn(&f(k), v)?;
         Ok(LoadLaw::linear_n_per_cm(v))
     };
     if let Some(v) = &c.law {
@@ -536,7 +541,7 @@ fn apply(c: &RawConfig, tires: &mut TireSet, field: &str) -> Result<(), InputErr
     ];
     for (k, v, front, rear) in pairs {
         if let Some(v) = v {
-            let v = require_nonnegative(&f(k), v)?;
+            let v = crate::limits::DAMPING_N_S_PER_M.check_warn(&f(k), v)?;
             if front {
                 tires.front.damping_n_s_per_m = v;
             }
@@ -557,7 +562,7 @@ fn apply(c: &RawConfig, tires: &mut TireSet, field: &str) -> Result<(), InputErr
     ];
     for (k, v, front, rear) in shocks {
         if let Some(v) = v {
-            let v = require_nonnegative(&f(k), v)?;
+            let v = crate::limits::SHOCK_ADVANCE_M.check_warn(&f(k), v)?;
             if front {
                 tires.front.shock_advance_m = v;
             }

@@ -114,19 +114,24 @@ fn load_tires(v: &str, dir: &Path, field: &str) -> Result<TireSet, InputError> {
         v.to_string()
     } else {
         let p = dir.join(v);
-        if !p.exists() {
+        if let Err(e) = std::fs::metadata(&p) {
             return Err(InputError::new(
                 field,
                 v,
                 format!(
-                    "not a built-in ({}) and no such file",
-                    BUILTIN_TIRE_SETS.join(", ")
+                    "not a built-in ({}) and {} (looked for {})",
+                    BUILTIN_TIRE_SETS.join(", "),
+                    crate::error::os_reason(&e),
+                    p.display()
                 ),
             ));
         }
         p.display().to_string()
     };
-    TireSet::load(&src).map_err(|e| InputError::new(field, v, e.to_string()))
+    TireSet::load_as(&src, field).map_err(|e| match e {
+        Error::Input(i) => i,
+        other => InputError::new(field, v, other.to_string()),
+    })
 }
 
 impl OptimiseStudy {
@@ -214,8 +219,18 @@ impl OptimiseStudy {
         // depends weakly on the laws, and every reported design is re-certified at its own
         // equilibrium).
         let eq = reference
-            .equilibrium()
-            .map_err(|e| InputError::new("problem.reference", &reference_name, e.to_string()))?;
+            .checked_equilibrium(
+                &format!("problem.reference {reference_name}"),
+                &format!("problem.vehicle {}", p.vehicle.as_deref().unwrap_or("fd20")),
+            )
+            .map_err(|e| {
+                let src = e.source.clone();
+                InputError {
+                    source: String::new(),
+                    reason: format!("{} (with {src})", e.reason),
+                    ..e
+                }
+            })?;
         let w = [
             eq.wheel_loads_n[0].max(eq.wheel_loads_n[1]),
             eq.wheel_loads_n[2].max(eq.wheel_loads_n[3]),
@@ -245,13 +260,9 @@ impl OptimiseStudy {
                     ),
                 ));
             }
-            if r.budget == 0 {
-                return Err(InputError::new(format!("{f}.budget"), 0, "must be >= 1"));
-            }
+            crate::limits::BUDGET.check_count(&format!("{f}.budget"), r.budget as u64)?;
             let batch = r.batch.unwrap_or(2);
-            if batch == 0 {
-                return Err(InputError::new(format!("{f}.batch"), 0, "must be >= 1"));
-            }
+            crate::limits::BATCH.check_count(&format!("{f}.batch"), batch as u64)?;
             let design = p.design.merged(&r.design);
             let space = design.resolve().map_err(|e| e.under(&f))?;
             let cons = p

@@ -13,7 +13,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::LoadLaw;
-use crate::error::{require_finite, InputError};
+use crate::error::InputError;
 
 /// Highest number of shape-factor coefficients (degree 5, as measured in the report).
 pub const MAX_SHAPE_COEFFICIENTS: usize = 6;
@@ -35,7 +35,8 @@ impl PartialEq for ShapeFactor {
 }
 
 impl ShapeFactor {
-    /// From ascending coefficients: 1 to 6 finite values.
+    /// From ascending coefficients: 1 to 6 values, each within
+    /// [`crate::limits::SHAPE_COEFFICIENT`].
     pub fn new(coefficients: &[f64]) -> Result<Self, InputError> {
         if coefficients.is_empty() || coefficients.len() > MAX_SHAPE_COEFFICIENTS {
             return Err(InputError::new(
@@ -46,7 +47,7 @@ impl ShapeFactor {
         }
         let mut c = [0.0; MAX_SHAPE_COEFFICIENTS];
         for (i, &a) in coefficients.iter().enumerate() {
-            c[i] = require_finite(&format!("[{i}]"), a)?;
+            c[i] = crate::limits::SHAPE_COEFFICIENT.check(&format!("[{i}]"), a)?;
         }
         let mut p = ShapeFactor {
             c,

@@ -6,7 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{require_finite, InputError};
+use crate::error::InputError;
+use crate::limits::{LAW_C1_N_PER_CM, LAW_C2_N_PER_CM2, LAW_C3_N_PER_CM3};
 
 /// A cubic load/deflection law with SI coefficients.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,19 +92,29 @@ impl LoadLaw {
         None
     }
 
-    /// Validate: finite coefficients and a positive initial stiffness.
+    /// Validate: each coefficient inside its range in [`crate::limits`] (report units:
+    /// [`LAW_C1_N_PER_CM`], [`LAW_C2_N_PER_CM2`], [`LAW_C3_N_PER_CM3`]); an unusual initial
+    /// stiffness is warned about.
     pub fn validate(&self) -> Result<(), InputError> {
         let [c1, c2, c3] = self.cm_coefficients();
-        require_finite("c1_n_per_cm", c1)?;
-        require_finite("c2_n_per_cm2", c2)?;
-        require_finite("c3_n_per_cm3", c3)?;
-        if c1 <= 0.0 {
-            return Err(InputError::new(
-                "c1_n_per_cm",
-                c1,
-                "stiffness must be > 0 (the initial slope of the load/deflection law)",
-            ));
-        }
+        LAW_C1_N_PER_CM.check_warn("c1_n_per_cm", c1)?;
+        LAW_C2_N_PER_CM2.check("c2_n_per_cm2", c2)?;
+        LAW_C3_N_PER_CM3.check("c3_n_per_cm3", c3)?;
+        Ok(())
+    }
+
+    /// [`LoadLaw::validate`] with the errors named by the SI keys (`c1_n_per_m`...) and their
+    /// ranges converted to SI.
+    pub fn validate_si(&self) -> Result<(), InputError> {
+        LAW_C1_N_PER_CM
+            .scaled(1e2, "N/m")
+            .check_warn("c1_n_per_m", self.c1_n_per_m)?;
+        LAW_C2_N_PER_CM2
+            .scaled(1e4, "N/m²")
+            .check("c2_n_per_m2", self.c2_n_per_m2)?;
+        LAW_C3_N_PER_CM3
+            .scaled(1e6, "N/m³")
+            .check("c3_n_per_m3", self.c3_n_per_m3)?;
         Ok(())
     }
 }
@@ -181,18 +192,10 @@ impl LoadLawSpec {
         };
         if si {
             // Report SI fields under their SI names.
-            require_finite("c1_n_per_m", law.c1_n_per_m)?;
-            require_finite("c2_n_per_m2", law.c2_n_per_m2)?;
-            require_finite("c3_n_per_m3", law.c3_n_per_m3)?;
-            if law.c1_n_per_m <= 0.0 {
-                return Err(InputError::new(
-                    "c1_n_per_m",
-                    law.c1_n_per_m,
-                    "stiffness must be > 0 (the initial slope of the load/deflection law)",
-                ));
-            }
+            law.validate_si()?;
+        } else {
+            law.validate()?;
         }
-        law.validate()?;
         Ok(law)
     }
 }
@@ -234,7 +237,21 @@ mod tests {
         };
         let e = neg.resolve().unwrap_err();
         assert_eq!(e.field, "c1_n_per_cm");
-        assert!(e.to_string().contains("stiffness must be > 0"), "{e}");
+        assert!(e.to_string().contains("must be in [100, 1e5] N/cm"), "{e}");
+        let stiff = LoadLawSpec {
+            c1_n_per_cm: Some(1e12),
+            ..Default::default()
+        };
+        let e = stiff.resolve().unwrap_err();
+        assert_eq!(e.field, "c1_n_per_cm");
+        let si = LoadLawSpec {
+            c1_n_per_m: Some(5e5),
+            c3_n_per_m3: Some(1e12),
+            ..Default::default()
+        };
+        let e = si.resolve().unwrap_err();
+        assert_eq!(e.field, "c3_n_per_m3");
+        assert!(e.to_string().contains("N/m³"), "{e}");
         let nan = LoadLawSpec {
             c1_n_per_m: Some(f64::NAN),
             ..Default::default()

@@ -13,7 +13,8 @@ use serde::{Deserialize, Serialize};
 pub use contact::{ContactTire, Obstacle, ShapeFactor};
 pub use law::{LoadLaw, LoadLawSpec};
 
-use crate::error::{require_nonnegative, require_positive, Error, InputError};
+use crate::error::{Error, InputError};
+use crate::limits::{DAMPING_N_S_PER_M, SHOCK_ADVANCE_M, TIRE_RADIUS_M};
 
 /// One tire model (front or rear).
 #[derive(Debug, Clone, PartialEq)]
@@ -158,24 +159,50 @@ impl TireSet {
         })
     }
 
-    /// A built-in name or a path to a tire-set TOML file.
+    /// A built-in name or a path to a tire-set TOML file (named `--tire` in errors).
     pub fn load(name_or_path: &str) -> Result<TireSet, Error> {
+        Self::load_as(name_or_path, "--tire")
+    }
+
+    /// A built-in name or a path to a tire-set TOML file, `field` naming the flag or key in
+    /// errors. An argument that looks like a path ([`looks_like_path`]) and cannot be read is
+    /// reported as the file it is ("no such file or directory", "file name too long"...), not
+    /// as an unknown set name.
+    pub fn load_as(name_or_path: &str, field: &str) -> Result<TireSet, Error> {
         if let Some(set) = Self::builtin(name_or_path) {
             return Ok(set);
         }
         let path = Path::new(name_or_path);
-        if !path.exists() {
-            return Err(InputError::new(
-                "--tire",
+        let expected = format!(
+            "expected one of {} or the path of a tire-set TOML file",
+            BUILTIN_TIRE_SETS.join(", ")
+        );
+        match std::fs::metadata(path) {
+            Ok(m) if m.is_dir() => Err(InputError::new(
+                field,
                 name_or_path,
-                format!(
-                    "unknown tire set: expected one of {} or the path of a tire-set TOML file",
-                    BUILTIN_TIRE_SETS.join(", ")
-                ),
+                "is a folder: expected a tire-set TOML file",
             )
-            .into());
+            .into()),
+            Ok(_) => Self::from_file(path),
+            Err(e) if crate::error::looks_like_path(name_or_path) => Err(InputError::new(
+                field,
+                name_or_path,
+                format!("{} ({expected})", crate::error::os_reason(&e)),
+            )
+            .into()),
+            Err(_) => Err(InputError::new(
+                field,
+                name_or_path,
+                format!("unknown tire set and no such file: {expected}"),
+            )
+            .into()),
         }
-        Self::from_file(path)
+    }
+
+    /// Every value inside its range (as a file would be checked), without rebuilding the set.
+    pub fn validate(&self) -> Result<(), InputError> {
+        self.to_spec().resolve().map(|_| ())
     }
 
     pub fn from_file(path: &Path) -> Result<TireSet, Error> {
@@ -238,15 +265,8 @@ impl TireSpec {
     }
 
     pub fn resolve(&self) -> Result<Tire, InputError> {
-        let radius_m = require_positive("radius_m", self.radius_m)?;
-        if radius_m > 2.0 {
-            return Err(InputError::new(
-                "radius_m",
-                radius_m,
-                "must be <= 2 m for a forklift wheel",
-            ));
-        }
-        let shock = require_nonnegative("shock_advance_m", self.shock_advance_m)?;
+        let radius_m = TIRE_RADIUS_M.check_warn("radius_m", self.radius_m)?;
+        let shock = SHOCK_ADVANCE_M.check_warn("shock_advance_m", self.shock_advance_m)?;
         if shock >= radius_m {
             return Err(InputError::new(
                 "shock_advance_m",
@@ -254,7 +274,7 @@ impl TireSpec {
                 format!("must be smaller than the radius ({radius_m} m)"),
             ));
         }
-        let damping = require_nonnegative("damping_n_s_per_m", self.damping_n_s_per_m)?;
+        let damping = DAMPING_N_S_PER_M.check_warn("damping_n_s_per_m", self.damping_n_s_per_m)?;
         let law = self.law.resolve().map_err(|e| e.under("law"))?;
         let upper = ShapeFactor::new(&self.upper_shape).map_err(|e| e.under("upper_shape"))?;
         let lower = ShapeFactor::new(&self.lower_shape).map_err(|e| e.under("lower_shape"))?;
