@@ -23,7 +23,10 @@ pub mod fixed_point;
 use serde::{Deserialize, Serialize};
 
 use crate::design::Design;
-use crate::error::{require_positive, InputError};
+use crate::error::InputError;
+use crate::limits::{
+    CONSTRAINT_STIFFNESS_N_PER_CM, DESIGN_LOAD_N, STATIC_DEFLECTION_CM, STIFFNESS_RANGE_CM,
+};
 use crate::tire::LoadLaw;
 
 /// Monotonicity of the stiffness over the working range.
@@ -134,8 +137,19 @@ impl RawConstraints {
     ) -> Result<Constraints, InputError> {
         let wheel_load_n = loads.unladen;
         let tire_flat_factor = flat_factor;
+        // Each value inside its physical range [crate::limits].
         let pos = |k: &str, v: Option<f64>| {
-            v.map(|v| require_positive(&format!("constraints.{k}"), v))
+            let limit = match k {
+                "max_static_deflection_cm"
+                | "min_static_deflection_cm"
+                | "laden_max_static_deflection_cm"
+                | "capacity_deflection_cm" => STATIC_DEFLECTION_CM,
+                "capacity_factor" => crate::limits::CAPACITY_FACTOR,
+                "stiffness_range_cm" => STIFFNESS_RANGE_CM,
+                "design_load_n" => DESIGN_LOAD_N,
+                _ => CONSTRAINT_STIFFNESS_N_PER_CM,
+            };
+            v.map(|v| limit.check(&format!("constraints.{k}"), v))
                 .transpose()
         };
         let max = pos("max_static_deflection_cm", self.max_static_deflection_cm)?;
