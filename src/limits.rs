@@ -589,76 +589,6 @@ pub fn threads(
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Every `pub const NAME: Limit` of this file is in [`ALL`] (so in the README table), and
-    /// the README carries the table generated from [`ALL`]: documented and checked ranges
-    /// cannot drift apart.
-    #[test]
-    fn every_limit_is_in_the_readme_table() {
-        let source = include_str!("limits.rs");
-        let declared: Vec<&str> = source
-            .lines()
-            .filter_map(|l| l.strip_prefix("pub const "))
-            .filter_map(|l| l.strip_suffix(": Limit = Limit {"))
-            .collect();
-        assert!(declared.len() >= 30, "{declared:?}");
-        for name in &declared {
-            assert!(
-                ALL.iter().any(|(n, ..)| n == name),
-                "{name} is declared but missing from limits::ALL (and so from the README table)"
-            );
-        }
-        let readme = include_str!("../README.md");
-        let table = markdown_table();
-        assert!(
-            readme.contains(&table),
-            "README.md's \"Bad input\" table differs from limits::markdown_table(); replace it with:\n{table}"
-        );
-    }
-
-    #[test]
-    fn limits_are_ordered_and_usual_ranges_inside() {
-        for (name, _, l) in ALL {
-            assert!(l.lo < l.hi, "{name}");
-            if let Some((a, b)) = l.usual {
-                assert!(l.lo <= a && a < b && b <= l.hi, "{name}");
-            }
-            assert!(!l.reason.is_empty(), "{name}");
-        }
-    }
-
-    #[test]
-    fn check_names_field_value_and_range() {
-        let e = SPEED_KMH.check("--speed", 1e-5).unwrap_err();
-        assert_eq!(e.field, "--speed");
-        assert!(e.to_string().contains("1e-5"), "{e}");
-        assert!(e.to_string().contains("[0.5, 30] km/h"), "{e}");
-        assert!(SPEED_KMH.check("--speed", f64::NAN).is_err());
-        assert_eq!(SPEED_KMH.check("--speed", 0.5), Ok(0.5));
-        let e = BUDGET.check_count("budget", u64::MAX).unwrap_err();
-        assert!(e.to_string().contains("18446744073709551615"), "{e}");
-        assert!(DAMPING_N_S_PER_M.warn_outside("d", 0.0).is_some());
-        assert!(DAMPING_N_S_PER_M.warn_outside("d", 1600.0).is_none());
-    }
-
-    #[test]
-    fn thread_counts_from_flag_and_environment() {
-        use std::ffi::OsStr;
-        assert_eq!(threads(None, None), Ok(None));
-        assert_eq!(threads(None, Some(OsStr::new("4"))), Ok(Some(4)));
-        assert_eq!(threads(Some(2), Some(OsStr::new("4"))), Ok(Some(2)));
-        let e = threads(None, Some(OsStr::new("abc"))).unwrap_err();
-        assert_eq!(e.field, "RAYON_NUM_THREADS");
-        let e = threads(Some(8), Some(OsStr::new("abc"))).unwrap_err();
-        assert_eq!(e.field, "RAYON_NUM_THREADS");
-        assert!(threads(Some(100_000), None).is_err());
-        assert!(threads(Some(0), None).is_err());
-        assert!(threads(None, Some(OsStr::new("0"))).is_err());
-    }
-
 // ---- measurement sets and effects ----------------------------------------------------------
 //
 // The ranges of the measured-data format (`measured.toml`, `gamma_rms.csv`, `traces/*.csv`) and
@@ -808,4 +738,75 @@ pub fn effect_param(effect: &str, param: &str) -> Option<Limit> {
         ),
         _ => return None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every `pub const NAME: Limit` of this file is in [`ALL`] (so in the README table), and
+    /// the README carries the table generated from [`ALL`]: documented and checked ranges
+    /// cannot drift apart.
+    #[test]
+    fn every_limit_is_in_the_readme_table() {
+        let source = include_str!("limits.rs");
+        let declared: Vec<&str> = source
+            .lines()
+            .filter_map(|l| l.strip_prefix("pub const "))
+            .filter_map(|l| l.strip_suffix(": Limit = Limit {"))
+            .collect();
+        assert!(declared.len() >= 30, "{declared:?}");
+        for name in &declared {
+            assert!(
+                ALL.iter().any(|(n, ..)| n == name),
+                "{name} is declared but missing from limits::ALL (and so from the README table)"
+            );
+        }
+        let readme = include_str!("../README.md");
+        let table = markdown_table();
+        assert!(
+            readme.contains(&table),
+            "README.md's \"Bad input\" table differs from limits::markdown_table(); replace it with:\n{table}"
+        );
+    }
+
+    #[test]
+    fn limits_are_ordered_and_usual_ranges_inside() {
+        for (name, _, l) in ALL {
+            assert!(l.lo < l.hi, "{name}");
+            if let Some((a, b)) = l.usual {
+                assert!(l.lo <= a && a < b && b <= l.hi, "{name}");
+            }
+            assert!(!l.reason.is_empty(), "{name}");
+        }
+    }
+
+    #[test]
+    fn check_names_field_value_and_range() {
+        let e = SPEED_KMH.check("--speed", 1e-5).unwrap_err();
+        assert_eq!(e.field, "--speed");
+        assert!(e.to_string().contains("1e-5"), "{e}");
+        assert!(e.to_string().contains("[0.5, 30] km/h"), "{e}");
+        assert!(SPEED_KMH.check("--speed", f64::NAN).is_err());
+        assert_eq!(SPEED_KMH.check("--speed", 0.5), Ok(0.5));
+        let e = BUDGET.check_count("budget", u64::MAX).unwrap_err();
+        assert!(e.to_string().contains("18446744073709551615"), "{e}");
+        assert!(DAMPING_N_S_PER_M.warn_outside("d", 0.0).is_some());
+        assert!(DAMPING_N_S_PER_M.warn_outside("d", 1600.0).is_none());
+    }
+
+    #[test]
+    fn thread_counts_from_flag_and_environment() {
+        use std::ffi::OsStr;
+        assert_eq!(threads(None, None), Ok(None));
+        assert_eq!(threads(None, Some(OsStr::new("4"))), Ok(Some(4)));
+        assert_eq!(threads(Some(2), Some(OsStr::new("4"))), Ok(Some(2)));
+        let e = threads(None, Some(OsStr::new("abc"))).unwrap_err();
+        assert_eq!(e.field, "RAYON_NUM_THREADS");
+        let e = threads(Some(8), Some(OsStr::new("abc"))).unwrap_err();
+        assert_eq!(e.field, "RAYON_NUM_THREADS");
+        assert!(threads(Some(100_000), None).is_err());
+        assert!(threads(Some(0), None).is_err());
+        assert!(threads(None, Some(OsStr::new("0"))).is_err());
+    }
 }

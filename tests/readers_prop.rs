@@ -314,12 +314,13 @@ fn base_set() -> &'static (tempfile::TempDir, Vec<(String, String)>) {
 
 fn journal_header() -> JournalHeader {
     JournalHeader {
-        tirelab_journal: 1,
+        tirelab_journal: tirelab::optimise::JOURNAL_VERSION,
         study: "s".into(),
         run: "r".into(),
         optimiser: "cmaes".into(),
         seed: 7,
         fingerprint: "abc123".into(),
+        inputs: vec![],
     }
 }
 
@@ -336,6 +337,9 @@ fn journal_text() -> String {
             gamma_rms_ms2: vec![2.5, 3.5],
             failed: (i == 2).then(|| "no static equilibrium".to_string()),
             time_s: 0.01,
+            violation: None,
+            failed_constraints: None,
+            constraints: None,
         };
         s += &(serde_json::to_string(&e).unwrap() + "\n");
     }
@@ -432,8 +436,11 @@ proptest! {
     fn journals(ms in prop::collection::vec(mutation(), 1..4)) {
         let d = tempfile::tempdir().unwrap();
         let p = write(d.path(), "j.jsonl", &mutated(&journal_text(), &ms));
-        check(journal::read(&p, &journal_header()), &p, |entries| {
-            entries
+        check(journal::read(&p, &journal_header()), &p, |replay| {
+            // A journal with nothing replayable (no file) reads as `None`.
+            let Some(replay) = replay else { return Ok(()) };
+            replay
+                .entries
                 .iter()
                 .enumerate()
                 .all(|(i, e)| e.index == i)
@@ -467,7 +474,12 @@ fn the_bases_are_valid() {
     let p = write(d.path(), "m.toml", &model_text());
     truck_ok(&model_file::load(&p).unwrap()).unwrap();
     let p = write(d.path(), "j.jsonl", &journal_text());
-    assert_eq!(journal::read(&p, &journal_header()).unwrap().len(), 4);
+    assert_eq!(
+        journal::read(&p, &journal_header())
+            .unwrap()
+            .map(|r| r.entries.len()),
+        Some(4)
+    );
     let (_, files) = base_set();
     for (name, text) in files {
         write(d.path(), &format!("set/{name}"), text);
