@@ -409,7 +409,7 @@ fn ctrl_c_stops_a_parametric_study_without_output() {
     )
     .unwrap();
     let out = d.path().join("out");
-    let mut child = spawn_study(&f, &out, &[]);
+    let child = spawn_study(&f, &out, &[]);
     // The lock is taken before the first simulation.
     let t0 = Instant::now();
     while !out.join(".tirelab.lock").exists() {

@@ -170,6 +170,7 @@ impl<'a> Driver<'a> {
             "evaluations",
             progress.is_some(),
         );
+        bar.set_message("ETA ?");
         let journal_end = replay.ends.first().copied().unwrap_or(0);
         Driver {
             problem,
