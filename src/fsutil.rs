@@ -115,16 +115,38 @@ pub fn write_atomic_with(
 }
 
 /// An exclusive lock on an output folder, held until dropped (or the process ends, whatever
-/// way it ends: the operating system releases `flock` locks with the file).
+/// way it ends: the operating system releases `flock` locks with the file). A run that wrote
+/// nothing (bad input found late, Ctrl-C) leaves nothing behind: on drop, a folder holding only
+/// the lock file loses it, and is removed if the lock created it.
 #[derive(Debug)]
 pub struct DirLock {
     _file: File,
     pub path: PathBuf,
+    dir: PathBuf,
+    created: bool,
+}
+
+impl Drop for DirLock {
+    fn drop(&mut self) {
+        let only_lock = std::fs::read_dir(&self.dir).is_ok_and(|entries| {
+            entries
+                .filter_map(|e| e.ok())
+                .all(|e| e.file_name() == LOCK_FILE)
+        });
+        if only_lock {
+            // Removed while still held: a run that opened it meanwhile fails its try_lock.
+            let _ = std::fs::remove_file(&self.path);
+            if self.created {
+                let _ = std::fs::remove_dir(&self.dir);
+            }
+        }
+    }
 }
 
 /// Take the lock of `dir` (created if needed) without waiting: [`Error::Locked`] if another
 /// run holds it.
 pub fn lock_dir(dir: &Path) -> Result<DirLock, Error> {
+    let created = !dir.exists();
     ensure_dir(dir)?;
     let path = dir.join(LOCK_FILE);
     let file = OpenOptions::new()
@@ -134,7 +156,12 @@ pub fn lock_dir(dir: &Path) -> Result<DirLock, Error> {
         .open(&path)
         .map_err(|e| Error::write(&path, e))?;
     match fs4::FileExt::try_lock(&file) {
-        Ok(()) => Ok(DirLock { _file: file, path }),
+        Ok(()) => Ok(DirLock {
+            _file: file,
+            path,
+            dir: dir.to_path_buf(),
+            created,
+        }),
         Err(fs4::TryLockError::WouldBlock) => Err(Error::Locked {
             dir: dir.to_path_buf(),
             lock: path,
@@ -203,7 +230,16 @@ mod tests {
         assert!(matches!(e, Error::Locked { .. }), "{e}");
         assert!(e.to_string().contains(".tirelab.lock"), "{e}");
         drop(a);
-        lock_dir(d.path()).unwrap();
+        let b = lock_dir(d.path()).unwrap();
+        std::fs::write(d.path().join("results.json"), "{}").unwrap();
+        drop(b);
+        // A folder with outputs keeps its lock file; one the lock created and nothing was
+        // written into is removed.
+        assert_eq!(names(d.path()), [".tirelab.lock", "results.json"]);
+        let fresh = d.path().join("new/out");
+        drop(lock_dir(&fresh).unwrap());
+        assert!(!fresh.exists());
+        assert!(d.path().join("new").is_dir());
     }
 
     #[cfg(unix)]

@@ -424,11 +424,8 @@ fn ctrl_c_stops_a_parametric_study_without_output() {
         130,
         &["interrupted: study long stopped", "nothing was written"],
     );
-    let files: Vec<String> = std::fs::read_dir(&out)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    assert_eq!(files, [".tirelab.lock"]);
+    // Nothing left behind: the folder the run created is removed with its lock file.
+    assert!(!out.exists());
 }
 
 #[test]
@@ -468,4 +465,21 @@ fn an_optimisation_study_honours_and_checks_the_integrator_flags() {
         fails(&tirelab(&check), 2, &[needle]);
         assert!(!out.exists());
     }
+}
+
+#[test]
+fn bad_input_found_under_the_lock_leaves_no_folder_behind() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("set");
+    let o = tirelab(&[
+        "synth",
+        "--effect",
+        "none",
+        "--tire",
+        "no-such-tire.toml",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    fails(&o, 2, &["no-such-tire.toml"]);
+    assert!(!out.exists());
 }

@@ -251,6 +251,46 @@ fn a_resumed_run_equals_an_uninterrupted_one_and_threads_do_not_matter() {
 }
 
 #[test]
+fn a_journal_that_diverges_is_cut_where_it_does_and_the_run_goes_on_from_there() {
+    let s = study(STUDY);
+    let r = &s.runs[0];
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().join("j.jsonl");
+    let go = |resume: bool| {
+        optimise(
+            &r.problem,
+            &r.optimiser,
+            r.seed,
+            r.budget,
+            2,
+            Some((p.clone(), header(&s))),
+            resume,
+            None,
+        )
+        .unwrap()
+    };
+    let full = go(false);
+    // Entry 5 is not what this run proposes: the replay stops there, the journal is cut after
+    // entry 4 and the run appends its own entries from 5 on.
+    let text = std::fs::read_to_string(&p).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let mut e: serde_json::Value = serde_json::from_str(&lines[6]).unwrap();
+    e["proposed"][0] = serde_json::json!(0.123456);
+    lines[6] = e.to_string();
+    std::fs::write(&p, lines.join("\n") + "\n").unwrap();
+    let resumed = go(true);
+    assert_eq!(resumed.replayed, 5);
+    assert_eq!(objectives(&resumed), objectives(&full));
+    let text = std::fs::read_to_string(&p).unwrap();
+    assert_eq!(text.lines().count(), r.budget + 1);
+    for (i, l) in text.lines().skip(1).enumerate() {
+        let e: serde_json::Value = serde_json::from_str(l).unwrap();
+        assert_eq!(e["index"], i);
+    }
+    assert_eq!(go(true).replayed, r.budget);
+}
+
+#[test]
 fn a_journal_of_another_study_is_refused() {
     let s = study(STUDY);
     let r = &s.runs[0];
