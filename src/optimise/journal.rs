@@ -129,16 +129,6 @@ impl Journal {
 
 /// Why `found` (a journal's header) does not belong to `expected`, naming what changed.
 fn mismatch(found: &JournalHeader, expected: &JournalHeader) -> Option<InputError> {
-    if found.tirelab_journal != expected.tirelab_journal {
-        return Some(InputError::new(
-            "tirelab_journal",
-            found.tirelab_journal,
-            format!(
-                "journal format {} cannot be resumed by this tirelab (format {}); run without --resume to start afresh",
-                found.tirelab_journal, expected.tirelab_journal
-            ),
-        ));
-    }
     if (&found.study, &found.run, &found.optimiser, found.seed)
         != (
             &expected.study,
@@ -240,9 +230,25 @@ pub fn read(path: &Path, expected: &JournalHeader) -> Result<Option<Replay>, Err
         ));
         return Ok(None);
     }
-    let header: JournalHeader = std::str::from_utf8(first)
+    let value: serde_json::Value = std::str::from_utf8(first)
         .map_err(|e| e.to_string())
         .and_then(|t| serde_json::from_str(t.trim_end()).map_err(|e| e.to_string()))
+        .map_err(|e| bad(1, format!("not a tirelab journal header: {e}")))?;
+    // The format first: an older journal's header has other fields.
+    let version = value.get("tirelab_journal").and_then(|v| v.as_u64());
+    if version != Some(u64::from(expected.tirelab_journal)) {
+        return Err(InputError::new(
+            "tirelab_journal",
+            version.map_or("none".into(), |v| v.to_string()),
+            format!(
+                "this tirelab resumes journal format {} only; run without --resume to start afresh",
+                expected.tirelab_journal
+            ),
+        )
+        .in_source(&src)
+        .into());
+    }
+    let header: JournalHeader = serde_json::from_value(value)
         .map_err(|e| bad(1, format!("not a tirelab journal header: {e}")))?;
     if let Some(e) = mismatch(&header, expected) {
         return Err(e.in_source(&src).into());
@@ -286,4 +292,53 @@ pub fn read(path: &Path, expected: &JournalHeader) -> Result<Option<Replay>, Err
         }
     }
     Ok(Some(replay))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn header() -> JournalHeader {
+        JournalHeader {
+            tirelab_journal: JOURNAL_VERSION,
+            study: "s".into(),
+            run: "r".into(),
+            optimiser: "cmaes".into(),
+            seed: 1,
+            fingerprint: "f".into(),
+            inputs: vec![InputHash {
+                input: "vehicle file".into(),
+                source: "studies/v.toml".into(),
+                hash: "1".into(),
+            }],
+        }
+    }
+
+    #[test]
+    fn an_older_format_and_a_changed_input_are_named() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("j.jsonl");
+        std::fs::write(
+            &p,
+            "{\"tirelab_journal\":1,\"study\":\"s\",\"run\":\"r\",\"optimiser\":\"cmaes\",\"seed\":1,\"fingerprint\":\"f\"}\n",
+        )
+        .unwrap();
+        let e = read(&p, &header()).unwrap_err().to_string();
+        assert!(
+            e.contains("tirelab_journal = 1") && e.contains("format 2 only"),
+            "{e}"
+        );
+        Journal::create(&p, &header()).unwrap();
+        assert_eq!(read(&p, &header()).unwrap().unwrap().ends.len(), 1);
+        let mut changed = header();
+        changed.inputs[0].hash = "2".into();
+        let e = read(&p, &changed).unwrap_err().to_string();
+        assert!(
+            e.contains("the vehicle file studies/v.toml changed since this journal was written"),
+            "{e}"
+        );
+        // A header cut short by a kill: nothing was journaled, the run starts afresh.
+        std::fs::write(&p, "{\"tirelab_journal\":2,\"stu").unwrap();
+        assert!(read(&p, &header()).unwrap().is_none());
+    }
 }
