@@ -278,7 +278,17 @@ mod tests {
     #[test]
     fn conflicting_and_implausible_keys_are_named() {
         let d = Path::new(".");
-        let e = parse("tire = \"solid\"\n[tires]\nname = \"x\"\n", d, "m.toml").unwrap_err();
+        let both = format!(
+            "tire = \"solid\"\n{}",
+            write(
+                &Vehicle::fd20(),
+                &TireSet::builtin("solid").unwrap(),
+                "solid",
+                &Effects::default(),
+                ""
+            )
+        );
+        let e = parse(&both, d, "m.toml").unwrap_err();
         assert!(e.to_string().contains("m.toml: tires"), "{e}");
         let e = parse(
             "tire = \"solid\"\n[[effects]]\nname = \"stiffness-error\"\nfront_factor = 1e6\n",
