@@ -280,8 +280,8 @@ impl Truck {
 /// The same speed sweep of several trucks as one batch of independent runs, on the current
 /// rayon pool. A run's cost grows with its record length (∝ 1/speed plus the settling time),
 /// so the runs are handed out longest first from one shared queue (greedy list scheduling):
-/// the long low-speed runs of every sweep start at once and the short ones fill the gaps at
-/// the end, which keeps both cores busy to the last few milliseconds. Results are in truck
+/// the long low-speed runs of every sweep start first and the short ones fill the gaps at the
+/// end, so that no long run is left for one core alone. Results are in truck
 /// order, each in speed order, and bitwise identical whatever the number of threads (every run
 /// is independent and deterministic); with several failures the first in truck, then speed,
 /// order is reported.
