@@ -5,8 +5,9 @@
 //! Black-box constraints [issue 9]: one GP per constraint on its relative margin (≥ 0 is
 //! feasible), and the acquisition is EI × the probability of feasibility Π Φ(μ_i/σ_i), with EI
 //! measured from the best *feasible* objective; before any feasible point, the probability of
-//! feasibility alone. Constraints whose every observed margin is ≥ 5 % (those the projection
-//! already guarantees) are not modelled: their probability is one.
+//! feasibility alone. Only constraints that some evaluation violated are modelled: the others
+//! (those the projection guarantees) have probability one, and fitting them cost 20× the
+//! surrogate's time on the 8-variable study.
 //!
 //! Written on nalgebra rather than egobox: egobox brings ~150 crates and minutes of build time,
 //! and the model needed here is small (≤ a few hundred points, ≤ 8 dimensions): a Matérn-5/2
@@ -175,8 +176,8 @@ pub fn expected_improvement(mu: f64, sd: f64, best: f64) -> f64 {
     (best - mu) * norm_cdf(z) + sd * norm_pdf(z)
 }
 
-/// A GP per constraint that the observations do not show as always satisfied (margin < 5 %
-/// somewhere); a failed simulation counts as the worst margin observed.
+/// A GP per constraint that some observation violated; a failed simulation counts as the worst
+/// margin observed.
 fn constraint_models(
     entries: &[super::JournalEntry],
     refit: bool,
@@ -185,7 +186,7 @@ fn constraint_models(
     let mut names: Vec<String> = vec![];
     for e in entries {
         for c in e.constraints.iter().flatten() {
-            if c.margin < 0.05 && !names.contains(&c.name) {
+            if c.violated() && !names.contains(&c.name) {
                 names.push(c.name.clone());
             }
         }
