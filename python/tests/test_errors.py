@@ -1,0 +1,102 @@
+"""Bad input raises the library's exception with the CLI's one-line message."""
+
+import numpy as np
+import pytest
+
+import tirelab
+from conftest import STUDIES, cli_error
+
+
+def test_exception_hierarchy():
+    assert issubclass(tirelab.InputError, ValueError)
+    assert issubclass(tirelab.SimulationError, RuntimeError)
+
+
+def test_unknown_tire_file_has_the_cli_message(cli):
+    msg = cli_error(cli, "sweep", "--tire", "no-such-tire.toml")
+    with pytest.raises(tirelab.InputError) as e:
+        tirelab.Truck.from_files(tire="no-such-tire.toml")
+    assert str(e.value) == msg
+    assert "\n" not in msg and "no-such-tire.toml" in msg
+
+
+def test_bad_vehicle_file_has_the_cli_message(cli, tmp_path):
+    bad = tmp_path / "v.toml"
+    text = tirelab.Truck.builtin().vehicle_toml().replace("mass_kg = 3420.0", "mass_kg = -1.0")
+    bad.write_text(text)
+    msg = cli_error(cli, "modes", "--vehicle", str(bad))
+    with pytest.raises(tirelab.InputError) as e:
+        tirelab.Truck.from_files(vehicle=str(bad))
+    assert str(e.value) == msg
+    assert "mass_kg = -1" in msg and str(bad) in msg
+
+
+def test_bad_tire_law_has_the_cli_message(cli, tmp_path):
+    bad = tmp_path / "t.toml"
+    bad.write_text(tirelab.Truck.builtin().tire_toml().replace(
+        "c1_n_per_m = 578800.0", "c1_n_per_m = -5.0"))
+    msg = cli_error(cli, "sweep", "--tire", str(bad))
+    with pytest.raises(tirelab.InputError) as e:
+        tirelab.Truck.from_files(tire=str(bad))
+    assert str(e.value) == msg and "c1_n_per_m" in msg
+
+
+def test_bad_study_file_has_the_cli_message(cli, tmp_path, small_study):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(small_study.read_text().replace("budget = 12", "budget = 0"))
+    msg = cli_error(cli, "study", str(bad))
+    for call in (lambda: tirelab.run_study(bad, out=tmp_path / "o"),
+                 lambda: tirelab.Problem.from_study(bad)):
+        with pytest.raises(tirelab.InputError) as e:
+            call()
+        assert str(e.value) == msg
+    assert not (tmp_path / "o").exists()
+
+
+def test_missing_measurement_set_has_the_cli_message(cli, tmp_path):
+    msg = cli_error(cli, "discrepancy", str(tmp_path / "nothing"))
+    with pytest.raises(tirelab.InputError) as e:
+        tirelab.discrepancy(tmp_path / "nothing", out=tmp_path / "o")
+    assert str(e.value) == msg
+
+
+@pytest.mark.parametrize(
+    "call, words",
+    [
+        (lambda: tirelab.Truck.builtin("rubber"), "name = rubber: unknown tire set"),
+        (lambda: tirelab.Truck.builtin(payload_kg=-5.0), "payload_kg = -5: must be >= 0"),
+        (lambda: tirelab.Truck.builtin().sweep([5.0, 40.0]), "speeds[1] = 40: speed must be"),
+        (lambda: tirelab.Truck.builtin().sweep("9:3:1"), "speeds = 9:3:1: stop must be"),
+        (lambda: tirelab.Truck.builtin().sweep([]), "speeds = []: no speeds"),
+        (lambda: tirelab.Truck.builtin().simulate(float("nan")), "speed = NaN"),
+        (lambda: tirelab.Truck.builtin().sweep(threads=0), "threads = 0: must be >= 1"),
+        (lambda: tirelab.Truck.builtin().sweep(method="euler"), "method = euler"),
+        (lambda: tirelab.Truck.builtin().simulate(5, method="rk4", step_ms=0),
+         "step_ms = 0: must be in (0, 50] ms"),
+        (lambda: tirelab.Truck.from_files(damping=-1.0), "damping = -1: must be >= 0"),
+        (lambda: tirelab.Problem.from_study(STUDIES / "tire-sets.toml"),
+         "not an optimisation study"),
+        (lambda: tirelab.Problem.from_study(STUDIES / "optimise-cubic-split.toml", run="x"),
+         "run = x: no run of this name: expected one of surrogate"),
+        (lambda: tirelab.Problem.from_study(STUDIES / "optimise-cubic-split.toml",
+                                            objective="median"),
+         "objective = median: unknown objective"),
+    ],
+)
+def test_bad_arguments_raise_one_line_input_errors(call, words):
+    with pytest.raises(tirelab.InputError) as e:
+        call()
+    assert words in str(e.value)
+    assert "\n" not in str(e.value)
+
+
+def test_bad_design_batches_raise(cubic_study):
+    p = tirelab.Problem.from_study(cubic_study)
+    with pytest.raises(tirelab.InputError, match=r"X = 2 x 3: expected n x 8"):
+        p.evaluate(np.zeros((2, 3)))
+    x = np.full((3, 8), 0.5)
+    x[2, 4] = np.inf
+    with pytest.raises(tirelab.InputError, match=r"X\[2\] = .*must be finite"):
+        p.evaluate(x)
+    with pytest.raises(tirelab.InputError, match="expected 8 finite"):
+        p(np.zeros(7))

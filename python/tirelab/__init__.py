@@ -1,0 +1,44 @@
+"""tirelab from Python: the INRS NS 207 forklift-truck model (KOMATSU FD20 over the EN 13059
+obstacle) and its tire-design studies, as a thin layer over the Rust library the ``tirelab`` CLI
+calls. Numbers, JSON results and error messages are the CLI's.
+
+Quick tour::
+
+    import tirelab
+    truck = tirelab.Truck.builtin("pneumatic")
+    s = truck.sweep("2:15:1")               # γRMS per speed (numpy) + the CLI's JSON summary
+    s["mean_gamma_rms_ms2"], s["critical_speed_kmh"], s["en13059"]["aw_ms2"]
+    run = truck.simulate(10.0)              # time history (numpy) + every criterion
+    problem = tirelab.Problem.from_study("studies/optimise-cubic-split.toml")
+    problem.evaluate(X)["cost"]             # X: n x problem.dim, in [0, 1]; parallel, GIL released
+"""
+
+from ._native import (
+    BUILTIN_TIRE_SETS,
+    FAILED_COST,
+    PROJECTION_PENALTY,
+    InputError,
+    Problem,
+    SimulationError,
+    Truck,
+    __version__,
+    discrepancy,
+    request_stop,
+    reset_stop,
+    run_study,
+)
+
+__all__ = [
+    "BUILTIN_TIRE_SETS",
+    "FAILED_COST",
+    "PROJECTION_PENALTY",
+    "InputError",
+    "Problem",
+    "SimulationError",
+    "Truck",
+    "__version__",
+    "discrepancy",
+    "request_stop",
+    "reset_stop",
+    "run_study",
+]

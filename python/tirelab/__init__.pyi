@@ -1,0 +1,199 @@
+"""Type stubs of tirelab (the Rust extension ``tirelab._native``, re-exported here)."""
+
+from os import PathLike
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+BUILTIN_TIRE_SETS: List[str]
+#: Cost per unit of normalised projection distance added to the objective (``cost``).
+PROJECTION_PENALTY: float
+#: Cost of a design whose simulation failed.
+FAILED_COST: float
+
+_Path = Union[str, "PathLike[str]"]
+_Speeds = Union[str, Sequence[float], npt.NDArray[np.float64]]
+
+class InputError(ValueError):
+    """Bad input (a file, a field, an argument): the CLI's exit code 2, its one-line message."""
+
+class SimulationError(RuntimeError):
+    """A simulation that could not be carried out: the CLI's exit code 1, its one-line message."""
+
+class Truck:
+    """Vehicle (with its payload) + tire set + model extensions, validated by the library.
+
+    Pickles through its specification (tire-set TOML, vehicle TOML, effects); the copy gives
+    bit-identical results.
+    """
+
+    @staticmethod
+    def builtin(name: str = "pneumatic", *, payload_kg: Optional[float] = None) -> "Truck":
+        """The FD20 on a built-in tire set (pneumatic, solid, mixed), optionally laden."""
+    @staticmethod
+    def from_files(
+        *,
+        tire: str = "pneumatic",
+        vehicle: str = "fd20",
+        model: Optional[_Path] = None,
+        payload_kg: Optional[float] = None,
+        damping: Optional[float] = None,
+        damping_front: Optional[float] = None,
+        damping_rear: Optional[float] = None,
+    ) -> "Truck":
+        """A truck as the CLI's --tire / --vehicle / --model / --damping* flags build it."""
+    def with_payload(self, payload_kg: Optional[float]) -> "Truck":
+        """The same truck carrying ``payload_kg`` in the travel position (None: unladen)."""
+    @property
+    def tire(self) -> str:
+        """Name of the tire set."""
+    @property
+    def vehicle(self) -> str:
+        """Name of the vehicle."""
+    @property
+    def payload_kg(self) -> Optional[float]:
+        """Payload on the forks (kg), None when unladen."""
+    @property
+    def effects(self) -> List[str]:
+        """Model extensions as ``name:param=value,...``."""
+    @property
+    def damping_n_s_per_m(self) -> Tuple[float, float]:
+        """Front and rear tire damping (N s/m)."""
+    def tire_toml(self) -> str:
+        """The tire set as TOML (laws in SI keys, exact)."""
+    def vehicle_toml(self) -> str:
+        """The vehicle (with its payload) as TOML."""
+    def sweep(
+        self,
+        speeds: Optional[_Speeds] = None,
+        *,
+        method: str = "dopri5",
+        tolerance: float = 1e-5,
+        step_ms: float = 1.0,
+        threads: Optional[int] = None,
+    ) -> Dict[str, Any]:
+        """γRMS per speed and the summary of ``tirelab sweep --format json``.
+
+        ``speeds_kmh`` and ``gamma_rms_ms2`` are numpy arrays; ``mean_gamma_rms_ms2``,
+        ``max_gamma_rms_ms2``, ``critical_speed_kmh``, ``en13059``, ``equilibrium``, ``runs``,
+        ``rhs_evals``, ``damping_n_s_per_m``, ``provenance`` as the CLI prints them.
+        """
+    def simulate(
+        self,
+        speed: float = 10.0,
+        *,
+        method: str = "dopri5",
+        tolerance: float = 1e-5,
+        step_ms: float = 1.0,
+        threads: Optional[int] = None,
+    ) -> Dict[str, Any]:
+        """One run at ``speed`` km/h: every criterion of ``tirelab simulate --format json``
+        and the time history (numpy): ``time_s``, ``seat_accel_ms2``, ``filtered_ms2``,
+        ``weighted_ms2``, ``deflection_m`` (n x 4), ``force_n`` (n x 4)."""
+    def modes(self) -> Dict[str, Any]:
+        """Static equilibrium and modes, as ``tirelab modes --format json``."""
+    def __reduce__(self) -> Tuple[Any, Tuple[str, str, str]]: ...
+
+class Problem:
+    """The design problem of one run of an optimisation study, as ``tirelab study`` scores it.
+
+    Design vectors are normalised to [0, 1]^dim; points outside the feasible set are projected
+    onto it (Clarabel) before they are simulated. Pickles by its study file (absolute path).
+    """
+
+    @staticmethod
+    def from_study(
+        path: _Path,
+        run: Optional[str] = None,
+        *,
+        payload_kg: Optional[float] = None,
+        objective: Optional[str] = None,
+        weights: Optional[Sequence[float]] = None,
+    ) -> "Problem":
+        """Run ``run`` (default: the first) of the optimisation study at ``path``."""
+    def with_payload(self, payload_kg: Optional[float]) -> "Problem":
+        """The same problem with a laden truck (design space and constraints unchanged)."""
+    def with_objective(
+        self, objective: str, weights: Optional[Sequence[float]] = None
+    ) -> "Problem":
+        """The same problem with another objective: mean, max, weighted, en13059."""
+    @property
+    def dim(self) -> int:
+        """Number of design variables."""
+    @property
+    def study(self) -> str:
+        """Name of the study."""
+    @property
+    def run(self) -> str:
+        """Name of the run."""
+    @property
+    def names(self) -> List[str]:
+        """Variable names."""
+    @property
+    def units(self) -> List[str]:
+        """Variable units."""
+    @property
+    def lower(self) -> npt.NDArray[np.float64]:
+        """Physical lower bounds (x = 0)."""
+    @property
+    def upper(self) -> npt.NDArray[np.float64]:
+        """Physical upper bounds (x = 1)."""
+    @property
+    def speeds_kmh(self) -> npt.NDArray[np.float64]:
+        """Speeds of the objective (km/h)."""
+    @property
+    def objective(self) -> str:
+        """mean, max, weighted or en13059."""
+    def evaluate(
+        self, x: npt.ArrayLike, *, threads: Optional[int] = None
+    ) -> Dict[str, Any]:
+        """Score a batch (n x dim), in parallel with the interpreter lock released.
+
+        Returns numpy arrays ``objective`` (n), ``cost`` (n), ``projection_distance`` (n),
+        ``feasible`` (n, bool), ``projected`` (n x dim), ``gamma_rms_ms2`` (n x speeds),
+        ``mean_gamma_rms_ms2`` (n), and ``failed`` (list of Optional[str]).
+        """
+    def cost(
+        self, x: npt.ArrayLike, *, threads: Optional[int] = None
+    ) -> npt.NDArray[np.float64]:
+        """``evaluate(x)["cost"]``."""
+    def __call__(self, x: npt.ArrayLike) -> float:
+        """The cost of one normalised vector (for ``scipy.optimize.minimize``)."""
+    def project(self, x: npt.ArrayLike) -> Tuple[npt.NDArray[np.float64], float]:
+        """Nearest feasible point and its distance."""
+    def decode(self, x: npt.ArrayLike) -> Dict[str, Any]:
+        """Physical design of a normalised vector (no projection)."""
+    def truck(self, x: npt.ArrayLike, *, project: bool = True) -> Truck:
+        """The truck of design ``x``, projected first unless ``project=False``."""
+    def __reduce__(self) -> Tuple[Any, Tuple[Any, ...]]: ...
+
+def run_study(
+    path: _Path,
+    out: Optional[_Path] = None,
+    *,
+    resume: bool = False,
+    progress: bool = False,
+    method: str = "dopri5",
+    tolerance: float = 1e-5,
+    step_ms: float = 1.0,
+    threads: Optional[int] = None,
+) -> Dict[str, Any]:
+    """Run a study file as ``tirelab study FILE --out OUT``; returns its results.json."""
+
+def discrepancy(
+    path: _Path,
+    out: Optional[_Path] = None,
+    *,
+    no_traces: bool = False,
+    seed: int = 1,
+    threads: Optional[int] = None,
+) -> Dict[str, Any]:
+    """Run ``tirelab discrepancy DIR --out OUT``; returns its results.json."""
+
+def request_stop() -> None:
+    """Ask running studies / calibrations to stop at their next check."""
+
+def reset_stop() -> None:
+    """Clear a previous request_stop()."""
