@@ -493,6 +493,30 @@ impl PyTruck {
         )
     }
 
+    /// The tilt-table stability table [conv §9] (``tirelab::statics::stability``): the
+    /// ``unladen`` case and, with a payload, ``laden-travel`` and ``laden-raised`` (lifted to
+    /// ``lift_m``), each with its zero-tilt wheel loads ``loads_n``, ``lateral_lift_deg``,
+    /// ``lateral_tip_deg`` and (laden) ``forward_tip_deg``. ``payload_kg`` defaults to the
+    /// truck's own payload (0 when unladen); the truck's payload lends its geometry. A stiffness
+    /// error effect scales the laws; a mast-mode effect cannot be placed (an ``InputError``).
+    #[pyo3(signature = (payload_kg = None, lift_m = tirelab::statics::DEFAULT_LIFT_M))]
+    fn stability<'py>(
+        &self,
+        py: Python<'py>,
+        payload_kg: Option<f64>,
+        lift_m: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let t = &self.truck;
+        let kg = payload_kg.unwrap_or_else(|| t.vehicle.payload.map_or(0.0, |p| p.mass_kg));
+        let s = py
+            .detach(|| -> Result<_, Error> {
+                let tires = tirelab::statics::static_tires(&t.tires, &t.effects)?;
+                tirelab::statics::stability(&t.vehicle, &tires, kg, lift_m)
+            })
+            .map_err(py_err)?;
+        json_to_py(py, &output::json(&s))
+    }
+
     /// Rebuild a truck from its specification (what pickling ships).
     #[staticmethod]
     fn _from_state(tire_toml: &str, vehicle_toml: &str, effects_json: &str) -> PyResult<Self> {

@@ -40,5 +40,6 @@ def test_salib_sobol_indices():
     assert out["samples"] == 16 * (8 + 2)
     st = np.asarray(out["ST"])
     assert st.shape == (8,) and np.isfinite(st).all()
-    # The front linear stiffness matters: the report's main lever [R §V-1-2].
+    # The laws matter (a constant or broken objective gives indices near 0 or NaN); with 64
+    # base samples the rear law's c2 and c1 lead (ST 0.46, 0.26), the dampings come last (< 0.03).
     assert st.max() > 0.05

@@ -172,3 +172,24 @@ def test_discrepancy_matches_the_cli(cli, tmp_path):
     assert strip_timing(got) == strip_timing(ref)
     assert got["named_effect"] == ref["named_effect"]
     assert (a / "augmented-model.toml").read_text() == (b / "augmented-model.toml").read_text()
+
+
+def test_stability_is_the_librarys_table_with_the_conv_9_figures():
+    # No CLI command prints it yet: checked against conv §9's figures (pneumatic, rated load,
+    # 3.0 m lift; tolerance 0.05° as tests/stability.rs), and as a pure function of the truck.
+    t = tirelab.Truck.builtin("pneumatic")
+    s = t.stability(2000.0, 3.0)
+    assert s["tire"] == "pneumatic"
+    cases = {c["name"]: c for c in s["cases"]}
+    assert list(cases) == ["unladen", "laden-travel", "laden-raised"]
+    assert abs(cases["unladen"]["lateral_lift_deg"] - 31.28) <= 0.05
+    assert abs(cases["laden-raised"]["lateral_lift_deg"] - 3.09) <= 0.05
+    assert abs(cases["laden-raised"]["lateral_tip_deg"] - 12.19) <= 0.05
+    assert abs(cases["laden-travel"]["forward_tip_deg"] - 16.59) <= 0.05
+    assert abs(cases["laden-raised"]["forward_tip_deg"] - 5.53) <= 0.05
+    assert "forward_tip_deg" not in cases["unladen"]
+    # The truck's own payload is the default; unladen gives the unladen case only.
+    assert tirelab.Truck.builtin("pneumatic", payload_kg=2000.0).stability() == s
+    assert [c["name"] for c in t.stability()["cases"]] == ["unladen"]
+    with pytest.raises(tirelab.InputError, match="lift_m = 12: lift height must be in"):
+        t.stability(2000.0, 12.0)

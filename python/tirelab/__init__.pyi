@@ -94,6 +94,11 @@ class Truck:
         ``weighted_ms2``, ``deflection_m`` (n x 4), ``force_n`` (n x 4)."""
     def modes(self) -> Dict[str, Any]:
         """Static equilibrium and modes, as ``tirelab modes --format json``."""
+    def stability(
+        self, payload_kg: Optional[float] = None, lift_m: float = 3.0
+    ) -> Dict[str, Any]:
+        """Tilt-table stability table [conv §9]: cases unladen / laden-travel / laden-raised
+        with loads_n, lateral_lift_deg, lateral_tip_deg, forward_tip_deg."""
     def __reduce__(self) -> Tuple[Any, Tuple[str, str, str]]: ...
 
 class Problem:
