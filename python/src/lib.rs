@@ -728,12 +728,13 @@ impl PyProblem {
         self.problem.dim()
     }
 
-    /// Name of the study and of the run.
+    /// Name of the study.
     #[getter]
     fn study(&self) -> String {
         self.study.clone()
     }
 
+    /// Name of the run of the study whose problem this is.
     #[getter]
     fn run(&self) -> String {
         self.source.run.clone()
@@ -1078,20 +1079,6 @@ fn discrepancy<'py>(
     read_results(py, &dir)
 }
 
-/// Ask a running ``run_study`` / ``discrepancy`` / optimisation to stop at its next check (it
-/// then raises ``KeyboardInterrupt`` with the CLI's "interrupted" message); call it from a
-/// signal handler or another thread. ``reset_stop()`` clears the request.
-#[pyfunction]
-fn request_stop() {
-    tirelab::cancel::request();
-}
-
-/// Clear a previous ``request_stop()``.
-#[pyfunction]
-fn reset_stop() {
-    tirelab::cancel::reset();
-}
-
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -1099,8 +1086,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyProblem>()?;
     m.add_function(wrap_pyfunction!(run_study, m)?)?;
     m.add_function(wrap_pyfunction!(discrepancy, m)?)?;
-    m.add_function(wrap_pyfunction!(request_stop, m)?)?;
-    m.add_function(wrap_pyfunction!(reset_stop, m)?)?;
     m.add("InputError", py.get_type::<exc::InputError>())?;
     m.add("SimulationError", py.get_type::<exc::SimulationError>())?;
     m.add("BUILTIN_TIRE_SETS", BUILTIN_TIRE_SETS.to_vec())?;

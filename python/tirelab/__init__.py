@@ -23,8 +23,6 @@ from ._native import (
     Truck,
     __version__,
     discrepancy,
-    request_stop,
-    reset_stop,
     run_study,
 )
 
@@ -38,7 +36,5 @@ __all__ = [
     "Truck",
     "__version__",
     "discrepancy",
-    "request_stop",
-    "reset_stop",
     "run_study",
 ]

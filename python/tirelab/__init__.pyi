@@ -196,9 +196,3 @@ def discrepancy(
     threads: Optional[int] = None,
 ) -> Dict[str, Any]:
     """Run ``tirelab discrepancy DIR --out OUT``; returns its results.json."""
-
-def request_stop() -> None:
-    """Ask running studies / calibrations to stop at their next check."""
-
-def reset_stop() -> None:
-    """Clear a previous request_stop()."""
