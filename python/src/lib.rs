@@ -28,7 +28,7 @@ use tirelab::sim::{Method, SimParams};
 use tirelab::study::AnyStudy;
 use tirelab::tire::{LoadLawSpec, TireSet, BUILTIN_TIRE_SETS};
 use tirelab::truck::{self, Truck};
-use tirelab::vehicle::{Payload, Vehicle};
+use tirelab::vehicle::Vehicle;
 
 mod exc {
     use pyo3::create_exception;
@@ -165,14 +165,18 @@ fn speeds_arg(speeds: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     Ok(v)
 }
 
-fn payload(payload_kg: Option<f64>) -> PyResult<Option<Payload>> {
-    payload_kg
-        .map(|kg| {
-            require_nonnegative("payload_kg", kg)
-                .map(Payload::travel)
-                .map_err(py_err)
-        })
-        .transpose()
+/// `vehicle` carrying `payload_kg` as the CLI's `--payload-kg` puts it on: checked by
+/// `statics::check_payload_kg`, the vehicle's own payload geometry if it has one (else the
+/// rated-load cube of [conv §9] in travel), unladen for 0 or `None`.
+fn laden(vehicle: Vehicle, payload_kg: Option<f64>) -> PyResult<Vehicle> {
+    let p = match payload_kg {
+        Some(kg) => {
+            let kg = tirelab::statics::check_payload_kg("payload_kg", kg).map_err(py_err)?;
+            tirelab::statics::payload_of(&vehicle, kg)
+        }
+        None => None,
+    };
+    Ok(vehicle.with_payload(p))
 }
 
 /// A tire set as TOML with its laws in SI keys: the library stores SI coefficients, so this
@@ -225,7 +229,7 @@ impl PyTruck {
                 ),
             )
         })?;
-        let vehicle = Vehicle::fd20().with_payload(payload(payload_kg)?);
+        let vehicle = laden(Vehicle::fd20(), payload_kg)?;
         Ok(PyTruck {
             truck: Truck::new(vehicle, set).map_err(py_err)?,
         })
@@ -234,7 +238,8 @@ impl PyTruck {
     /// A truck as the CLI's ``--tire``, ``--vehicle``, ``--model`` and ``--damping*`` flags
     /// build it: ``tire`` is a built-in name or a tire-set TOML path, ``vehicle`` is ``"fd20"``
     /// or a vehicle TOML path, ``model`` a model file (it replaces both). ``payload_kg`` puts a
-    /// load on the forks in the travel position [conv §9] (replacing the vehicle file's).
+    /// load on the forks in the travel position [conv §9], as ``--payload-kg``: with the vehicle
+    /// file's ``[payload]`` geometry if it has one, else the rated-load cube; 0 unladen.
     #[staticmethod]
     #[pyo3(signature = (*, tire = "pneumatic", vehicle = "fd20", model = None, payload_kg = None,
                         damping = None, damping_front = None, damping_rear = None))]
@@ -274,7 +279,7 @@ impl PyTruck {
             set.rear.damping_n_s_per_m = c;
         }
         let v = match payload_kg {
-            Some(_) => v.with_payload(payload(payload_kg)?),
+            Some(_) => laden(v, payload_kg)?,
             None => v,
         };
         Ok(PyTruck {
@@ -284,14 +289,11 @@ impl PyTruck {
         })
     }
 
-    /// The same truck carrying ``payload_kg`` in the travel position (``None``: unladen).
+    /// The same truck carrying ``payload_kg`` in the travel position (``None`` or 0: unladen),
+    /// with the geometry of its current payload if it has one.
     #[pyo3(signature = (payload_kg))]
     fn with_payload(&self, payload_kg: Option<f64>) -> PyResult<Self> {
-        let v = self
-            .truck
-            .vehicle
-            .clone()
-            .with_payload(payload(payload_kg)?);
+        let v = laden(self.truck.vehicle.clone(), payload_kg)?;
         Ok(PyTruck {
             truck: Truck::new(v, self.truck.tires.clone())
                 .map_err(py_err)?
@@ -606,10 +608,7 @@ impl PyProblem {
             })?;
         let mut problem = run.problem.clone();
         if src.payload_kg.is_some() {
-            let v = problem
-                .vehicle
-                .clone()
-                .with_payload(payload(src.payload_kg)?);
+            let v = laden(problem.vehicle.clone(), src.payload_kg)?;
             v.validate().map_err(py_err)?;
             problem.vehicle = v;
         }

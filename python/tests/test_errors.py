@@ -53,6 +53,14 @@ def test_bad_study_file_has_the_cli_message(cli, tmp_path, small_study):
     assert not (tmp_path / "o").exists()
 
 
+def test_payload_out_of_range_has_the_cli_reason(cli):
+    msg = cli_error(cli, "sweep", "--payload-kg", "20000")
+    with pytest.raises(tirelab.InputError) as e:
+        tirelab.Truck.builtin(payload_kg=20000.0)
+    # The same check and reason; the CLI names its flag, Python its argument.
+    assert msg.split(": ", 2)[2] == str(e.value).split(": ", 1)[1], (msg, str(e.value))
+
+
 def test_missing_measurement_set_has_the_cli_message(cli, tmp_path):
     msg = cli_error(cli, "discrepancy", str(tmp_path / "nothing"))
     with pytest.raises(tirelab.InputError) as e:
@@ -64,7 +72,7 @@ def test_missing_measurement_set_has_the_cli_message(cli, tmp_path):
     "call, words",
     [
         (lambda: tirelab.Truck.builtin("rubber"), "name = rubber: unknown tire set"),
-        (lambda: tirelab.Truck.builtin(payload_kg=-5.0), "payload_kg = -5: must be >= 0"),
+        (lambda: tirelab.Truck.builtin(payload_kg=-5.0), "payload_kg = -5: payload must be in [0, 10000] kg"),
         (lambda: tirelab.Truck.builtin().sweep([5.0, 40.0]), "speeds[1] = 40: speed must be"),
         (lambda: tirelab.Truck.builtin().sweep("9:3:1"), "speeds = 9:3:1: stop must be"),
         (lambda: tirelab.Truck.builtin().sweep([]), "speeds = []: no speeds"),

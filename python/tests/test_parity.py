@@ -174,9 +174,25 @@ def test_discrepancy_matches_the_cli(cli, tmp_path):
     assert (a / "augmented-model.toml").read_text() == (b / "augmented-model.toml").read_text()
 
 
+def test_payload_kg_matches_the_cli_flag(cli):
+    ref = cli_json(cli, "sweep", "--tire", "solid", "--payload-kg", "1500", "--speeds", "4:14:5",
+                   "--format", "json")
+    got = tirelab.Truck.builtin("solid", payload_kg=1500.0).sweep("4:14:5")
+    assert got["gamma_rms_ms2"].tolist() == ref["gamma_rms_ms2"]
+    assert strip_timing(got) == strip_timing(ref)
+
+
+@pytest.mark.parametrize("tire, kg, lift", [("pneumatic", "2000", "3.0"), ("mixed", "800", "1.5"),
+                                            ("solid", "0", "3.0")])
+def test_stability_matches_the_cli(cli, tire, kg, lift):
+    ref = cli_json(cli, "stability", "--tire", tire, "--payload-kg", kg, "--lift-m", lift,
+                   "--format", "json")
+    assert tirelab.Truck.builtin(tire).stability(float(kg), float(lift)) == ref
+
+
 def test_stability_is_the_librarys_table_with_the_conv_9_figures():
-    # No CLI command prints it yet: checked against conv §9's figures (pneumatic, rated load,
-    # 3.0 m lift; tolerance 0.05° as tests/stability.rs), and as a pure function of the truck.
+    # Checked against conv §9's figures too (pneumatic, rated load, 3.0 m lift; tolerance 0.05°
+    # as tests/stability.rs).
     t = tirelab.Truck.builtin("pneumatic")
     s = t.stability(2000.0, 3.0)
     assert s["tire"] == "pneumatic"
