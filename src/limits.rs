@@ -27,7 +27,7 @@ pub struct Limit {
 /// A number as the tables and messages print it: `1e-10`, `100000` → `1e5`, `0.5`.
 pub fn fmt_num(v: f64) -> String {
     let a = v.abs();
-    if v != 0.0 && (a >= 1e5 || a < 1e-3) {
+    if v != 0.0 && !(1e-3..1e5).contains(&a) {
         format!("{v:e}")
     } else {
         format!("{v}")
@@ -177,7 +177,8 @@ pub const DOPRI5_MAX_STEP_S: Limit = Limit {
     lo: 1e-4,
     hi: 0.05,
     unit: "s",
-    reason: "a cap on the adaptive step; 0.05 s is the default, below 0.1 ms the adaptivity is lost",
+    reason:
+        "a cap on the adaptive step; 0.05 s is the default, below 0.1 ms the adaptivity is lost",
     usual: None,
 };
 
@@ -542,9 +543,9 @@ pub fn markdown_table() -> String {
         "| limit | applies to | min | max | unit | usual (warns outside) | why |\n|---|---|---|---|---|---|---|\n",
     );
     for (name, applies, l) in ALL {
-        let usual = l
-            .usual
-            .map_or(String::new(), |(a, b)| format!("{} – {}", fmt_num(a), fmt_num(b)));
+        let usual = l.usual.map_or(String::new(), |(a, b)| {
+            format!("{} – {}", fmt_num(a), fmt_num(b))
+        });
         s.push_str(&format!(
             "| `{name}` | {applies} | {} | {} | {} | {usual} | {} |\n",
             fmt_num(l.lo),

@@ -430,7 +430,10 @@ fn build_truck(tire: &str, t: &TruckArgs) -> Result<Truck, Error> {
         vehicle = vehicle.with_payload(p);
     }
     let (tire_source, vehicle_source) = match &t.model {
-        Some(p) => (format!("--model {}", p.display()), format!("--model {}", p.display())),
+        Some(p) => (
+            format!("--model {}", p.display()),
+            format!("--model {}", p.display()),
+        ),
         None => (format!("--tire {tire}"), format!("--vehicle {}", t.vehicle)),
     };
     let truck = Truck::new(vehicle, set)
@@ -479,7 +482,8 @@ fn sim_params(n: &NumArgs, record_wheels: bool) -> Result<SimParams, Error> {
 /// `--threads` and `RAYON_NUM_THREADS`, checked against [`tirelab::limits::THREADS`].
 fn check_threads(threads: Option<usize>) -> Result<Option<usize>, Error> {
     let env = std::env::var_os("RAYON_NUM_THREADS");
-    Ok(tirelab::limits::threads(threads, env.as_deref()).map_err(|e| e.in_source("command line"))?)
+    Ok(tirelab::limits::threads(threads, env.as_deref())
+        .map_err(|e| e.in_source("command line"))?)
 }
 
 fn with_pool<T: Send>(

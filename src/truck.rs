@@ -543,7 +543,11 @@ pub fn parse_speeds(text: &str) -> Result<Vec<f64>, InputError> {
     let field = "--speeds";
     let num = |what: &str, s: &str| -> Result<f64, InputError> {
         let v = s.trim().parse::<f64>().map_err(|_| {
-            InputError::new(field, text, format!("{what} {:?} is not a number", s.trim()))
+            InputError::new(
+                field,
+                text,
+                format!("{what} {:?} is not a number", s.trim()),
+            )
         })?;
         if !v.is_finite() {
             return Err(InputError::new(
