@@ -533,10 +533,14 @@ mod tests {
             .resolve()
             .unwrap_err();
         assert_eq!(e.field, "design.c1_n_per_cm");
-        assert!(e.to_string().contains("upper bound must be in [100, 1e5]"), "{e}");
-        let e = raw("family = \"linear\"\nc1_n_per_cm = [4000, 8000]\ndamping_n_s_per_m = [0, 1e9]")
-            .resolve()
-            .unwrap_err();
+        assert!(
+            e.to_string().contains("upper bound must be in [100, 1e5]"),
+            "{e}"
+        );
+        let e =
+            raw("family = \"linear\"\nc1_n_per_cm = [4000, 8000]\ndamping_n_s_per_m = [0, 1e9]")
+                .resolve()
+                .unwrap_err();
         assert_eq!(e.field, "design.damping_n_s_per_m", "{e}");
         let e = raw("family = \"linear\"\nc1_n_per_cm = [4000, nan]")
             .resolve()

@@ -177,7 +177,8 @@ pub const DOPRI5_MAX_STEP_S: Limit = Limit {
     lo: 1e-4,
     hi: 0.05,
     unit: "s",
-    reason: "a cap on the adaptive step; 0.05 s is the default, below 0.1 ms the adaptivity is lost",
+    reason:
+        "a cap on the adaptive step; 0.05 s is the default, below 0.1 ms the adaptivity is lost",
     usual: None,
 };
 
@@ -298,13 +299,16 @@ pub const SHAPE_COEFFICIENT: Limit = Limit {
 // Vehicle [R §I], [conv §1, §9]
 // ---------------------------------------------------------------------------------------------
 
-/// Total mass (kg): 3420 for the FD20 [R §I-1]; counterbalance forklift trucks weigh 1-50 t.
+/// Total mass (kg): 3420 for the FD20 [R §I-1]; counterbalance forklift trucks weigh 1-50 t,
+/// the smallest stackers about 0.5 t. A lighter body on stiff, heavily damped tires has modes
+/// of 1e5 1/s that no explicit integrator crosses in reasonable time (measured: 100 kg with
+/// 1e5 N s/m dampers gives |λ| = 2.8e5 1/s).
 pub const VEHICLE_MASS_KG: Limit = Limit {
-    lo: 100.0,
+    lo: 500.0,
     hi: 50_000.0,
     unit: "kg",
     reason: "R §I-1: 3420 kg; forklift trucks weigh 1-50 t",
-    usual: Some((500.0, 50_000.0)),
+    usual: Some((1000.0, 50_000.0)),
 };
 
 /// Roll / pitch inertia about the CoG (kg m²): 1450 / 3100 for the FD20 [R §I-3].
@@ -317,10 +321,11 @@ pub const INERTIA_KG_M2: Limit = Limit {
 };
 
 /// Radius of gyration √(I/m) of roll and pitch (m): 0.65 / 0.95 for the FD20 [R §I-3], 1.19 laden
-/// [conv §9]. A body of a few metres cannot have 3 m; below 0.1 m the roll/pitch modes reach
-/// hundreds of hertz (a tiny inertia) and the integrator crawls.
+/// [conv §9]. A body of a few metres cannot have 3 m; a truck about 1 m wide cannot have less
+/// than 0.25 m, and below it the roll/pitch modes reach hundreds of hertz (a tiny inertia) and
+/// the integrator crawls.
 pub const GYRATION_RADIUS_M: Limit = Limit {
-    lo: 0.1,
+    lo: 0.25,
     hi: 3.0,
     unit: "m",
     reason: "√(I/m): 0.65 m roll, 0.95 m pitch for the FD20 (R §I-3)",
@@ -531,9 +536,9 @@ pub fn markdown_table() -> String {
         "| limit | applies to | min | max | unit | usual (warns outside) | why |\n|---|---|---|---|---|---|---|\n",
     );
     for (name, applies, l) in ALL {
-        let usual = l
-            .usual
-            .map_or(String::new(), |(a, b)| format!("{} – {}", fmt_num(a), fmt_num(b)));
+        let usual = l.usual.map_or(String::new(), |(a, b)| {
+            format!("{} – {}", fmt_num(a), fmt_num(b))
+        });
         s.push_str(&format!(
             "| `{name}` | {applies} | {} | {} | {} | {usual} | {} |\n",
             fmt_num(l.lo),

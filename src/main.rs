@@ -325,8 +325,9 @@ fn build_truck(tire: &str, t: &TruckArgs) -> Result<Truck, Error> {
     };
     let check = |field: &str, v: Option<f64>| -> Result<Option<f64>, InputError> {
         v.map(|x| {
+            // Truck::new warns about an unusual value (once); here the range.
             tirelab::limits::DAMPING_N_S_PER_M
-                .check_warn(field, x)
+                .check(field, x)
                 .map_err(|e| e.in_source("command line"))
         })
         .transpose()
@@ -341,7 +342,10 @@ fn build_truck(tire: &str, t: &TruckArgs) -> Result<Truck, Error> {
         set.rear.damping_n_s_per_m = c;
     }
     let (tire_source, vehicle_source) = match &t.model {
-        Some(p) => (format!("--model {}", p.display()), format!("--model {}", p.display())),
+        Some(p) => (
+            format!("--model {}", p.display()),
+            format!("--model {}", p.display()),
+        ),
         None => (format!("--tire {tire}"), format!("--vehicle {}", t.vehicle)),
     };
     let truck = Truck::new(vehicle, set)
@@ -390,7 +394,21 @@ fn sim_params(n: &NumArgs, record_wheels: bool) -> Result<SimParams, Error> {
 /// `--threads` and `RAYON_NUM_THREADS`, checked against [`tirelab::limits::THREADS`].
 fn check_threads(threads: Option<usize>) -> Result<Option<usize>, Error> {
     let env = std::env::var_os("RAYON_NUM_THREADS");
-    Ok(tirelab::limits::threads(threads, env.as_deref()).map_err(|e| e.in_source("command line"))?)
+    Ok(tirelab::limits::threads(threads, env.as_deref())
+        .map_err(|e| e.in_source("command line"))?)
+}
+
+/// The RK4 step against the truck's fastest mode ([`Truck::check_step`]), named `--step-ms`.
+fn check_step(truck: &Truck, p: &SimParams, n: &NumArgs) -> Result<(), Error> {
+    truck.check_step(&p.method).map_err(|e| {
+        InputError {
+            field: "--step-ms".into(),
+            value: tirelab::limits::fmt_num(n.step_ms),
+            ..e
+        }
+        .in_source("command line")
+        .into()
+    })
 }
 
 fn with_pool<T: Send>(
@@ -541,6 +559,10 @@ fn study(a: StudyArgs) -> Result<(), Error> {
                 progress: !a.quiet,
                 ..Default::default()
             };
+            for c in &study.configurations {
+                check_step(&c.truck, &opts.sim, &a.num)
+                    .map_err(|e| InputError::new(&c.name, "", e.to_string()))?;
+            }
             let (res, _) = with_pool(a.num.threads, || tirelab::study::run::run(&study, &opts))?;
             let res = res?;
             let files = tirelab::report::write_study(&study, &res, &dir)?;
@@ -609,6 +631,7 @@ fn simulate(a: SimulateArgs) -> Result<(), Error> {
     let truck = build_truck(&a.tire, &a.truck)?;
     let trace_path = a.out.clone();
     let params = sim_params(&a.num, trace_path.is_some() || a.plot.is_some())?;
+    check_step(&truck, &params, &a.num)?;
     let gamma = GammaRmsSettings::default();
     let t0 = Instant::now();
     let ((run, en), threads) = with_pool(a.num.threads, || -> Result<_, Error> {
@@ -732,6 +755,9 @@ fn sweep(a: SweepArgs) -> Result<(), Error> {
         contact_stats: false,
         ..sim_params(&a.num, false)?
     };
+    for truck in &trucks {
+        check_step(truck, &params, &a.num)?;
+    }
     let gamma = GammaRmsSettings::default();
     let mut reports = vec![];
     for truck in &trucks {

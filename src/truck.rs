@@ -260,6 +260,39 @@ impl Truck {
         worst.map(|(a, _)| a)
     }
 
+    /// A fixed step must resolve the truck's fastest linearised mode: classical RK4 is stable
+    /// for |λ| h < 2.78 on the negative real axis (2.83 on the imaginary one); the obstacle's
+    /// contact stiffens the tires beyond the static tangent, so |λ| h ≤ 1 is required. Without
+    /// it an in-range but stiff truck (a light body on near-rigid tires, a huge damper) ends as
+    /// "diverged" instead of bad input. Adaptive methods choose their own step: always `Ok`.
+    /// The error names `step_s` and the largest step that is allowed.
+    pub fn check_step(&self, method: &sim::Method) -> Result<(), InputError> {
+        let sim::Method::Rk4 { step_s } = *method else {
+            return Ok(());
+        };
+        let Ok(m) = self.modes() else {
+            // No static pose: reported by [`Truck::checked_equilibrium`].
+            return Ok(());
+        };
+        let fastest = m
+            .modes
+            .iter()
+            .map(|md| 2.0 * std::f64::consts::PI * md.natural_hz)
+            .chain(m.real_eigenvalues.iter().map(|l| l.abs()))
+            .fold(0.0f64, f64::max);
+        if fastest * step_s > 1.0 {
+            return Err(InputError::new(
+                "step_s",
+                format!("{} ms", crate::limits::fmt_num(step_s * 1e3)),
+                format!(
+                    "too long for this truck: its fastest linearised mode has |λ| = {fastest:.0} 1/s, and RK4 needs |λ| h <= 1, i.e. a step <= {:.3} ms (or use the adaptive dopri5)",
+                    1e3 / fastest
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     pub fn modes(&self) -> Result<modes::Modal, SimError> {
         let m = self.model(&Course::flat(), 1.0);
         let eq = sim::equilibrium::solve(&m)?;
@@ -441,7 +474,11 @@ pub fn parse_speeds(text: &str) -> Result<Vec<f64>, InputError> {
     let field = "--speeds";
     let num = |what: &str, s: &str| -> Result<f64, InputError> {
         let v = s.trim().parse::<f64>().map_err(|_| {
-            InputError::new(field, text, format!("{what} {:?} is not a number", s.trim()))
+            InputError::new(
+                field,
+                text,
+                format!("{what} {:?} is not a number", s.trim()),
+            )
         })?;
         if !v.is_finite() {
             return Err(InputError::new(

@@ -68,16 +68,16 @@ impl Method {
         use crate::limits::{DOPRI5_MAX_STEP_S, DOPRI5_TOLERANCE, RK4_STEP_MS};
         match *self {
             Method::Rk4 { step_s } => {
-                RK4_STEP_MS
-                    .check("step_s", step_s * 1e3)
-                    .map_err(|e| crate::error::InputError {
+                RK4_STEP_MS.check("step_s", step_s * 1e3).map_err(|e| {
+                    crate::error::InputError {
                         value: format!(
                             "{} s ({} ms)",
                             crate::limits::fmt_num(step_s),
                             crate::limits::fmt_num(step_s * 1e3)
                         ),
                         ..e
-                    })?;
+                    }
+                })?;
             }
             Method::Dopri5 {
                 tolerance,

@@ -317,7 +317,11 @@ fn resolve_config(
             return Err(InputError::new(
                 mf,
                 m.as_str(),
-                format!("{} (looked for {})", crate::error::os_reason(&e), p.display()),
+                format!(
+                    "{} (looked for {})",
+                    crate::error::os_reason(&e),
+                    p.display()
+                ),
             ));
         }
         let t = crate::discrepancy::model_file::load(&p).map_err(|e| as_input(e, mf))?;
@@ -336,8 +340,7 @@ fn resolve_config(
             (None, None) => ("fd20", "base.vehicle".to_string()),
         };
         let vehicle_source = resolve_source(vsrc, &["fd20"], dir, &vfield)?;
-        let vehicle =
-            Vehicle::load_as(&vehicle_source, "").map_err(|e| as_input(e, &vfield))?;
+        let vehicle = Vehicle::load_as(&vehicle_source, "").map_err(|e| as_input(e, &vfield))?;
         let (tsrc, tfield) = match (&v.tire, &base.tire) {
             (Some(x), _) => (x.as_str(), format!("{field}.tire")),
             (None, Some(x)) => (x.as_str(), "base.tire".to_string()),
@@ -421,7 +424,11 @@ pub(crate) fn parse_speed_value(v: &toml::Value, field: &str) -> Result<Vec<f64>
                 .map(|(i, x)| match x {
                     toml::Value::Float(f) => Ok(*f),
                     toml::Value::Integer(i) => Ok(*i as f64),
-                    other => Err(InputError::new(format!("{field}[{i}]"), other, "not a number")),
+                    other => Err(InputError::new(
+                        format!("{field}[{i}]"),
+                        other,
+                        "not a number",
+                    )),
                 })
                 .collect::<Result<Vec<f64>, _>>()?;
             validate_speeds(&speeds, field, |i| format!("{field}[{i}]"))?;
