@@ -27,7 +27,7 @@ pub struct Limit {
 /// A number as the tables and messages print it: `1e-10`, `100000` → `1e5`, `0.5`.
 pub fn fmt_num(v: f64) -> String {
     let a = v.abs();
-    if v != 0.0 && (a >= 1e5 || a < 1e-3) {
+    if v != 0.0 && !(1e-3..1e5).contains(&a) {
         format!("{v:e}")
     } else {
         format!("{v}")

@@ -397,7 +397,7 @@ mod tests {
             .replace("mass_kg = 3420.0", "mass_kg = -3420.0");
         let e = Vehicle::from_toml(&text).unwrap_err();
         assert_eq!(e.field, "mass_kg");
-        assert!(e.to_string().contains("must be > 0"));
+        assert!(e.to_string().contains("must be in [500, 50000] kg"), "{e}");
         let text = Vehicle::fd20().to_toml().replace("mass_kg = 3420.0\n", "");
         let e = Vehicle::from_toml(&text).unwrap_err();
         assert!(e.to_string().contains("mass_kg"), "{e}");
