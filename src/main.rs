@@ -398,8 +398,9 @@ fn build_truck(tire: &str, t: &TruckArgs) -> Result<Truck, Error> {
     };
     let check = |field: &str, v: Option<f64>| -> Result<Option<f64>, InputError> {
         v.map(|x| {
+            // Truck::new warns about an unusual value (once); here the range.
             tirelab::limits::DAMPING_N_S_PER_M
-                .check_warn(field, x)
+                .check(field, x)
                 .map_err(|e| e.in_source("command line"))
         })
         .transpose()
@@ -484,6 +485,19 @@ fn check_threads(threads: Option<usize>) -> Result<Option<usize>, Error> {
     let env = std::env::var_os("RAYON_NUM_THREADS");
     Ok(tirelab::limits::threads(threads, env.as_deref())
         .map_err(|e| e.in_source("command line"))?)
+}
+
+/// The RK4 step against the truck's fastest mode ([`Truck::check_step`]), named `--step-ms`.
+fn check_step(truck: &Truck, p: &SimParams, n: &NumArgs) -> Result<(), Error> {
+    truck.check_step(&p.method).map_err(|e| {
+        InputError {
+            field: "--step-ms".into(),
+            value: tirelab::limits::fmt_num(n.step_ms),
+            ..e
+        }
+        .in_source("command line")
+        .into()
+    })
 }
 
 fn with_pool<T: Send>(
@@ -628,6 +642,10 @@ fn study(a: StudyArgs) -> Result<(), Error> {
                 progress: !a.quiet,
                 ..Default::default()
             };
+            for c in &study.configurations {
+                check_step(&c.truck, &opts.sim, &a.num)
+                    .map_err(|e| InputError::new(&c.name, "", e.to_string()))?;
+            }
             let (res, _) = with_pool(a.num.threads, || tirelab::study::run::run(&study, &opts))?;
             let res = res?;
             let files = tirelab::report::write_study(&study, &res, &dir)?;
@@ -729,6 +747,7 @@ fn simulate(a: SimulateArgs) -> Result<(), Error> {
     let truck = build_truck(&a.tire, &a.truck)?;
     let trace_path = a.out.clone();
     let params = sim_params(&a.num, trace_path.is_some() || a.plot.is_some())?;
+    check_step(&truck, &params, &a.num)?;
     let gamma = GammaRmsSettings::default();
     let t0 = Instant::now();
     let ((run, en), threads) = with_pool(a.num.threads, || -> Result<_, Error> {
@@ -861,6 +880,9 @@ fn sweep(a: SweepArgs) -> Result<(), Error> {
         contact_stats: false,
         ..sim_params(&a.num, false)?
     };
+    for truck in &trucks {
+        check_step(truck, &params, &a.num)?;
+    }
     let gamma = GammaRmsSettings::default();
     let mut reports = vec![];
     let bar = tirelab::progress::bar((trucks.len() * speeds.len()) as u64, "sweep", "runs", true);

@@ -297,7 +297,7 @@ mod tests {
         )
         .unwrap_err();
         assert!(
-            e.to_string().contains("effects[0].front_factor = 1000000"),
+            e.to_string().contains("effects[0].front_factor = 1e6"),
             "{e}"
         );
         let e = parse("tire_file = \"nope.toml\"\n", d, "m.toml").unwrap_err();

@@ -276,14 +276,7 @@ fn bad_measurement_sets() {
         "tire = \"pneumatic\"\nnoise_ms2 = 1e20\n",
     )
     .unwrap();
-    fails(
-        &dir,
-        &[
-            "measured.toml",
-            "noise_ms2 = 100000000000000000000",
-            "[0, 5]",
-        ],
-    );
+    fails(&dir, &["measured.toml", "noise_ms2 = 1e20", "[0, 5]"]);
     let dir = d.path().join("missing");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("measured.toml"), "tire = \"pneumatic\"\n").unwrap();
@@ -379,7 +372,7 @@ fn bad_synth_arguments() {
         (vec!["--effect", "none", "--tire", "slick"], "slick"),
         (
             vec!["--effect", "none", "--noise", "1e20"],
-            "--noise = 100000000000000000000",
+            "--noise = 1e20",
         ),
         (vec!["--effect", "none", "--noise", "nan"], "--noise = NaN"),
         (

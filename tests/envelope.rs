@@ -272,7 +272,7 @@ fn bad_envelope_keys_are_one_line_errors_naming_the_key() {
     );
     check_fails(
         &sub("capacity_factor = 1.8", "capacity_factor = 0.5"),
-        &["capacity_factor", "0.5", ">= 1"],
+        &["capacity_factor", "0.5", "must be in [1, 5]"],
     );
     check_fails(
         &sub("tip_floor_fraction = 0.95", "tip_floor_fraction = 1.5"),

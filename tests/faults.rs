@@ -227,9 +227,19 @@ fn a_failed_rerun_leaves_the_previous_results_and_nothing_partial() {
     let o = tirelab(&study_args(&f, &out, &[]));
     assert!(o.status.success(), "{}", stderr(&o));
     let good = std::fs::read(out.join("results.json")).unwrap();
-    assert!(good.len() > 4096, "{}", good.len());
-    // The rerun may write no file over 4 KiB (RLIMIT_FSIZE; SIGXFSZ ignored, so the write
-    // fails with EFBIG as on a full disk): results.json cannot be written.
+    // The rerun may write no file over a limit just above the journal's size (RLIMIT_FSIZE in
+    // sh's 512-byte blocks; SIGXFSZ ignored, so the write fails with EFBIG as on a full disk):
+    // the journal is written, results.json (larger) cannot be.
+    let journal = std::fs::metadata(out.join("journals/cma.jsonl"))
+        .unwrap()
+        .len() as usize;
+    let blocks = journal / 512 + 2;
+    assert!(
+        good.len() > blocks * 512,
+        "{} vs {}",
+        good.len(),
+        blocks * 512
+    );
     let args = study_args(&f, &out, &[])
         .iter()
         .map(|a| format!("'{a}'"))
@@ -238,7 +248,7 @@ fn a_failed_rerun_leaves_the_previous_results_and_nothing_partial() {
     let o = Command::new("sh")
         .arg("-c")
         .arg(format!(
-            "trap '' XFSZ; ulimit -f 8; exec '{}' {args}",
+            "trap '' XFSZ; ulimit -f {blocks}; exec '{}' {args}",
             env!("CARGO_BIN_EXE_tirelab")
         ))
         .output()

@@ -97,14 +97,11 @@ fn malformed_study_files() {
     );
     fails(
         &GOOD.replace("stiffness_n_per_cm = 6000", "stiffness_n_per_cm = -5"),
-        &[
-            "variants[0].stiffness_n_per_cm = -5",
-            "stiffness must be > 0",
-        ],
+        &["variants[0].stiffness_n_per_cm = -5", "must be in ["],
     );
     fails(
         &GOOD.replace("c1_n_per_cm = 6000", "c1_n_per_cm = -5"),
-        &["variants[1].law.c1_n_per_cm = -5", "stiffness must be > 0"],
+        &["variants[1].law.c1_n_per_cm = -5", "must be in ["],
     );
     let empty = GOOD.split("[[variants]]").next().unwrap().replace(
         "kind = \"parametric\"\n",

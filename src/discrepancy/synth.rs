@@ -125,7 +125,12 @@ pub fn synth(spec: &SynthSpec, out: &Path) -> Result<(), Error> {
 /// ([`crate::cancel`]) before anything is written.
 pub fn synth_with_progress(spec: &SynthSpec, out: &Path, progress: bool) -> Result<(), Error> {
     validate(spec)?;
-    if let Ok(mut entries) = std::fs::read_dir(out) {
+    if let Ok(entries) = std::fs::read_dir(out) {
+        // The CLI's own lock on the folder (crate::fsutil::lock_dir) is not a file of a set.
+        let mut entries = entries.filter(|e| {
+            e.as_ref()
+                .map_or(true, |e| e.file_name() != crate::fsutil::LOCK_FILE)
+        });
         if entries.next().is_some() {
             return Err(arg(
                 "--out",

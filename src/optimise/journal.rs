@@ -184,7 +184,7 @@ fn mismatch(found: &JournalHeader, expected: &JournalHeader) -> Option<InputErro
                 format!("the {} {}", want.input, want.source)
             };
             return Some(InputError::new(
-                "",
+                "header",
                 "",
                 format!("{what} changed since this journal was written; run without --resume to start afresh"),
             ));
@@ -196,7 +196,7 @@ fn mismatch(found: &JournalHeader, expected: &JournalHeader) -> Option<InputErro
         .find(|i| !expected.inputs.iter().any(|w| w.input == i.input))
     {
         return Some(InputError::new(
-            "",
+            "header",
             "",
             format!(
                 "the study no longer names the {} {} it was journaled with; run without --resume to start afresh",
@@ -206,7 +206,7 @@ fn mismatch(found: &JournalHeader, expected: &JournalHeader) -> Option<InputErro
     }
     (found.fingerprint != expected.fingerprint).then(|| {
         InputError::new(
-            "",
+            "header",
             "",
             format!(
                 "the problem of run {} (design space, constraints, objective, budget) changed since this journal was written; run without --resume to start afresh",
