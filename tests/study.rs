@@ -134,7 +134,7 @@ fn malformed_study_files() {
     fails(
         &GOOD.replace(
             "stiffness_n_per_cm = 6000",
-            "law = { c1_n_per_cm = 100, c2_n_per_cm2 = -50 }",
+            "law = { c1_n_per_cm = 1000, c2_n_per_cm2 = -500 }",
         ),
         &["variants[0]", "no static equilibrium"],
     );

@@ -256,7 +256,7 @@ impl PyTruck {
         let tire = if model.is_some() { "model" } else { tire };
         let (v, mut set, effects) = match &model {
             Some(p) => {
-                let m = tirelab::discrepancy::model_file::load(p).map_err(py_err)?;
+                let m = tirelab::model_file::load(p).map_err(py_err)?;
                 (m.vehicle, m.tires, m.effects)
             }
             None => (
