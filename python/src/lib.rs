@@ -610,7 +610,18 @@ impl PyProblem {
         if src.payload_kg.is_some() {
             let v = laden(problem.vehicle.clone(), src.payload_kg)?;
             v.validate().map_err(py_err)?;
+            // The problem's load cases set the payload of every evaluation: one case, this load.
+            let kg = v.payload.map_or(0.0, |p| p.mass_kg);
             problem.vehicle = v;
+            problem.load_cases = vec![tirelab::objective::LoadCase {
+                name: if kg > 0.0 {
+                    "laden".into()
+                } else {
+                    "unladen".into()
+                },
+                payload_kg: kg,
+                weight: 1.0,
+            }];
         }
         if let Some((name, weights)) = &src.objective {
             problem.objective =
@@ -1019,6 +1030,8 @@ fn run_study<'py>(
         ..sim_params(method, tolerance, step_ms, false)?
     };
     py.detach(|| -> Result<(), Error> {
+        // One run per output folder, as on the command line.
+        let _lock = tirelab::fsutil::lock_dir(&dir)?;
         match any {
             AnyStudy::Parametric(study) => {
                 let opts = tirelab::study::run::RunOptions {
@@ -1063,6 +1076,7 @@ fn discrepancy<'py>(
     let dir = out.unwrap_or_else(|| PathBuf::from("results").join(format!("discrepancy-{name}")));
     py.detach(|| -> Result<(), Error> {
         let set = tirelab::discrepancy::measured::MeasuredSet::load(&path)?;
+        let _lock = tirelab::fsutil::lock_dir(&dir)?;
         let opts = tirelab::discrepancy::Options {
             use_traces: !no_traces,
             seed,

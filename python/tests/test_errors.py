@@ -73,7 +73,7 @@ def test_missing_measurement_set_has_the_cli_message(cli, tmp_path):
     [
         (lambda: tirelab.Truck.builtin("rubber"), "name = rubber: unknown tire set"),
         (lambda: tirelab.Truck.builtin(payload_kg=-5.0), "payload_kg = -5: payload must be in [0, 10000] kg"),
-        (lambda: tirelab.Truck.builtin().sweep([5.0, 40.0]), "speeds[1] = 40: speed must be"),
+        (lambda: tirelab.Truck.builtin().sweep([5.0, 40.0]), "speeds[1] = 40: must be in [0.5, 30]"),
         (lambda: tirelab.Truck.builtin().sweep("9:3:1"), "speeds = 9:3:1: stop must be"),
         (lambda: tirelab.Truck.builtin().sweep([]), "speeds = []: no speeds"),
         (lambda: tirelab.Truck.builtin().simulate(float("nan")), "speed = NaN"),
