@@ -463,6 +463,19 @@ pub const CAPACITY_FACTOR: Limit = Limit {
     usual: None,
 };
 
+/// Peak-force limit of an optimisation study: the largest contact force of a wheel over its
+/// sweeps as a multiple of its largest static load [issue #9]. The peak is never below the
+/// static load (the rest phase is sampled), so a factor below 1 admits nothing; above 10 it
+/// constrains nothing the 15 cm obstacle can produce (over the default sweep, unladen and
+/// with 2000 kg, the built-in sets peak at 2.54 (mixed), 2.57 (pneumatic), 3.16 (solid)).
+pub const PEAK_FORCE_FACTOR: Limit = Limit {
+    lo: 1.0,
+    hi: 10.0,
+    unit: "x the wheel's largest static load",
+    reason: "the peak is at least the static load; the built-in sets reach 2.5-3.2",
+    usual: None,
+};
+
 pub const CONSTRAINT_STIFFNESS_N_PER_CM: Limit = Limit {
     lo: 1.0,
     hi: 1e5,
@@ -540,6 +553,7 @@ pub const ALL: &[(&str, &str, Limit)] = &[
     ("OBJECTIVE_WEIGHT", "each of `weights`", OBJECTIVE_WEIGHT),
     ("SPLIT_RATIO", "`design.split_ratio`", SPLIT_RATIO),
     ("CAPACITY_FACTOR", "optimisation `constraints.capacity_factor`", CAPACITY_FACTOR),
+    ("PEAK_FORCE_FACTOR", "optimisation `constraints.max_peak_force_factor`", PEAK_FORCE_FACTOR),
     ("TRACE_ACCEL_MS2", "trace samples (`traces/*.csv` `accel_ms2`)", TRACE_ACCEL_MS2),
     ("GAMMA_RMS_MS2", "`gamma_rms.csv` `gamma_rms_ms2`", GAMMA_RMS_MS2),
     ("NOISE_MS2", "`measured.toml` `noise_ms2`, `synth --noise`", NOISE_MS2),

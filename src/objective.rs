@@ -211,12 +211,12 @@ impl Problem {
         let mut means = vec![];
         for case in &self.load_cases {
             let truck = self.truck_with(&design, case.payload());
-            let (obj, g, mean, eq, max_d, air) = if self.objective == ObjectiveKind::En13059 {
+            let (obj, g, mean, eq, max_d, air, peak) = if self.objective == ObjectiveKind::En13059 {
                 match truck
                     .equilibrium()
                     .and_then(|eq| truck.en13059(&eq, &self.sim).map(|w| (eq, w)))
                 {
-                    Ok((eq, w)) => (w.aw_ms2, vec![], None, eq, None, None),
+                    Ok((eq, w)) => (w.aw_ms2, vec![], None, eq, None, None, None),
                     Err(e) => return fail(format!("load case {}: {e}", case.name)),
                 }
             } else {
@@ -246,6 +246,11 @@ impl Problem {
                             .iter()
                             .all(|r| r.air_time_s.is_some())
                             .then(|| fold(&|r| r.air_time_s.unwrap_or_default()));
+                        let peak = s
+                            .runs
+                            .iter()
+                            .all(|r| r.peak_force_n.is_some())
+                            .then(|| fold(&|r| r.peak_force_n.unwrap_or_default()));
                         (
                             obj,
                             s.gamma_rms_ms2,
@@ -253,6 +258,7 @@ impl Problem {
                             s.equilibrium,
                             Some(max_d),
                             air,
+                            peak,
                         )
                     }
                     Err(e) => return fail(format!("load case {}: {e}", case.name)),
@@ -269,6 +275,8 @@ impl Problem {
                 static_deflection_m: eq.deflections_m,
                 max_deflection_m: max_d,
                 air_time_s: air,
+                static_load_n: eq.wheel_loads_n,
+                peak_force_n: peak,
             });
         }
         let constraints = self.assess(&design, states);
@@ -322,6 +330,8 @@ impl Problem {
                     static_deflection_m: eq.deflections_m,
                     max_deflection_m: None,
                     air_time_s: None,
+                    static_load_n: eq.wheel_loads_n,
+                    peak_force_n: None,
                 })
         };
         if !states.iter().any(|s| s.payload_kg == 0.0) {

@@ -167,6 +167,9 @@ fn criteria_rows(r: &SimulateReport) -> Vec<(String, f64, &'static str)> {
         if let Some(a) = c.air_time_s {
             rows.push((format!("air_time_{}", w.label()), a[i], "s"));
         }
+        if let Some(f) = c.peak_force_n {
+            rows.push((format!("peak_force_{}", w.label()), f[i], "N"));
+        }
     }
     rows
 }
@@ -198,18 +201,25 @@ pub fn simulate_table(r: &SimulateReport) -> String {
         let _ = writeln!(s, "  {label:<36}{value:>10.4} {unit}");
     }
     let _ = writeln!(s, "  γRMS window starts at {:.3} s", c.gamma_window_start_s);
-    let _ = writeln!(s, "  wheel  max deflection  min deflection  time in air");
+    let _ = writeln!(
+        s,
+        "  wheel  max deflection  min deflection  time in air  peak force"
+    );
     for (i, w) in Wheel::ALL.iter().enumerate() {
         let air = c
             .air_time_s
             .map_or("-".to_string(), |a| format!("{:.3} s", a[i]));
+        let peak = c
+            .peak_force_n
+            .map_or("-".to_string(), |f| format!("{:.0} N", f[i]));
         let _ = writeln!(
             s,
-            "  {:<5} {:>10.3} cm   {:>10.3} cm   {:>10}",
+            "  {:<5} {:>10.3} cm   {:>10.3} cm   {:>10}  {:>10}",
             w.label(),
             c.max_deflection_m[i] * 100.0,
             c.min_deflection_m[i] * 100.0,
-            air
+            air,
+            peak
         );
     }
     let _ = writeln!(

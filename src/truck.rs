@@ -75,6 +75,8 @@ pub struct RunCriteria {
     pub max_deflection_m: [f64; 4],
     pub min_deflection_m: [f64; 4],
     pub air_time_s: Option<[f64; 4]>,
+    /// Largest total contact force per wheel (N), with contact statistics on.
+    pub peak_force_n: Option<[f64; 4]>,
     pub duration_s: f64,
     pub stats: IntegrationStats,
 }
@@ -326,6 +328,7 @@ impl Truck {
             max_deflection_m: response.max_deflection_m,
             min_deflection_m: response.min_deflection_m,
             air_time_s: response.air_time_s,
+            peak_force_n: response.peak_force_n,
             duration_s: response.duration_s(),
             stats: response.stats,
         };
@@ -404,6 +407,7 @@ impl Truck {
             max_deflection_m: r.max_deflection_m,
             min_deflection_m: r.min_deflection_m,
             air_time_s: r.air_time_s,
+            peak_force_n: r.peak_force_n,
             stats: r.stats,
         })
     }
@@ -493,6 +497,8 @@ pub struct SweepPoint {
     pub max_deflection_m: [f64; 4],
     pub min_deflection_m: [f64; 4],
     pub air_time_s: Option<[f64; 4]>,
+    /// Largest total contact force per wheel (N), with contact statistics on.
+    pub peak_force_n: Option<[f64; 4]>,
     pub stats: IntegrationStats,
 }
 

@@ -156,11 +156,32 @@ fn recheck(study_file: &Path, out: &Path) -> usize {
         // within the contact-loss limits.
         if p.objective != ObjectiveKind::En13059 {
             let margin = c.working_range_margin_cm.unwrap_or(0.0);
+            // The peak force is held against each wheel's largest static load in the cases.
+            let design_load = p
+                .load_cases
+                .iter()
+                .map(|l| l.payload_kg)
+                .chain(laden.iter().copied())
+                .map(|kg| truck(kg).equilibrium().unwrap().wheel_loads_n)
+                .fold([0.0f64; 4], |m, w| [0, 1, 2, 3].map(|i| m[i].max(w[i])));
             for lc in &p.load_cases {
                 let s = truck(lc.payload_kg)
                     .sweep(&p.speeds_kmh, &p.sim, &GammaRmsSettings::default())
                     .unwrap();
                 for r in &s.runs {
+                    if let Some(f) = c.max_peak_force_factor {
+                        let peak = r.peak_force_n.expect("contact statistics on");
+                        for i in 0..4 {
+                            assert!(
+                                peak[i] <= f * design_load[i] * (1.0 + tol),
+                                "{name} {}: peak {} N at {} km/h over {f} x {} N",
+                                lc.name,
+                                peak[i],
+                                r.speed_kmh,
+                                design_load[i]
+                            );
+                        }
+                    }
                     let reach = axles(r.max_deflection_m).map(|d| d * 100.0);
                     for a in 0..2 {
                         assert!(
@@ -288,6 +309,14 @@ fn bad_envelope_keys_are_one_line_errors_naming_the_key() {
     check_fails(
         &sub("tip_floor_fraction = 0.95", "min_forward_tip_deg = 95"),
         &["min_forward_tip_deg", "95"],
+    );
+    check_fails(
+        &sub("max_peak_force_factor = 2.6", "max_peak_force_factor = 0.9"),
+        &["max_peak_force_factor", "0.9", "must be in [1, 10]"],
+    );
+    check_fails(
+        &sub("max_peak_force_factor = 2.6", "max_peak_force_factor = \"high\""),
+        &["max_peak_force_factor"],
     );
     check_fails(
         &sub("max_air_time_s = 0.10\n", ""),

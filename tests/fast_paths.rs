@@ -159,3 +159,47 @@ fn tail_tolerance_factor_is_validated() {
     }
     assert!(SimParams::default().validate().is_ok());
 }
+
+/// The peak contact force the sweep's fast path records (polynomial interpolation of the
+/// step between samples, flat-ground law far from obstacles) is the largest force of the full
+/// per-sample wheel traces, at every set and at low, middle and high speed; and it is at
+/// least the static load (the rest phase is sampled too). The two paths interpolate the step
+/// differently (the fast path's quartic in θ against the dense state), which moves a sample
+/// by a few parts in 10⁶: the tolerance is 10⁻⁴ relative.
+#[test]
+fn peak_force_equals_the_largest_traced_force() {
+    for name in ["pneumatic", "solid", "mixed"] {
+        let t = truck(name);
+        let eq = t.equilibrium().unwrap();
+        for speed in [2.0, 8.0, 15.0] {
+            let course = Course::single_obstacle();
+            let stats = SimParams::default();
+            let traced = SimParams {
+                record_wheels: true,
+                ..Default::default()
+            };
+            let a = t.simulate(&course, speed, &eq, &stats).unwrap();
+            let b = t.simulate(&course, speed, &eq, &traced).unwrap();
+            let peak = a.peak_force_n.expect("contact statistics are on by default");
+            let tr = b.wheels.expect("traced");
+            for i in 0..4 {
+                let max = tr.force_n.iter().fold(0.0f64, |m, f| m.max(f[i]));
+                assert!(
+                    (peak[i] - max).abs() <= 1e-4 * max,
+                    "{name} {speed} km/h wheel {i}: peak {} against traced {max}",
+                    peak[i]
+                );
+                assert!(peak[i] >= eq.wheel_loads_n[i] * (1.0 - 1e-9));
+            }
+            assert!(simulate_off_has_no_peak(&t, speed));
+        }
+    }
+}
+
+fn simulate_off_has_no_peak(t: &Truck, speed: f64) -> bool {
+    let eq = t.equilibrium().unwrap();
+    let r = t
+        .simulate(&Course::single_obstacle(), speed, &eq, &fast())
+        .unwrap();
+    r.peak_force_n.is_none() && r.air_time_s.is_none()
+}

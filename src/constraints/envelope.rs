@@ -101,6 +101,11 @@ pub struct CaseState {
     pub static_deflection_m: [f64; 4],
     pub max_deflection_m: Option<[f64; 4]>,
     pub air_time_s: Option<[f64; 4]>,
+    /// Static wheel loads of this case's own equilibrium (N).
+    pub static_load_n: [f64; 4],
+    /// Largest total contact force per wheel over the case's sweep (N), when simulated with
+    /// contact statistics.
+    pub peak_force_n: Option<[f64; 4]>,
 }
 
 /// The largest Z ≤ [`CERTIFIED_RANGE_CAP_CM`] with k(z) ≥ k_min on [0, Z] (cm): the first
@@ -265,6 +270,24 @@ pub fn assess(
             }
         }
     }
+    if let Some(factor) = c.max_peak_force_factor {
+        // A tire is specified for the largest static load it carries (unladen front / laden
+        // rear differ); the peak of every simulated case is held against that one load.
+        let design_load = cases.iter().fold([0.0f64; 4], |m, s| {
+            [0, 1, 2, 3].map(|i| m[i].max(s.static_load_n[i]))
+        });
+        for s in cases {
+            if let Some(peak) = s.peak_force_n {
+                for (w, name) in WHEELS.iter().enumerate() {
+                    out.push(ConstraintValue::upper(
+                        format!("peak_force_{}_{name}", s.name),
+                        peak[w] / design_load[w].max(1.0),
+                        factor,
+                    ));
+                }
+            }
+        }
+    }
     for s in cases {
         let limit = if s.payload_kg > 0.0 {
             c.laden_max_air_time_s
@@ -307,6 +330,72 @@ mod tests {
         let k = |z: f64| c[0] + 2.0 * c[1] * z + 3.0 * c[2] * z * z;
         assert!((k(z) - 1000.0).abs() < 1e-6 && z < 2.0, "{z}");
         assert!(min_stiffness_n_per_cm(&c, z * 0.999).0 >= 1000.0);
+    }
+
+    /// The peak force of every simulated case is held against the largest static load each
+    /// wheel carries in any case (the laden front, the unladen rear), not the case's own.
+    #[test]
+    fn peak_force_is_relative_to_the_wheels_design_load() {
+        let raw: super::super::RawConstraints =
+            toml::from_str("max_peak_force_factor = 2.5\nmin_stiffness_n_per_cm = 1000").unwrap();
+        let c = raw
+            .resolve(
+                &super::super::LoadSet {
+                    unladen: [8673.0, 9246.0],
+                    laden: vec![],
+                    rated: None,
+                },
+                &[],
+                [1.0, 1.0],
+                None,
+            )
+            .unwrap();
+        let d = Design {
+            front_cm: [6000.0, 0.0, 0.0],
+            rear_cm: [6000.0, 0.0, 0.0],
+            front_damping_n_s_per_m: 1500.0,
+            rear_damping_n_s_per_m: 1500.0,
+        };
+        let case = |name: &str, p: f64, load: [f64; 4], peak: [f64; 4]| CaseState {
+            name: name.into(),
+            payload_kg: p,
+            static_deflection_m: [0.01; 4],
+            max_deflection_m: None,
+            air_time_s: None,
+            static_load_n: load,
+            peak_force_n: Some(peak),
+        };
+        let cases = [
+            case(
+                "unladen",
+                0.0,
+                [8000.0, 8000.0, 9000.0, 9000.0],
+                [16000.0, 16000.0, 27000.0, 18000.0],
+            ),
+            // Laden rear wheels carry 3 kN: 9 kN there is 3 × their own load but 1 × the
+            // unladen load the tire is specified for.
+            case(
+                "laden",
+                2000.0,
+                [24000.0, 24000.0, 3000.0, 3000.0],
+                [48000.0, 61200.0, 9000.0, 9000.0],
+            ),
+        ];
+        let out = assess(&c, &d, &cases, None);
+        let get = |n: &str| out.iter().find(|v| v.name == n).unwrap().clone();
+        assert!((get("peak_force_unladen_FL").value - 16000.0 / 24000.0).abs() < 1e-12);
+        assert!((get("peak_force_unladen_RL").value - 3.0).abs() < 1e-12);
+        assert!(get("peak_force_unladen_RL").violated());
+        assert!(!get("peak_force_unladen_RR").violated());
+        assert!((get("peak_force_laden_RL").value - 1.0).abs() < 1e-12);
+        assert!(get("peak_force_laden_FR").violated() && !get("peak_force_laden_FL").violated());
+        assert!(!get("peak_force_laden_FL").active);
+        // No peak recorded (contact statistics off): no row.
+        let mut quiet = cases.clone();
+        quiet.iter_mut().for_each(|s| s.peak_force_n = None);
+        assert!(assess(&c, &d, &quiet, None)
+            .iter()
+            .all(|v| !v.name.starts_with("peak_force")));
     }
 
     #[test]

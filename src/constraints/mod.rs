@@ -81,6 +81,11 @@ pub struct RawConstraints {
     /// The same for the laden load cases (default: `max_air_time_s`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub laden_max_air_time_s: Option<f64>,
+    /// Peak tire force: the largest total contact force of each wheel in any run of any load
+    /// case, as a multiple of the largest static load that wheel carries in the load cases
+    /// (its design load); a black-box constraint.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_peak_force_factor: Option<f64>,
     /// Stability floors [conv §9], rated load raised 3.0 m: lateral and forward tip angles
     /// (degrees), absolute...
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -118,6 +123,7 @@ impl RawConstraints {
                 .or(self.working_range_margin_cm),
             max_air_time_s: over.max_air_time_s.or(self.max_air_time_s),
             laden_max_air_time_s: over.laden_max_air_time_s.or(self.laden_max_air_time_s),
+            max_peak_force_factor: over.max_peak_force_factor.or(self.max_peak_force_factor),
             min_lateral_tip_deg: over.min_lateral_tip_deg.or(self.min_lateral_tip_deg),
             min_forward_tip_deg: over.min_forward_tip_deg.or(self.min_forward_tip_deg),
             tip_floor_fraction: over.tip_floor_fraction.or(self.tip_floor_fraction),
@@ -278,6 +284,10 @@ impl RawConstraints {
                 "needs max_air_time_s (the unladen limit)",
             ));
         }
+        let peak = self
+            .max_peak_force_factor
+            .map(|v| crate::limits::PEAK_FORCE_FACTOR.check("constraints.max_peak_force_factor", v))
+            .transpose()?;
         let tip_floor = match (
             self.tip_floor_fraction,
             self.min_lateral_tip_deg,
@@ -334,6 +344,7 @@ impl RawConstraints {
             working_range_margin_cm: margin,
             max_air_time_s: air,
             laden_max_air_time_s: laden_air.or(air),
+            max_peak_force_factor: peak,
             design_load_fixed: self.design_load_n.is_some(),
             tire_flat_factor,
             max_static_deflection_cm: max,
@@ -419,6 +430,8 @@ pub struct Constraints {
     pub working_range_margin_cm: Option<f64>,
     pub max_air_time_s: Option<f64>,
     pub laden_max_air_time_s: Option<f64>,
+    /// Peak contact force per wheel ≤ this × the wheel's largest static load in the load cases.
+    pub max_peak_force_factor: Option<f64>,
     /// Floors of the laden-raised lateral and forward tip angles (degrees) [conv §9].
     pub tip_floor_deg: Option<[f64; 2]>,
     /// The unladen design load is the study's `design_load_n` (not the equilibrium's).

@@ -163,6 +163,7 @@ pub fn simulate(m: &MastTruck, eq: &Equilibrium, params: &SimParams) -> Result<R
         max_deflection_m: max_d,
         min_deflection_m: min_d,
         air_time_s: None,
+        peak_force_n: None,
         stats,
         integration_start_s: t_start,
     })

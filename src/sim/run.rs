@@ -7,6 +7,7 @@ use super::integrate::{
     horner, integrate, Dense, IntegrationError, IntegrationStats, Method, OdeSystem, SampleGrid,
 };
 use super::model::{State, TruckModel, N_STATE};
+use crate::tire::ContactTire;
 use crate::error::{InputError, SimError};
 
 /// Knobs of a simulation (one source of defaults).
@@ -124,6 +125,10 @@ pub struct Response {
     /// Time each wheel spends with no elastic contact force (in the air), s; `None` when
     /// [`SimParams::contact_stats`] is off.
     pub air_time_s: Option<[f64; 4]>,
+    /// Largest total contact force of each wheel over the run (N), at the samples: the
+    /// elastic force with its damping, clipped at zero [conv §3]; `None` when
+    /// [`SimParams::contact_stats`] is off. Feeds the peak-force constraint [issue 9].
+    pub peak_force_n: Option<[f64; 4]>,
     pub stats: IntegrationStats,
     /// Integration started here (s); before it the truck sat at its static pose.
     pub integration_start_s: f64,
@@ -183,6 +188,7 @@ fn run(
         max_d: [f64::NEG_INFINITY; 4],
         min_d: [f64::INFINITY; 4],
         air: [0; 4],
+        peak_f: [0.0; 4],
     };
 
     let t_start = if skip_rest {
@@ -242,6 +248,7 @@ fn run(
             .stations
             .each_ref()
             .map(|s| [1.0, s.a_m, s.b_m, 0.0, 0.0, 0.0]);
+        let damping = model.stations.each_ref().map(|s| s.damping_n_s_per_m);
         let mut extra = 0u64;
         let on_step = |d: &Dense<N_STATE>| {
             let t1 = d.t1();
@@ -300,6 +307,16 @@ fn run(
                     }
                 }
                 let mut air = [0usize; 4];
+                // With contact statistics, the wheel velocity (the derivative of the same
+                // quartic) gives the damped force at each sample; far from obstacles the
+                // force is the flat-ground law P_b(1) F(δ) − C ẇ, clipped at zero [conv §3].
+                let pv: [[f64; 4]; 4] = if contact_stats {
+                    let pv = wheel_c.each_ref().map(|c| d.rate_poly(c));
+                    [0, 1, 2, 3].map(|j| [pv[0][j], pv[1][j], pv[2][j], pv[3][j]])
+                } else {
+                    [[0.0; 4]; 4]
+                };
+                let mut peak = rec.peak_f;
                 for (j, kk) in (k..k_end).enumerate() {
                     let th = (th0 + j as f64 * dth).min(1.0);
                     rec.accel[kk] = ((pa[3] * th + pa[2]) * th + pa[1]) * th + pa[0];
@@ -313,12 +330,31 @@ fn run(
                         // Far from obstacles the tire touches iff it is deflected.
                         air[i] += usize::from(defl <= 0.0);
                     }
+                    if contact_stats {
+                        for i in 0..4 {
+                            let defl = -((((pw[4][i] * th + pw[3][i]) * th + pw[2][i]) * th
+                                + pw[1][i])
+                                * th
+                                + pw[0][i]);
+                            if defl > 0.0 {
+                                let wdot = ((pv[3][i] * th + pv[2][i]) * th + pv[1][i]) * th
+                                    + pv[0][i];
+                                let f = ContactTire::total_force_n(
+                                    model.stations[i].tire.flat_force_n(defl),
+                                    damping[i],
+                                    wdot,
+                                );
+                                peak[i] = peak[i].max(f);
+                            }
+                        }
+                    }
                 }
                 k = k_end.max(k);
                 if contact_stats {
                     for i in 0..4 {
                         rec.air[i] += air[i];
                     }
+                    rec.peak_f = peak;
                 }
                 rec.max_d = hi;
                 rec.min_d = lo;
@@ -377,6 +413,7 @@ fn run(
         max_deflection_m: rec.max_d,
         min_deflection_m: rec.min_d,
         air_time_s: contact_stats.then(|| rec.air.map(|n| n as f64 * dt)),
+        peak_force_n: contact_stats.then_some(rec.peak_f),
         stats,
         integration_start_s: t_start,
     })
@@ -400,6 +437,7 @@ struct Recorder {
     max_d: [f64; 4],
     min_d: [f64; 4],
     air: [usize; 4],
+    peak_f: [f64; 4],
 }
 
 impl Recorder {
@@ -429,6 +467,9 @@ impl Recorder {
             for i in 0..4 {
                 if cheap[i] == Some(false) {
                     self.air[i] += 1;
+                } else {
+                    // Flat ground: the wheel's own force (no obstacle in reach).
+                    self.peak_f[i] = self.peak_f[i].max(model.wheel(i, t, y).force_n);
                 }
             }
             return;
@@ -438,6 +479,7 @@ impl Recorder {
             if ev[i].elastic_n <= 0.0 {
                 self.air[i] += 1;
             }
+            self.peak_f[i] = self.peak_f[i].max(ev[i].force_n);
         }
         if let Some(tr) = self.traces.as_mut() {
             tr.deflection_m[k] = [0, 1, 2, 3].map(|i| -w[i]);

@@ -448,7 +448,8 @@ impl OptimiseStudy {
             let cons = raw_cons
                 .resolve(&loads, &laden_names, pb, tip_ref)
                 .map_err(|e| e.under(&f))?;
-            let air_time = cons.max_air_time_s.is_some();
+            // Air times and peak forces need the contact state at every sample.
+            let air_time = cons.max_air_time_s.is_some() || cons.max_peak_force_factor.is_some();
             let objective_name = r
                 .objective
                 .clone()
