@@ -69,15 +69,24 @@ impl Optimiser for NelderMead {
         "nelder-mead"
     }
 
-    fn run(&mut self, driver: &mut Driver, _rng: &mut Xoshiro256PlusPlus) -> Result<(), Stop> {
+    /// The first simplex is drawn from the seed [issue 10]: its centre uniform in [0.2, 0.8]ⁿ
+    /// and each edge along one axis with a random sign, so that seeds are independent runs (a
+    /// fixed centre made every seed the same run). Restarts shrink the simplex around the best
+    /// point, with fresh signs.
+    fn run(&mut self, driver: &mut Driver, rng: &mut Xoshiro256PlusPlus) -> Result<(), Stop> {
         let n = driver.dim();
-        let mut centre = vec![0.5; n];
+        let mut centre: Vec<f64> = (0..n).map(|_| 0.2 + 0.6 * rng.random::<f64>()).collect();
         let mut size = 0.25;
         loop {
             let mut simplex = vec![centre.clone()];
             for i in 0..n {
                 let mut p = centre.clone();
-                p[i] += if p[i] + size <= 1.0 { size } else { -size };
+                let up = rng.random::<bool>();
+                // Stay in the box: flip the edge when it would leave it.
+                p[i] += match (up, p[i] + size <= 1.0, p[i] - size >= 0.0) {
+                    (true, true, _) | (false, true, false) => size,
+                    _ => -size,
+                };
                 simplex.push(p);
             }
             // argmin evaluates the whole initial simplex at once and panics when the budget

@@ -208,7 +208,7 @@ fn constraint_models(
             .flatten()
             .cloned()
             .fold(f64::INFINITY, f64::min);
-        let x: Vec<Vec<f64>> = entries.iter().map(|e| e.projected.clone()).collect();
+        let x: Vec<Vec<f64>> = entries.iter().map(site).collect();
         let y: Vec<f64> = margins.iter().map(|m| m.unwrap_or(worst)).collect();
         let prev = ls.iter().find(|(n, _)| *n == name).map(|(_, l)| l.clone());
         let gp = match (&prev, refit) {
@@ -225,6 +225,42 @@ fn constraint_models(
         }
     }
     out
+}
+
+/// Where the model places an evaluation: at the point the optimiser proposed. The driver
+/// projects every proposal onto the feasible set, and the acquisition is maximised over
+/// proposals; a model over the projected points would score a candidate at a place other than
+/// the one that gets simulated (on the optimiser benchmark the EI maximisers lay 0.3–0.4
+/// (normalised) outside the feasible set, and their projections landed elsewhere). The
+/// objective seen from the proposal, f(P(x)) + λ d(x), is what the other optimisers see too.
+fn site(e: &super::JournalEntry) -> Vec<f64> {
+    if std::env::var_os("TIRELAB_SUR_PROJECTED").is_some() {
+        e.projected.clone()
+    } else {
+        e.proposed.clone()
+    }
+}
+
+/// The value the model learns for an evaluation at its [`site`].
+fn seen(e: &super::JournalEntry) -> Option<f64> {
+    if std::env::var_os("TIRELAB_SUR_NOPEN").is_some() {
+        return e.objective.map(|o| o.max(1e-9).ln());
+    }
+    if std::env::var_os("TIRELAB_SUR_LOG").is_some() {
+        let lam: f64 = std::env::var("TIRELAB_SUR_LAM")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(super::PROJECTION_PENALTY);
+        return e
+            .objective
+            .map(|o| (o + lam * e.projection_distance).max(1e-9).ln());
+    }
+    if std::env::var_os("TIRELAB_SUR_PROJECTED").is_some() {
+        e.objective
+    } else {
+        e.objective
+            .map(|o| o + super::PROJECTION_PENALTY * e.projection_distance)
+    }
 }
 
 /// Probability that every modelled margin is ≥ 0 (independent GPs).
@@ -245,25 +281,35 @@ impl Optimiser for Surrogate {
 
     fn run(&mut self, driver: &mut Driver, rng: &mut Xoshiro256PlusPlus) -> Result<(), Stop> {
         let d = self.dim;
-        let n0 = (2 * d + 2).max(10).min(driver.remaining());
+        let n0 = if std::env::var_os("TIRELAB_SUR_N0").is_some() {
+            (d + 2).min(driver.remaining())
+        } else {
+            (2 * d + 2).max(10).min(driver.remaining())
+        };
         let init = latin_hypercube(n0, d, rng);
         driver.evaluate(&init)?;
         let mut ls: Option<Vec<f64>> = None;
         let mut cons_ls: Vec<(String, Vec<f64>)> = vec![];
         let mut iter = 0usize;
+        // Trust region (TuRBO-1 style): side of the box around the incumbent, successes and
+        // failures since the last change.
+        let tr_on = std::env::var_os("TIRELAB_SUR_TR").is_some();
+        let mut side = 0.8f64;
+        let (mut succ, mut fail) = (0usize, 0usize);
+        let mut last_best = f64::INFINITY;
         loop {
             // Train on the simulated (projected) points and their objectives; a failure is the
             // worst value seen so far, so the model stays finite.
             let entries = driver.entries();
             let worst = entries
                 .iter()
-                .filter_map(|e| e.objective)
+                .filter_map(seen)
                 .fold(f64::NEG_INFINITY, f64::max);
-            let mut x: Vec<Vec<f64>> = entries.iter().map(|e| e.projected.clone()).collect();
+            let mut x: Vec<Vec<f64>> = entries.iter().map(site).collect();
             let mut y: Vec<f64> = entries
                 .iter()
                 .map(|e| {
-                    e.objective.unwrap_or(if worst.is_finite() {
+                    seen(e).unwrap_or(if worst.is_finite() {
                         worst
                     } else {
                         FAILED_COST
@@ -274,8 +320,38 @@ impl Optimiser for Surrogate {
             let best = entries
                 .iter()
                 .filter(|e| e.feasible())
-                .filter_map(|e| e.objective)
+                .filter_map(seen)
                 .fold(f64::INFINITY, f64::min);
+            if tr_on && best.is_finite() {
+                if best < last_best - 1e-3 * last_best.abs() {
+                    succ += 1;
+                    fail = 0;
+                } else if last_best.is_finite() {
+                    fail += 1;
+                    succ = 0;
+                }
+                if succ >= 3 {
+                    side = (2.0 * side).min(1.6);
+                    succ = 0;
+                }
+                if fail >= (d / self.batch).max(4) {
+                    side /= 2.0;
+                    fail = 0;
+                    if side < 0.5f64.powi(7) {
+                        side = 0.8;
+                    }
+                }
+                last_best = last_best.min(best);
+            }
+            let centre: Option<Vec<f64>> = entries
+                .iter()
+                .filter(|e| e.feasible())
+                .min_by(|a, b| {
+                    seen(a)
+                        .partial_cmp(&seen(b))
+                        .unwrap_or(std::cmp::Ordering::Equal)
+                })
+                .map(site);
             let cons = constraint_models(entries, iter % 5 == 0, &mut cons_ls);
             // Refit the length scales every 5 iterations; reuse them in between.
             let refit = iter % 5 == 0 || ls.is_none();
@@ -287,9 +363,42 @@ impl Optimiser for Surrogate {
             let mut batch = vec![];
             for _ in 0..self.batch.min(driver.remaining()) {
                 // Candidates: random points and perturbations of the best points.
-                let mut cands: Vec<Vec<f64>> = (0..1000)
-                    .map(|_| (0..d).map(|_| rng.random::<f64>()).collect())
-                    .collect();
+                let mut cands: Vec<Vec<f64>> = match (&centre, tr_on) {
+                    (Some(c), true) => (0..1000)
+                        .map(|_| {
+                            c.iter()
+                                .map(|v| (v + side * (rng.random::<f64>() - 0.5)).clamp(0.0, 1.0))
+                                .collect()
+                        })
+                        .collect(),
+                    _ => (0..1000)
+                        .map(|_| (0..d).map(|_| rng.random::<f64>()).collect())
+                        .collect(),
+                };
+                // Design optima often lie on the box (the damping the maker can build, the
+                // curvature the box allows): candidates with coordinates on its faces — the
+                // incumbent with one coordinate at either face, and random candidates with each
+                // coordinate snapped to a random face with probability 1/d.
+                if std::env::var_os("TIRELAB_SUR_SNAP").is_some() {
+                    if let Some(c) = &centre {
+                        for k in 0..d {
+                            for face in [0.0, 1.0] {
+                                let mut p = c.clone();
+                                p[k] = face;
+                                cands.push(p);
+                            }
+                        }
+                    }
+                    for i in 0..200 {
+                        let mut p = cands[i].clone();
+                        for v in p.iter_mut() {
+                            if rng.random::<f64>() < 1.0 / d as f64 {
+                                *v = if rng.random::<bool>() { 1.0 } else { 0.0 };
+                            }
+                        }
+                        cands.push(p);
+                    }
+                }
                 let mut idx: Vec<usize> = (0..x.len()).collect();
                 // Perturb the best points by Deb's rules (feasible first).
                 let key = |i: usize| match entries.get(i) {
@@ -312,26 +421,39 @@ impl Optimiser for Surrogate {
                         }
                     }
                 }
-                let (pick, _) = cands
-                    .iter()
-                    .map(|c| {
-                        let pof = probability_of_feasibility(&cons, c);
-                        if best.is_finite() {
-                            let (mu, sd) = gp.predict(c);
-                            expected_improvement(mu, sd, best) * pof
-                        } else {
-                            pof
+                let acq = |c: &[f64]| {
+                    let pof = probability_of_feasibility(&cons, c);
+                    if best.is_finite() {
+                        let (mu, sd) = gp.predict(c);
+                        expected_improvement(mu, sd, best) * pof
+                    } else {
+                        pof
+                    }
+                };
+                let (pick, mut top) = cands.iter().map(|c| acq(c)).enumerate().fold(
+                    (0, f64::NEG_INFINITY),
+                    |(bi, bv), (i, v)| if v > bv { (i, v) } else { (bi, bv) },
+                );
+                let mut p = cands.swap_remove(pick);
+                // Polish the pick: shrinking Gaussian steps (clamped to the box, so faces
+                // are reachable), keeping improvements of the acquisition.
+                if std::env::var_os("TIRELAB_SUR_POLISH").is_some() {
+                    let mut scale = 0.05 * if tr_on { side } else { 1.0 };
+                    for _ in 0..5 {
+                        for _ in 0..20 {
+                            let q: Vec<f64> = p
+                                .iter()
+                                .map(|v| (v + scale * super::cmaes::normal(rng)).clamp(0.0, 1.0))
+                                .collect();
+                            let a = acq(&q);
+                            if a > top {
+                                top = a;
+                                p = q;
+                            }
                         }
-                    })
-                    .enumerate()
-                    .fold((0, f64::NEG_INFINITY), |(bi, bv), (i, v)| {
-                        if v > bv {
-                            (i, v)
-                        } else {
-                            (bi, bv)
-                        }
-                    });
-                let p = cands.swap_remove(pick);
+                        scale *= 0.5;
+                    }
+                }
                 // Kriging believer: pretend the model's mean was observed there.
                 let (mu, _) = gp.predict(&p);
                 x.push(p.clone());
