@@ -315,7 +315,10 @@ fn bad_envelope_keys_are_one_line_errors_naming_the_key() {
         &["max_peak_force_factor", "0.9", "must be in [1, 10]"],
     );
     check_fails(
-        &sub("max_peak_force_factor = 2.6", "max_peak_force_factor = \"high\""),
+        &sub(
+            "max_peak_force_factor = 2.6",
+            "max_peak_force_factor = \"high\"",
+        ),
         &["max_peak_force_factor"],
     );
     check_fails(

@@ -180,7 +180,9 @@ fn peak_force_equals_the_largest_traced_force() {
             };
             let a = t.simulate(&course, speed, &eq, &stats).unwrap();
             let b = t.simulate(&course, speed, &eq, &traced).unwrap();
-            let peak = a.peak_force_n.expect("contact statistics are on by default");
+            let peak = a
+                .peak_force_n
+                .expect("contact statistics are on by default");
             let tr = b.wheels.expect("traced");
             for i in 0..4 {
                 let max = tr.force_n.iter().fold(0.0f64, |m, f| m.max(f[i]));

@@ -14,6 +14,20 @@
 //! kernel with one length scale per dimension, fitted by maximising the log marginal likelihood
 //! (coordinate search in log space), a Cholesky solve, and EI maximised over random and local
 //! candidates.
+//!
+//! Why it lost to Nelder–Mead and CMA-ES before [issue 10], measured on
+//! `studies/optimiser-benchmark.toml` (5 seeds, median best after 50 / 100 evaluations):
+//! 1. the model lived on the *projected* points while EI was maximised over *proposals*: the
+//!    chosen proposals lay 0.3–0.4 (normalised) outside the feasible set, so the point that was
+//!    simulated was not the one EI had scored. Modelling f(P(x)) + λ d(x) at the proposal x:
+//!    1.548 / 1.310 → 1.193 / 0.910;
+//! 2. the optimum sits on the box (c2 at its floor, damping at its top) and on two active
+//!    constraints, where uniform candidates never land and the model must resolve 1 %: the log
+//!    of the objective, candidates on the box faces and a shrinking local polish of the EI
+//!    maximiser: → 0.960 / 0.875.
+//! Tried and not kept (no better on the same seeds): a TuRBO-style trust region (1.000 /
+//! 0.888), a smaller initial design (1.281 / 0.885), λ = 0.3 or 3 in the model, no penalty
+//! (1.201 / 0.965), a greedy (minimum-mean) second point per batch (1.069 / 0.872).
 
 use nalgebra::{DMatrix, DVector};
 use rand::Rng;
@@ -234,33 +248,19 @@ fn constraint_models(
 /// (normalised) outside the feasible set, and their projections landed elsewhere). The
 /// objective seen from the proposal, f(P(x)) + λ d(x), is what the other optimisers see too.
 fn site(e: &super::JournalEntry) -> Vec<f64> {
-    if std::env::var_os("TIRELAB_SUR_PROJECTED").is_some() {
-        e.projected.clone()
-    } else {
-        e.proposed.clone()
-    }
+    e.proposed.clone()
 }
 
-/// The value the model learns for an evaluation at its [`site`].
+/// The value the model learns for an evaluation at its [`site`]: the log of the objective plus
+/// the projection penalty, ln(f(P(x)) + λ d(x)). The log (every objective here is a positive
+/// acceleration) evens out the scale between the 3–4 m/s² of the box's corners and the ~0.9
+/// near the optimum, where the search has to resolve differences of 1 %.
 fn seen(e: &super::JournalEntry) -> Option<f64> {
-    if std::env::var_os("TIRELAB_SUR_NOPEN").is_some() {
-        return e.objective.map(|o| o.max(1e-9).ln());
-    }
-    if std::env::var_os("TIRELAB_SUR_LOG").is_some() {
-        let lam: f64 = std::env::var("TIRELAB_SUR_LAM")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(super::PROJECTION_PENALTY);
-        return e
-            .objective
-            .map(|o| (o + lam * e.projection_distance).max(1e-9).ln());
-    }
-    if std::env::var_os("TIRELAB_SUR_PROJECTED").is_some() {
-        e.objective
-    } else {
-        e.objective
-            .map(|o| o + super::PROJECTION_PENALTY * e.projection_distance)
-    }
+    e.objective.map(|o| {
+        (o + super::PROJECTION_PENALTY * e.projection_distance)
+            .max(1e-9)
+            .ln()
+    })
 }
 
 /// Probability that every modelled margin is ≥ 0 (independent GPs).
@@ -281,22 +281,12 @@ impl Optimiser for Surrogate {
 
     fn run(&mut self, driver: &mut Driver, rng: &mut Xoshiro256PlusPlus) -> Result<(), Stop> {
         let d = self.dim;
-        let n0 = if std::env::var_os("TIRELAB_SUR_N0").is_some() {
-            (d + 2).min(driver.remaining())
-        } else {
-            (2 * d + 2).max(10).min(driver.remaining())
-        };
+        let n0 = (2 * d + 2).max(10).min(driver.remaining());
         let init = latin_hypercube(n0, d, rng);
         driver.evaluate(&init)?;
         let mut ls: Option<Vec<f64>> = None;
         let mut cons_ls: Vec<(String, Vec<f64>)> = vec![];
         let mut iter = 0usize;
-        // Trust region (TuRBO-1 style): side of the box around the incumbent, successes and
-        // failures since the last change.
-        let tr_on = std::env::var_os("TIRELAB_SUR_TR").is_some();
-        let mut side = 0.8f64;
-        let (mut succ, mut fail) = (0usize, 0usize);
-        let mut last_best = f64::INFINITY;
         loop {
             // Train on the simulated (projected) points and their objectives; a failure is the
             // worst value seen so far, so the model stays finite.
@@ -322,27 +312,6 @@ impl Optimiser for Surrogate {
                 .filter(|e| e.feasible())
                 .filter_map(seen)
                 .fold(f64::INFINITY, f64::min);
-            if tr_on && best.is_finite() {
-                if best < last_best - 1e-3 * last_best.abs() {
-                    succ += 1;
-                    fail = 0;
-                } else if last_best.is_finite() {
-                    fail += 1;
-                    succ = 0;
-                }
-                if succ >= 3 {
-                    side = (2.0 * side).min(1.6);
-                    succ = 0;
-                }
-                if fail >= (d / self.batch).max(4) {
-                    side /= 2.0;
-                    fail = 0;
-                    if side < 0.5f64.powi(7) {
-                        side = 0.8;
-                    }
-                }
-                last_best = last_best.min(best);
-            }
             let centre: Option<Vec<f64>> = entries
                 .iter()
                 .filter(|e| e.feasible())
@@ -363,41 +332,30 @@ impl Optimiser for Surrogate {
             let mut batch = vec![];
             for _ in 0..self.batch.min(driver.remaining()) {
                 // Candidates: random points and perturbations of the best points.
-                let mut cands: Vec<Vec<f64>> = match (&centre, tr_on) {
-                    (Some(c), true) => (0..1000)
-                        .map(|_| {
-                            c.iter()
-                                .map(|v| (v + side * (rng.random::<f64>() - 0.5)).clamp(0.0, 1.0))
-                                .collect()
-                        })
-                        .collect(),
-                    _ => (0..1000)
-                        .map(|_| (0..d).map(|_| rng.random::<f64>()).collect())
-                        .collect(),
-                };
+                let mut cands: Vec<Vec<f64>> = (0..1000)
+                    .map(|_| (0..d).map(|_| rng.random::<f64>()).collect())
+                    .collect();
                 // Design optima often lie on the box (the damping the maker can build, the
                 // curvature the box allows): candidates with coordinates on its faces — the
                 // incumbent with one coordinate at either face, and random candidates with each
                 // coordinate snapped to a random face with probability 1/d.
-                if std::env::var_os("TIRELAB_SUR_SNAP").is_some() {
-                    if let Some(c) = &centre {
-                        for k in 0..d {
-                            for face in [0.0, 1.0] {
-                                let mut p = c.clone();
-                                p[k] = face;
-                                cands.push(p);
-                            }
+                if let Some(c) = &centre {
+                    for k in 0..d {
+                        for face in [0.0, 1.0] {
+                            let mut p = c.clone();
+                            p[k] = face;
+                            cands.push(p);
                         }
                     }
-                    for i in 0..200 {
-                        let mut p = cands[i].clone();
-                        for v in p.iter_mut() {
-                            if rng.random::<f64>() < 1.0 / d as f64 {
-                                *v = if rng.random::<bool>() { 1.0 } else { 0.0 };
-                            }
+                }
+                for i in 0..200 {
+                    let mut p = cands[i].clone();
+                    for v in p.iter_mut() {
+                        if rng.random::<f64>() < 1.0 / d as f64 {
+                            *v = if rng.random::<bool>() { 1.0 } else { 0.0 };
                         }
-                        cands.push(p);
                     }
+                    cands.push(p);
                 }
                 let mut idx: Vec<usize> = (0..x.len()).collect();
                 // Perturb the best points by Deb's rules (feasible first).
@@ -437,22 +395,20 @@ impl Optimiser for Surrogate {
                 let mut p = cands.swap_remove(pick);
                 // Polish the pick: shrinking Gaussian steps (clamped to the box, so faces
                 // are reachable), keeping improvements of the acquisition.
-                if std::env::var_os("TIRELAB_SUR_POLISH").is_some() {
-                    let mut scale = 0.05 * if tr_on { side } else { 1.0 };
-                    for _ in 0..5 {
-                        for _ in 0..20 {
-                            let q: Vec<f64> = p
-                                .iter()
-                                .map(|v| (v + scale * super::cmaes::normal(rng)).clamp(0.0, 1.0))
-                                .collect();
-                            let a = acq(&q);
-                            if a > top {
-                                top = a;
-                                p = q;
-                            }
+                let mut scale = 0.05;
+                for _ in 0..5 {
+                    for _ in 0..20 {
+                        let q: Vec<f64> = p
+                            .iter()
+                            .map(|v| (v + scale * super::cmaes::normal(rng)).clamp(0.0, 1.0))
+                            .collect();
+                        let a = acq(&q);
+                        if a > top {
+                            top = a;
+                            p = q;
                         }
-                        scale *= 0.5;
                     }
+                    scale *= 0.5;
                 }
                 // Kriging believer: pretend the model's mean was observed there.
                 let (mu, _) = gp.predict(&p);

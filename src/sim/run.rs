@@ -7,8 +7,8 @@ use super::integrate::{
     horner, integrate, Dense, IntegrationError, IntegrationStats, Method, OdeSystem, SampleGrid,
 };
 use super::model::{State, TruckModel, N_STATE};
-use crate::tire::ContactTire;
 use crate::error::{InputError, SimError};
+use crate::tire::ContactTire;
 
 /// Knobs of a simulation (one source of defaults).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -337,8 +337,8 @@ fn run(
                                 * th
                                 + pw[0][i]);
                             if defl > 0.0 {
-                                let wdot = ((pv[3][i] * th + pv[2][i]) * th + pv[1][i]) * th
-                                    + pv[0][i];
+                                let wdot =
+                                    ((pv[3][i] * th + pv[2][i]) * th + pv[1][i]) * th + pv[0][i];
                                 let f = ContactTire::total_force_n(
                                     model.stations[i].tire.flat_force_n(defl),
                                     damping[i],
