@@ -401,7 +401,7 @@ fn limit_of(field: &str) -> Limit {
 }
 
 /// A decoded design: physical laws and dampings.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Design {
     /// Front law coefficients in the report's units (N/cm, N/cm², N/cm³).
     pub front_cm: [f64; 3],

@@ -45,6 +45,7 @@ pub mod plot;
 pub mod progress;
 pub mod report;
 pub mod road;
+pub mod shard;
 pub mod sim;
 pub mod statics;
 pub mod study;

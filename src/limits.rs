@@ -148,6 +148,17 @@ pub const THREADS: Limit = Limit {
     usual: None,
 };
 
+/// Shards of a sharded study (`--shard I/N`, `--shard-count`, `SLURM_ARRAY_TASK_COUNT`): a
+/// study has a few hundred to a few thousand independent items; beyond 10 000 shards most would
+/// be empty, and a merge opens one folder per shard.
+pub const SHARD_COUNT: Limit = Limit {
+    lo: 1.0,
+    hi: 10_000.0,
+    unit: "shards",
+    reason: "one batch task per shard; more shards than items leave shards empty",
+    usual: None,
+};
+
 /// RK4 step (ms). [conv §8]: 3.5 ms is within 0.1 % of the converged γRMS and 10 ms within 1 %;
 /// beyond 10 ms the step is as long as the obstacle crossing at 30 km/h (18 ms) and γRMS goes
 /// wrong silently (−28 % at 50 ms, measured). Below 0.01 ms a 0.5 km/h run takes millions of
@@ -506,6 +517,7 @@ pub const ALL: &[(&str, &str, Limit)] = &[
     ("SPEED_KMH", "`--speed`, `--speeds`, `speeds_kmh`, statement speeds", SPEED_KMH),
     ("SPEED_COUNT", "speeds per `--speeds` / `speeds_kmh`", SPEED_COUNT),
     ("THREADS", "`--threads`, `RAYON_NUM_THREADS`", THREADS),
+    ("SHARD_COUNT", "N of `--shard I/N`, `--shard-count`, `SLURM_ARRAY_TASK_COUNT`", SHARD_COUNT),
     ("RK4_STEP_MS", "`--step-ms` (with `--method rk4`)", RK4_STEP_MS),
     ("DOPRI5_TOLERANCE", "`--tolerance`", DOPRI5_TOLERANCE),
     ("DOPRI5_MAX_STEP_S", "`SimParams` (library)", DOPRI5_MAX_STEP_S),

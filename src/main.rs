@@ -46,6 +46,9 @@ enum Cmd {
     Stability(StabilityArgs),
     /// Run a study file (a base configuration and variants) and write its report.
     Study(StudyArgs),
+    /// Merge the shard folders of a sharded study (`study --shard`) into the outputs of an
+    /// unsharded run.
+    Merge(MergeArgs),
     /// Find where a measurement set and the model disagree, name the missing effect, add it.
     Discrepancy(DiscrepancyArgs),
     /// Generate a measurement set from the model with an effect hidden in it.
@@ -260,8 +263,28 @@ struct StudyArgs {
     /// the same result as an uninterrupted one).
     #[arg(long)]
     resume: bool,
+    /// Run only shard I of N (0-based: 0 <= I < N) of the study's independent items, journaled
+    /// in the output folder (default results/<study>-shard-I-of-N/); a rerun skips the items
+    /// already done; `tirelab merge` joins the shards. Without it, a Slurm array task
+    /// (SLURM_ARRAY_TASK_ID, _MIN, _STEP, _COUNT) or a Kubernetes Indexed Job pod
+    /// (JOB_COMPLETION_INDEX with --shard-count) runs its own shard.
+    #[arg(long, value_name = "I/N", conflicts_with = "list")]
+    shard: Option<String>,
+    /// The shard count N with JOB_COMPLETION_INDEX (the Indexed Job's `completions`).
+    #[arg(long, value_name = "N", conflicts_with = "list")]
+    shard_count: Option<usize>,
     #[command(flatten)]
     num: NumArgs,
+}
+
+#[derive(Args)]
+struct MergeArgs {
+    /// The shard folders (each written by `tirelab study FILE --shard I/N --out DIR`).
+    #[arg(required = true, value_name = "DIR")]
+    dirs: Vec<PathBuf>,
+    /// Output folder of the merged study.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
 }
 
 #[derive(Args)]
@@ -377,6 +400,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Cmd::Modes(a) => modes(a),
         Cmd::Stability(a) => stability(a),
         Cmd::Study(a) => study(a),
+        Cmd::Merge(a) => merge(a),
         Cmd::Discrepancy(a) => discrepancy(a),
         Cmd::Synth(a) => synth(a),
         Cmd::Simulate(a) => simulate(a),
@@ -620,13 +644,30 @@ fn study(a: StudyArgs) -> Result<(), Error> {
         contact_stats: false,
         ..sim_params(&a.num, false)?
     };
+    let env = |k: &str| std::env::var(k).ok();
+    let shard = tirelab::shard::Shard::resolve(a.shard.as_deref(), a.shard_count, &env)
+        .map_err(|e| e.in_source("command line"))?;
     if a.check {
+        let part = shard.map_or(String::new(), |(s, _)| {
+            let keys: Vec<String> = tirelab::shard::items(&any)
+                .into_iter()
+                .map(|(k, _)| k)
+                .collect();
+            let mine = tirelab::shard::deal(&keys, s.count)
+                .iter()
+                .filter(|&&i| i == s.index)
+                .count();
+            format!("; shard {s}: {mine} of {} items", keys.len())
+        });
         return console::out(&format!(
-            "{}: valid: study {}, {}\n",
+            "{}: valid: study {}, {}{part}\n",
             file.display(),
             any.name(),
             any.summary()
         ));
+    }
+    if let Some((shard, from)) = shard {
+        return study_shard(a.out.as_ref(), &any, sim, shard, &from, &a);
     }
     let dir = a
         .out
@@ -702,6 +743,60 @@ fn study(a: StudyArgs) -> Result<(), Error> {
         }
     }
     console::out(&text)
+}
+
+/// One shard of a study ([`tirelab::shard::run_shard`]).
+fn study_shard(
+    out: Option<&PathBuf>,
+    any: &tirelab::study::AnyStudy,
+    sim: SimParams,
+    shard: tirelab::shard::Shard,
+    from: &str,
+    a: &StudyArgs,
+) -> Result<(), Error> {
+    let dir = out.cloned().unwrap_or_else(|| {
+        PathBuf::from("results").join(format!(
+            "{}-shard-{}-of-{}",
+            any.name(),
+            shard.index,
+            shard.count
+        ))
+    });
+    if let tirelab::study::AnyStudy::Parametric(study) = any {
+        for c in &study.configurations {
+            check_step(&c.truck, &sim, &a.num)
+                .map_err(|e| InputError::new(&c.name, "", e.to_string()))?;
+        }
+    }
+    let _lock = fsutil::lock_dir(&dir)?;
+    let (r, _) = with_pool(a.num.threads, || {
+        tirelab::shard::run_shard(any, sim, shard, &dir, !a.quiet)
+    })?;
+    let r = r?;
+    console::out(&format!(
+        "study {} shard {} (from {from}): {} of {} items; {} run, {} skipped (journaled before) in {:.3} s; journal {}\n",
+        any.name(),
+        r.shard,
+        r.assigned,
+        r.total,
+        r.ran,
+        r.skipped,
+        r.wall_time_s,
+        r.journal.display()
+    ))
+}
+
+fn merge(a: MergeArgs) -> Result<(), Error> {
+    let m = tirelab::shard::merge(&a.dirs, &a.out)?;
+    console::out(&format!(
+        "study {}: merged {} shards, {} items in {:.3} s; {} files in {}\n",
+        m.study,
+        m.shards,
+        m.items,
+        m.wall_time_s,
+        m.files.len(),
+        a.out.display()
+    ))
 }
 
 fn stability(a: StabilityArgs) -> Result<(), Error> {

@@ -455,7 +455,7 @@ pub fn min_stiffness_n_per_cm(c: &[f64; 3], zmax_cm: f64) -> (f64, f64) {
 }
 
 /// What a reported design certifies, per axle (front, rear).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Certificate {
     /// min k(z) on [0, stiffness_range] (N/cm) and where (cm).
     pub min_stiffness_n_per_cm: [f64; 2],

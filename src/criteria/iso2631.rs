@@ -122,7 +122,7 @@ pub fn wk_filter(fs: f64) -> Cascade {
 }
 
 /// ISO 2631-1 basic and additional evaluation values of a Wk-weighted record.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WeightedValues {
     /// Frequency-weighted RMS a_w (m/s²) over the whole record (ISO 2631-1 §6.4.2).
     pub aw_ms2: f64,

@@ -67,7 +67,7 @@ pub fn payload_of(vehicle: &Vehicle, mass_kg: f64) -> Option<Payload> {
 }
 
 /// One load case of the stability table [conv §9].
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct StabilityCase {
     /// `unladen`, `laden-travel` or `laden-raised`.
     pub name: String,

@@ -154,7 +154,7 @@ pub struct OptimiseStudy {
 }
 
 /// FNV-1a 64, hex: a content hash to notice a changed input (not a defence against forgery).
-fn fnv(bytes: &[u8]) -> String {
+pub(crate) fn fnv(bytes: &[u8]) -> String {
     let mut h: u64 = 0xcbf29ce484222325;
     for &b in bytes {
         h ^= u64::from(b);
@@ -594,7 +594,7 @@ fn method_text(m: &Method) -> String {
 }
 
 /// A recommended design with everything a tire maker needs.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Recommended {
     pub name: String,
     pub optimiser: String,
@@ -627,7 +627,7 @@ pub struct Recommended {
     pub stability: Vec<crate::statics::StabilityCase>,
 }
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CaseResult {
     pub name: String,
     pub payload_kg: f64,
@@ -635,7 +635,7 @@ pub struct CaseResult {
     pub mean_gamma_rms_ms2: f64,
 }
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ReferenceResult {
     pub name: String,
     pub speeds_kmh: Vec<f64>,
@@ -689,158 +689,243 @@ pub struct OptimiseResults {
     pub timing: super::run::Timing,
 }
 
-/// Run every optimisation of the study; journals go to `dir/journals/`.
-pub fn run(
-    study: &OptimiseStudy,
-    dir: &Path,
-    resume: bool,
-    progress: bool,
-) -> Result<(OptimiseResults, Vec<(String, TireSet)>), Error> {
-    let t0 = Instant::now();
-    let params = study.sim;
-    let gamma = GammaRmsSettings::default();
-    // Ctrl-C: the journals hold every finished evaluation; say how to go on from them.
-    let resume_hint = format!(
-        "the journals in {} are intact: resume with `tirelab study {} --out {} --resume`",
-        dir.join("journals").display(),
-        study
-            .path
-            .as_ref()
-            .map_or("FILE".into(), |p| p.display().to_string()),
-        dir.display()
-    );
-    let interrupted = |e: Error, what: String| match e {
-        Error::Interrupted { .. } => Error::Interrupted {
-            what,
-            resume: Some(resume_hint.clone()),
-        },
-        e => e,
-    };
-    let speeds = study.runs[0].problem.speeds_kmh.clone();
-    let rs = study.reference.sweep(&speeds, &params, &gamma)?;
-    // The laden comparison: the first laden load case, else the rated load in travel.
-    let laden_kg = study.runs[0]
+/// What one optimisation run computed: the run's report (less what the study says about it) and
+/// its recommended design, if any. The unit of work that [`crate::shard`] deals to shards.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunItem {
+    pub name: String,
+    pub evaluations: usize,
+    pub replayed: usize,
+    pub best_objective: Option<f64>,
+    pub best_so_far: Vec<Option<f64>>,
+    pub mean_projection_distance: f64,
+    pub feasible_evaluations: usize,
+    pub best_violation: Option<f64>,
+    pub wall_time_s: f64,
+    pub recommended: Option<Recommended>,
+}
+
+/// The payload of the laden comparison: the first laden load case, else the rated load in travel.
+fn laden_kg(study: &OptimiseStudy) -> f64 {
+    study.runs[0]
         .problem
         .load_cases
         .iter()
         .find(|c| c.payload_kg > 0.0)
-        .map_or(Payload::RATED_KG, |c| c.payload_kg);
-    let laden = |t: &Truck| -> Option<f64> {
-        let mut t = t.clone();
-        t.vehicle = t.vehicle.with_payload(Some(Payload::travel(laden_kg)));
-        t.sweep(&speeds, &params, &gamma)
-            .ok()
-            .map(|s| s.mean_gamma_rms_ms2)
-    };
-    let reference = ReferenceResult {
+        .map_or(Payload::RATED_KG, |c| c.payload_kg)
+}
+
+/// Mean γRMS of `t` laden with `kg` (None when it has no laden equilibrium).
+fn laden_mean(t: &Truck, kg: f64, speeds: &[f64], params: &SimParams) -> Option<f64> {
+    let mut t = t.clone();
+    t.vehicle = t.vehicle.with_payload(Some(Payload::travel(kg)));
+    t.sweep(speeds, params, &GammaRmsSettings::default())
+        .ok()
+        .map(|s| s.mean_gamma_rms_ms2)
+}
+
+/// The reference truck's sweep, EN 13059 run, laden mean and stability table.
+pub fn reference(study: &OptimiseStudy) -> Result<ReferenceResult, Error> {
+    let params = study.sim;
+    let gamma = GammaRmsSettings::default();
+    let speeds = study.runs[0].problem.speeds_kmh.clone();
+    let rs = study.reference.sweep(&speeds, &params, &gamma)?;
+    let laden_kg = laden_kg(study);
+    Ok(ReferenceResult {
         name: study.reference_name.clone(),
         speeds_kmh: rs.speeds_kmh.clone(),
         gamma_rms_ms2: rs.gamma_rms_ms2.clone(),
         mean_gamma_rms_ms2: rs.mean_gamma_rms_ms2,
         en13059: study.reference.en13059(&rs.equilibrium, &params)?,
-        laden_mean_gamma_rms_ms2: laden(&study.reference),
+        laden_mean_gamma_rms_ms2: laden_mean(&study.reference, laden_kg, &speeds, &params),
         laden_payload_kg: laden_kg,
         stability: truck_stability(&study.reference)
             .map(|s| s.cases)
             .unwrap_or_default(),
-    };
+    })
+}
+
+/// The resume hint of an interrupted run, and the error naming what was interrupted.
+fn interrupted(study: &OptimiseStudy, dir: &Path, e: Error, what: String) -> Error {
+    match e {
+        // Ctrl-C: the journals hold every finished evaluation; say how to go on from them.
+        Error::Interrupted { .. } => Error::Interrupted {
+            what,
+            resume: Some(format!(
+                "the journals in {} are intact: resume with `tirelab study {} --out {} --resume`",
+                dir.join("journals").display(),
+                study
+                    .path
+                    .as_ref()
+                    .map_or("FILE".into(), |p| p.display().to_string()),
+                dir.display()
+            )),
+        },
+        e => e,
+    }
+}
+
+/// Run optimisation `run` of `study` (journal `dir/journals/<run>.jsonl`, resumed if `resume`)
+/// and evaluate its recommended design (the improvements over the reference are [`assemble`]'s).
+pub fn run_one(
+    study: &OptimiseStudy,
+    run: &Run,
+    dir: &Path,
+    resume: bool,
+    progress: bool,
+) -> Result<RunItem, Error> {
+    let tr = Instant::now();
+    let params = study.sim;
+    let gamma = GammaRmsSettings::default();
+    let speeds = run.problem.speeds_kmh.clone();
+    let laden_kg = laden_kg(study);
+    let journal = dir.join("journals").join(format!("{}.jsonl", run.name));
+    let header: JournalHeader = study.journal_header(run);
+    crate::cancel::check("", None)
+        .map_err(|e| interrupted(study, dir, e, format!("study {}", study.name)))?;
+    let out: RunOutcome = optimise::optimise(
+        &run.problem,
+        &run.optimiser,
+        run.seed,
+        run.budget,
+        run.batch,
+        Some((journal, header)),
+        resume,
+        progress.then(|| format!("{}/{}", study.name, run.name)),
+    )
+    .map_err(|e| {
+        interrupted(
+            study,
+            dir,
+            e,
+            format!("study {} run {}", study.name, run.name),
+        )
+    })?;
+    let mean_dist = out
+        .entries
+        .iter()
+        .map(|e| e.projection_distance)
+        .sum::<f64>()
+        / out.entries.len().max(1) as f64;
+    // Only a feasible design is recommended (Deb's best is infeasible when the run found
+    // none: the run report says so).
+    let mut recommended = None;
+    if let Some(bi) = out.best_index.filter(|&i| out.entries[i].feasible()) {
+        let e = &out.entries[bi];
+        let design = run.problem.space.decode(&e.projected);
+        let truck = run.problem.truck(&design);
+        let eq = truck.equilibrium()?;
+        let sweep = truck.sweep(&speeds, &params, &gamma)?;
+        let en = truck.en13059(&eq, &params)?;
+        // Certified at the design's own loads (the fixed point's), not the reference's.
+        let own = match run.problem.own_loads(&design) {
+            Ok(l) => run.problem.constraints.with_loads(&l),
+            Err(_) => run.problem.constraints.clone(),
+        };
+        let certificate = own.certify(&design, eq.deflections_m, eq.stiffness_n_per_m);
+        let ev = run.problem.evaluate(&e.projected);
+        let kmin = run.problem.constraints.min_stiffness_n_per_cm;
+        let range = [design.front_cm, design.rear_cm]
+            .map(|c| crate::constraints::envelope::certified_range_cm(&c, kmin));
+        let laden = laden_mean(&truck, laden_kg, &speeds, &params);
+        recommended = Some(Recommended {
+            name: run.name.clone(),
+            optimiser: run.optimiser.clone(),
+            seed: run.seed,
+            tire_file: format!("tires/{}.toml", run.name),
+            objective: e.objective.unwrap_or(f64::INFINITY),
+            mean_gamma_rms_ms2: sweep.mean_gamma_rms_ms2,
+            gamma_rms_ms2: sweep.gamma_rms_ms2.clone(),
+            speeds_kmh: speeds.clone(),
+            evaluations: out.evaluations,
+            failed_evaluations: out.failed_evaluations,
+            design,
+            certificate,
+            en13059: en,
+            improvement: 0.0,
+            laden_improvement: None,
+            laden_mean_gamma_rms_ms2: laden,
+            feasible: ev.failed.is_none() && ev.violation <= 0.0,
+            constraints: ev.constraints,
+            certified_range_cm: range,
+            stability: run
+                .problem
+                .stability(&design)
+                .map(|s| s.cases)
+                .unwrap_or_default(),
+            load_cases: run
+                .problem
+                .load_cases
+                .iter()
+                .zip(&ev.case_mean_gamma_rms_ms2)
+                .map(|(c, m)| CaseResult {
+                    name: c.name.clone(),
+                    payload_kg: c.payload_kg,
+                    weight: c.weight,
+                    mean_gamma_rms_ms2: *m,
+                })
+                .collect(),
+        });
+    }
+    Ok(RunItem {
+        name: run.name.clone(),
+        evaluations: out.evaluations,
+        replayed: out.replayed,
+        best_objective: out.best_objective,
+        best_so_far: out.best_so_far,
+        mean_projection_distance: mean_dist,
+        feasible_evaluations: out.entries.iter().filter(|e| e.feasible()).count(),
+        best_violation: out
+            .best_index
+            .map(|i| out.entries[i].violation())
+            .filter(|v| *v > 0.0),
+        wall_time_s: tr.elapsed().as_secs_f64(),
+        recommended,
+    })
+}
+
+/// The exported tire set of a recommended design (`tires/<run>.toml`): the design's laws with
+/// their certified ranges.
+fn recommended_tires(study: &OptimiseStudy, run: &Run, rec: &Recommended) -> TireSet {
+    let mut set = run.problem.truck(&rec.design).tires;
+    set.front.certified_range_cm = Some(rec.certified_range_cm[0]);
+    set.rear.certified_range_cm = Some(rec.certified_range_cm[1]);
+    set.name = format!("{}-{}", study.name, run.name);
+    set.description = format!(
+        "tirelab {} optimum of study {} run {} ({}, seed {}): mean γRMS {:.4} m/s² over {} speeds",
+        env!("CARGO_PKG_VERSION"),
+        study.name,
+        run.name,
+        run.optimiser,
+        run.seed,
+        rec.mean_gamma_rms_ms2,
+        rec.speeds_kmh.len()
+    );
+    set
+}
+
+/// The results of `study` from its reference and one [`RunItem`] per run, in the study's order
+/// (a whole run's, or a merge of shards'); with the exported tire sets.
+pub fn assemble(
+    study: &OptimiseStudy,
+    reference: ReferenceResult,
+    items: Vec<RunItem>,
+    timing: super::run::Timing,
+) -> (OptimiseResults, Vec<(String, TireSet)>) {
+    let params = study.sim;
     let mut recommended = vec![];
     let mut reports = vec![];
     let mut tires = vec![];
-    for run in &study.runs {
-        let tr = Instant::now();
-        let journal = dir.join("journals").join(format!("{}.jsonl", run.name));
-        let header: JournalHeader = study.journal_header(run);
-        crate::cancel::check("", None)
-            .map_err(|e| interrupted(e, format!("study {}", study.name)))?;
-        let out: RunOutcome = optimise::optimise(
-            &run.problem,
-            &run.optimiser,
-            run.seed,
-            run.budget,
-            run.batch,
-            Some((journal.clone(), header)),
-            resume,
-            progress.then(|| format!("{}/{}", study.name, run.name)),
-        )
-        .map_err(|e| interrupted(e, format!("study {} run {}", study.name, run.name)))?;
-        let wall = tr.elapsed().as_secs_f64();
-        let mean_dist = out
-            .entries
-            .iter()
-            .map(|e| e.projection_distance)
-            .sum::<f64>()
-            / out.entries.len().max(1) as f64;
-        // Only a feasible design is recommended (Deb's best is infeasible when the run found
-        // none: the run report says so).
-        if let Some(bi) = out.best_index.filter(|&i| out.entries[i].feasible()) {
-            let e = &out.entries[bi];
-            let design = run.problem.space.decode(&e.projected);
-            let truck = run.problem.truck(&design);
-            let eq = truck.equilibrium()?;
-            let sweep = truck.sweep(&speeds, &params, &gamma)?;
-            let en = truck.en13059(&eq, &params)?;
-            // Certified at the design's own loads (the fixed point's), not the reference's.
-            let own = match run.problem.own_loads(&design) {
-                Ok(l) => run.problem.constraints.with_loads(&l),
-                Err(_) => run.problem.constraints.clone(),
-            };
-            let certificate = own.certify(&design, eq.deflections_m, eq.stiffness_n_per_m);
-            let ev = run.problem.evaluate(&e.projected);
-            let kmin = run.problem.constraints.min_stiffness_n_per_cm;
-            let range = [design.front_cm, design.rear_cm]
-                .map(|c| crate::constraints::envelope::certified_range_cm(&c, kmin));
-            let laden_mean = laden(&truck);
-            let mut set = truck.tires.clone();
-            set.front.certified_range_cm = Some(range[0]);
-            set.rear.certified_range_cm = Some(range[1]);
-            set.name = format!("{}-{}", study.name, run.name);
-            set.description = format!(
-                "tirelab {} optimum of study {} run {} ({}, seed {}): mean γRMS {:.4} m/s² over {} speeds",
-                env!("CARGO_PKG_VERSION"), study.name, run.name, run.optimiser, run.seed, sweep.mean_gamma_rms_ms2, speeds.len()
-            );
-            let tire_file = format!("tires/{}.toml", run.name);
-            tires.push((tire_file.clone(), set));
-            recommended.push(Recommended {
-                name: run.name.clone(),
-                optimiser: run.optimiser.clone(),
-                seed: run.seed,
-                tire_file,
-                objective: e.objective.unwrap_or(f64::INFINITY),
-                mean_gamma_rms_ms2: sweep.mean_gamma_rms_ms2,
-                gamma_rms_ms2: sweep.gamma_rms_ms2.clone(),
-                speeds_kmh: speeds.clone(),
-                evaluations: out.evaluations,
-                failed_evaluations: out.failed_evaluations,
-                design,
-                certificate,
-                en13059: en,
-                improvement: 1.0 - sweep.mean_gamma_rms_ms2 / reference.mean_gamma_rms_ms2,
-                laden_improvement: laden_mean
-                    .zip(reference.laden_mean_gamma_rms_ms2)
-                    .map(|(a, b)| 1.0 - a / b),
-                laden_mean_gamma_rms_ms2: laden_mean,
-                feasible: ev.failed.is_none() && ev.violation <= 0.0,
-                constraints: ev.constraints,
-                certified_range_cm: range,
-                stability: run
-                    .problem
-                    .stability(&design)
-                    .map(|s| s.cases)
-                    .unwrap_or_default(),
-                load_cases: run
-                    .problem
-                    .load_cases
-                    .iter()
-                    .zip(&ev.case_mean_gamma_rms_ms2)
-                    .map(|(c, m)| CaseResult {
-                        name: c.name.clone(),
-                        payload_kg: c.payload_kg,
-                        weight: c.weight,
-                        mean_gamma_rms_ms2: *m,
-                    })
-                    .collect(),
-            });
+    for (run, item) in study.runs.iter().zip(items) {
+        if let Some(mut rec) = item.recommended {
+            rec.improvement = 1.0 - rec.mean_gamma_rms_ms2 / reference.mean_gamma_rms_ms2;
+            rec.laden_improvement = rec
+                .laden_mean_gamma_rms_ms2
+                .zip(reference.laden_mean_gamma_rms_ms2)
+                .map(|(a, b)| 1.0 - a / b);
+            tires.push((rec.tire_file.clone(), recommended_tires(study, run, &rec)));
+            recommended.push(rec);
         }
         reports.push(RunReport {
             name: run.name.clone(),
@@ -851,21 +936,18 @@ pub fn run(
             split: run.problem.space.split,
             constraints: run.problem.constraints.clone(),
             variables: run.problem.space.variables.clone(),
-            evaluations: out.evaluations,
-            replayed: out.replayed,
-            best_objective: out.best_objective,
-            best_so_far: out.best_so_far,
-            mean_projection_distance: mean_dist,
-            feasible_evaluations: out.entries.iter().filter(|e| e.feasible()).count(),
-            best_violation: out
-                .best_index
-                .map(|i| out.entries[i].violation())
-                .filter(|v| *v > 0.0),
+            evaluations: item.evaluations,
+            replayed: item.replayed,
+            best_objective: item.best_objective,
+            best_so_far: item.best_so_far,
+            mean_projection_distance: item.mean_projection_distance,
+            feasible_evaluations: item.feasible_evaluations,
+            best_violation: item.best_violation,
             journal: format!("journals/{}.jsonl", run.name),
-            wall_time_s: wall,
+            wall_time_s: item.wall_time_s,
         });
     }
-    Ok((
+    (
         OptimiseResults {
             study: study.name.clone(),
             kind: "optimise".into(),
@@ -879,11 +961,28 @@ pub fn run(
             reference,
             recommended,
             runs: reports,
-            timing: super::run::Timing {
-                wall_time_s: t0.elapsed().as_secs_f64(),
-                threads: rayon::current_num_threads(),
-            },
+            timing,
         },
         tires,
-    ))
+    )
+}
+
+/// Run every optimisation of the study; journals go to `dir/journals/`.
+pub fn run(
+    study: &OptimiseStudy,
+    dir: &Path,
+    resume: bool,
+    progress: bool,
+) -> Result<(OptimiseResults, Vec<(String, TireSet)>), Error> {
+    let t0 = Instant::now();
+    let reference = reference(study)?;
+    let mut items = vec![];
+    for run in &study.runs {
+        items.push(run_one(study, run, dir, resume, progress)?);
+    }
+    let timing = super::run::Timing {
+        wall_time_s: t0.elapsed().as_secs_f64(),
+        threads: rayon::current_num_threads(),
+    };
+    Ok(assemble(study, reference, items, timing))
 }

@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::statements::{evaluate, StatementResult};
 use super::{RawStudy, Study};
@@ -92,29 +92,35 @@ pub struct StudyResults {
     pub timing: Timing,
 }
 
-enum Job {
+/// One independent simulation of a study: a configuration at one speed, or a configuration's
+/// EN 13059 run. The unit of work that [`crate::shard`] deals to shards.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Job {
+    /// (configuration index, speed index).
     Speed(usize, usize),
+    /// Configuration index.
     En13059(usize),
 }
 
-enum JobOut {
+/// What one [`Job`] computed (journaled by a shard, read back by the merge).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum JobOut {
     Speed {
-        gamma: f64,
-        max_d: [f64; 4],
-        min_d: [f64; 4],
-        rhs: u64,
+        gamma_rms_ms2: f64,
+        max_deflection_m: [f64; 4],
+        min_deflection_m: [f64; 4],
+        rhs_evals: u64,
     },
-    En13059(WeightedValues, u64),
+    En13059 {
+        values: WeightedValues,
+        rhs_evals: u64,
+    },
 }
 
-/// Run every simulation of `study` in one parallel batch on the current rayon pool.
-pub fn run(study: &Study, opts: &RunOptions) -> Result<StudyResults, Error> {
-    let t0 = Instant::now();
-    let eqs: Vec<Equilibrium> = study
-        .configurations
-        .iter()
-        .map(|c| c.truck.equilibrium())
-        .collect::<Result<_, SimError>>()?;
+/// Every job of `study`, laid out configuration by configuration: its speeds in order, then its
+/// EN 13059 run (the order [`assemble`] reads them in).
+pub fn jobs(study: &Study) -> Vec<Job> {
     let mut jobs = vec![];
     for (ci, c) in study.configurations.iter().enumerate() {
         for si in 0..c.speeds_kmh.len() {
@@ -122,47 +128,109 @@ pub fn run(study: &Study, opts: &RunOptions) -> Result<StudyResults, Error> {
         }
         jobs.push(Job::En13059(ci));
     }
+    jobs
+}
+
+/// The canonical key of a job: `speed|<variant>|<km/h>` or `en13059|<variant>`. Variant names
+/// are unique and a speed has no `|`, so keys are unique; they name the job, not its place in
+/// the file, so [`crate::shard`] deals them the same whatever the order of the variants.
+pub fn job_key(study: &Study, job: Job) -> String {
+    match job {
+        Job::Speed(ci, si) => {
+            let c = &study.configurations[ci];
+            format!("speed|{}|{}", c.name, c.speeds_kmh[si])
+        }
+        Job::En13059(ci) => format!("en13059|{}", study.configurations[ci].name),
+    }
+}
+
+/// The static equilibrium of every configuration (the start of each of its runs).
+pub fn equilibria(study: &Study) -> Result<Vec<Equilibrium>, Error> {
+    Ok(study
+        .configurations
+        .iter()
+        .map(|c| c.truck.equilibrium())
+        .collect::<Result<_, SimError>>()?)
+}
+
+/// Run one job from its configuration's equilibrium `eq`.
+pub fn run_job(
+    study: &Study,
+    job: Job,
+    eq: &Equilibrium,
+    opts: &RunOptions,
+) -> Result<JobOut, Error> {
+    Ok(match job {
+        Job::Speed(ci, si) => {
+            let c = &study.configurations[ci];
+            let v = c.speeds_kmh[si];
+            let r = c
+                .truck
+                .simulate(&Course::single_obstacle(), v, eq, &opts.sim)
+                .map_err(|e| fail(study, ci, e))?;
+            let (g, _) = criteria::gamma_rms(&r.seat_accel_ms2, r.dt_s, &opts.gamma);
+            JobOut::Speed {
+                gamma_rms_ms2: g,
+                max_deflection_m: r.max_deflection_m,
+                min_deflection_m: r.min_deflection_m,
+                rhs_evals: r.stats.rhs_evals,
+            }
+        }
+        Job::En13059(ci) => {
+            let c = &study.configurations[ci];
+            let r = c
+                .truck
+                .simulate(&Course::en13059(), EN13059_SPEED_KMH, eq, &opts.sim)
+                .map_err(|e| fail(study, ci, e))?;
+            let (w, _) = criteria::iso2631_evaluate(&r.seat_accel_ms2, r.dt_s);
+            JobOut::En13059 {
+                values: w,
+                rhs_evals: r.stats.rhs_evals,
+            }
+        }
+    })
+}
+
+/// Run every simulation of `study` in one parallel batch on the current rayon pool.
+pub fn run(study: &Study, opts: &RunOptions) -> Result<StudyResults, Error> {
+    let t0 = Instant::now();
+    let eqs = equilibria(study)?;
+    let jobs = jobs(study);
     let bar = crate::progress::bar(jobs.len() as u64, &study.name, "runs", opts.progress);
     let what = format!("study {}", study.name);
     let outs: Vec<JobOut> = jobs
         .par_iter()
         .with_max_len(1)
-        .map(|job| {
+        .map(|&job| {
             // Ctrl-C: the jobs not started yet stop here; nothing is written.
             crate::cancel::check(&what, None)?;
-            let out = match *job {
-                Job::Speed(ci, si) => {
-                    let c = &study.configurations[ci];
-                    let v = c.speeds_kmh[si];
-                    let r = c
-                        .truck
-                        .simulate(&Course::single_obstacle(), v, &eqs[ci], &opts.sim)
-                        .map_err(|e| fail(study, ci, e))?;
-                    let (g, _) = criteria::gamma_rms(&r.seat_accel_ms2, r.dt_s, &opts.gamma);
-                    JobOut::Speed {
-                        gamma: g,
-                        max_d: r.max_deflection_m,
-                        min_d: r.min_deflection_m,
-                        rhs: r.stats.rhs_evals,
-                    }
-                }
-                Job::En13059(ci) => {
-                    let c = &study.configurations[ci];
-                    let r = c
-                        .truck
-                        .simulate(&Course::en13059(), EN13059_SPEED_KMH, &eqs[ci], &opts.sim)
-                        .map_err(|e| fail(study, ci, e))?;
-                    let (w, _) = criteria::iso2631_evaluate(&r.seat_accel_ms2, r.dt_s);
-                    JobOut::En13059(w, r.stats.rhs_evals)
-                }
+            let ci = match job {
+                Job::Speed(ci, _) | Job::En13059(ci) => ci,
             };
+            let out = run_job(study, job, &eqs[ci], opts)?;
             bar.inc(1);
             Ok(out)
         })
         .collect::<Result<_, Error>>()
         .inspect_err(|_| bar.abandon())?;
     bar.finish_and_clear();
+    let timing = Timing {
+        wall_time_s: t0.elapsed().as_secs_f64(),
+        threads: rayon::current_num_threads(),
+    };
+    assemble(study, opts, outs, timing)
+}
 
+/// The results of `study` from the outputs of its [`jobs`], in their order (a whole run's, or a
+/// merge of shards'): the same outputs give the same results, byte for byte, whatever ran them.
+pub fn assemble(
+    study: &Study,
+    opts: &RunOptions,
+    outs: Vec<JobOut>,
+    timing: Timing,
+) -> Result<StudyResults, Error> {
+    let eqs = equilibria(study)?;
+    let runs = outs.len();
     let mut outs = outs.into_iter();
     let mut configurations = vec![];
     for (ci, c) in study.configurations.iter().enumerate() {
@@ -173,23 +241,27 @@ pub fn run(study: &Study, opts: &RunOptions) -> Result<StudyResults, Error> {
         for _ in 0..c.speeds_kmh.len() {
             match outs.next() {
                 Some(JobOut::Speed {
-                    gamma,
-                    max_d,
-                    min_d,
-                    rhs: r,
+                    gamma_rms_ms2,
+                    max_deflection_m,
+                    min_deflection_m,
+                    rhs_evals,
                 }) => {
-                    g.push(gamma);
-                    maxd.push(max_d);
-                    mind.push(min_d);
-                    rhs += r;
+                    g.push(gamma_rms_ms2);
+                    maxd.push(max_deflection_m);
+                    mind.push(min_deflection_m);
+                    rhs += rhs_evals;
                 }
                 _ => unreachable!("jobs are laid out speed runs first, then the EN 13059 run"),
             }
         }
-        let Some(JobOut::En13059(en, r)) = outs.next() else {
+        let Some(JobOut::En13059 {
+            values: en,
+            rhs_evals,
+        }) = outs.next()
+        else {
             unreachable!("one EN 13059 run per configuration")
         };
-        rhs += r;
+        rhs += rhs_evals;
         let (mean, gmax, critical) = crate::truck::summarise(&c.speeds_kmh, &g);
         let t = &c.truck.tires;
         configurations.push(ConfigResult {
@@ -230,13 +302,10 @@ pub fn run(study: &Study, opts: &RunOptions) -> Result<StudyResults, Error> {
         sample_rate_hz: opts.sim.sample_rate_hz,
         gamma: opts.gamma,
         inputs: study.raw.clone(),
-        runs: jobs.len(),
+        runs,
         configurations,
         statements,
-        timing: Timing {
-            wall_time_s: t0.elapsed().as_secs_f64(),
-            threads: rayon::current_num_threads(),
-        },
+        timing,
     })
 }
 
