@@ -672,11 +672,7 @@ pub fn run_shard(
                         Work::Run(i) => {
                             // The run's own journal resumes a run the shard was killed in.
                             ItemOut::Run(Box::new(crate::study::optimise::run_one(
-                                &s,
-                                &s.runs[i],
-                                dir,
-                                true,
-                                progress,
+                                &s, &s.runs[i], dir, true, progress,
                             )?))
                         }
                         Work::Job(_) => unreachable!("an optimisation study has no jobs"),
@@ -781,10 +777,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
             return Err(InputError::new(
                 "header",
                 "",
-                format!(
-                    "not a shard of the same study as {}: {why}",
-                    src(d0)
-                ),
+                format!("not a shard of the same study as {}: {why}", src(d0)),
             )
             .in_source(src(d))
             .into());
@@ -982,9 +975,13 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
 }
 
 fn kind_error(key: &str, src: &str) -> Error {
-    InputError::new("key", key, "journaled with the output of another kind of item")
-        .in_source(src)
-        .into()
+    InputError::new(
+        "key",
+        key,
+        "journaled with the output of another kind of item",
+    )
+    .in_source(src)
+    .into()
 }
 
 #[cfg(test)]
@@ -1051,14 +1048,23 @@ mod tests {
             ("SLURM_ARRAY_TASK_COUNT", "3"),
         ]);
         let e = Shard::from_env(&list, None).unwrap_err().to_string();
-        assert!(e.contains("SLURM_ARRAY_TASK_COUNT = 3") && e.contains("range"), "{e}");
+        assert!(
+            e.contains("SLURM_ARRAY_TASK_COUNT = 3") && e.contains("range"),
+            "{e}"
+        );
         let k8s = env(&[("JOB_COMPLETION_INDEX", "2")]);
         let (s, _) = Shard::from_env(&k8s, Some(4)).unwrap().unwrap();
         assert_eq!(s, Shard { index: 2, count: 4 });
         let e = Shard::from_env(&k8s, None).unwrap_err().to_string();
-        assert!(e.contains("JOB_COMPLETION_INDEX = 2") && e.contains("--shard-count"), "{e}");
+        assert!(
+            e.contains("JOB_COMPLETION_INDEX = 2") && e.contains("--shard-count"),
+            "{e}"
+        );
         let e = Shard::from_env(&k8s, Some(2)).unwrap_err().to_string();
-        assert!(e.starts_with("environment: JOB_COMPLETION_INDEX = 2:"), "{e}");
+        assert!(
+            e.starts_with("environment: JOB_COMPLETION_INDEX = 2:"),
+            "{e}"
+        );
         let bad = env(&[("SLURM_ARRAY_TASK_ID", "x")]);
         let e = Shard::from_env(&bad, None).unwrap_err().to_string();
         assert_eq!(

@@ -1,0 +1,471 @@
+//! Sharded studies [issue 12 §2]: a study run as 3 and as 7 shards (separate processes of the
+//! built binary) and merged gives the unsharded outputs, `results.json` apart from its wall
+//! times; a merge refuses a missing, duplicated or foreign shard; a shard is picked up from a
+//! Slurm array task's or a Kubernetes Indexed Job pod's environment; bad shard input is exit 2;
+//! a rerun of a shard does only what is left.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The batch schedulers' variables: removed from every child unless a test sets them.
+const ENV: [&str; 6] = [
+    "SLURM_ARRAY_TASK_ID",
+    "SLURM_ARRAY_TASK_MIN",
+    "SLURM_ARRAY_TASK_MAX",
+    "SLURM_ARRAY_TASK_STEP",
+    "SLURM_ARRAY_TASK_COUNT",
+    "JOB_COMPLETION_INDEX",
+];
+
+fn tirelab(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_tirelab"));
+    for v in ENV {
+        c.env_remove(v);
+    }
+    c.args(args)
+        .args(["--quiet"].iter().filter(|_| args[0] == "study"));
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().unwrap()
+}
+
+fn ok(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Exit 2 with one line on standard error; that line.
+fn fails(o: &Output) -> String {
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    err
+}
+
+fn chapter5() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("studies/chapter5.toml")
+        .display()
+        .to_string()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// `results.json` with exactly its timing masked: every `wall_time_s` (the study's, and an
+/// optimisation's per run) and the thread count of the `timing` block.
+fn masked(dir: &Path) -> String {
+    let text = std::fs::read_to_string(dir.join("results.json")).unwrap();
+    let mut in_timing = false;
+    let mut masked = 0;
+    let out: Vec<String> = text
+        .lines()
+        .map(|l| {
+            let t = l.trim_start();
+            if t.starts_with("\"timing\": {") {
+                in_timing = true;
+            }
+            let hide =
+                t.starts_with("\"wall_time_s\": ") || (in_timing && t.starts_with("\"threads\": "));
+            if t.starts_with('}') {
+                in_timing = false;
+            }
+            if hide {
+                masked += 1;
+                let key = &t[..t.find(':').unwrap()];
+                format!("{}{key}: <timing>", &l[..l.len() - t.len()])
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    assert!(masked >= 2, "no timing block in {}", dir.display());
+    out.join("\n")
+}
+
+/// Run `study` as `n` shards into `root/n-I`, then merge into `root/merged-n`.
+fn shard_and_merge(study: &str, root: &Path, n: usize) -> PathBuf {
+    let mut dirs = vec![];
+    for i in 0..n {
+        let d = root.join(format!("{n}-{i}"));
+        ok(&tirelab(
+            &[
+                "study",
+                study,
+                "--shard",
+                &format!("{i}/{n}"),
+                "--out",
+                s(&d),
+            ],
+            &[],
+        ));
+        dirs.push(d.display().to_string());
+    }
+    let out = root.join(format!("merged-{n}"));
+    let mut args = vec!["merge"];
+    args.extend(dirs.iter().map(String::as_str));
+    args.extend(["--out", s(&out)]);
+    let text = ok(&tirelab(&args, &[]));
+    assert!(text.contains(&format!("merged {n} shards")), "{text}");
+    out
+}
+
+fn files(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.starts_with('.'))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn chapter5_as_3_and_7_shards_merges_to_the_unsharded_run() {
+    let d = tempfile::tempdir().unwrap();
+    let study = chapter5();
+    let whole = d.path().join("whole");
+    ok(&tirelab(&["study", &study, "--out", s(&whole)], &[]));
+    for n in [3, 7] {
+        let merged = shard_and_merge(&study, d.path(), n);
+        assert_eq!(masked(&merged), masked(&whole), "{n} shards");
+        // Every other output is the same file, byte for byte.
+        assert_eq!(files(&merged), files(&whole));
+        for f in files(&whole).iter().filter(|f| *f != "results.json") {
+            assert!(
+                std::fs::read(merged.join(f)).unwrap() == std::fs::read(whole.join(f)).unwrap(),
+                "{n} shards: {f} differs"
+            );
+        }
+    }
+    // The shards split the 24 x 15 items evenly (dealt by hash rank).
+    for i in 0..7 {
+        let j = std::fs::read_to_string(d.path().join(format!("7-{i}/shard.jsonl"))).unwrap();
+        let items = j.lines().count() - 1;
+        assert!(items == 51 || items == 52, "shard {i}: {items}");
+    }
+}
+
+const OPT: &str = r#"
+schema_version = 1
+name = "opt-shard"
+kind = "optimise"
+[problem]
+tire = "pneumatic"
+speeds_kmh = [4, 7, 10, 13]
+[problem.design]
+family = "quadratic"
+c1_n_per_cm = [2000, 9000]
+c2_n_per_cm2 = [-1500, 1500]
+[problem.constraints]
+max_static_deflection_cm = 1.6
+min_stiffness_n_per_cm = 1000
+[[runs]]
+name = "cma"
+optimiser = "cmaes"
+seed = 3
+budget = 12
+[[runs]]
+name = "rand"
+optimiser = "random"
+seed = 1
+budget = 10
+[[runs]]
+name = "swarm"
+optimiser = "particle-swarm"
+seed = 2
+budget = 10
+"#;
+
+#[test]
+fn an_optimisation_as_3_and_7_shards_merges_to_the_unsharded_run() {
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("o.toml");
+    std::fs::write(&f, OPT).unwrap();
+    let whole = d.path().join("whole");
+    ok(&tirelab(&["study", s(&f), "--out", s(&whole)], &[]));
+    for n in [3, 7] {
+        let merged = shard_and_merge(s(&f), d.path(), n);
+        assert_eq!(masked(&merged), masked(&whole), "{n} shards");
+        // The exported tire sets are the same files; the journals the same evaluations.
+        for run in ["cma", "rand", "swarm"] {
+            let t = format!("tires/{run}.toml");
+            assert_eq!(
+                std::fs::read_to_string(merged.join(&t)).unwrap(),
+                std::fs::read_to_string(whole.join(&t)).unwrap(),
+                "{t}"
+            );
+            let j = format!("journals/{run}.jsonl");
+            let n_lines = |p: PathBuf| std::fs::read_to_string(p).unwrap().lines().count();
+            assert_eq!(n_lines(merged.join(&j)), n_lines(whole.join(&j)), "{j}");
+        }
+    }
+}
+
+/// Chapter 5 as 3 shards in `root/3-I`.
+fn three_shards(root: &Path, study: &str) -> Vec<PathBuf> {
+    (0..3)
+        .map(|i| {
+            let d = root.join(format!("3-{i}"));
+            ok(&tirelab(
+                &["study", study, "--shard", &format!("{i}/3"), "--out", s(&d)],
+                &[],
+            ));
+            d
+        })
+        .collect()
+}
+
+fn merge(dirs: &[&Path], out: &Path) -> Output {
+    let mut args = vec!["merge"];
+    args.extend(dirs.iter().map(|d| s(d)));
+    args.extend(["--out", s(out)]);
+    tirelab(&args, &[])
+}
+
+#[test]
+fn a_merge_refuses_missing_duplicated_and_foreign_shards() {
+    let d = tempfile::tempdir().unwrap();
+    let study = chapter5();
+    let sh = three_shards(d.path(), &study);
+    let out = d.path().join("out");
+    // Missing: shard 2 not given; the message names it and some of its items.
+    let e = fails(&merge(&[&sh[0], &sh[1]], &out));
+    assert!(
+        e.contains("120 of 360 missing")
+            && e.contains("shard 2 of 3 not given")
+            && e.contains("'speed|"),
+        "{e}"
+    );
+    assert!(!out.exists(), "a refused merge writes nothing");
+    // Unfinished: a shard journal cut after 10 items.
+    let cut = d.path().join("cut");
+    std::fs::create_dir(&cut).unwrap();
+    let j = std::fs::read_to_string(sh[2].join("shard.jsonl")).unwrap();
+    let head: String = j.lines().take(11).map(|l| format!("{l}\n")).collect();
+    std::fs::write(cut.join("shard.jsonl"), head).unwrap();
+    let e = fails(&merge(&[&sh[0], &sh[1], &cut], &out));
+    assert!(
+        e.contains("110 of 360 missing")
+            && e.contains("shard 2/3 in")
+            && e.contains("unfinished (110 items to go"),
+        "{e}"
+    );
+    // Duplicated: the same folder twice, or a copy of a shard.
+    let e = fails(&merge(&[&sh[0], &sh[1], &sh[2], &sh[1]], &out));
+    assert!(e.contains("given twice"), "{e}");
+    let copy = d.path().join("copy");
+    std::fs::create_dir(&copy).unwrap();
+    std::fs::copy(sh[1].join("shard.jsonl"), copy.join("shard.jsonl")).unwrap();
+    let e = fails(&merge(&[&sh[0], &sh[1], &sh[2], &copy], &out));
+    assert!(e.contains("shard 1/3 is given twice"), "{e}");
+    // Foreign: a shard of an edited copy of the study (one stiffness changed).
+    let other = d.path().join("other");
+    std::fs::create_dir(&other).unwrap();
+    let text = std::fs::read_to_string(&study).unwrap().replacen(
+        "stiffness_n_per_cm = 5000",
+        "stiffness_n_per_cm = 5100",
+        1,
+    );
+    let f = other.join("chapter5.toml");
+    std::fs::write(&f, text).unwrap();
+    let foreign = d.path().join("foreign");
+    ok(&tirelab(
+        &["study", s(&f), "--shard", "2/3", "--out", s(&foreign)],
+        &[],
+    ));
+    let e = fails(&merge(&[&sh[0], &sh[1], &foreign], &out));
+    assert!(
+        e.contains("not a shard of the same study")
+            && e.contains("fingerprint")
+            && e.contains("the study file"),
+        "{e}"
+    );
+    // Into one of the shards: refused.
+    let e = fails(&merge(&[&sh[0], &sh[1], &sh[2]], &sh[0]));
+    assert!(
+        e.contains("--out") && e.contains("is the shard folder"),
+        "{e}"
+    );
+    // And the three good ones merge.
+    ok(&merge(&[&sh[2], &sh[0], &sh[1]], &out));
+}
+
+/// The item keys a shard journaled, sorted.
+fn keys(dir: &Path) -> Vec<String> {
+    let j = std::fs::read_to_string(dir.join("shard.jsonl")).unwrap();
+    let mut k: Vec<String> = j
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).unwrap();
+            v["key"].as_str().unwrap().to_string()
+        })
+        .collect();
+    k.sort();
+    k
+}
+
+#[test]
+fn the_shard_comes_from_a_slurm_array_or_an_indexed_job() {
+    let d = tempfile::tempdir().unwrap();
+    let study = chapter5();
+    let flag = d.path().join("flag");
+    ok(&tirelab(
+        &["study", &study, "--shard", "1/3", "--out", s(&flag)],
+        &[],
+    ));
+    // `sbatch --array=1-3`: task 2 is shard 1 of 3.
+    let slurm = d.path().join("slurm");
+    let text = ok(&tirelab(
+        &["study", &study, "--out", s(&slurm)],
+        &[
+            ("SLURM_ARRAY_TASK_ID", "2"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+            ("SLURM_ARRAY_TASK_MAX", "3"),
+            ("SLURM_ARRAY_TASK_COUNT", "3"),
+        ],
+    ));
+    assert!(
+        text.contains("shard 1/3 (from SLURM_ARRAY_TASK_ID = 2"),
+        "{text}"
+    );
+    assert_eq!(keys(&slurm), keys(&flag));
+    // A Kubernetes Indexed Job's pod 1 of 3.
+    let k8s = d.path().join("k8s");
+    let text = ok(&tirelab(
+        &["study", &study, "--shard-count", "3", "--out", s(&k8s)],
+        &[("JOB_COMPLETION_INDEX", "1")],
+    ));
+    assert!(
+        text.contains("shard 1/3 (from JOB_COMPLETION_INDEX = 1"),
+        "{text}"
+    );
+    assert_eq!(keys(&k8s), keys(&flag));
+    // Bad values name the variable.
+    let bad = d.path().join("bad");
+    let e = fails(&tirelab(
+        &["study", &study, "--out", s(&bad)],
+        &[
+            ("SLURM_ARRAY_TASK_ID", "two"),
+            ("SLURM_ARRAY_TASK_COUNT", "3"),
+        ],
+    ));
+    assert_eq!(
+        e.trim_end(),
+        "error: environment: SLURM_ARRAY_TASK_ID = \"two\": not a whole number"
+    );
+    let e = fails(&tirelab(
+        &["study", &study, "--out", s(&bad)],
+        &[
+            ("SLURM_ARRAY_TASK_ID", "3"),
+            ("SLURM_ARRAY_TASK_COUNT", "3"),
+        ],
+    ));
+    assert!(
+        e.contains("SLURM_ARRAY_TASK_ID = 3: not a task of the array"),
+        "{e}"
+    );
+    let e = fails(&tirelab(
+        &["study", &study, "--out", s(&bad)],
+        &[("JOB_COMPLETION_INDEX", "1")],
+    ));
+    assert!(
+        e.contains("JOB_COMPLETION_INDEX = 1") && e.contains("--shard-count"),
+        "{e}"
+    );
+    let e = fails(&tirelab(
+        &["study", &study, "--out", s(&bad), "--shard-count", "3"],
+        &[("JOB_COMPLETION_INDEX", "3")],
+    ));
+    assert!(
+        e.contains("JOB_COMPLETION_INDEX = 3: not below --shard-count 3"),
+        "{e}"
+    );
+    assert!(!bad.exists(), "bad input writes nothing");
+}
+
+#[test]
+fn bad_shard_flags_are_exit_2_naming_the_flag() {
+    let d = tempfile::tempdir().unwrap();
+    let study = chapter5();
+    let out = d.path().join("out");
+    for (v, why) in [
+        ("3/3", "I = 3 is not below N = 3 (0-based, 0 <= I < N)"),
+        ("1", "expected I/N"),
+        ("x/3", "\"x\" is not a whole number"),
+        ("0/0", "N: must be in [1, 10000] shards"),
+        ("0/10001", "N: must be in [1, 10000] shards"),
+    ] {
+        let e = fails(&tirelab(
+            &["study", &study, "--shard", v, "--out", s(&out)],
+            &[],
+        ));
+        assert!(
+            e.starts_with(&format!("error: command line: --shard = {v}: ")) && e.contains(why),
+            "{v}: {e}"
+        );
+    }
+    assert!(!out.exists(), "bad input writes nothing");
+}
+
+#[test]
+fn a_rerun_of_a_shard_does_only_what_is_left() {
+    let d = tempfile::tempdir().unwrap();
+    let study = chapter5();
+    let sh = three_shards(d.path(), &study);
+    // Finished: nothing runs, the journal is untouched.
+    let before = std::fs::read(sh[1].join("shard.jsonl")).unwrap();
+    let text = ok(&tirelab(
+        &["study", &study, "--shard", "1/3", "--out", s(&sh[1])],
+        &[],
+    ));
+    assert!(
+        text.contains("120 of 360 items; 0 run, 120 skipped"),
+        "{text}"
+    );
+    assert_eq!(std::fs::read(sh[1].join("shard.jsonl")).unwrap(), before);
+    // Killed: 40 items and half a line journaled; the rerun does the 80 others.
+    let j = String::from_utf8(before.clone()).unwrap();
+    let lines: Vec<&str> = j.lines().collect();
+    let mut cut: String = lines[..41].iter().map(|l| format!("{l}\n")).collect();
+    cut += &lines[41][..20];
+    std::fs::write(sh[1].join("shard.jsonl"), cut).unwrap();
+    let o = tirelab(
+        &["study", &study, "--shard", "1/3", "--out", s(&sh[1])],
+        &[],
+    );
+    let text = ok(&o);
+    assert!(
+        text.contains("120 of 360 items; 80 run, 40 skipped"),
+        "{text}"
+    );
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("truncated last line dropped"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(keys(&sh[1]).len(), 120);
+    // The resumed shard merges to the unsharded results.
+    let whole = d.path().join("whole");
+    ok(&tirelab(&["study", &study, "--out", s(&whole)], &[]));
+    let merged = d.path().join("merged");
+    ok(&merge(&[&sh[0], &sh[1], &sh[2]], &merged));
+    assert_eq!(masked(&merged), masked(&whole));
+    // Another shard into a finished shard's folder: refused, naming both.
+    let e = fails(&tirelab(
+        &["study", &study, "--shard", "2/3", "--out", s(&sh[1])],
+        &[],
+    ));
+    assert!(
+        e.contains("holds shard 1/3 of this study with another shard (this run is 2/3)"),
+        "{e}"
+    );
+}
