@@ -630,6 +630,18 @@ pub fn run_shard(
         journal.lock().unwrap_or_else(|p| p.into_inner()).append(&e)
     };
     let what = format!("study {} shard {shard}", study.name());
+    // Ctrl-C: every finished item is journaled; the same command goes on from there.
+    let hint = format!(
+        "{} keeps every finished item: rerun the same command to go on",
+        path.display()
+    );
+    let interrupted = |e: Error| match e {
+        Error::Interrupted { what, .. } => Error::Interrupted {
+            what,
+            resume: Some(hint.clone()),
+        },
+        e => e,
+    };
     if !pending.is_empty() {
         match study {
             AnyStudy::Parametric(s) => {
@@ -656,14 +668,15 @@ pub fn run_shard(
                         bar.inc(1);
                         Ok(())
                     })
-                    .inspect_err(|_| bar.abandon())?;
+                    .inspect_err(|_| bar.abandon())
+                    .map_err(interrupted)?;
                 bar.finish_and_clear();
             }
             AnyStudy::Optimise(s) => {
                 let mut s = s.as_ref().clone();
                 s.set_sim(sim);
                 for (key, work) in &pending {
-                    crate::cancel::check(&what, None)?;
+                    crate::cancel::check(&what, None).map_err(interrupted)?;
                     let t = Instant::now();
                     let out = match *work {
                         Work::Reference => {
@@ -671,9 +684,12 @@ pub fn run_shard(
                         }
                         Work::Run(i) => {
                             // The run's own journal resumes a run the shard was killed in.
-                            ItemOut::Run(Box::new(crate::study::optimise::run_one(
-                                &s, &s.runs[i], dir, true, progress,
-                            )?))
+                            ItemOut::Run(Box::new(
+                                crate::study::optimise::run_one(
+                                    &s, &s.runs[i], dir, true, progress,
+                                )
+                                .map_err(interrupted)?,
+                            ))
                         }
                         Work::Job(_) => unreachable!("an optimisation study has no jobs"),
                     };
@@ -758,8 +774,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
         if !d.is_dir() {
             return Err(InputError::new("DIR", d.display(), "no such folder").into());
         }
-        locks.push(fsutil::lock_dir(d)?);
-        let j = read_journal(d)?.ok_or_else(|| {
+        let not_shard = || {
             InputError::new(
                 "DIR",
                 d.display(),
@@ -767,7 +782,13 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
                     "no {SHARD_FILE}: not a shard folder (tirelab study FILE --shard I/N --out DIR)"
                 ),
             )
-        })?;
+        };
+        // Checked before the lock, which would leave its file in a folder that is not a shard's.
+        if !d.join(SHARD_FILE).is_file() {
+            return Err(not_shard().into());
+        }
+        locks.push(fsutil::lock_dir(d)?);
+        let j = read_journal(d)?.ok_or_else(not_shard)?;
         journals.push((d.clone(), j));
     }
     let (d0, first) = (&journals[0].0, journals[0].1.header.clone());

@@ -117,6 +117,13 @@ fn shard_and_merge(study: &str, root: &Path, n: usize) -> PathBuf {
     out
 }
 
+fn files_all(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect()
+}
+
 fn files(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
@@ -288,6 +295,12 @@ fn a_merge_refuses_missing_duplicated_and_foreign_shards() {
             && e.contains("the study file"),
         "{e}"
     );
+    // Not a shard folder: named, and left as it was (no lock file).
+    let plain = d.path().join("plain");
+    std::fs::create_dir(&plain).unwrap();
+    let e = fails(&merge(&[&sh[0], &plain], &out));
+    assert!(e.contains("no shard.jsonl: not a shard folder"), "{e}");
+    assert!(files_all(&plain).is_empty());
     // Into one of the shards: refused.
     let e = fails(&merge(&[&sh[0], &sh[1], &sh[2]], &sh[0]));
     assert!(
