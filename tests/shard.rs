@@ -482,3 +482,27 @@ fn a_rerun_of_a_shard_does_only_what_is_left() {
         "{e}"
     );
 }
+
+#[test]
+fn shard_folders_and_the_merge_output_are_locked() {
+    let d = tempfile::tempdir().unwrap();
+    let study = chapter5();
+    let sh = three_shards(d.path(), &study);
+    // A shard still running (its folder locked): a second run into it and a merge both refuse.
+    let held = tirelab::fsutil::lock_dir(&sh[1]).unwrap();
+    let e = fails(&tirelab(
+        &["study", &study, "--shard", "1/3", "--out", s(&sh[1])],
+        &[],
+    ));
+    assert!(e.contains(".tirelab.lock"), "{e}");
+    let out = d.path().join("out");
+    let e = fails(&merge(&[&sh[0], &sh[1], &sh[2]], &out));
+    assert!(e.contains(".tirelab.lock") && e.contains("3-1"), "{e}");
+    drop(held);
+    // A merge output another run is writing into.
+    let held = tirelab::fsutil::lock_dir(&out).unwrap();
+    let e = fails(&merge(&[&sh[0], &sh[1], &sh[2]], &out));
+    assert!(e.contains(".tirelab.lock") && e.contains("out"), "{e}");
+    drop(held);
+    ok(&merge(&[&sh[0], &sh[1], &sh[2]], &out));
+}
