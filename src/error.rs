@@ -144,6 +144,10 @@ pub enum Error {
     /// A simulation of a batch (study) failed; `context` names the file and the variant.
     #[error("{context}: {error}")]
     Run { context: String, error: SimError },
+    /// A sensitivity analysis that could not give indices (too many failed simulations, an
+    /// objective that does not vary).
+    #[error("sensitivity: {0}")]
+    Sensitivity(#[from] crate::sensitivity::SensitivityError),
     /// The user asked the run to stop (Ctrl-C); see [`crate::cancel`].
     #[error("interrupted: {what} stopped{}", resume_suffix(.resume))]
     Interrupted {

@@ -8,7 +8,8 @@
 //! Data flows one way: vehicle + tire set ([`vehicle`], [`tire`]) → model and static
 //! equilibrium ([`sim`]) → time integration → seat acceleration → criteria ([`criteria`]) →
 //! sweeps ([`truck`]) → output ([`output`], [`plot`]). Beside it, vehicle + tire set →
-//! tilt-table statics and stability ([`statics`], [conv §9]).
+//! tilt-table statics and stability ([`statics`], [conv §9]). Beside the optimisers, the
+//! global sensitivity of a design problem's objective ([`sensitivity`]: Sobol, Morris).
 //!
 //! ```
 //! use tirelab::{criteria::GammaRmsSettings, sim::SimParams, tire::TireSet, truck, vehicle::Vehicle, Truck};
@@ -45,6 +46,7 @@ pub mod plot;
 pub mod progress;
 pub mod report;
 pub mod road;
+pub mod sensitivity;
 pub mod sim;
 pub mod statics;
 pub mod study;

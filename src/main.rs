@@ -46,6 +46,9 @@ enum Cmd {
     Stability(StabilityArgs),
     /// Run a study file (a base configuration and variants) and write its report.
     Study(StudyArgs),
+    /// Global sensitivity of an optimisation study's objective to its design variables (Sobol
+    /// indices with bootstrap intervals, or Morris screening), over the box or around a design.
+    Sensitivity(SensitivityArgs),
     /// Find where a measurement set and the model disagree, name the missing effect, add it.
     Discrepancy(DiscrepancyArgs),
     /// Generate a measurement set from the model with an effect hidden in it.
@@ -265,6 +268,73 @@ struct StudyArgs {
 }
 
 #[derive(Args)]
+struct SensitivityArgs {
+    /// The optimisation study (TOML): its design variables, bounds, constraints and objective.
+    file: PathBuf,
+    /// sobol (first-order and total indices) or morris (elementary effects: μ*, σ).
+    #[arg(long, default_value = "sobol")]
+    method: String,
+    /// Sobol: base samples N, a power of two (N (d + 2) evaluations).
+    #[arg(
+        long,
+        value_name = "N",
+        default_value = "64",
+        allow_negative_numbers = true
+    )]
+    samples: String,
+    /// Seed of the Sobol scramble, the Morris trajectories and the bootstrap.
+    #[arg(long, default_value = "1", allow_negative_numbers = true)]
+    seed: String,
+    /// Bootstrap replicates of the 95 % intervals.
+    #[arg(
+        long,
+        value_name = "B",
+        default_value = "1000",
+        allow_negative_numbers = true
+    )]
+    bootstrap: String,
+    /// Morris: trajectories r (r (d + 1) evaluations).
+    #[arg(
+        long,
+        value_name = "R",
+        default_value = "10",
+        allow_negative_numbers = true
+    )]
+    trajectories: String,
+    /// Morris: grid levels p (even).
+    #[arg(
+        long,
+        value_name = "P",
+        default_value = "4",
+        allow_negative_numbers = true
+    )]
+    levels: String,
+    /// Analyse a neighbourhood of a design instead of the whole box: `reference` (the study's
+    /// reference truck), `centre` (of the box), a built-in tire set or a tire-set file (e.g. an
+    /// optimum the study exported).
+    #[arg(long, value_name = "DESIGN")]
+    around: Option<String>,
+    /// Half-width of the neighbourhood, a fraction of each variable's range (default 0.1).
+    #[arg(long, value_name = "FRACTION", allow_negative_numbers = true)]
+    radius: Option<String>,
+    /// The study run whose problem is analysed (default: the first).
+    #[arg(long, value_name = "NAME")]
+    run: Option<String>,
+    /// Output folder (default: results/sensitivity-<study name>/).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// What is printed on standard output: text (a table) or json (sensitivity.json).
+    #[arg(long, default_value = "text")]
+    format: String,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Args)]
 struct StabilityArgs {
     /// Tire set: pneumatic, solid, mixed or a tire-set TOML file.
     #[arg(long, default_value = "pneumatic")]
@@ -328,7 +398,10 @@ impl Cmd {
     /// Whether the command's library loops check [`tirelab::cancel`] (then Ctrl-C stops them
     /// cleanly: journals intact, no partial file); the others end at once on Ctrl-C.
     fn stops_cooperatively(&self) -> bool {
-        matches!(self, Cmd::Study(_) | Cmd::Discrepancy(_) | Cmd::Synth(_))
+        matches!(
+            self,
+            Cmd::Study(_) | Cmd::Sensitivity(_) | Cmd::Discrepancy(_) | Cmd::Synth(_)
+        )
     }
 }
 
@@ -377,6 +450,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Cmd::Modes(a) => modes(a),
         Cmd::Stability(a) => stability(a),
         Cmd::Study(a) => study(a),
+        Cmd::Sensitivity(a) => sensitivity(a),
         Cmd::Discrepancy(a) => discrepancy(a),
         Cmd::Synth(a) => synth(a),
         Cmd::Simulate(a) => simulate(a),
@@ -700,6 +774,100 @@ fn study(a: StudyArgs) -> Result<(), Error> {
                 );
             }
         }
+    }
+    console::out(&text)
+}
+
+fn sensitivity(a: SensitivityArgs) -> Result<(), Error> {
+    use tirelab::limits;
+    use tirelab::sensitivity::{self, parse_count, problem, Method, Settings};
+    let cl = |e: InputError| Error::from(e.in_source("command line"));
+    let count = |flag: &str, text: &str, l: &limits::Limit| parse_count(flag, text, l).map_err(cl);
+    let settings = Settings {
+        method: Method::parse("--method", &a.method).map_err(cl)?,
+        samples: count("--samples", &a.samples, &limits::SENSITIVITY_SAMPLES)? as usize,
+        seed: count("--seed", &a.seed, &limits::SENSITIVITY_SEED)? as u32,
+        bootstrap: count("--bootstrap", &a.bootstrap, &limits::SENSITIVITY_BOOTSTRAP)? as usize,
+        trajectories: count(
+            "--trajectories",
+            &a.trajectories,
+            &limits::MORRIS_TRAJECTORIES,
+        )? as usize,
+        levels: count("--levels", &a.levels, &limits::MORRIS_LEVELS)? as usize,
+    };
+    let json = match a.format.as_str() {
+        "text" => false,
+        "json" => true,
+        other => {
+            return Err(cl(InputError::new(
+                "--format",
+                other,
+                "expected text or json",
+            )))
+        }
+    };
+    let radius = match &a.radius {
+        None => None,
+        Some(t) => {
+            let v: f64 = t.trim().parse().map_err(|_| {
+                cl(InputError::new(
+                    "--radius",
+                    t,
+                    format!("not a number: {}", limits::SENSITIVITY_RADIUS.expected()),
+                ))
+            })?;
+            Some(
+                limits::SENSITIVITY_RADIUS
+                    .check("--radius", v)
+                    .map_err(cl)?,
+            )
+        }
+    };
+    check_threads(a.threads)?;
+    let study = match tirelab::study::AnyStudy::load(&a.file)? {
+        tirelab::study::AnyStudy::Optimise(s) => s,
+        tirelab::study::AnyStudy::Parametric(s) => {
+            return Err(InputError::new(
+                "kind",
+                "parametric",
+                format!(
+                    "study {} has no design variables: sensitivity needs an optimisation study (kind = \"optimise\")",
+                    s.name
+                ),
+            )
+            .in_source(a.file.display().to_string())
+            .into())
+        }
+    };
+    let opts = problem::Options {
+        settings,
+        run: a.run.clone(),
+        around: a.around.clone(),
+        radius,
+        progress: !a.quiet,
+    };
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| problem::default_dir(&study));
+    let _lock = fsutil::lock_dir(&dir)?;
+    let (res, threads) = with_pool(a.threads, || problem::run(&study, &opts))?;
+    let (report, wall) = res?;
+    let files = sensitivity::output::write(&report, &dir)?;
+    let mut text = if json {
+        sensitivity::output::to_json(&report)
+    } else {
+        sensitivity::output::to_text(&report)
+    };
+    if !json {
+        text += &format!(
+            "{} evaluations in {:.2} s on {} threads; {} files in {}\n",
+            report.evaluations,
+            wall,
+            threads,
+            files.len(),
+            dir.display()
+        );
     }
     console::out(&text)
 }

@@ -197,3 +197,140 @@ fn render<DB: DrawingBackend>(
     root.present().map_err(err)?;
     Ok(())
 }
+
+/// One group of bars of a [`BarChart`] (e.g. "S1"): one value per category, optionally with an
+/// interval drawn as a whisker.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BarGroup {
+    pub label: String,
+    pub values: Vec<f64>,
+    pub intervals: Option<Vec<[f64; 2]>>,
+}
+
+/// A grouped bar chart: categories along x, one bar per group in each.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BarChart {
+    pub title: String,
+    pub y_label: String,
+    pub categories: Vec<String>,
+    pub groups: Vec<BarGroup>,
+}
+
+/// Draw a grouped bar chart into `path` (`.svg` or `.png`), atomically as [`draw`].
+pub fn draw_bars(path: &Path, chart: &BarChart) -> Result<(), Error> {
+    register_fonts();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+        .unwrap_or_default();
+    let size = (1000u32, 480u32);
+    let plot_error = |reason| Error::Plot {
+        path: path.to_path_buf(),
+        reason,
+    };
+    match ext.as_str() {
+        "svg" => {
+            let mut svg = String::new();
+            render_bars(
+                SVGBackend::with_string(&mut svg, size).into_drawing_area(),
+                chart,
+            )
+            .map_err(plot_error)?;
+            fsutil::write_atomic(path, svg.as_bytes())
+        }
+        "png" => fsutil::write_atomic_with(path, |tmp| {
+            render_bars(BitMapBackend::new(tmp, size).into_drawing_area(), chart)
+                .map_err(plot_error)
+        }),
+        _ => Err(InputError::new(
+            "plot",
+            path.display(),
+            "plot files must end in .svg or .png",
+        )
+        .into()),
+    }
+}
+
+fn render_bars<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    chart: &BarChart,
+) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(err)?;
+    let cats = &chart.categories;
+    let values = chart.groups.iter().flat_map(|g| {
+        g.values
+            .iter()
+            .copied()
+            .chain(g.intervals.iter().flatten().flat_map(|i| i.iter().copied()))
+    });
+    // Bars start at 0: the axis always shows it.
+    let (y0, y1) = bounds(values.chain([0.0]));
+    let mut ctx = ChartBuilder::on(&root)
+        .caption(&chart.title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(-0.5..cats.len() as f64 - 0.5, y0..y1)
+        .map_err(err)?;
+    let fmt_cat = |x: &f64| {
+        let i = x.round();
+        if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < cats.len() {
+            cats[i as usize].clone()
+        } else {
+            String::new()
+        }
+    };
+    ctx.configure_mesh()
+        .y_desc(chart.y_label.as_str())
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .x_labels(cats.len() + 1)
+        .x_label_formatter(&fmt_cat)
+        .disable_x_mesh()
+        .draw()
+        .map_err(err)?;
+    let n = chart.groups.len().max(1) as f64;
+    let width = 0.8 / n;
+    for (k, g) in chart.groups.iter().enumerate() {
+        let color = PALETTE[k % PALETTE.len()];
+        let left = |i: usize| i as f64 - 0.4 + k as f64 * width;
+        ctx.draw_series(
+            g.values
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| v.is_finite())
+                .map(|(i, &v)| {
+                    Rectangle::new(
+                        [(left(i) + 0.1 * width, 0.0), (left(i) + 0.9 * width, v)],
+                        color.filled(),
+                    )
+                }),
+        )
+        .map_err(err)?
+        .label(g.label.as_str())
+        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 16, y + 5)], color.filled()));
+        if let Some(iv) = &g.intervals {
+            ctx.draw_series(
+                iv.iter()
+                    .enumerate()
+                    .filter(|(_, c)| c[0].is_finite() && c[1].is_finite())
+                    .map(|(i, c)| {
+                        let x = left(i) + 0.5 * width;
+                        PathElement::new(vec![(x, c[0]), (x, c[1])], BLACK.stroke_width(2))
+                    }),
+            )
+            .map_err(err)?;
+        }
+    }
+    ctx.configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}

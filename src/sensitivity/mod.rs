@@ -1,0 +1,468 @@
+//! Global sensitivity of an objective over a box of its inputs: Sobol first-order and total
+//! indices with bootstrap intervals, and Morris screening.
+//!
+//! The analysis works on the unit cube `[0, 1)ᵈ` and any function `f(u) -> Result<f64, String>`
+//! (pure, called in parallel; `Err` is a failed evaluation with its reason). [`analyse`] draws
+//! the sample design ([`sampling`]), evaluates every point in parallel with rayon, collected in
+//! order so that the result does not depend on the thread count, and reduces it sequentially
+//! ([`sobol`], [`morris`]). [`problem`] feeds it a tire design problem (an optimisation study's
+//! design variables, projection and objective) and [`output`] writes `sensitivity.json`, the bar
+//! chart and the text table.
+//!
+//! Failed evaluations are never a silent NaN: for Sobol, a row (A_j, B_j and every A_B^(i)_j)
+//! with a failed evaluation is left out of every estimator and counted; for Morris, an
+//! elementary effect that needs a failed point is left out and counted. When fewer than half of
+//! the rows (or fewer than two effects of a variable) are left, the analysis is an error naming
+//! the first failed point.
+//!
+//! References: A. Saltelli et al., "Variance based sensitivity analysis of model output. Design
+//! and estimator for the total sensitivity index", Comput. Phys. Commun. 181 (2010) 259–270;
+//! M. J. W. Jansen, "Analysis of variance designs for model output", Comput. Phys. Commun. 117
+//! (1999) 35–43; M. D. Morris, "Factorial sampling plans for preliminary computational
+//! experiments", Technometrics 33 (1991) 161–174; F. Campolongo et al., "An effective screening
+//! design for sensitivity analysis of large models", Environ. Model. Softw. 22 (2007) 1509–1518.
+
+pub mod morris;
+pub mod output;
+pub mod problem;
+pub mod sampling;
+pub mod sobol;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::error::{Error, InputError};
+use crate::limits::{
+    MORRIS_LEVELS, MORRIS_TRAJECTORIES, SENSITIVITY_BOOTSTRAP, SENSITIVITY_SAMPLES,
+    SENSITIVITY_SEED,
+};
+
+/// Confidence level of every interval.
+pub const CONFIDENCE: f64 = 0.95;
+
+/// At most this many failed points are listed (all are counted).
+pub const LISTED_FAILURES: usize = 10;
+
+/// The estimators, as reported.
+pub const FIRST_ORDER_ESTIMATOR: &str = "Saltelli et al. 2010 (Table 2 b)";
+pub const TOTAL_ESTIMATOR: &str = "Jansen 1999 (Saltelli et al. 2010 Table 2 f)";
+
+/// Which analysis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    Sobol,
+    Morris,
+}
+
+impl Method {
+    pub fn parse(field: &str, text: &str) -> Result<Method, InputError> {
+        match text {
+            "sobol" => Ok(Method::Sobol),
+            "morris" => Ok(Method::Morris),
+            _ => Err(InputError::new(field, text, "expected sobol or morris")),
+        }
+    }
+}
+
+/// The knobs of an analysis (defaults: Sobol, N = 64, seed 1, 1000 bootstrap replicates,
+/// Morris 10 trajectories on 4 levels). Ranges: [`crate::limits`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Settings {
+    pub method: Method,
+    /// Sobol: base samples N (a power of two); N (d + 2) evaluations.
+    pub samples: usize,
+    /// Scrambles the Sobol sequence, draws the Morris trajectories and the bootstrap.
+    pub seed: u32,
+    /// Bootstrap replicates of every interval.
+    pub bootstrap: usize,
+    /// Morris: trajectories r; r (d + 1) evaluations.
+    pub trajectories: usize,
+    /// Morris: grid levels p (even).
+    pub levels: usize,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            method: Method::Sobol,
+            samples: 64,
+            seed: 1,
+            bootstrap: 1000,
+            trajectories: 10,
+            levels: 4,
+        }
+    }
+}
+
+impl Settings {
+    /// Check every knob against its range ([`crate::limits`]) for a `dim`-variable problem;
+    /// errors name the command-line flag.
+    pub fn validate(&self, dim: usize) -> Result<(), InputError> {
+        SENSITIVITY_SAMPLES.check_count("--samples", self.samples as u64)?;
+        if !self.samples.is_power_of_two() {
+            return Err(InputError::new(
+                "--samples",
+                self.samples,
+                format!(
+                    "must be a power of two (the Sobol net's stratification), e.g. {} or {}",
+                    self.samples.next_power_of_two() / 2,
+                    self.samples.next_power_of_two()
+                ),
+            ));
+        }
+        SENSITIVITY_SEED.check_count("--seed", u64::from(self.seed))?;
+        SENSITIVITY_BOOTSTRAP.check_count("--bootstrap", self.bootstrap as u64)?;
+        MORRIS_TRAJECTORIES.check_count("--trajectories", self.trajectories as u64)?;
+        MORRIS_LEVELS.check_count("--levels", self.levels as u64)?;
+        if self.levels % 2 != 0 {
+            return Err(InputError::new(
+                "--levels",
+                self.levels,
+                "must be even (a step of p/(2(p-1)) then lands on the grid)",
+            ));
+        }
+        // Saltelli's A and B take 2d dimensions of sobol_burley's 256.
+        if dim == 0 || 2 * dim > sobol_burley::NUM_DIMENSIONS as usize {
+            return Err(InputError::new(
+                "design",
+                format!("{dim} variables"),
+                "sensitivity needs 1 to 128 design variables",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Evaluations the analysis of a `dim`-variable problem takes.
+    pub fn evaluations(&self, dim: usize) -> usize {
+        match self.method {
+            Method::Sobol => self.samples * (dim + 2),
+            Method::Morris => self.trajectories * (dim + 1),
+        }
+    }
+}
+
+/// A failed evaluation: its point (unit cube) and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Failure {
+    pub u: Vec<f64>,
+    pub reason: String,
+}
+
+/// Sobol indices with their intervals.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SobolIndices {
+    pub first_order_estimator: &'static str,
+    pub total_estimator: &'static str,
+    pub samples: usize,
+    /// Rows used by the estimators (the samples less the rows with a failed evaluation).
+    pub rows_used: usize,
+    #[serde(rename = "S1")]
+    pub s1: Vec<f64>,
+    #[serde(rename = "S1_ci")]
+    pub s1_ci: Vec<[f64; 2]>,
+    #[serde(rename = "ST")]
+    pub st: Vec<f64>,
+    #[serde(rename = "ST_ci")]
+    pub st_ci: Vec<[f64; 2]>,
+    /// Σ S1 (≤ 1 up to sampling error; 1 − Σ S1 is the share of interactions).
+    pub sum_s1: f64,
+    /// Bootstrap replicates left out of the intervals (no variance among their rows).
+    pub degenerate_replicates: usize,
+}
+
+/// Morris measures.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MorrisIndices {
+    pub trajectories: usize,
+    pub levels: usize,
+    /// The step, as a fraction of each variable's range in the region.
+    pub delta: f64,
+    pub mu: Vec<f64>,
+    pub mu_star: Vec<f64>,
+    pub mu_star_ci: Vec<[f64; 2]>,
+    pub sigma: Vec<f64>,
+    /// Elementary effects per variable (the trajectories less those left out).
+    pub effects: Vec<usize>,
+}
+
+/// The outcome of an analysis.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Analysis {
+    pub method: Method,
+    pub evaluations: usize,
+    pub failed_evaluations: usize,
+    /// Sobol: rows left out; Morris: elementary effects left out.
+    pub excluded: usize,
+    /// The first [`LISTED_FAILURES`] failed points.
+    pub failures: Vec<Failure>,
+    /// Mean and variance of the objective over the sample (the A and B rows for Sobol, every
+    /// successful point for Morris).
+    pub mean: f64,
+    pub variance: f64,
+    pub confidence: f64,
+    pub sobol: Option<SobolIndices>,
+    pub morris: Option<MorrisIndices>,
+}
+
+/// An analysis that could not give indices.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SensitivityError {
+    #[error("{failed} of {evaluations} evaluations failed, leaving {kept} {unit} (at least {needed} needed); first failure at u = {point:?}: {reason}")]
+    TooManyFailures {
+        failed: usize,
+        evaluations: usize,
+        kept: usize,
+        needed: usize,
+        unit: &'static str,
+        point: Vec<f64>,
+        reason: String,
+    },
+    #[error("the objective does not vary over the region ({evaluations} evaluations, mean {mean}): no sensitivity index is defined")]
+    NoVariance { evaluations: usize, mean: f64 },
+}
+
+/// Seeds of the sub-streams, from the one seed (the Sobol scramble takes it as is).
+fn stream(seed: u32, k: u64) -> u64 {
+    (u64::from(seed) << 8) ^ k.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+}
+
+/// Evaluate `points` in parallel, in order; Ctrl-C stops at the next point.
+fn evaluate<F>(
+    points: &[Vec<f64>],
+    f: &F,
+    label: Option<&str>,
+) -> Result<Vec<Result<f64, String>>, Error>
+where
+    F: Fn(&[f64]) -> Result<f64, String> + Sync,
+{
+    let bar = crate::progress::bar(
+        points.len() as u64,
+        label.unwrap_or(""),
+        "evaluations",
+        label.is_some(),
+    );
+    let out = points
+        .par_iter()
+        .map(|u| {
+            crate::cancel::check(label.unwrap_or("sensitivity analysis"), None)?;
+            let r = match f(u) {
+                Ok(v) if v.is_finite() => Ok(v),
+                Ok(v) => Err(format!("non-finite objective {v}")),
+                Err(e) => Err(e),
+            };
+            bar.inc(1);
+            Ok(r)
+        })
+        .collect::<Result<Vec<_>, Error>>();
+    match &out {
+        Ok(_) => bar.finish_and_clear(),
+        Err(_) => bar.abandon(),
+    }
+    out
+}
+
+fn failures(points: &[Vec<f64>], values: &[Result<f64, String>]) -> (usize, Vec<Failure>) {
+    let failed: Vec<Failure> = points
+        .iter()
+        .zip(values)
+        .filter_map(|(u, v)| {
+            v.as_ref().err().map(|r| Failure {
+                u: u.clone(),
+                reason: r.clone(),
+            })
+        })
+        .collect();
+    let n = failed.len();
+    (n, failed.into_iter().take(LISTED_FAILURES).collect())
+}
+
+/// Sobol or Morris indices of `f` over `[0, 1)^dim` with `settings` (validated here). `label`:
+/// the progress bar's (and the interruption message's) name; `None` hides the bar.
+pub fn analyse<F>(
+    dim: usize,
+    settings: &Settings,
+    f: F,
+    label: Option<&str>,
+) -> Result<Analysis, Error>
+where
+    F: Fn(&[f64]) -> Result<f64, String> + Sync,
+{
+    settings.validate(dim)?;
+    match settings.method {
+        Method::Sobol => analyse_sobol(dim, settings, &f, label),
+        Method::Morris => analyse_morris(dim, settings, &f, label),
+    }
+}
+
+fn analyse_sobol<F>(dim: usize, s: &Settings, f: &F, label: Option<&str>) -> Result<Analysis, Error>
+where
+    F: Fn(&[f64]) -> Result<f64, String> + Sync,
+{
+    let design = sampling::Saltelli::new(dim, s.samples, s.seed);
+    let points = design.points();
+    let values = evaluate(&points, f, label)?;
+    let (failed, listed) = failures(&points, &values);
+    let per = design.per_row();
+    let mut v = sobol::Values {
+        fa: vec![],
+        fb: vec![],
+        fab: vec![],
+    };
+    for row in values.chunks(per) {
+        // Row j is kept whole or not at all: every estimator pairs its values.
+        let ok: Option<Vec<f64>> = row.iter().map(|r| r.as_ref().ok().copied()).collect();
+        if let Some(r) = ok {
+            v.fa.push(r[0]);
+            v.fb.push(r[1]);
+            v.fab.push(r[2..].to_vec());
+        }
+    }
+    let kept = v.fa.len();
+    let needed = (s.samples / 2).max(2);
+    if kept < needed {
+        let first = listed.first().cloned().unwrap_or(Failure {
+            u: vec![],
+            reason: String::new(),
+        });
+        return Err(Error::Sensitivity(SensitivityError::TooManyFailures {
+            failed,
+            evaluations: points.len(),
+            kept,
+            needed,
+            unit: "rows",
+            point: first.u,
+            reason: first.reason,
+        }));
+    }
+    let rows: Vec<usize> = (0..kept).collect();
+    let e = sobol::estimate(&v, &rows).ok_or_else(|| {
+        Error::Sensitivity(SensitivityError::NoVariance {
+            evaluations: points.len(),
+            mean: v.fa.first().copied().unwrap_or(f64::NAN),
+        })
+    })?;
+    let (s1_ci, st_ci, degenerate) =
+        sobol::bootstrap(&v, s.bootstrap, stream(s.seed, 1), CONFIDENCE);
+    Ok(Analysis {
+        method: Method::Sobol,
+        evaluations: points.len(),
+        failed_evaluations: failed,
+        excluded: s.samples - kept,
+        failures: listed,
+        mean: e.mean,
+        variance: e.variance,
+        confidence: CONFIDENCE,
+        sobol: Some(SobolIndices {
+            first_order_estimator: FIRST_ORDER_ESTIMATOR,
+            total_estimator: TOTAL_ESTIMATOR,
+            samples: s.samples,
+            rows_used: kept,
+            sum_s1: e.s1.iter().sum(),
+            s1: e.s1,
+            s1_ci,
+            st: e.st,
+            st_ci,
+            degenerate_replicates: degenerate,
+        }),
+        morris: None,
+    })
+}
+
+fn analyse_morris<F>(
+    dim: usize,
+    s: &Settings,
+    f: &F,
+    label: Option<&str>,
+) -> Result<Analysis, Error>
+where
+    F: Fn(&[f64]) -> Result<f64, String> + Sync,
+{
+    let trajectories = sampling::morris(dim, s.trajectories, s.levels, stream(s.seed, 2));
+    let points: Vec<Vec<f64>> = trajectories
+        .iter()
+        .flat_map(|t| t.points.iter().cloned())
+        .collect();
+    let values = evaluate(&points, f, label)?;
+    let (failed, listed) = failures(&points, &values);
+    let by_trajectory: Vec<Vec<Option<f64>>> = values
+        .chunks(dim + 1)
+        .map(|c| c.iter().map(|r| r.as_ref().ok().copied()).collect())
+        .collect();
+    let ee = morris::elementary_effects(&trajectories, &by_trajectory);
+    let fewest = ee.iter().map(Vec::len).min().unwrap_or(0);
+    if fewest < 2 {
+        let first = listed.first().cloned().unwrap_or(Failure {
+            u: vec![],
+            reason: String::new(),
+        });
+        return Err(Error::Sensitivity(SensitivityError::TooManyFailures {
+            failed,
+            evaluations: points.len(),
+            kept: fewest,
+            needed: 2,
+            unit: "elementary effects of a variable",
+            point: first.u,
+            reason: first.reason,
+        }));
+    }
+    let ok: Vec<f64> = values
+        .iter()
+        .filter_map(|r| r.as_ref().ok().copied())
+        .collect();
+    let mean = ok.iter().sum::<f64>() / ok.len() as f64;
+    let variance = ok.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / ok.len() as f64;
+    let m = morris::measures(&ee, s.bootstrap, stream(s.seed, 3), CONFIDENCE);
+    Ok(Analysis {
+        method: Method::Morris,
+        evaluations: points.len(),
+        failed_evaluations: failed,
+        excluded: s.trajectories * dim - ee.iter().map(Vec::len).sum::<usize>(),
+        failures: listed,
+        mean,
+        variance,
+        confidence: CONFIDENCE,
+        sobol: None,
+        morris: Some(MorrisIndices {
+            trajectories: s.trajectories,
+            levels: s.levels,
+            delta: sampling::morris_delta(s.levels),
+            mu: m.mu,
+            mu_star: m.mu_star,
+            mu_star_ci: m.mu_star_ci,
+            sigma: m.sigma,
+            effects: m.effects,
+        }),
+    })
+}
+
+/// A whole number for a count flag (`--samples 64`) checked against `limit`: one-line errors
+/// naming the flag, the value and the range.
+pub fn parse_count(
+    flag: &str,
+    text: &str,
+    limit: &crate::limits::Limit,
+) -> Result<u64, InputError> {
+    let t = text.trim();
+    match t.parse::<u64>() {
+        Ok(n) => limit.check_count(flag, n).map(|n| n as u64),
+        Err(_) => match t.parse::<f64>() {
+            Ok(v) if v.is_finite() && v.fract() == 0.0 && v >= 0.0 => {
+                limit.check_count(flag, v as u64).map(|n| n as u64)
+            }
+            Ok(v) if v.is_finite() => {
+                limit.check(flag, v)?;
+                Err(InputError::new(
+                    flag,
+                    t,
+                    format!("not a whole number: {}", limit.expected()),
+                ))
+            }
+            _ => Err(InputError::new(
+                flag,
+                t,
+                format!("not a whole number: {}", limit.expected()),
+            )),
+        },
+    }
+}

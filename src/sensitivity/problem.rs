@@ -1,0 +1,350 @@
+//! Sensitivity of a tire design problem: an optimisation study's design variables (over the
+//! whole box, or a neighbourhood of a design), its projection onto the feasible set and its
+//! objective ([`crate::objective::Problem::evaluate`]).
+//!
+//! What is analysed is the objective of the *projected* design, `f(P(x))`: the same map every
+//! optimiser sees (no infeasible design is ever simulated, [`crate::optimise`]). Where the
+//! convex constraints cut the region, the projection folds the cut-off part onto the
+//! constraint boundary, and the indices describe the objective as the optimiser can reach it.
+//! The report states the fraction of points the projection moved, and how many projected
+//! designs still violate a black-box constraint (their objective is counted like any other).
+//! A failed simulation (or projection) is a failed evaluation ([`super`]): counted, listed,
+//! left out of the estimators.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::design::DesignSpace;
+use crate::error::{Error, InputError};
+use crate::limits::SENSITIVITY_RADIUS;
+use crate::objective::{ObjectiveKind, Problem};
+use crate::optimise::Objective;
+use crate::study::optimise::OptimiseStudy;
+use crate::tire::TireSet;
+
+use super::{Analysis, Settings};
+
+/// A projection that moves a point by more than this (normalised metric) counts as projected
+/// (Clarabel's own tolerance is ~1e-8).
+pub const PROJECTED_DISTANCE: f64 = 1e-6;
+
+/// The region of the analysis, in normalised design coordinates (`[0, 1]` per variable).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Region {
+    /// `box` for the study's whole box, else what `--around` named.
+    pub around: String,
+    /// The neighbourhood's half-width as a fraction of each variable's range.
+    pub radius: Option<f64>,
+    /// The centre (normalised), with a neighbourhood.
+    pub centre: Option<Vec<f64>>,
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+}
+
+impl Region {
+    /// The study's whole box.
+    pub fn full(dim: usize) -> Self {
+        Region {
+            around: "box".into(),
+            radius: None,
+            centre: None,
+            lo: vec![0.0; dim],
+            hi: vec![1.0; dim],
+        }
+    }
+
+    /// `centre ± radius` per variable (normalised: ± radius × the variable's range), cut to
+    /// the box: near a bound the neighbourhood is one-sided, never shifted.
+    pub fn around(name: &str, centre: Vec<f64>, radius: f64) -> Self {
+        Region {
+            around: name.into(),
+            radius: Some(radius),
+            lo: centre.iter().map(|c| (c - radius).max(0.0)).collect(),
+            hi: centre.iter().map(|c| (c + radius).min(1.0)).collect(),
+            centre: Some(centre),
+        }
+    }
+
+    /// The normalised design of a unit-cube point.
+    pub fn map(&self, u: &[f64]) -> Vec<f64> {
+        u.iter()
+            .zip(self.lo.iter().zip(&self.hi))
+            .map(|(u, (a, b))| a + u * (b - a))
+            .collect()
+    }
+}
+
+/// The normalised design of a tire set in `space`: each variable's physical value read from
+/// the set's laws and dampings. A value outside the study's bounds is an error naming it. With
+/// one law for both axles (`split = "same"`) the front law is read (`notes` says so when the
+/// rear differs). Quantities the study fixes keep the study's values.
+pub fn centre_of(
+    space: &DesignSpace,
+    tires: &TireSet,
+    field: &str,
+    notes: &mut Vec<String>,
+) -> Result<Vec<f64>, InputError> {
+    let f = tires.front.law.cm_coefficients();
+    let r = tires.rear.law.cm_coefficients();
+    let mut x = vec![];
+    for v in &space.variables {
+        let coef = |n: &str| -> Option<usize> { ["c1", "c2", "c3"].iter().position(|c| *c == n) };
+        let name = v.name.as_str();
+        let value = if let Some(rest) = name.strip_prefix("rear ") {
+            match rest {
+                "damping" => tires.rear.damping_n_s_per_m,
+                c => r[coef(c).ok_or_else(|| InputError::new(field, name, "unknown variable"))?],
+            }
+        } else if name == "split ratio" {
+            if f[0] == 0.0 {
+                return Err(InputError::new(
+                    field,
+                    &tires.name,
+                    "front c1 = 0: no split ratio",
+                ));
+            }
+            r[0] / f[0]
+        } else {
+            let rest = name.strip_prefix("front ").unwrap_or(name);
+            match rest {
+                "damping" => tires.front.damping_n_s_per_m,
+                c => f[coef(c).ok_or_else(|| InputError::new(field, name, "unknown variable"))?],
+            }
+        };
+        if !(v.lo..=v.hi).contains(&value) {
+            return Err(InputError::new(
+                field,
+                &tires.name,
+                format!(
+                    "its {} = {} {} is outside the study's bounds [{}, {}]",
+                    v.name,
+                    crate::limits::fmt_num(value),
+                    v.unit,
+                    crate::limits::fmt_num(v.lo),
+                    crate::limits::fmt_num(v.hi)
+                ),
+            ));
+        }
+        x.push((value - v.lo) / (v.hi - v.lo));
+    }
+    let same = space.split == crate::design::Split::Same;
+    if same && (f != r || tires.front.damping_n_s_per_m != tires.rear.damping_n_s_per_m) {
+        notes.push(format!(
+            "the design space has one law and damping for both axles: the centre is {}'s front law and damping",
+            tires.name
+        ));
+    }
+    Ok(x)
+}
+
+/// What to analyse.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    pub settings: Settings,
+    /// The study run whose problem is analysed (default: the first).
+    pub run: Option<String>,
+    /// `reference` (the study's reference truck), `centre` (of the box), or a tire set (a
+    /// built-in name or a tire-set file): the centre of a neighbourhood; `None`: the whole box.
+    pub around: Option<String>,
+    /// The neighbourhood's half-width, a fraction of each variable's range (default 0.1).
+    pub radius: Option<f64>,
+    pub progress: bool,
+}
+
+/// Default `--radius`: ±10 % of each variable's range.
+pub const DEFAULT_RADIUS: f64 = 0.1;
+
+/// One variable of the report, with its range in the region (physical units).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReportVariable {
+    pub name: String,
+    pub unit: &'static str,
+    pub lo: f64,
+    pub hi: f64,
+    pub centre: Option<f64>,
+}
+
+/// The content of `sensitivity.json` (no timing: the same inputs and seed give the same
+/// bytes on any thread count).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    pub tirelab_version: &'static str,
+    pub git_revision: &'static str,
+    pub study: String,
+    pub study_file: Option<String>,
+    pub run: String,
+    pub objective: String,
+    pub settings: Settings,
+    pub region: Region,
+    pub variable_names: Vec<String>,
+    pub variables: Vec<ReportVariable>,
+    pub evaluations: usize,
+    pub failed_evaluations: usize,
+    /// Evaluations whose design the projection moved (by more than [`PROJECTED_DISTANCE`]).
+    pub projected_evaluations: usize,
+    pub projected_fraction: f64,
+    /// Projected designs that still violate a black-box constraint (objective counted).
+    pub infeasible_evaluations: usize,
+    pub treatment: &'static str,
+    pub notes: Vec<String>,
+    pub analysis: Analysis,
+}
+
+/// How the report treats projection and failures, as written into it.
+pub const TREATMENT: &str = "the objective of the projected design f(P(x)) (Clarabel, at the design's own loads) is analysed; \
+failed evaluations are left out (Sobol: the whole row; Morris: the elementary effects that need them) and counted";
+
+fn objective_text(p: &Problem) -> String {
+    let kind = match &p.objective {
+        ObjectiveKind::Mean => "mean γRMS (m/s²)".to_string(),
+        ObjectiveKind::Max => "max γRMS (m/s²)".to_string(),
+        ObjectiveKind::Weighted(_) => "speed-weighted mean γRMS (m/s²)".to_string(),
+        ObjectiveKind::En13059 => "EN 13059 a_w (m/s²)".to_string(),
+    };
+    let speeds = match (p.speeds_kmh.first(), p.speeds_kmh.last()) {
+        (Some(a), Some(b)) => format!("{a}–{b} km/h ({} speeds)", p.speeds_kmh.len()),
+        _ => String::new(),
+    };
+    let cases: Vec<String> = p
+        .load_cases
+        .iter()
+        .map(|c| format!("{} (weight {})", c.name, c.weight))
+        .collect();
+    format!("{kind} over {speeds}, load cases {}", cases.join(", "))
+}
+
+/// Run the analysis on a run of `study`; returns the report and the wall time (s).
+pub fn run(study: &OptimiseStudy, o: &Options) -> Result<(Report, f64), Error> {
+    let run = match &o.run {
+        None => &study.runs[0],
+        Some(name) => study.runs.iter().find(|r| &r.name == name).ok_or_else(|| {
+            InputError::new(
+                "--run",
+                name,
+                format!(
+                    "no such run in study {}: expected one of {}",
+                    study.name,
+                    study
+                        .runs
+                        .iter()
+                        .map(|r| r.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )
+        })?,
+    };
+    let problem = &run.problem;
+    let space = &problem.space;
+    let dim = space.dim();
+    o.settings.validate(dim)?;
+    if o.radius.is_some() && o.around.is_none() {
+        return Err(InputError::new(
+            "--radius",
+            o.radius.map(crate::limits::fmt_num).unwrap_or_default(),
+            "only with --around DESIGN (the whole box is analysed without it)",
+        )
+        .into());
+    }
+    let mut notes = vec![];
+    let region = match &o.around {
+        None => Region::full(dim),
+        Some(a) => {
+            let radius =
+                SENSITIVITY_RADIUS.check("--radius", o.radius.unwrap_or(DEFAULT_RADIUS))?;
+            let centre = match a.as_str() {
+                "centre" => vec![0.5; dim],
+                "reference" => centre_of(
+                    space,
+                    &study.reference.tires,
+                    "--around reference",
+                    &mut notes,
+                )?,
+                other => {
+                    let tires = TireSet::load_as(other, "--around").map_err(|e| match e {
+                        Error::Input(i) => Error::Input(i.in_source("command line")),
+                        e => e,
+                    })?;
+                    centre_of(space, &tires, "--around", &mut notes)
+                        .map_err(|e| e.in_source("command line"))?
+                }
+            };
+            Region::around(a, centre, radius)
+        }
+    };
+    let projected = AtomicUsize::new(0);
+    let infeasible = AtomicUsize::new(0);
+    let f = |u: &[f64]| -> Result<f64, String> {
+        let x = region.map(u);
+        let (xp, distance) =
+            Objective::project(problem, &x).map_err(|e| format!("projection of x = {x:?}: {e}"))?;
+        if distance > PROJECTED_DISTANCE {
+            projected.fetch_add(1, Ordering::Relaxed);
+        }
+        let ev = problem.evaluate(&xp);
+        match ev.objective {
+            Some(v) => {
+                if ev.violation > 0.0 {
+                    infeasible.fetch_add(1, Ordering::Relaxed);
+                }
+                Ok(v)
+            }
+            None => Err(format!(
+                "design {:?}: {}",
+                space.decode(&xp),
+                ev.failed.unwrap_or_else(|| "no objective".into())
+            )),
+        }
+    };
+    let t0 = Instant::now();
+    let label = format!("sensitivity {}/{}", study.name, run.name);
+    let analysis = super::analyse(dim, &o.settings, f, o.progress.then_some(label.as_str()))?;
+    let wall = t0.elapsed().as_secs_f64();
+    let projected = projected.into_inner();
+    let variables = space
+        .variables
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let phys = |t: f64| v.lo + t * (v.hi - v.lo);
+            ReportVariable {
+                name: v.name.clone(),
+                unit: v.unit,
+                lo: phys(region.lo[i]),
+                hi: phys(region.hi[i]),
+                centre: region.centre.as_ref().map(|c| phys(c[i])),
+            }
+        })
+        .collect();
+    Ok((
+        Report {
+            tirelab_version: env!("CARGO_PKG_VERSION"),
+            git_revision: crate::output::GIT_REVISION,
+            study: study.name.clone(),
+            study_file: study.path.as_ref().map(|p| p.display().to_string()),
+            run: run.name.clone(),
+            objective: objective_text(problem),
+            settings: o.settings,
+            region,
+            variable_names: space.variables.iter().map(|v| v.name.clone()).collect(),
+            variables,
+            evaluations: analysis.evaluations,
+            failed_evaluations: analysis.failed_evaluations,
+            projected_evaluations: projected,
+            projected_fraction: projected as f64 / analysis.evaluations.max(1) as f64,
+            infeasible_evaluations: infeasible.into_inner(),
+            treatment: TREATMENT,
+            notes,
+            analysis,
+        },
+        wall,
+    ))
+}
+
+/// The default output folder of a study's analysis.
+pub fn default_dir(study: &OptimiseStudy) -> std::path::PathBuf {
+    Path::new("results").join(format!("sensitivity-{}", study.name))
+}
