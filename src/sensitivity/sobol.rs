@@ -1,6 +1,9 @@
 //! Sobol indices from Saltelli's matrices [Saltelli et al. 2010, Table 2]:
 //! * first order, Saltelli 2010's estimator (Table 2 (b)):
-//!   `S_i = (1/N) Σ_j f(B)_j (f(A_B^(i))_j − f(A)_j) / V`;
+//!   `S_i = (1/N) Σ_j (f(B)_j − f̄) (f(A_B^(i))_j − f(A)_j) / V`, with f(B) centred by the
+//!   sample mean f̄: the expectation is unchanged (E[f(A_B^(i)) − f(A)] = 0) and the f̄² term
+//!   leaves the estimator's variance (the objective's mean, 3.4 m/s², is five times its
+//!   spread: uncentred, N = 64 gave Σ S1 = 1.46 on the 8-variable study). SALib centres too.
 //! * total, Jansen's estimator [Jansen 1999] (Table 2 (f)):
 //!   `ST_i = (1/2N) Σ_j (f(A)_j − f(A_B^(i))_j)² / V`;
 //!
@@ -53,7 +56,7 @@ pub fn estimate(v: &Values, rows: &[usize]) -> Option<Estimate> {
     for &j in rows {
         for i in 0..dim {
             let d = v.fab[j][i] - v.fa[j];
-            s1[i] += v.fb[j] * d;
+            s1[i] += (v.fb[j] - mean) * d;
             st[i] += d * d;
         }
     }
