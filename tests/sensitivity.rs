@@ -205,10 +205,10 @@ fn morris_on_a_linear_function_gives_its_coefficients() {
     .unwrap();
     let m = a.morris.unwrap();
     assert_eq!(a.evaluations, 20 * 6);
-    for i in 0..5 {
-        assert!((m.mu[i] - c[i]).abs() < 1e-9, "{i}: {}", m.mu[i]);
+    for (i, c) in c.iter().enumerate() {
+        assert!((m.mu[i] - c).abs() < 1e-9, "{i}: {}", m.mu[i]);
         assert!(
-            (m.mu_star[i] - c[i].abs()).abs() < 1e-9,
+            (m.mu_star[i] - c.abs()).abs() < 1e-9,
             "{i}: {}",
             m.mu_star[i]
         );
