@@ -54,7 +54,7 @@ fn ishigami_sobol_indices_match_their_closed_forms() {
         bootstrap: 1000,
         ..Default::default()
     };
-    let a = analyse(3, &settings, |u| Ok(ishigami(u)), None).unwrap();
+    let a = analyse(3, &settings, |u| Ok(ishigami(u)), "test", false).unwrap();
     let so = a.sobol.as_ref().unwrap();
     assert_eq!(a.evaluations, (1 << 13) * 5);
     assert_eq!(a.failed_evaluations, 0);
@@ -114,7 +114,7 @@ fn ishigami_intervals_cover_the_closed_forms_over_seeds() {
             bootstrap: 500,
             ..Default::default()
         };
-        let so = analyse(3, &settings, |u| Ok(ishigami(u)), None)
+        let so = analyse(3, &settings, |u| Ok(ishigami(u)), "test", false)
             .unwrap()
             .sobol
             .unwrap();
@@ -153,7 +153,7 @@ fn failed_evaluations_are_counted_and_left_out() {
             Ok(ishigami(u))
         }
     };
-    let a = analyse(3, &settings, f, None).unwrap();
+    let a = analyse(3, &settings, f, "test", false).unwrap();
     let so = a.sobol.unwrap();
     assert!(a.failed_evaluations > 0 && a.excluded > 0);
     assert_eq!(so.rows_used + a.excluded, 1 << 10);
@@ -170,7 +170,8 @@ fn failed_evaluations_are_counted_and_left_out() {
                 Ok(u[0])
             }
         },
-        None,
+        "test",
+        false,
     )
     .unwrap_err();
     let msg = e.to_string();
@@ -180,7 +181,7 @@ fn failed_evaluations_are_counted_and_left_out() {
     );
     assert_eq!(e.exit_code(), 1);
     // A constant objective has no index.
-    let e = analyse(3, &settings, |_| Ok(2.0), None).unwrap_err();
+    let e = analyse(3, &settings, |_| Ok(2.0), "test", false).unwrap_err();
     assert!(e.to_string().contains("does not vary"), "{e}");
 }
 
@@ -200,7 +201,8 @@ fn morris_on_a_linear_function_gives_its_coefficients() {
         5,
         &settings,
         |u| Ok(u.iter().zip(c).map(|(u, c)| u * c).sum()),
-        None,
+        "test",
+        false,
     )
     .unwrap();
     let m = a.morris.unwrap();
@@ -227,7 +229,8 @@ fn morris_on_a_linear_function_gives_its_coefficients() {
             ..settings
         },
         |u| Ok(ishigami(u)),
-        None,
+        "test",
+        false,
     )
     .unwrap();
     let m = a.morris.unwrap();
@@ -482,4 +485,44 @@ fn bad_flags_are_one_line_errors_naming_the_flag() {
         err.contains("kind") && err.contains("optimisation study"),
         "{err}"
     );
+}
+
+/// Ctrl-C stops the evaluations at the next point: one line, exit 130, nothing written (the
+/// output folder the lock created is removed again).
+#[test]
+fn ctrl_c_stops_with_nothing_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = study_path();
+    let child = Command::new(env!("CARGO_BIN_EXE_tirelab"))
+        .args([
+            "sensitivity",
+            &study,
+            "--samples",
+            "4096",
+            "--out",
+            "o",
+            "--quiet",
+        ])
+        .current_dir(dir.path())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let s = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(s.success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains(
+            "interrupted: sensitivity optimise-cubic-split/surrogate stopped (nothing was written)"
+        ),
+        "{err}"
+    );
+    assert!(!dir.path().join("o").exists(), "nothing written");
 }

@@ -231,21 +231,17 @@ fn stream(seed: u32, k: u64) -> u64 {
 fn evaluate<F>(
     points: &[Vec<f64>],
     f: &F,
-    label: Option<&str>,
+    label: &str,
+    progress: bool,
 ) -> Result<Vec<Result<f64, String>>, Error>
 where
     F: Fn(&[f64]) -> Result<f64, String> + Sync,
 {
-    let bar = crate::progress::bar(
-        points.len() as u64,
-        label.unwrap_or(""),
-        "evaluations",
-        label.is_some(),
-    );
+    let bar = crate::progress::bar(points.len() as u64, label, "evaluations", progress);
     let out = points
         .par_iter()
         .map(|u| {
-            crate::cancel::check(label.unwrap_or("sensitivity analysis"), None)?;
+            crate::cancel::check(label, None)?;
             let r = match f(u) {
                 Ok(v) if v.is_finite() => Ok(v),
                 Ok(v) => Err(format!("non-finite objective {v}")),
@@ -277,31 +273,39 @@ fn failures(points: &[Vec<f64>], values: &[Result<f64, String>]) -> (usize, Vec<
     (n, failed.into_iter().take(LISTED_FAILURES).collect())
 }
 
-/// Sobol or Morris indices of `f` over `[0, 1)^dim` with `settings` (validated here). `label`:
-/// the progress bar's (and the interruption message's) name; `None` hides the bar.
+/// Sobol or Morris indices of `f` over `[0, 1)^dim` with `settings` (validated here). `label`
+/// names the work in the progress bar (shown when `progress` and standard error is a terminal)
+/// and in the message of a Ctrl-C.
 pub fn analyse<F>(
     dim: usize,
     settings: &Settings,
     f: F,
-    label: Option<&str>,
+    label: &str,
+    progress: bool,
 ) -> Result<Analysis, Error>
 where
     F: Fn(&[f64]) -> Result<f64, String> + Sync,
 {
     settings.validate(dim)?;
     match settings.method {
-        Method::Sobol => analyse_sobol(dim, settings, &f, label),
-        Method::Morris => analyse_morris(dim, settings, &f, label),
+        Method::Sobol => analyse_sobol(dim, settings, &f, label, progress),
+        Method::Morris => analyse_morris(dim, settings, &f, label, progress),
     }
 }
 
-fn analyse_sobol<F>(dim: usize, s: &Settings, f: &F, label: Option<&str>) -> Result<Analysis, Error>
+fn analyse_sobol<F>(
+    dim: usize,
+    s: &Settings,
+    f: &F,
+    label: &str,
+    progress: bool,
+) -> Result<Analysis, Error>
 where
     F: Fn(&[f64]) -> Result<f64, String> + Sync,
 {
     let design = sampling::Saltelli::new(dim, s.samples, s.seed);
     let points = design.points();
-    let values = evaluate(&points, f, label)?;
+    let values = evaluate(&points, f, label, progress)?;
     let (failed, listed) = failures(&points, &values);
     let per = design.per_row();
     let mut v = sobol::Values {
@@ -373,7 +377,8 @@ fn analyse_morris<F>(
     dim: usize,
     s: &Settings,
     f: &F,
-    label: Option<&str>,
+    label: &str,
+    progress: bool,
 ) -> Result<Analysis, Error>
 where
     F: Fn(&[f64]) -> Result<f64, String> + Sync,
@@ -383,7 +388,7 @@ where
         .iter()
         .flat_map(|t| t.points.iter().cloned())
         .collect();
-    let values = evaluate(&points, f, label)?;
+    let values = evaluate(&points, f, label, progress)?;
     let (failed, listed) = failures(&points, &values);
     let by_trajectory: Vec<Vec<Option<f64>>> = values
         .chunks(dim + 1)

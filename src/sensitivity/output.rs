@@ -14,6 +14,13 @@ pub fn to_json(r: &Report) -> String {
     crate::output::json(r)
 }
 
+/// A bound as the table prints it: 6 significant digits (a neighbourhood's ends carry the
+/// round-off of the normalised map, 74.00000000000045), then [`fmt_num`].
+fn num(v: f64) -> String {
+    let r: f64 = format!("{v:.5e}").parse().unwrap_or(v);
+    fmt_num(r)
+}
+
 fn pct(x: f64) -> String {
     format!("{:.1} %", 100.0 * x)
 }
@@ -53,7 +60,7 @@ pub fn to_text(r: &Report) -> String {
         .max(8);
     let range = |i: usize| {
         let v = &r.variables[i];
-        format!("{} – {} {}", fmt_num(v.lo), fmt_num(v.hi), v.unit)
+        format!("{} – {} {}", num(v.lo), num(v.hi), v.unit)
     };
     let ci = |c: &[f64; 2]| format!("[{:.3}, {:.3}]", c[0], c[1]);
     if let Some(so) = &a.sobol {

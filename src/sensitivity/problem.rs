@@ -301,7 +301,7 @@ pub fn run(study: &OptimiseStudy, o: &Options) -> Result<(Report, f64), Error> {
     };
     let t0 = Instant::now();
     let label = format!("sensitivity {}/{}", study.name, run.name);
-    let analysis = super::analyse(dim, &o.settings, f, o.progress.then_some(label.as_str()))?;
+    let analysis = super::analyse(dim, &o.settings, f, &label, o.progress)?;
     let wall = t0.elapsed().as_secs_f64();
     let projected = projected.into_inner();
     let variables = space
