@@ -3,7 +3,7 @@
 //!   `S_i = (1/N) Σ_j (f(B)_j − f̄) (f(A_B^(i))_j − f(A)_j) / V`, with f(B) centred by the
 //!   sample mean f̄: the expectation is unchanged (E[f(A_B^(i)) − f(A)] = 0) and the f̄² term
 //!   leaves the estimator's variance (the objective's mean, 3.4 m/s², is five times its
-//!   spread: uncentred, N = 64 gave Σ S1 = 1.46 on the 8-variable study). SALib centres too.
+//!   spread: uncentred, N = 64 gave Σ S1 = 1.46 on the 8-variable study).
 //! * total, Jansen's estimator [Jansen 1999] (Table 2 (f)):
 //!   `ST_i = (1/2N) Σ_j (f(A)_j − f(A_B^(i))_j)² / V`;
 //!
@@ -118,7 +118,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn an_additive_function_has_equal_first_order_and_total_indices() {
+    fn an_additive_function_ranks_by_its_coefficients_and_a_constant_has_no_index() {
         // f = x0 + 2 x1 on columns drawn by hand: with A_B^(i) built from them, the estimators
         // are exact for f(A_B^(i)) - f(A) = c_i (b_i - a_i).
         let a = [[0.1, 0.7], [0.4, 0.2], [0.9, 0.5], [0.6, 0.95]];
