@@ -355,6 +355,23 @@ fn the_same_seed_gives_the_same_bytes_on_any_thread_count() {
             assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
             let json = std::fs::read(dir.path().join(&out).join("sensitivity.json")).unwrap();
             assert_eq!(json, o.stdout, "--format json prints sensitivity.json");
+            let j: serde_json::Value = serde_json::from_slice(&json).unwrap();
+            if method == "morris" {
+                // The neighbourhood of the reference (pneumatic: front c1 = 5788 N/cm in
+                // [2000, 10000]) is ±20 % of each range around it, cut at the bounds.
+                let v = &j["variables"][0];
+                assert_eq!(v["name"], "front c1");
+                assert!((v["centre"].as_f64().unwrap() - 5788.0).abs() < 1e-9, "{v}");
+                assert!((v["lo"].as_f64().unwrap() - 4188.0).abs() < 1e-9, "{v}");
+                assert!((v["hi"].as_f64().unwrap() - 7388.0).abs() < 1e-9, "{v}");
+                let d = &j["variables"][3];
+                assert_eq!(d["name"], "front damping");
+                assert!((d["lo"].as_f64().unwrap() - 1400.0).abs() < 1e-9, "{d}");
+                assert_eq!(j["analysis"]["morris"]["effects"][0], 4);
+            } else {
+                assert_eq!(j["settings"]["seed"], 7);
+                assert_eq!(j["evaluations"], 16 * 10);
+            }
             let svg = std::fs::read(dir.path().join(&out).join("sensitivity.svg")).unwrap();
             files.push((json, svg));
         }

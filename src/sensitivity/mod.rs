@@ -44,7 +44,8 @@ pub const CONFIDENCE: f64 = 0.95;
 pub const LISTED_FAILURES: usize = 10;
 
 /// The estimators, as reported.
-pub const FIRST_ORDER_ESTIMATOR: &str = "Saltelli et al. 2010 (Table 2 b)";
+pub const FIRST_ORDER_ESTIMATOR: &str =
+    "Saltelli et al. 2010 (Table 2 b), f(B) centred by the sample mean";
 pub const TOTAL_ESTIMATOR: &str = "Jansen 1999 (Saltelli et al. 2010 Table 2 f)";
 
 /// Which analysis.
