@@ -25,6 +25,7 @@
 //!    constraints, where uniform candidates never land and the model must resolve 1 %: the log
 //!    of the objective, candidates on the box faces and a shrinking local polish of the EI
 //!    maximiser: → 0.960 / 0.875.
+//!
 //! Tried and not kept (no better on the same seeds): a TuRBO-style trust region (1.000 /
 //! 0.888), a smaller initial design (1.281 / 0.885), λ = 0.3 or 3 in the model, no penalty
 //! (1.201 / 0.965), a greedy (minimum-mean) second point per batch (1.069 / 0.872).
