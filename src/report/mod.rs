@@ -1,0 +1,34 @@
+//! Study reports: `results.json` (every number with its inputs and provenance), CSV tables, SVG
+//! figures and a human-readable `report.md` that shows them. One file per study kind
+//! (parametric studies, optimisations and their operating envelope, the discrepancy workflow);
+//! the helpers they share live here.
+
+mod discrepancy;
+mod envelope;
+mod optimise;
+mod parametric;
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::error::Error;
+
+pub use discrepancy::write_discrepancy;
+pub use optimise::write_optimise;
+pub use parametric::{results_json, runs_csv, summary_csv, write_study};
+
+/// Every report file is written atomically: a failed rerun leaves the previous one intact.
+pub(crate) fn write_file(path: &Path, text: &str) -> Result<(), Error> {
+    crate::fsutil::write_atomic(path, text.as_bytes())
+}
+
+/// A load law `c1 z + c2 z² + c3 z³` as text (z in cm, F in N).
+pub(crate) fn law_text(l: &[f64; 3]) -> String {
+    let mut t = format!("{:.0} z", l[0]);
+    for (c, p) in [(l[1], "z²"), (l[2], "z³")] {
+        if c != 0.0 {
+            let _ = write!(t, " {} {:.0} {p}", if c < 0.0 { "−" } else { "+" }, c.abs());
+        }
+    }
+    t
+}
