@@ -41,6 +41,7 @@ pub mod model_file;
 pub mod objective;
 pub mod optimise;
 pub mod output;
+pub mod pareto;
 pub mod plot;
 pub mod progress;
 pub mod report;

@@ -99,6 +99,88 @@ impl ObjectiveKind {
     }
 }
 
+/// What a named objective of a multi-objective problem measures [issue 10 §1].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Measure {
+    /// Mean γRMS over the speeds of one load case's sweep [R §V-1-1] (m/s²).
+    MeanGammaRms,
+    /// Highest γRMS over the speeds of one load case's sweep (m/s²).
+    MaxGammaRms,
+    /// EN 13059 a_w at 10 km/h of one load case [R §V-3] (m/s²).
+    En13059Aw,
+    /// Lateral tip angle laden raised (rated load at 3.0 m) [conv §9] (degrees).
+    LateralTipDeg,
+    /// Forward tip angle laden raised (rated load at 3.0 m) [conv §9] (degrees).
+    ForwardTipDeg,
+}
+
+impl Measure {
+    /// Every measure by its study-file name.
+    pub const ALL: [(&'static str, Measure); 5] = [
+        ("mean_gamma_rms", Measure::MeanGammaRms),
+        ("max_gamma_rms", Measure::MaxGammaRms),
+        ("en13059_aw", Measure::En13059Aw),
+        ("lateral_tip_deg", Measure::LateralTipDeg),
+        ("forward_tip_deg", Measure::ForwardTipDeg),
+    ];
+
+    /// Whether the measure belongs to one load case (the tip angles are the laden-raised
+    /// case's by definition).
+    pub fn has_load_case(self) -> bool {
+        !matches!(self, Measure::LateralTipDeg | Measure::ForwardTipDeg)
+    }
+
+    /// The natural sense: comfort is minimised, stability maximised.
+    pub fn natural_sense(self) -> Sense {
+        if self.has_load_case() {
+            Sense::Min
+        } else {
+            Sense::Max
+        }
+    }
+}
+
+/// Whether an objective is minimised or maximised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Sense {
+    Min,
+    Max,
+}
+
+impl Sense {
+    /// The value as minimised (a maximised objective negated).
+    pub fn minimised(self, v: f64) -> f64 {
+        match self {
+            Sense::Min => v,
+            Sense::Max => -v,
+        }
+    }
+}
+
+/// One objective of a multi-objective problem (validated: the load case exists when the
+/// measure has one).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NamedObjective {
+    pub name: String,
+    pub measure: Measure,
+    /// Name of the load case (of [`Problem::load_cases`]) it is measured on.
+    pub load_case: Option<String>,
+    pub sense: Sense,
+    /// The hypervolume reference coordinate given by the study file (else the documented
+    /// rule applies: the reference truck's value, 10 % worse).
+    pub reference: Option<f64>,
+}
+
+/// What the sweeps of [`Problem::evaluate`] already measured for one load case.
+#[derive(Debug, Clone, Default)]
+struct CaseStats {
+    mean: Option<f64>,
+    max: Option<f64>,
+    aw: Option<f64>,
+}
+
 /// A design problem: everything needed to score a normalised design.
 #[derive(Debug, Clone)]
 pub struct Problem {
@@ -116,6 +198,9 @@ pub struct Problem {
     pub gamma: GammaRmsSettings,
     /// Model extensions of the truck the design is optimised for (a model file's effects).
     pub effects: crate::effects::Effects,
+    /// The objectives of a multi-objective problem (empty: the single weighted `objective`)
+    /// [issue 10 §1].
+    pub objectives: Vec<NamedObjective>,
 }
 
 /// The score of one design.
@@ -135,6 +220,10 @@ pub struct Evaluation {
     /// Total violation (0 = feasible) and the violated constraints.
     pub violation: f64,
     pub violated: Vec<String>,
+    /// The value of each named objective ([`Problem::objectives`], in order; as measured, not
+    /// negated); empty for a single-objective problem.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub objectives: Vec<f64>,
 }
 
 impl Problem {
@@ -209,6 +298,7 @@ impl Problem {
         let mut objective = 0.0;
         let mut first: Option<(Vec<f64>, Option<f64>)> = None;
         let mut means = vec![];
+        let mut stats = vec![];
         for case in &self.load_cases {
             let truck = self.truck_with(&design, case.payload());
             let (obj, g, mean, eq, max_d, air) = if self.objective == ObjectiveKind::En13059 {
@@ -259,6 +349,18 @@ impl Problem {
                 }
             };
             objective += case.weight * obj;
+            stats.push(match (&self.objective, mean) {
+                (ObjectiveKind::En13059, _) => CaseStats {
+                    aw: Some(obj),
+                    ..Default::default()
+                },
+                (_, Some(m)) => CaseStats {
+                    mean: Some(m),
+                    max: g.iter().cloned().reduce(f64::max),
+                    aw: None,
+                },
+                _ => CaseStats::default(),
+            });
             means.push(mean.unwrap_or(f64::NAN));
             if first.is_none() {
                 first = Some((g, mean));
@@ -271,6 +373,14 @@ impl Problem {
                 air_time_s: air,
             });
         }
+        let objectives = if self.objectives.is_empty() {
+            vec![]
+        } else {
+            match self.values(&self.truck(&design), &stats) {
+                Ok(v) => v,
+                Err(e) => return fail(e),
+            }
+        };
         let constraints = self.assess(&design, states);
         let (violation, violated) = total_violation(&constraints);
         let (g, mean) = first.unwrap_or_default();
@@ -283,7 +393,87 @@ impl Problem {
             constraints,
             violation,
             violated,
+            objectives,
         }
+    }
+
+    /// The named objectives of a truck (unladen vehicle; each load case's payload is added
+    /// here), e.g. the reference truck's, which the hypervolume's reference point is built
+    /// from. Simulates whatever it needs.
+    pub fn objective_values(&self, truck: &Truck) -> Result<Vec<f64>, String> {
+        self.values(truck, &[])
+    }
+
+    /// The named objectives, reusing what `stats` (per load case, in order) already measured.
+    fn values(&self, truck: &Truck, stats: &[CaseStats]) -> Result<Vec<f64>, String> {
+        let mut raised: Option<crate::statics::StabilityCase> = None;
+        let mut out = Vec::with_capacity(self.objectives.len());
+        for o in &self.objectives {
+            let v = if o.measure.has_load_case() {
+                let name = o.load_case.as_deref().unwrap_or_default();
+                let i = self
+                    .load_cases
+                    .iter()
+                    .position(|c| c.name == name)
+                    .ok_or_else(|| format!("objective {}: no load case {name}", o.name))?;
+                let case = &self.load_cases[i];
+                let st = stats.get(i).cloned().unwrap_or_default();
+                let mut t = truck.clone();
+                t.vehicle = t.vehicle.with_payload(case.payload());
+                let known = match o.measure {
+                    Measure::MeanGammaRms => st.mean,
+                    Measure::MaxGammaRms => st.max,
+                    _ => st.aw,
+                };
+                match known {
+                    Some(v) => v,
+                    None if o.measure == Measure::En13059Aw => t
+                        .equilibrium()
+                        .and_then(|eq| t.en13059(&eq, &self.sim))
+                        .map(|w| w.aw_ms2)
+                        .map_err(|e| format!("objective {} ({}): {e}", o.name, case.name))?,
+                    None => {
+                        let s = t
+                            .sweep(&self.speeds_kmh, &self.sim, &self.gamma)
+                            .map_err(|e| format!("objective {} ({}): {e}", o.name, case.name))?;
+                        if o.measure == Measure::MeanGammaRms {
+                            s.mean_gamma_rms_ms2
+                        } else {
+                            s.max_gamma_rms_ms2
+                        }
+                    }
+                }
+            } else {
+                if raised.is_none() {
+                    let tires = crate::statics::static_tires(&truck.tires, &truck.effects)
+                        .map_err(|e| format!("objective {}: {e}", o.name))?;
+                    let s = crate::statics::stability(
+                        &truck.vehicle,
+                        &tires,
+                        Payload::RATED_KG,
+                        crate::statics::DEFAULT_LIFT_M,
+                    )
+                    .map_err(|e| format!("objective {}: {e}", o.name))?;
+                    raised = Some(
+                        s.case("laden-raised")
+                            .cloned()
+                            .ok_or_else(|| format!("objective {}: no laden-raised case", o.name))?,
+                    );
+                }
+                let c = raised.as_ref().expect("computed above");
+                match o.measure {
+                    Measure::LateralTipDeg => c.lateral_tip_deg,
+                    _ => c
+                        .forward_tip_deg
+                        .ok_or_else(|| format!("objective {}: no forward tip angle", o.name))?,
+                }
+            };
+            if !v.is_finite() {
+                return Err(format!("objective {}: not finite ({v})", o.name));
+            }
+            out.push(v);
+        }
+        Ok(out)
     }
 
     /// The stability table of a design [conv §9]: unladen, and the rated load in travel and

@@ -28,6 +28,8 @@ pub struct Chart {
     pub series: Vec<Series>,
     /// Category names for x = 0, 1, 2, ... (empty: a numeric x axis).
     pub x_categories: Vec<String>,
+    /// Markers only, no lines (a scatter plot, e.g. a Pareto front).
+    pub points_only: bool,
 }
 
 impl Chart {
@@ -44,6 +46,7 @@ impl Chart {
             y_label: y_label.into(),
             series,
             x_categories: vec![],
+            points_only: false,
         }
     }
 }
@@ -173,6 +176,14 @@ fn render<DB: DrawingBackend>(
                     .filter(|(x, y)| x.is_finite() && y.is_finite())
                     .map(|(&x, &y)| (x, y))
                     .collect();
+            if chart.points_only {
+                let size = if s.markers { 5 } else { 3 };
+                ctx.draw_series(pts.iter().map(|&p| Circle::new(p, size, color.filled())))
+                    .map_err(err)?
+                    .label(s.label.as_str())
+                    .legend(move |(x, y)| Circle::new((x + 10, y), size, color.filled()));
+                continue;
+            }
             ctx.draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
                 .map_err(err)?
                 .label(s.label.as_str())

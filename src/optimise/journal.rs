@@ -74,6 +74,10 @@ pub struct JournalEntry {
     /// constraint models; absent for problems without constraints.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub constraints: Option<Vec<crate::constraints::envelope::ConstraintValue>>,
+    /// The named objectives of a multi-objective problem, as measured (absent otherwise)
+    /// [issue 10 §1].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub objectives: Option<Vec<f64>>,
 }
 
 impl JournalEntry {

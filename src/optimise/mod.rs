@@ -10,6 +10,8 @@ pub mod cmaes;
 pub mod feasibility;
 pub mod journal;
 pub mod methods;
+pub mod nsga2;
+pub mod parego;
 pub mod random;
 pub mod surrogate;
 
@@ -27,17 +29,22 @@ use crate::constraints::fixed_point::{
     project_at_own_loads, FixedPoint, LOAD_TOLERANCE, MAX_ITERATIONS,
 };
 use crate::error::{Error, InputError};
-use crate::objective::{Evaluation, Problem};
+use crate::objective::{Evaluation, Problem, Sense};
 pub use journal::{InputHash, Journal, JournalEntry, JournalHeader, Replay, JOURNAL_VERSION};
 
 /// The optimisers tirelab has.
-pub const OPTIMISERS: [&str; 5] = [
+pub const OPTIMISERS: [&str; 7] = [
     "random",
     "nelder-mead",
     "particle-swarm",
     "cmaes",
     "surrogate",
+    "nsga2",
+    "parego",
 ];
+
+/// The optimisers that need several named objectives (they search for a Pareto front).
+pub const MULTI_OBJECTIVE: [&str; 2] = ["nsga2", "parego"];
 
 /// Penalty per unit of normalised projection distance added to the cost the optimiser sees
 /// (the recorded objective is the projected design's own): it points optimisers that step out
@@ -69,6 +76,11 @@ pub trait Objective: Sync {
     /// The feasible point nearest to `x` and its distance (normalised metric).
     fn project(&self, x: &[f64]) -> Result<(Vec<f64>, f64), Error>;
     fn evaluate(&self, x: &[f64]) -> Evaluation;
+    /// The sense of each named objective ([`Evaluation::objectives`]); empty for a
+    /// single-objective problem.
+    fn senses(&self) -> Vec<Sense> {
+        vec![]
+    }
 }
 
 impl Objective for Problem {
@@ -104,6 +116,10 @@ impl Objective for Problem {
     fn evaluate(&self, x: &[f64]) -> Evaluation {
         Problem::evaluate(self, x)
     }
+
+    fn senses(&self) -> Vec<Sense> {
+        self.objectives.iter().map(|o| o.sense).collect()
+    }
 }
 
 /// One optimisation method: proposes points, reads costs through the driver.
@@ -113,8 +129,13 @@ pub trait Optimiser {
     fn run(&mut self, driver: &mut Driver, rng: &mut Xoshiro256PlusPlus) -> Result<(), Stop>;
 }
 
-/// Build an optimiser by name.
-pub fn make(name: &str, dim: usize, batch: usize) -> Result<Box<dyn Optimiser>, InputError> {
+/// Build an optimiser by name (`population`: NSGA-II's, default [`nsga2::default_population`]).
+pub fn make(
+    name: &str,
+    dim: usize,
+    batch: usize,
+    population: Option<usize>,
+) -> Result<Box<dyn Optimiser>, InputError> {
     Ok(match name {
         "random" => Box::new(random::LatinHypercube { batch }),
         "nelder-mead" => Box::new(methods::NelderMead),
@@ -123,6 +144,10 @@ pub fn make(name: &str, dim: usize, batch: usize) -> Result<Box<dyn Optimiser>, 
         }),
         "cmaes" => Box::new(cmaes::CmaEs::new(dim)),
         "surrogate" => Box::new(surrogate::Surrogate::new(dim, batch)),
+        "nsga2" => Box::new(nsga2::Nsga2::new(
+            population.unwrap_or_else(|| nsga2::default_population(dim)),
+        )),
+        "parego" => Box::new(parego::ParEgo::new(dim, batch)),
         other => {
             return Err(InputError::new(
                 "optimiser",
@@ -300,6 +325,7 @@ impl<'a> Driver<'a> {
                     violation: (ev.violation > 0.0).then_some(ev.violation),
                     failed_constraints: (!ev.violated.is_empty()).then_some(ev.violated),
                     constraints: (!ev.constraints.is_empty()).then_some(ev.constraints),
+                    objectives: (!ev.objectives.is_empty()).then_some(ev.objectives),
                 },
                 true,
             ));
@@ -338,6 +364,24 @@ impl<'a> Driver<'a> {
             None => eta,
         });
         Ok(costs)
+    }
+
+    /// The senses of the problem's named objectives (empty: single-objective).
+    pub fn senses(&self) -> Vec<Sense> {
+        self.problem.senses()
+    }
+
+    /// Entry `i`'s named objectives as minimised (maximised ones negated); `None` for a
+    /// failed simulation or a single-objective problem.
+    pub fn minimised(&self, i: usize) -> Option<Vec<f64>> {
+        let senses = self.senses();
+        let e = &self.entries[i];
+        match (&e.objectives, e.objective) {
+            (Some(v), Some(_)) if v.len() == senses.len() => {
+                Some(v.iter().zip(&senses).map(|(v, s)| s.minimised(*v)).collect())
+            }
+            _ => None,
+        }
     }
 
     /// Forget the journaled entries not replayed yet and cut them off the journal.
@@ -400,10 +444,36 @@ pub fn optimise(
     resume: bool,
     progress: Option<String>,
 ) -> Result<RunOutcome, Error> {
+    optimise_with(
+        problem, optimiser, None, seed, budget, batch, journal, resume, progress,
+    )
+}
+
+/// [`optimise`] with NSGA-II's population size (`None`: its default).
+#[allow(clippy::too_many_arguments)]
+pub fn optimise_with(
+    problem: &dyn Objective,
+    optimiser: &str,
+    population: Option<usize>,
+    seed: u64,
+    budget: usize,
+    batch: usize,
+    journal: Option<(PathBuf, JournalHeader)>,
+    resume: bool,
+    progress: Option<String>,
+) -> Result<RunOutcome, Error> {
     if budget == 0 {
         return Err(InputError::new("budget", 0, "must be >= 1").into());
     }
-    let mut opt = make(optimiser, problem.dim(), batch)?;
+    if MULTI_OBJECTIVE.contains(&optimiser) && problem.senses().len() < 2 {
+        return Err(InputError::new(
+            "optimiser",
+            optimiser,
+            "searches for a Pareto front: the problem needs at least two objectives",
+        )
+        .into());
+    }
+    let mut opt = make(optimiser, problem.dim(), batch, population)?;
     let (journal, replay) = match journal {
         None => (None, Replay::default()),
         Some((path, header)) => {

@@ -41,7 +41,7 @@ pub struct Gp {
     x: Vec<Vec<f64>>,
     alpha: DVector<f64>,
     chol: nalgebra::Cholesky<f64, nalgebra::Dyn>,
-    ls: Vec<f64>,
+    pub(super) ls: Vec<f64>,
     mean: f64,
     scale: f64,
 }
@@ -61,7 +61,7 @@ const NUGGET: f64 = 1e-6;
 
 impl Gp {
     /// Fit with given length scales; `None` if the kernel matrix is not positive definite.
-    fn fit(x: &[Vec<f64>], y: &[f64], ls: &[f64]) -> Option<(Gp, f64)> {
+    pub(super) fn fit(x: &[Vec<f64>], y: &[f64], ls: &[f64]) -> Option<(Gp, f64)> {
         let n = x.len();
         let mean = y.iter().sum::<f64>() / n as f64;
         let var = y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64;
@@ -178,7 +178,7 @@ pub fn expected_improvement(mu: f64, sd: f64, best: f64) -> f64 {
 
 /// A GP per constraint that some observation violated; a failed simulation counts as the worst
 /// margin observed.
-fn constraint_models(
+pub(super) fn constraint_models(
     entries: &[super::JournalEntry],
     refit: bool,
     ls: &mut Vec<(String, Vec<f64>)>,
@@ -238,6 +238,81 @@ pub fn probability_of_feasibility(models: &[Gp], p: &[f64]) -> f64 {
         .product()
 }
 
+/// A batch of `n` proposals by expected improvement below `best` (× the probability of
+/// feasibility of `cons`; before any feasible point, that probability alone), maximised over
+/// random candidates and perturbations of the 5 best points, with the kriging believer: each
+/// proposal joins `x`, `y` at the model's mean before the next is chosen. `key(i)`: the rank
+/// of observation `i` (Deb's rules, [`super::feasibility::rank`]); `None` for a believer point
+/// (ranked by its `y`). Shared by the surrogate and ParEGO.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn believer_batch(
+    x: &mut Vec<Vec<f64>>,
+    y: &mut Vec<f64>,
+    key: &dyn Fn(usize) -> Option<(u8, f64)>,
+    best: f64,
+    cons: &[Gp],
+    mut gp: Gp,
+    n: usize,
+    rng: &mut Xoshiro256PlusPlus,
+) -> Vec<Vec<f64>> {
+    let d = x[0].len();
+    let mut batch = vec![];
+    for _ in 0..n {
+        // Candidates: random points and perturbations of the best points.
+        let mut cands: Vec<Vec<f64>> = (0..1000)
+            .map(|_| (0..d).map(|_| rng.random::<f64>()).collect())
+            .collect();
+        let mut idx: Vec<usize> = (0..x.len()).collect();
+        // Perturb the best points by Deb's rules (feasible first).
+        let rank = |i: usize| key(i).unwrap_or((0, y[i]));
+        idx.sort_by(|&a, &b| {
+            rank(a)
+                .partial_cmp(&rank(b))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        for &i in idx.iter().take(5) {
+            for s in [0.02, 0.05, 0.1] {
+                for _ in 0..20 {
+                    cands.push(
+                        x[i].iter()
+                            .map(|v| (v + s * super::cmaes::normal(rng)).clamp(0.0, 1.0))
+                            .collect(),
+                    );
+                }
+            }
+        }
+        let (pick, _) = cands
+            .iter()
+            .map(|c| {
+                let pof = probability_of_feasibility(cons, c);
+                if best.is_finite() {
+                    let (mu, sd) = gp.predict(c);
+                    expected_improvement(mu, sd, best) * pof
+                } else {
+                    pof
+                }
+            })
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |(bi, bv), (i, v)| {
+                if v > bv {
+                    (i, v)
+                } else {
+                    (bi, bv)
+                }
+            });
+        let p = cands.swap_remove(pick);
+        // Kriging believer: pretend the model's mean was observed there.
+        let (mu, _) = gp.predict(&p);
+        x.push(p.clone());
+        y.push(mu);
+        batch.push(p);
+        if let Some((g, _)) = Gp::fit(x, y, &gp.ls) {
+            gp = g;
+        }
+    }
+    batch
+}
+
 impl Optimiser for Surrogate {
     fn name(&self) -> &'static str {
         "surrogate"
@@ -279,68 +354,18 @@ impl Optimiser for Surrogate {
             let cons = constraint_models(entries, iter % 5 == 0, &mut cons_ls);
             // Refit the length scales every 5 iterations; reuse them in between.
             let refit = iter % 5 == 0 || ls.is_none();
-            let mut gp = match Gp::fit_ml(&x, &y, if refit { None } else { ls.as_deref() }) {
+            let gp = match Gp::fit_ml(&x, &y, if refit { None } else { ls.as_deref() }) {
                 Some(g) => g,
                 None => Gp::fit_ml(&x, &y, None).ok_or(Stop::Budget)?,
             };
             ls = Some(gp.ls.clone());
-            let mut batch = vec![];
-            for _ in 0..self.batch.min(driver.remaining()) {
-                // Candidates: random points and perturbations of the best points.
-                let mut cands: Vec<Vec<f64>> = (0..1000)
-                    .map(|_| (0..d).map(|_| rng.random::<f64>()).collect())
-                    .collect();
-                let mut idx: Vec<usize> = (0..x.len()).collect();
-                // Perturb the best points by Deb's rules (feasible first).
-                let key = |i: usize| match entries.get(i) {
-                    Some(e) => super::feasibility::rank(e.objective, e.violation()),
-                    None => (0, y[i]),
-                };
-                idx.sort_by(|&a, &b| {
-                    key(a)
-                        .partial_cmp(&key(b))
-                        .unwrap_or(std::cmp::Ordering::Equal)
-                });
-                for &i in idx.iter().take(5) {
-                    for s in [0.02, 0.05, 0.1] {
-                        for _ in 0..20 {
-                            cands.push(
-                                x[i].iter()
-                                    .map(|v| (v + s * super::cmaes::normal(rng)).clamp(0.0, 1.0))
-                                    .collect(),
-                            );
-                        }
-                    }
-                }
-                let (pick, _) = cands
-                    .iter()
-                    .map(|c| {
-                        let pof = probability_of_feasibility(&cons, c);
-                        if best.is_finite() {
-                            let (mu, sd) = gp.predict(c);
-                            expected_improvement(mu, sd, best) * pof
-                        } else {
-                            pof
-                        }
-                    })
-                    .enumerate()
-                    .fold((0, f64::NEG_INFINITY), |(bi, bv), (i, v)| {
-                        if v > bv {
-                            (i, v)
-                        } else {
-                            (bi, bv)
-                        }
-                    });
-                let p = cands.swap_remove(pick);
-                // Kriging believer: pretend the model's mean was observed there.
-                let (mu, _) = gp.predict(&p);
-                x.push(p.clone());
-                y.push(mu);
-                batch.push(p);
-                if let Some((g, _)) = Gp::fit(&x, &y, &gp.ls) {
-                    gp = g;
-                }
-            }
+            let key = |i: usize| {
+                entries
+                    .get(i)
+                    .map(|e| super::feasibility::rank(e.objective, e.violation()))
+            };
+            let n = self.batch.min(driver.remaining());
+            let batch = believer_batch(&mut x, &mut y, &key, best, &cons, gp, n, rng);
             driver.evaluate(&batch)?;
             iter += 1;
         }

@@ -7,6 +7,7 @@ mod discrepancy;
 mod envelope;
 mod optimise;
 mod parametric;
+mod pareto;
 
 use std::fmt::Write as _;
 use std::path::Path;

@@ -103,6 +103,7 @@ pub fn write_optimise(
         )],
     )?;
     files.push(dir.join("laws.svg"));
+    files.extend(super::pareto::write_figures(res, dir)?);
     write_file(&dir.join("report.md"), &optimise_md(res))?;
     files.push(dir.join("report.md"));
     Ok(files)
@@ -151,6 +152,7 @@ fn optimise_md(res: &crate::study::optimise::OptimiseResults) -> String {
         );
     }
     envelope_md(&mut s, res);
+    super::pareto::pareto_md(&mut s, res);
     s.push_str("\n![γRMS](gamma_vs_speed.svg)\n\n![laws](laws.svg)\n\n## Runs\n\n");
     s.push_str("| run | optimiser | seed | family | split | variables | evaluations | best objective | mean projection distance | stability floor active | deflection limit active | wall (s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in &res.runs {

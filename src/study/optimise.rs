@@ -14,7 +14,7 @@ use crate::constraints::{Certificate, RawConstraints};
 use crate::criteria::{GammaRmsSettings, WeightedValues};
 use crate::design::{Design, RawDesign};
 use crate::error::{Error, InputError};
-use crate::objective::{laden_payloads, LoadCase, ObjectiveKind, Problem};
+use crate::objective::{laden_payloads, LoadCase, Measure, NamedObjective, ObjectiveKind, Problem, Sense};
 use crate::optimise::{self, InputHash, JournalHeader, RunOutcome, JOURNAL_VERSION, OPTIMISERS};
 use crate::sim::{Method, SimParams};
 use crate::tire::{TireSet, BUILTIN_TIRE_SETS};
@@ -64,6 +64,140 @@ pub struct RawProblem {
     /// default: the unladen truck alone [issue 9].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub load_cases: Option<Vec<LoadCase>>,
+    /// Several objectives (`[[problem.objectives]]` name, measure, load_case, sense,
+    /// reference): a multi-objective problem whose Pareto front is reported [issue 10 §1].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub objectives: Option<Vec<RawObjective>>,
+}
+
+/// One objective of a multi-objective study, as written.
+#[derive(Debug, Clone, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RawObjective {
+    pub name: String,
+    /// mean_gamma_rms | max_gamma_rms | en13059_aw | lateral_tip_deg | forward_tip_deg.
+    pub measure: String,
+    /// The load case of a comfort measure (a name of `problem.load_cases`; "unladen" without
+    /// load cases); not allowed for the tip angles (always laden raised [conv §9]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub load_case: Option<String>,
+    /// min | max (default: min for comfort, max for the tip angles).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sense: Option<String>,
+    /// Hypervolume reference coordinate (default: the reference truck's value, 10 % worse).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference: Option<f64>,
+}
+
+/// Most objectives a study may name (the exact hypervolume's cost grows quickly with them).
+pub const MAX_OBJECTIVES: usize = 5;
+
+/// Validate the objectives of a multi-objective study (one-line errors naming the key).
+pub fn validate_objectives(
+    raw: &[RawObjective],
+    cases: &[LoadCase],
+    field: &str,
+) -> Result<Vec<NamedObjective>, InputError> {
+    if raw.len() < 2 || raw.len() > MAX_OBJECTIVES {
+        return Err(InputError::new(
+            field,
+            raw.len(),
+            format!("a multi-objective study names 2 to {MAX_OBJECTIVES} objectives"),
+        ));
+    }
+    let mut out: Vec<NamedObjective> = vec![];
+    for (i, o) in raw.iter().enumerate() {
+        let f = format!("{field}[{i}]");
+        let name = super::validate_name(&format!("{f}.name"), &o.name)?;
+        if out.iter().any(|p| p.name == name) {
+            return Err(InputError::new(
+                format!("{f}.name"),
+                &o.name,
+                "duplicate objective name",
+            ));
+        }
+        let measure = Measure::ALL
+            .iter()
+            .find(|(n, _)| *n == o.measure)
+            .map(|(_, m)| *m)
+            .ok_or_else(|| {
+                InputError::new(
+                    format!("{f}.measure"),
+                    &o.measure,
+                    format!(
+                        "unknown measure: expected one of {}",
+                        Measure::ALL.map(|(n, _)| n).join(", ")
+                    ),
+                )
+            })?;
+        let load_case = match (&o.load_case, measure.has_load_case()) {
+            (Some(c), true) => {
+                if !cases.iter().any(|l| &l.name == c) {
+                    return Err(InputError::new(
+                        format!("{f}.load_case"),
+                        c,
+                        format!(
+                            "no such load case: expected one of {}",
+                            cases.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", ")
+                        ),
+                    ));
+                }
+                Some(c.clone())
+            }
+            (None, true) if cases.len() == 1 => Some(cases[0].name.clone()),
+            (None, true) => {
+                return Err(InputError::new(
+                    format!("{f}.load_case"),
+                    "",
+                    format!(
+                        "missing: {} is measured on one load case ({})",
+                        o.measure,
+                        cases.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", ")
+                    ),
+                ))
+            }
+            (Some(c), false) => {
+                return Err(InputError::new(
+                    format!("{f}.load_case"),
+                    c,
+                    format!(
+                        "{} is the laden-raised case (rated load at 3.0 m) [conv §9]: no load case",
+                        o.measure
+                    ),
+                ))
+            }
+            (None, false) => None,
+        };
+        let sense = match o.sense.as_deref() {
+            None => measure.natural_sense(),
+            Some("min") => Sense::Min,
+            Some("max") => Sense::Max,
+            Some(other) => {
+                return Err(InputError::new(
+                    format!("{f}.sense"),
+                    other,
+                    "expected min or max",
+                ))
+            }
+        };
+        if let Some(r) = o.reference {
+            if !r.is_finite() {
+                return Err(InputError::new(
+                    format!("{f}.reference"),
+                    r,
+                    "must be a finite number (the hypervolume reference coordinate)",
+                ));
+            }
+        }
+        out.push(NamedObjective {
+            name,
+            measure,
+            load_case,
+            sense,
+            reference: o.reference,
+        });
+    }
+    Ok(out)
 }
 
 /// Validate the load cases of a study (one-line errors naming the key).
@@ -117,6 +251,9 @@ pub struct RawRun {
     /// Points per parallel batch (default 2: both cores).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub batch: Option<usize>,
+    /// NSGA-II's population (default: 4 per design variable within 12..=40).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub population: Option<usize>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub objective: Option<String>,
     #[serde(default)]
@@ -133,6 +270,8 @@ pub struct Run {
     pub seed: u64,
     pub budget: usize,
     pub batch: usize,
+    /// NSGA-II's population (`None`: its default).
+    pub population: Option<usize>,
     pub problem: Problem,
     /// Fingerprint of the resolved problem and run settings (journal ownership).
     pub fingerprint: String,
@@ -366,6 +505,10 @@ impl OptimiseStudy {
                 c.clone()
             }
         };
+        let objectives = match &p.objectives {
+            None => vec![],
+            Some(o) => validate_objectives(o, &load_cases, "problem.objectives")?,
+        };
         // The reference truck's laden equilibria start the own-load fixed point of every
         // laden static case (and of the capacity, at the rated load).
         let reference_loads = |payload_kg: f64| -> Result<[f64; 2], InputError> {
@@ -409,6 +552,30 @@ impl OptimiseStudy {
             crate::limits::BUDGET.check_count(&format!("{f}.budget"), r.budget as u64)?;
             let batch = r.batch.unwrap_or(2);
             crate::limits::BATCH.check_count(&format!("{f}.batch"), batch as u64)?;
+            let multi = crate::optimise::MULTI_OBJECTIVE.contains(&r.optimiser.as_str());
+            if multi && objectives.is_empty() {
+                return Err(InputError::new(
+                    format!("{f}.optimiser"),
+                    &r.optimiser,
+                    "searches for a Pareto front: name at least two [[problem.objectives]]",
+                ));
+            }
+            if let Some(n) = r.population {
+                if r.optimiser != "nsga2" {
+                    return Err(InputError::new(
+                        format!("{f}.population"),
+                        n,
+                        "only for optimiser = \"nsga2\"",
+                    ));
+                }
+                if !(4..=1000).contains(&n) {
+                    return Err(InputError::new(
+                        format!("{f}.population"),
+                        n,
+                        "must be within 4..=1000 designs",
+                    ));
+                }
+            }
             let design = p.design.merged(&r.design);
             let space = design.resolve().map_err(|e| e.under(&f))?;
             let raw_cons = p.constraints.merged(&r.constraints);
@@ -468,7 +635,7 @@ impl OptimiseStudy {
                     },
                 ));
             }
-            let fingerprint = fnv(format!(
+            let fingerprint = fnv((format!(
                 "{}|{}|{:?}|{:?}|{:?}|{:?}|{}|{}|{}|{}|{}",
                 env!("CARGO_PKG_VERSION"),
                 raw.name,
@@ -481,7 +648,15 @@ impl OptimiseStudy {
                 r.budget,
                 batch,
                 serde_json::to_string(&load_cases).unwrap_or_default()
-            )
+            ) + &if objectives.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    "|{}|{:?}",
+                    serde_json::to_string(&objectives).unwrap_or_default(),
+                    r.population
+                )
+            })
             .as_bytes());
             runs.push(Run {
                 name: r.name.clone(),
@@ -489,6 +664,7 @@ impl OptimiseStudy {
                 seed: r.seed,
                 budget: r.budget,
                 batch,
+                population: r.population,
                 problem: Problem {
                     vehicle: vehicle.clone(),
                     base: base.clone(),
@@ -504,6 +680,7 @@ impl OptimiseStudy {
                     },
                     gamma: GammaRmsSettings::default(),
                     effects: effects.clone(),
+                    objectives: objectives.clone(),
                 },
                 fingerprint,
             });
@@ -686,6 +863,10 @@ pub struct OptimiseResults {
     pub reference: ReferenceResult,
     pub recommended: Vec<Recommended>,
     pub runs: Vec<RunReport>,
+    /// A multi-objective study's `objectives`, `pareto` front, `hypervolume` and `knee`
+    /// [issue 10 §1].
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub front: Option<super::front::Front>,
     pub timing: super::run::Timing,
 }
 
@@ -747,15 +928,17 @@ pub fn run(
     let mut recommended = vec![];
     let mut reports = vec![];
     let mut tires = vec![];
+    let mut outcomes = vec![];
     for run in &study.runs {
         let tr = Instant::now();
         let journal = dir.join("journals").join(format!("{}.jsonl", run.name));
         let header: JournalHeader = study.journal_header(run);
         crate::cancel::check("", None)
             .map_err(|e| interrupted(e, format!("study {}", study.name)))?;
-        let out: RunOutcome = optimise::optimise(
+        let out: RunOutcome = optimise::optimise_with(
             &run.problem,
             &run.optimiser,
+            run.population,
             run.seed,
             run.budget,
             run.batch,
@@ -854,7 +1037,7 @@ pub fn run(
             evaluations: out.evaluations,
             replayed: out.replayed,
             best_objective: out.best_objective,
-            best_so_far: out.best_so_far,
+            best_so_far: out.best_so_far.clone(),
             mean_projection_distance: mean_dist,
             feasible_evaluations: out.entries.iter().filter(|e| e.feasible()).count(),
             best_violation: out
@@ -864,7 +1047,15 @@ pub fn run(
             journal: format!("journals/{}.jsonl", run.name),
             wall_time_s: wall,
         });
+        outcomes.push((run, out));
     }
+    let front = match super::front::select(study, &outcomes)? {
+        Some((f, t)) => {
+            tires.extend(t);
+            Some(f)
+        }
+        None => None,
+    };
     Ok((
         OptimiseResults {
             study: study.name.clone(),
@@ -879,6 +1070,7 @@ pub fn run(
             reference,
             recommended,
             runs: reports,
+            front,
             timing: super::run::Timing {
                 wall_time_s: t0.elapsed().as_secs_f64(),
                 threads: rayon::current_num_threads(),

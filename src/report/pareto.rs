@@ -1,0 +1,168 @@
+//! The Pareto front section of a multi-objective optimisation report [issue 10 §1]: the front
+//! table, the objectives and the hypervolume's reference point, the knee, a scatter plot of
+//! every pair of objectives and the hypervolume against evaluations.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::law_text;
+use crate::error::Error;
+use crate::objective::Sense;
+use crate::plot::{self, Chart, Series};
+use crate::study::front::Front;
+use crate::study::optimise::OptimiseResults;
+
+/// Axis label of an objective.
+fn label(f: &Front, k: usize) -> String {
+    let o = &f.objectives[k];
+    let unit = if o.measure.has_load_case() { "m/s²" } else { "°" };
+    format!(
+        "{} ({unit}, {})",
+        o.name,
+        if o.sense == Sense::Min { "min" } else { "max" }
+    )
+}
+
+/// Write `pareto.svg` (one panel per pair of objectives) and `hypervolume.svg`.
+pub(super) fn write_figures(res: &OptimiseResults, dir: &Path) -> Result<Vec<PathBuf>, Error> {
+    let Some(f) = &res.front else {
+        return Ok(vec![]);
+    };
+    let m = f.objectives.len();
+    let value = |d: &crate::study::front::ParetoDesign, k: usize| {
+        d.objectives
+            .get(&f.objectives[k].name)
+            .copied()
+            .unwrap_or(f64::NAN)
+    };
+    let mut charts = vec![];
+    for a in 0..m {
+        for b in a + 1..m {
+            let mut series = vec![Series {
+                label: format!("Pareto designs ({})", f.pareto.len()),
+                x: f.pareto.iter().map(|d| value(d, a)).collect(),
+                y: f.pareto.iter().map(|d| value(d, b)).collect(),
+                markers: false,
+            }];
+            for d in f.pareto.iter().filter(|d| d.knee) {
+                series.push(Series {
+                    label: format!("knee {}", d.name),
+                    x: vec![value(d, a)],
+                    y: vec![value(d, b)],
+                    markers: true,
+                });
+            }
+            let rt = &f.hypervolume.reference_truck;
+            let name = |k: usize| &f.objectives[k].name;
+            if let (Some(x), Some(y)) = (rt.get(name(a)), rt.get(name(b))) {
+                series.push(Series {
+                    label: format!("reference truck {}", res.reference.name),
+                    x: vec![*x],
+                    y: vec![*y],
+                    markers: true,
+                });
+            }
+            let mut c = Chart::new(
+                format!("Pareto front: {} against {}", name(b), name(a)),
+                label(f, a),
+                label(f, b),
+                series,
+            );
+            c.points_only = true;
+            charts.push(c);
+        }
+    }
+    plot::draw(&dir.join("pareto.svg"), &charts)?;
+    let hv = Chart::new(
+        "Hypervolume of each run's feasible non-dominated set",
+        "evaluations",
+        "hypervolume",
+        f.hypervolume
+            .runs
+            .iter()
+            .map(|r| Series {
+                label: r.run.clone(),
+                x: (1..=r.per_evaluation.len()).map(|i| i as f64).collect(),
+                y: r.per_evaluation.clone(),
+                markers: false,
+            })
+            .collect(),
+    );
+    plot::draw(&dir.join("hypervolume.svg"), &[hv])?;
+    Ok(vec![dir.join("pareto.svg"), dir.join("hypervolume.svg")])
+}
+
+/// The report section.
+pub(super) fn pareto_md(s: &mut String, res: &OptimiseResults) {
+    let Some(f) = &res.front else {
+        return;
+    };
+    let hv = &f.hypervolume;
+    s.push_str("\n## Pareto front\n\nOnly designs that satisfy every constraint at their own equilibria and sweeps enter the front.\n\n| objective | measure | load case | sense | reference truck | hypervolume reference point |\n|---|---|---|---|---|---|\n");
+    for o in &f.objectives {
+        let _ = writeln!(
+            s,
+            "| {} | {:?} | {} | {} | {:.4} | {:.4} |",
+            o.name,
+            o.measure,
+            o.load_case.as_deref().unwrap_or("laden raised (rated load, 3.0 m)"),
+            if o.sense == Sense::Min { "min" } else { "max" },
+            hv.reference_truck.get(&o.name).copied().unwrap_or(f64::NAN),
+            hv.reference_point.get(&o.name).copied().unwrap_or(f64::NAN)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nReference point: {}. Hypervolume of the study's front: **{:.6}** ({} designs).\n",
+        hv.reference_rule,
+        hv.value,
+        f.pareto.len()
+    );
+    s.push_str("| run | hypervolume of its own front | evaluations |\n|---|---|---|\n");
+    for r in &hv.runs {
+        let _ = writeln!(
+            s,
+            "| {} | {:.6} | {} |",
+            r.run,
+            r.final_value,
+            r.per_evaluation.len()
+        );
+    }
+    match &f.knee {
+        Some(k) => {
+            let _ = writeln!(s, "\nRecommended compromise (knee): **{}**. Rule: {}.\n", k.name, k.rule);
+        }
+        None => s.push_str("\nNo feasible design: no front and no knee.\n\n"),
+    }
+    let mut head = "| design | knee |".to_string();
+    let mut rule = "|---|---|".to_string();
+    for o in &f.objectives {
+        let _ = write!(head, " {} |", o.name);
+        rule.push_str("---|");
+    }
+    let _ = writeln!(
+        s,
+        "{head} front law | rear law | damping front / rear (N s/m) | tire file |\n{rule}---|---|---|---|"
+    );
+    for d in &f.pareto {
+        let _ = write!(s, "| {} | {} |", d.name, if d.knee { "**yes**" } else { "" });
+        for o in &f.objectives {
+            let _ = write!(
+                s,
+                " {:.4} |",
+                d.objectives.get(&o.name).copied().unwrap_or(f64::NAN)
+            );
+        }
+        let _ = writeln!(
+            s,
+            " {} | {} | {:.0} / {:.0} | [{}]({}) |",
+            law_text(&d.design.front_cm),
+            law_text(&d.design.rear_cm),
+            d.design.front_damping_n_s_per_m,
+            d.design.rear_damping_n_s_per_m,
+            d.tire_file,
+            d.tire_file
+        );
+    }
+    s.push_str("\n![Pareto front](pareto.svg)\n\n![hypervolume](hypervolume.svg)\n");
+}
