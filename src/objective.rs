@@ -454,11 +454,10 @@ impl Problem {
                         crate::statics::DEFAULT_LIFT_M,
                     )
                     .map_err(|e| format!("objective {}: {e}", o.name))?;
-                    raised = Some(
-                        s.case("laden-raised")
-                            .cloned()
-                            .ok_or_else(|| format!("objective {}: no laden-raised case", o.name))?,
-                    );
+                    raised =
+                        Some(s.case("laden-raised").cloned().ok_or_else(|| {
+                            format!("objective {}: no laden-raised case", o.name)
+                        })?);
                 }
                 let c = raised.as_ref().expect("computed above");
                 match o.measure {

@@ -219,7 +219,10 @@ mod tests {
             &[5.0, 2.0], // e: dominated by c
             &[6.0, 6.0], // f: dominated by d and e
         ]);
-        assert_eq!(non_dominated_sort(&p), vec![vec![0, 1, 2], vec![3, 4], vec![5]]);
+        assert_eq!(
+            non_dominated_sort(&p),
+            vec![vec![0, 1, 2], vec![3, 4], vec![5]]
+        );
         assert_eq!(non_dominated(&p), vec![0, 1, 2]);
     }
 

@@ -165,7 +165,11 @@ fn objectives(o: &tirelab::optimise::RunOutcome) -> Vec<Option<f64>> {
 
 #[test]
 fn every_optimiser_respects_the_budget_and_never_simulates_an_infeasible_design() {
-    for opt in tirelab::optimise::OPTIMISERS {
+    // The multi-objective methods need named objectives (tests/pareto.rs).
+    let single = tirelab::optimise::OPTIMISERS
+        .into_iter()
+        .filter(|o| !tirelab::optimise::MULTI_OBJECTIVE.contains(o));
+    for opt in single {
         let s = study(&STUDY.replace("cmaes", opt));
         let r = &s.runs[0];
         let o = optimise(&r.problem, opt, 1, 20, 2, None, false, None).unwrap();

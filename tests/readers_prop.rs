@@ -340,6 +340,7 @@ fn journal_text() -> String {
             violation: None,
             failed_constraints: None,
             constraints: None,
+            objectives: None,
         };
         s += &(serde_json::to_string(&e).unwrap() + "\n");
     }

@@ -377,9 +377,12 @@ impl<'a> Driver<'a> {
         let senses = self.senses();
         let e = &self.entries[i];
         match (&e.objectives, e.objective) {
-            (Some(v), Some(_)) if v.len() == senses.len() => {
-                Some(v.iter().zip(&senses).map(|(v, s)| s.minimised(*v)).collect())
-            }
+            (Some(v), Some(_)) if v.len() == senses.len() => Some(
+                v.iter()
+                    .zip(&senses)
+                    .map(|(v, s)| s.minimised(*v))
+                    .collect(),
+            ),
             _ => None,
         }
     }

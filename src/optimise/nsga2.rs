@@ -98,7 +98,10 @@ fn crowding_into(pop: &[Member], front: &[usize], crowd: &mut [f64]) {
         .map(|&i| pop[i].f.clone().unwrap_or_default())
         .collect();
     let idx: Vec<usize> = (0..pts.len()).collect();
-    for (k, d) in pareto::crowding_distance(&pts, &idx).into_iter().enumerate() {
+    for (k, d) in pareto::crowding_distance(&pts, &idx)
+        .into_iter()
+        .enumerate()
+    {
         crowd[with[k]] = d;
     }
 }

@@ -31,9 +31,7 @@ impl ParEgo {
 
 /// A weight vector uniform on the simplex (normalised exponential draws: Dirichlet(1, …, 1)).
 fn simplex_weights(m: usize, rng: &mut Xoshiro256PlusPlus) -> Vec<f64> {
-    let e: Vec<f64> = (0..m)
-        .map(|_| -(1.0 - rng.random::<f64>()).ln())
-        .collect();
+    let e: Vec<f64> = (0..m).map(|_| -(1.0 - rng.random::<f64>()).ln()).collect();
     let s: f64 = e.iter().sum();
     e.into_iter().map(|v| v / s).collect()
 }
@@ -59,13 +57,24 @@ impl Optimiser for ParEgo {
         let mut iter = 0usize;
         loop {
             let entries = driver.entries();
-            let f: Vec<Option<Vec<f64>>> = (0..entries.len()).map(|i| driver.minimised(i)).collect();
+            let f: Vec<Option<Vec<f64>>> =
+                (0..entries.len()).map(|i| driver.minimised(i)).collect();
             // Normalise by the range every simulated design spans.
             let lo: Vec<f64> = (0..m)
-                .map(|k| f.iter().flatten().map(|v| v[k]).fold(f64::INFINITY, f64::min))
+                .map(|k| {
+                    f.iter()
+                        .flatten()
+                        .map(|v| v[k])
+                        .fold(f64::INFINITY, f64::min)
+                })
                 .collect();
             let hi: Vec<f64> = (0..m)
-                .map(|k| f.iter().flatten().map(|v| v[k]).fold(f64::NEG_INFINITY, f64::max))
+                .map(|k| {
+                    f.iter()
+                        .flatten()
+                        .map(|v| v[k])
+                        .fold(f64::NEG_INFINITY, f64::max)
+                })
                 .collect();
             let lambda = simplex_weights(m, rng);
             let scal: Vec<Option<f64>> = f

@@ -15,7 +15,11 @@ use crate::study::optimise::OptimiseResults;
 /// Axis label of an objective.
 fn label(f: &Front, k: usize) -> String {
     let o = &f.objectives[k];
-    let unit = if o.measure.has_load_case() { "m/s²" } else { "°" };
+    let unit = if o.measure.has_load_case() {
+        "m/s²"
+    } else {
+        "°"
+    };
     format!(
         "{} ({unit}, {})",
         o.name,
@@ -105,7 +109,9 @@ pub(super) fn pareto_md(s: &mut String, res: &OptimiseResults) {
             "| {} | {:?} | {} | {} | {:.4} | {:.4} |",
             o.name,
             o.measure,
-            o.load_case.as_deref().unwrap_or("laden raised (rated load, 3.0 m)"),
+            o.load_case
+                .as_deref()
+                .unwrap_or("laden raised (rated load, 3.0 m)"),
             if o.sense == Sense::Min { "min" } else { "max" },
             hv.reference_truck.get(&o.name).copied().unwrap_or(f64::NAN),
             hv.reference_point.get(&o.name).copied().unwrap_or(f64::NAN)
@@ -130,7 +136,11 @@ pub(super) fn pareto_md(s: &mut String, res: &OptimiseResults) {
     }
     match &f.knee {
         Some(k) => {
-            let _ = writeln!(s, "\nRecommended compromise (knee): **{}**. Rule: {}.\n", k.name, k.rule);
+            let _ = writeln!(
+                s,
+                "\nRecommended compromise (knee): **{}**. Rule: {}.\n",
+                k.name, k.rule
+            );
         }
         None => s.push_str("\nNo feasible design: no front and no knee.\n\n"),
     }
@@ -145,7 +155,12 @@ pub(super) fn pareto_md(s: &mut String, res: &OptimiseResults) {
         "{head} front law | rear law | damping front / rear (N s/m) | tire file |\n{rule}---|---|---|---|"
     );
     for d in &f.pareto {
-        let _ = write!(s, "| {} | {} |", d.name, if d.knee { "**yes**" } else { "" });
+        let _ = write!(
+            s,
+            "| {} | {} |",
+            d.name,
+            if d.knee { "**yes**" } else { "" }
+        );
         for o in &f.objectives {
             let _ = write!(
                 s,

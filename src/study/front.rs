@@ -105,7 +105,12 @@ pub fn select(
         return Ok(None);
     }
     let senses: Vec<Sense> = objectives.iter().map(|o| o.sense).collect();
-    let min = |v: &[f64]| -> Vec<f64> { v.iter().zip(&senses).map(|(v, s)| s.minimised(*v)).collect() };
+    let min = |v: &[f64]| -> Vec<f64> {
+        v.iter()
+            .zip(&senses)
+            .map(|(v, s)| s.minimised(*v))
+            .collect()
+    };
     let truck = first
         .problem
         .objective_values(&study.reference)
@@ -156,7 +161,10 @@ pub fn select(
     }
     front.sort_by(|&a, &b| pts[a][0].total_cmp(&pts[b][0]));
     let knee = pareto::knee(&pts, &front);
-    let value = pareto::hypervolume(&front.iter().map(|&i| pts[i].clone()).collect::<Vec<_>>(), &reference);
+    let value = pareto::hypervolume(
+        &front.iter().map(|&i| pts[i].clone()).collect::<Vec<_>>(),
+        &reference,
+    );
     let mut designs = vec![];
     let mut tires = vec![];
     for &i in &front {

@@ -14,7 +14,9 @@ use crate::constraints::{Certificate, RawConstraints};
 use crate::criteria::{GammaRmsSettings, WeightedValues};
 use crate::design::{Design, RawDesign};
 use crate::error::{Error, InputError};
-use crate::objective::{laden_payloads, LoadCase, Measure, NamedObjective, ObjectiveKind, Problem, Sense};
+use crate::objective::{
+    laden_payloads, LoadCase, Measure, NamedObjective, ObjectiveKind, Problem, Sense,
+};
 use crate::optimise::{self, InputHash, JournalHeader, RunOutcome, JOURNAL_VERSION, OPTIMISERS};
 use crate::sim::{Method, SimParams};
 use crate::tire::{TireSet, BUILTIN_TIRE_SETS};
@@ -138,7 +140,11 @@ pub fn validate_objectives(
                         c,
                         format!(
                             "no such load case: expected one of {}",
-                            cases.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", ")
+                            cases
+                                .iter()
+                                .map(|l| l.name.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", ")
                         ),
                     ));
                 }
@@ -152,7 +158,11 @@ pub fn validate_objectives(
                     format!(
                         "missing: {} is measured on one load case ({})",
                         o.measure,
-                        cases.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", ")
+                        cases
+                            .iter()
+                            .map(|l| l.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
                     ),
                 ))
             }
@@ -657,7 +667,7 @@ impl OptimiseStudy {
                     r.population
                 )
             })
-            .as_bytes());
+                .as_bytes());
             runs.push(Run {
                 name: r.name.clone(),
                 optimiser: r.optimiser.clone(),
