@@ -91,12 +91,15 @@ fn named(objectives: &[NamedObjective], v: &[f64]) -> BTreeMap<String, f64> {
         .collect()
 }
 
+/// Exported tire sets: (path relative to the output folder, set).
+pub type TireFiles = Vec<(String, TireSet)>;
+
 /// The front of a finished study (`None` for a single-objective study) and the tire sets of
-/// its designs (path relative to the output folder, set).
+/// its designs.
 pub fn select(
     study: &OptimiseStudy,
     outcomes: &[(&Run, RunOutcome)],
-) -> Result<Option<(Front, Vec<(String, TireSet)>)>, Error> {
+) -> Result<Option<(Front, TireFiles)>, Error> {
     let Some((first, _)) = outcomes.first() else {
         return Ok(None);
     };
