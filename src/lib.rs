@@ -8,7 +8,9 @@
 //! Data flows one way: vehicle + tire set ([`vehicle`], [`tire`]) → model and static
 //! equilibrium ([`sim`]) → time integration → seat acceleration → criteria ([`criteria`]) →
 //! sweeps ([`truck`]) → output ([`output`], [`plot`]). Beside it, vehicle + tire set →
-//! tilt-table statics and stability ([`statics`], [conv §9]).
+//! tilt-table statics and stability ([`statics`], [conv §9]). Optimisation studies: design
+//! space ([`design`]) → projection ([`constraints`]) → evaluation ([`objective`]) → one driver
+//! and its methods ([`optimise`]) → Pareto selection of multi-objective studies ([`pareto`]).
 //!
 //! ```
 //! use tirelab::{criteria::GammaRmsSettings, sim::SimParams, tire::TireSet, truck, vehicle::Vehicle, Truck};

@@ -489,3 +489,86 @@ fn bad_objective_keys_are_one_line_errors_naming_the_key() {
         &["runs[0].optimiser", "nsga2", "[[problem.objectives]]"],
     );
 }
+
+#[test]
+fn every_measure_is_the_trucks_own() {
+    // All five measures on one problem, evaluated at one design, against the truck's own sweep,
+    // EN 13059 run and stability table.
+    let base = std::fs::read_to_string("studies/pareto.toml").unwrap();
+    let head = base.split("[[problem.objectives]]").next().unwrap();
+    let text = head.to_string()
+        + r#"
+[[problem.objectives]]
+name = "mean_unladen"
+measure = "mean_gamma_rms"
+load_case = "unladen"
+
+[[problem.objectives]]
+name = "max_laden"
+measure = "max_gamma_rms"
+load_case = "laden"
+
+[[problem.objectives]]
+name = "aw_laden"
+measure = "en13059_aw"
+load_case = "laden"
+
+[[problem.objectives]]
+name = "lateral"
+measure = "lateral_tip_deg"
+
+[[problem.objectives]]
+name = "forward"
+measure = "forward_tip_deg"
+sense = "min"
+
+[[runs]]
+name = "n"
+optimiser = "nsga2"
+seed = 1
+budget = 10
+"#;
+    let raw: RawOptimiseStudy = toml::from_str(&text).unwrap();
+    let study = OptimiseStudy::validate(raw, Path::new("studies")).unwrap();
+    let p = &study.runs[0].problem;
+    assert_eq!(
+        p.senses(),
+        [Sense::Min, Sense::Min, Sense::Min, Sense::Max, Sense::Min]
+    );
+    let (x, _) = p.project(&vec![0.5; p.dim()]).unwrap();
+    let ev = Objective::evaluate(p, &x);
+    assert!(ev.failed.is_none(), "{:?}", ev.failed);
+    let truck = p.truck(&p.space.decode(&x));
+    let laden = {
+        let mut t = truck.clone();
+        t.vehicle = t.vehicle.with_payload(Some(Payload::travel(2000.0)));
+        t
+    };
+    let g = GammaRmsSettings::default();
+    let s0 = truck.sweep(&p.speeds_kmh, &p.sim, &g).unwrap();
+    let s1 = laden.sweep(&p.speeds_kmh, &p.sim, &g).unwrap();
+    let aw = laden
+        .en13059(&laden.equilibrium().unwrap(), &p.sim)
+        .unwrap()
+        .aw_ms2;
+    let st = tirelab::statics::stability(&p.vehicle, &truck.tires, Payload::RATED_KG, 3.0).unwrap();
+    let r = st.case("laden-raised").unwrap();
+    let want = [
+        s0.mean_gamma_rms_ms2,
+        s1.max_gamma_rms_ms2,
+        aw,
+        r.lateral_tip_deg,
+        r.forward_tip_deg.unwrap(),
+    ];
+    assert_eq!(ev.objectives.len(), 5);
+    for (got, want) in ev.objectives.iter().zip(want) {
+        assert!((got / want - 1.0).abs() < 1e-12, "{got} vs {want}");
+    }
+    // The reference truck's values, which build the default hypervolume reference point.
+    let rv = p.objective_values(&study.reference).unwrap();
+    assert!(
+        (rv[3] - 12.19).abs() < 0.05,
+        "pneumatic lateral tip [conv §9]: {}",
+        rv[3]
+    );
+}

@@ -817,7 +817,9 @@ impl PyProblem {
     /// * ``projected`` (n x dim): the designs actually simulated;
     /// * ``gamma_rms_ms2`` (n x speeds), ``mean_gamma_rms_ms2`` (n): per-speed and mean γRMS
     ///   (NaN for the ``en13059`` objective or a failure);
-    /// * ``failed``: list of the failure messages (``None`` where the row succeeded).
+    /// * ``failed``: list of the failure messages (``None`` where the row succeeded);
+    /// * ``objectives`` (n x objectives), only for a study with ``[[problem.objectives]]``: each
+    ///   named objective as measured (maximised ones not negated; NaN on a failure) — for pymoo.
     #[pyo3(signature = (x, *, threads = None))]
     fn evaluate<'py>(
         &self,
@@ -883,6 +885,13 @@ impl PyProblem {
         out.set_item("gamma_rms_ms2", gamma.into_pyarray(py))?;
         out.set_item("mean_gamma_rms_ms2", mean.into_pyarray(py))?;
         out.set_item("failed", failed)?;
+        let m = problem.objectives.len();
+        if m > 0 {
+            let objs = Array2::from_shape_fn((n, m), |(i, j)| {
+                scored[i].2.objectives.get(j).copied().unwrap_or(nan)
+            });
+            out.set_item("objectives", objs.into_pyarray(py))?;
+        }
         Ok(out)
     }
 

@@ -172,3 +172,15 @@ def test_two_concurrent_evaluates_take_less_than_twice_one(problem):
     x = np.random.default_rng(3).random((16, problem.dim))
     ratio = _speedup(lambda: problem.evaluate(x, threads=1))
     assert ratio < 0.8, (ratio, control)
+
+
+def test_a_multi_objective_study_returns_its_objective_vectors(problem):
+    from conftest import STUDIES
+
+    p = tirelab.Problem.from_study(STUDIES / "pareto.toml")
+    x = np.full((2, p.dim), 0.5)
+    out = p.evaluate(x)
+    # unladen and laden mean γRMS, laden-raised lateral tip angle (degrees), as measured.
+    assert out["objectives"].shape == (2, 3)
+    assert 1.0 < out["objectives"][0, 0] < 5.0 and 5.0 < out["objectives"][0, 2] < 20.0
+    assert "objectives" not in problem.evaluate(np.full((1, problem.dim), 0.5))
