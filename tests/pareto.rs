@@ -142,7 +142,8 @@ fn small_pareto(dir: &Path) -> std::path::PathBuf {
     f
 }
 
-fn run_study(f: &Path, out: &Path, extra: &[&str]) -> serde_json::Value {
+/// Run a study (`threads`: RAYON_NUM_THREADS, else the machine's).
+fn run_study(f: &Path, out: &Path, extra: &[&str], threads: Option<&str>) -> serde_json::Value {
     let mut args = vec![
         "study",
         f.to_str().unwrap(),
@@ -151,7 +152,12 @@ fn run_study(f: &Path, out: &Path, extra: &[&str]) -> serde_json::Value {
         "--quiet",
     ];
     args.extend_from_slice(extra);
-    let o = tirelab(&args);
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_tirelab"));
+    cmd.args(&args).env("RUST_BACKTRACE", "0");
+    if let Some(t) = threads {
+        cmd.env("RAYON_NUM_THREADS", t);
+    }
+    let o = cmd.output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap()
 }
@@ -327,7 +333,7 @@ fn a_pareto_study_exports_a_front_that_re_simulates_and_resumes_identically() {
     let d = tempfile::tempdir().unwrap();
     let f = small_pareto(d.path());
     let out = d.path().join("full");
-    let a = run_study(&f, &out, &[]);
+    let a = run_study(&f, &out, &[], None);
     // The front: named designs with tire files and every objective; the hypervolume with its
     // reference point, per evaluation of each run, never decreasing; one knee.
     let front = a["pareto"].as_array().unwrap();
@@ -375,13 +381,17 @@ fn a_pareto_study_exports_a_front_that_re_simulates_and_resumes_identically() {
     assert_eq!(recheck(&f, &out, &a), front.len());
 
     // Resume: the NSGA-II journal cut in the middle of a generation (a killed run) and no
-    // ParEGO journal; the resumed study gives the same results.
+    // ParEGO journal; the resumed study, on one thread, gives the same results.
     let out2 = d.path().join("resumed");
     std::fs::create_dir_all(out2.join("journals")).unwrap();
     let j = std::fs::read_to_string(out.join("journals/nsga2.jsonl")).unwrap();
     let keep: Vec<&str> = j.lines().take(1 + 37).collect();
     std::fs::write(out2.join("journals/nsga2.jsonl"), keep.join("\n") + "\n").unwrap();
-    let b = run_study(&f, &out2, &["--resume"]);
+    // A stale Pareto tire file of an earlier run in the folder goes.
+    std::fs::create_dir_all(out2.join("tires/pareto")).unwrap();
+    std::fs::write(out2.join("tires/pareto/stale-0001.toml"), "x").unwrap();
+    let b = run_study(&f, &out2, &["--resume"], Some("1"));
+    assert!(!out2.join("tires/pareto/stale-0001.toml").exists());
     assert_eq!(b["runs"][0]["replayed"], 37);
     assert_eq!(comparable(a.clone()), comparable(b));
     // The exported Pareto tire files are the same bytes.

@@ -24,6 +24,15 @@ pub fn write_optimise(
         write_file(&p, &set.to_toml())?;
         files.push(p);
     }
+    // A rerun's front replaces the previous one: Pareto tire files it no longer has go.
+    if let Ok(old) = std::fs::read_dir(dir.join("tires").join("pareto")) {
+        for e in old.flatten() {
+            let p = e.path();
+            if p.extension().is_some_and(|x| x == "toml") && !files.contains(&p) {
+                std::fs::remove_file(&p).map_err(|err| Error::write(&p, err))?;
+            }
+        }
+    }
     let json = serde_json::to_string_pretty(res).expect("serialisable") + "\n";
     write_file(&dir.join("results.json"), &json)?;
     files.push(dir.join("results.json"));

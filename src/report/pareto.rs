@@ -104,11 +104,14 @@ pub(super) fn pareto_md(s: &mut String, res: &OptimiseResults) {
     let hv = &f.hypervolume;
     s.push_str("\n## Pareto front\n\nOnly designs that satisfy every constraint at their own equilibria and sweeps enter the front.\n\n| objective | measure | load case | sense | reference truck | hypervolume reference point |\n|---|---|---|---|---|---|\n");
     for o in &f.objectives {
+        let measure = crate::objective::Measure::ALL
+            .iter()
+            .find(|(_, m)| *m == o.measure)
+            .map_or("", |(n, _)| n);
         let _ = writeln!(
             s,
-            "| {} | {:?} | {} | {} | {:.4} | {:.4} |",
+            "| {} | `{measure}` | {} | {} | {:.4} | {:.4} |",
             o.name,
-            o.measure,
             o.load_case
                 .as_deref()
                 .unwrap_or("laden raised (rated load, 3.0 m)"),
