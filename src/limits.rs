@@ -211,6 +211,16 @@ pub const BATCH: Limit = Limit {
     usual: None,
 };
 
+/// NSGA-II's population (`population`): binary tournaments need a few distinct members; one
+/// generation of 1000 designs is already ~100 s of CPU (0.1 s per evaluation).
+pub const POPULATION: Limit = Limit {
+    lo: 4.0,
+    hi: 1000.0,
+    unit: "designs",
+    reason: "binary tournaments need a few members; one generation of 1000 is ~100 s of CPU",
+    usual: None,
+};
+
 /// Deflection range of a `load_curves` figure (cm): the tire radii are 27 and 34 cm.
 pub const PLOT_DEFLECTION_CM: Limit = Limit {
     lo: 0.1,
@@ -512,6 +522,7 @@ pub const ALL: &[(&str, &str, Limit)] = &[
     ("SAMPLE_RATE_HZ", "`SimParams.sample_rate_hz` (library)", SAMPLE_RATE_HZ),
     ("BUDGET", "optimisation `budget`", BUDGET),
     ("BATCH", "optimisation `batch`", BATCH),
+    ("POPULATION", "optimisation `population` (NSGA-II)", POPULATION),
     ("PLOT_DEFLECTION_CM", "figure `max_deflection_cm`", PLOT_DEFLECTION_CM),
     ("TIRE_RADIUS_M", "tire `radius_m`", TIRE_RADIUS_M),
     ("SHOCK_ADVANCE_M", "tire `shock_advance_m` (and < radius), study `*shock_advance_m`", SHOCK_ADVANCE_M),

@@ -472,7 +472,7 @@ fn bad_objective_keys_are_one_line_errors_naming_the_key() {
         (
             "population = 24",
             "population = 2",
-            &["runs[0].population", "4..=1000"][..],
+            &["runs[0].population", "[4, 1000] designs"][..],
         ),
         (
             "optimiser = \"parego\"",

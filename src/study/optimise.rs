@@ -578,13 +578,7 @@ impl OptimiseStudy {
                         "only for optimiser = \"nsga2\"",
                     ));
                 }
-                if !(4..=1000).contains(&n) {
-                    return Err(InputError::new(
-                        format!("{f}.population"),
-                        n,
-                        "must be within 4..=1000 designs",
-                    ));
-                }
+                crate::limits::POPULATION.check_count(&format!("{f}.population"), n as u64)?;
             }
             let design = p.design.merged(&r.design);
             let space = design.resolve().map_err(|e| e.under(&f))?;
