@@ -8,8 +8,11 @@
 //! Data flows one way: vehicle + tire set ([`vehicle`], [`tire`]) → model and static
 //! equilibrium ([`sim`]) → time integration → seat acceleration → criteria ([`criteria`]) →
 //! sweeps ([`truck`]) → output ([`output`], [`plot`]). Beside it, vehicle + tire set →
-//! tilt-table statics and stability ([`statics`], [conv §9]). Beside the optimisers, the
-//! global sensitivity of a design problem's objective ([`sensitivity`]: Sobol, Morris).
+//! tilt-table statics and stability ([`statics`], [conv §9]). Optimisation studies: design
+//! space ([`design`]) → projection ([`constraints`]) → evaluation ([`objective`]) → one driver
+//! and its methods ([`optimise`]) → Pareto selection of multi-objective studies ([`pareto`]).
+//! Beside the optimisers, the global sensitivity of a design problem's objective
+//! ([`sensitivity`]: Sobol, Morris); beside the study runner, its shards ([`shard`]).
 //!
 //! ```
 //! use tirelab::{criteria::GammaRmsSettings, sim::SimParams, tire::TireSet, truck, vehicle::Vehicle, Truck};
@@ -42,6 +45,7 @@ pub mod model_file;
 pub mod objective;
 pub mod optimise;
 pub mod output;
+pub mod pareto;
 pub mod plot;
 pub mod progress;
 pub mod report;

@@ -981,7 +981,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
                 files.push(out.join(&rel));
                 runs.push(*r);
             }
-            let (res, tires) = crate::study::optimise::assemble(&s, reference, runs, timing(t0));
+            let (res, tires) =
+                crate::study::optimise::assemble(&s, reference, runs, timing(t0), out)?;
             files.extend(crate::report::write_optimise(&res, &tires, out)?);
             files
         }

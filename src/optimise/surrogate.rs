@@ -56,7 +56,7 @@ pub struct Gp {
     x: Vec<Vec<f64>>,
     alpha: DVector<f64>,
     chol: nalgebra::Cholesky<f64, nalgebra::Dyn>,
-    ls: Vec<f64>,
+    pub(super) ls: Vec<f64>,
     mean: f64,
     scale: f64,
 }
@@ -76,7 +76,7 @@ const NUGGET: f64 = 1e-6;
 
 impl Gp {
     /// Fit with given length scales; `None` if the kernel matrix is not positive definite.
-    fn fit(x: &[Vec<f64>], y: &[f64], ls: &[f64]) -> Option<(Gp, f64)> {
+    pub(super) fn fit(x: &[Vec<f64>], y: &[f64], ls: &[f64]) -> Option<(Gp, f64)> {
         let n = x.len();
         let mean = y.iter().sum::<f64>() / n as f64;
         let var = y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64;
@@ -195,7 +195,7 @@ pub fn expected_improvement(mu: f64, sd: f64, best: f64) -> f64 {
 
 /// A GP per constraint that some observation violated; a failed simulation counts as the worst
 /// margin observed.
-fn constraint_models(
+pub(super) fn constraint_models(
     entries: &[super::JournalEntry],
     refit: bool,
     ls: &mut Vec<(String, Vec<f64>)>,
@@ -250,7 +250,7 @@ fn constraint_models(
 /// the one that gets simulated (on the optimiser benchmark the EI maximisers lay 0.3–0.4
 /// (normalised) outside the feasible set, and their projections landed elsewhere). The
 /// objective seen from the proposal, f(P(x)) + λ d(x), is what the other optimisers see too.
-fn site(e: &super::JournalEntry) -> Vec<f64> {
+pub(super) fn site(e: &super::JournalEntry) -> Vec<f64> {
     e.proposed.clone()
 }
 
@@ -275,6 +275,117 @@ pub fn probability_of_feasibility(models: &[Gp], p: &[f64]) -> f64 {
             norm_cdf(mu / sd.max(1e-12))
         })
         .product()
+}
+
+/// A batch of `n` proposals by expected improvement below `best` (× the probability of
+/// feasibility of `cons`; before any feasible point, that probability alone), with the kriging
+/// believer: each proposal joins `x`, `y` at the model's mean before the next is chosen. The
+/// acquisition is maximised over random candidates, candidates on the box faces (around
+/// `centre`, the incumbent, and snapped random ones), perturbations of the 5 best points, and
+/// then polished by shrinking steps. `key(i)`: the rank of observation `i` (Deb's rules,
+/// [`super::feasibility::rank`]); `None` for a believer point (ranked by its `y`). Shared by
+/// the surrogate and ParEGO.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn believer_batch(
+    x: &mut Vec<Vec<f64>>,
+    y: &mut Vec<f64>,
+    key: &dyn Fn(usize) -> Option<(u8, f64)>,
+    best: f64,
+    cons: &[Gp],
+    mut gp: Gp,
+    n: usize,
+    centre: Option<&[f64]>,
+    rng: &mut Xoshiro256PlusPlus,
+) -> Vec<Vec<f64>> {
+    let d = x[0].len();
+    let mut batch = vec![];
+    for _ in 0..n {
+        // Candidates: random points and perturbations of the best points.
+        let mut cands: Vec<Vec<f64>> = (0..1000)
+            .map(|_| (0..d).map(|_| rng.random::<f64>()).collect())
+            .collect();
+        // Design optima often lie on the box (the damping the maker can build, the
+        // curvature the box allows): candidates with coordinates on its faces — the
+        // incumbent with one coordinate at either face, and random candidates with each
+        // coordinate snapped to a random face with probability 1/d.
+        if let Some(c) = centre {
+            for k in 0..d {
+                for face in [0.0, 1.0] {
+                    let mut p = c.to_vec();
+                    p[k] = face;
+                    cands.push(p);
+                }
+            }
+        }
+        for i in 0..200 {
+            let mut p = cands[i].clone();
+            for v in p.iter_mut() {
+                if rng.random::<f64>() < 1.0 / d as f64 {
+                    *v = if rng.random::<bool>() { 1.0 } else { 0.0 };
+                }
+            }
+            cands.push(p);
+        }
+        let mut idx: Vec<usize> = (0..x.len()).collect();
+        // Perturb the best points by Deb's rules (feasible first).
+        let rank = |i: usize| key(i).unwrap_or((0, y[i]));
+        idx.sort_by(|&a, &b| {
+            rank(a)
+                .partial_cmp(&rank(b))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        for &i in idx.iter().take(5) {
+            for s in [0.02, 0.05, 0.1] {
+                for _ in 0..20 {
+                    cands.push(
+                        x[i].iter()
+                            .map(|v| (v + s * super::cmaes::normal(rng)).clamp(0.0, 1.0))
+                            .collect(),
+                    );
+                }
+            }
+        }
+        let acq = |c: &[f64]| {
+            let pof = probability_of_feasibility(cons, c);
+            if best.is_finite() {
+                let (mu, sd) = gp.predict(c);
+                expected_improvement(mu, sd, best) * pof
+            } else {
+                pof
+            }
+        };
+        let (pick, mut top) = cands.iter().map(|c| acq(c)).enumerate().fold(
+            (0, f64::NEG_INFINITY),
+            |(bi, bv), (i, v)| if v > bv { (i, v) } else { (bi, bv) },
+        );
+        let mut p = cands.swap_remove(pick);
+        // Polish the pick: shrinking Gaussian steps (clamped to the box, so faces
+        // are reachable), keeping improvements of the acquisition.
+        let mut scale = 0.05;
+        for _ in 0..5 {
+            for _ in 0..20 {
+                let q: Vec<f64> = p
+                    .iter()
+                    .map(|v| (v + scale * super::cmaes::normal(rng)).clamp(0.0, 1.0))
+                    .collect();
+                let a = acq(&q);
+                if a > top {
+                    top = a;
+                    p = q;
+                }
+            }
+            scale *= 0.5;
+        }
+        // Kriging believer: pretend the model's mean was observed there.
+        let (mu, _) = gp.predict(&p);
+        x.push(p.clone());
+        y.push(mu);
+        batch.push(p);
+        if let Some((g, _)) = Gp::fit(x, y, &gp.ls) {
+            gp = g;
+        }
+    }
+    batch
 }
 
 impl Optimiser for Surrogate {
@@ -327,101 +438,28 @@ impl Optimiser for Surrogate {
             let cons = constraint_models(entries, iter % 5 == 0, &mut cons_ls);
             // Refit the length scales every 5 iterations; reuse them in between.
             let refit = iter % 5 == 0 || ls.is_none();
-            let mut gp = match Gp::fit_ml(&x, &y, if refit { None } else { ls.as_deref() }) {
+            let gp = match Gp::fit_ml(&x, &y, if refit { None } else { ls.as_deref() }) {
                 Some(g) => g,
                 None => Gp::fit_ml(&x, &y, None).ok_or(Stop::Budget)?,
             };
             ls = Some(gp.ls.clone());
-            let mut batch = vec![];
-            for _ in 0..self.batch.min(driver.remaining()) {
-                // Candidates: random points and perturbations of the best points.
-                let mut cands: Vec<Vec<f64>> = (0..1000)
-                    .map(|_| (0..d).map(|_| rng.random::<f64>()).collect())
-                    .collect();
-                // Design optima often lie on the box (the damping the maker can build, the
-                // curvature the box allows): candidates with coordinates on its faces — the
-                // incumbent with one coordinate at either face, and random candidates with each
-                // coordinate snapped to a random face with probability 1/d.
-                if let Some(c) = &centre {
-                    for k in 0..d {
-                        for face in [0.0, 1.0] {
-                            let mut p = c.clone();
-                            p[k] = face;
-                            cands.push(p);
-                        }
-                    }
-                }
-                for i in 0..200 {
-                    let mut p = cands[i].clone();
-                    for v in p.iter_mut() {
-                        if rng.random::<f64>() < 1.0 / d as f64 {
-                            *v = if rng.random::<bool>() { 1.0 } else { 0.0 };
-                        }
-                    }
-                    cands.push(p);
-                }
-                let mut idx: Vec<usize> = (0..x.len()).collect();
-                // Perturb the best points by Deb's rules (feasible first).
-                let key = |i: usize| match entries.get(i) {
-                    Some(e) => super::feasibility::rank(e.objective, e.violation()),
-                    None => (0, y[i]),
-                };
-                idx.sort_by(|&a, &b| {
-                    key(a)
-                        .partial_cmp(&key(b))
-                        .unwrap_or(std::cmp::Ordering::Equal)
-                });
-                for &i in idx.iter().take(5) {
-                    for s in [0.02, 0.05, 0.1] {
-                        for _ in 0..20 {
-                            cands.push(
-                                x[i].iter()
-                                    .map(|v| (v + s * super::cmaes::normal(rng)).clamp(0.0, 1.0))
-                                    .collect(),
-                            );
-                        }
-                    }
-                }
-                let acq = |c: &[f64]| {
-                    let pof = probability_of_feasibility(&cons, c);
-                    if best.is_finite() {
-                        let (mu, sd) = gp.predict(c);
-                        expected_improvement(mu, sd, best) * pof
-                    } else {
-                        pof
-                    }
-                };
-                let (pick, mut top) = cands.iter().map(|c| acq(c)).enumerate().fold(
-                    (0, f64::NEG_INFINITY),
-                    |(bi, bv), (i, v)| if v > bv { (i, v) } else { (bi, bv) },
-                );
-                let mut p = cands.swap_remove(pick);
-                // Polish the pick: shrinking Gaussian steps (clamped to the box, so faces
-                // are reachable), keeping improvements of the acquisition.
-                let mut scale = 0.05;
-                for _ in 0..5 {
-                    for _ in 0..20 {
-                        let q: Vec<f64> = p
-                            .iter()
-                            .map(|v| (v + scale * super::cmaes::normal(rng)).clamp(0.0, 1.0))
-                            .collect();
-                        let a = acq(&q);
-                        if a > top {
-                            top = a;
-                            p = q;
-                        }
-                    }
-                    scale *= 0.5;
-                }
-                // Kriging believer: pretend the model's mean was observed there.
-                let (mu, _) = gp.predict(&p);
-                x.push(p.clone());
-                y.push(mu);
-                batch.push(p);
-                if let Some((g, _)) = Gp::fit(&x, &y, &gp.ls) {
-                    gp = g;
-                }
-            }
+            let key = |i: usize| {
+                entries
+                    .get(i)
+                    .map(|e| super::feasibility::rank(e.objective, e.violation()))
+            };
+            let n = self.batch.min(driver.remaining());
+            let batch = believer_batch(
+                &mut x,
+                &mut y,
+                &key,
+                best,
+                &cons,
+                gp,
+                n,
+                centre.as_deref(),
+                rng,
+            );
             driver.evaluate(&batch)?;
             iter += 1;
         }
