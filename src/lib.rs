@@ -50,6 +50,7 @@ pub mod plot;
 pub mod progress;
 pub mod report;
 pub mod road;
+pub mod robust;
 pub mod sensitivity;
 pub mod shard;
 pub mod sim;

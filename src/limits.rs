@@ -497,6 +497,36 @@ pub const PEAK_FORCE_FACTOR: Limit = Limit {
     usual: None,
 };
 
+/// Size of a robust objective's fixed sample [issue 10 §3]: every evaluation simulates the design
+/// once per condition, so 256 is already 256 sweeps per design.
+pub const ROBUST_SAMPLES: Limit = Limit {
+    lo: 1.0,
+    hi: 256.0,
+    unit: "conditions",
+    reason: "each condition is one more sweep per evaluation",
+    usual: None,
+};
+
+/// Relative half-width of a manufacturing tolerance (law or damping) [issue 10 §3]: ±5 % on
+/// stiffness and ±10 % on damping are typical; beyond ±50 % it is another tire.
+pub const ROBUST_TOLERANCE: Limit = Limit {
+    lo: 0.0,
+    hi: 0.5,
+    unit: "(fraction)",
+    reason: "±5 % stiffness, ±10 % damping are typical; ±50 % is another tire",
+    usual: None,
+};
+
+/// Quantile of a robust objective: a high quantile (0.9) guards the worse-built tires; below the
+/// median it would reward the lucky ones.
+pub const ROBUST_QUANTILE: Limit = Limit {
+    lo: 0.5,
+    hi: 1.0,
+    unit: "",
+    reason: "a high quantile guards the worse-built tires",
+    usual: None,
+};
+
 pub const CONSTRAINT_STIFFNESS_N_PER_CM: Limit = Limit {
     lo: 1.0,
     hi: 1e5,
@@ -639,6 +669,9 @@ pub const ALL: &[(&str, &str, Limit)] = &[
     ("SPLIT_RATIO", "`design.split_ratio`", SPLIT_RATIO),
     ("CAPACITY_FACTOR", "optimisation `constraints.capacity_factor`", CAPACITY_FACTOR),
     ("PEAK_FORCE_FACTOR", "optimisation `constraints.max_peak_force_factor`", PEAK_FORCE_FACTOR),
+    ("ROBUST_SAMPLES", "optimisation `problem.robust.samples`", ROBUST_SAMPLES),
+    ("ROBUST_TOLERANCE", "`problem.robust.stiffness_tolerance`, `damping_tolerance`", ROBUST_TOLERANCE),
+    ("ROBUST_QUANTILE", "`problem.robust.quantile`", ROBUST_QUANTILE),
     ("SENSITIVITY_SAMPLES", "`sensitivity --samples`", SENSITIVITY_SAMPLES),
     ("SENSITIVITY_SEED", "`sensitivity --seed`", SENSITIVITY_SEED),
     ("SENSITIVITY_BOOTSTRAP", "`sensitivity --bootstrap`", SENSITIVITY_BOOTSTRAP),

@@ -201,6 +201,11 @@ pub struct Problem {
     /// The objectives of a multi-objective problem (empty: the single weighted `objective`)
     /// [issue 10 §1].
     pub objectives: Vec<NamedObjective>,
+    /// Uncertain conditions with their fixed sample [issue 10 §3]; with `robust_objective` the
+    /// objective is their statistic, otherwise they only feed the report (how a nominal optimum
+    /// fares under them).
+    pub robust: Option<crate::robust::Robust>,
+    pub robust_objective: bool,
 }
 
 /// The score of one design.
@@ -224,6 +229,9 @@ pub struct Evaluation {
     /// negated); empty for a single-objective problem.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub objectives: Vec<f64>,
+    /// The robust figures when the objective is robust (the objective is their statistic).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<crate::robust::RobustStats>,
 }
 
 impl Problem {
@@ -392,8 +400,17 @@ impl Problem {
         let constraints = self.assess(&design, states);
         let (violation, violated) = total_violation(&constraints);
         let (g, mean) = first.unwrap_or_default();
+        let nominal = objective / self.load_cases.iter().map(|c| c.weight).sum::<f64>();
+        let (objective, robust) = match (&self.robust, self.robust_objective) {
+            (Some(r), true) => match self.robust_stats(&design, nominal) {
+                Ok(st) => (r.objective(&st), Some(st)),
+                Err(e) => return fail(e),
+            },
+            _ => (nominal, None),
+        };
         Evaluation {
-            objective: Some(objective / self.load_cases.iter().map(|c| c.weight).sum::<f64>()),
+            objective: Some(objective),
+            robust,
             gamma_rms_ms2: g,
             mean_gamma_rms_ms2: mean,
             failed: None,
@@ -403,6 +420,70 @@ impl Problem {
             violated,
             objectives,
         }
+    }
+
+    /// The objective of the design under each of the robust sample's conditions (in order),
+    /// with their mean and quantile; `nominal` is the design's own objective. The conditions
+    /// are simulated in parallel and collected in order (same bytes at any thread count).
+    pub fn robust_stats(
+        &self,
+        design: &Design,
+        nominal: f64,
+    ) -> Result<crate::robust::RobustStats, String> {
+        use rayon::prelude::*;
+        let Some(r) = &self.robust else {
+            return Err("the problem has no [problem.robust] conditions".into());
+        };
+        let values = r
+            .conditions
+            .par_iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let d = c.apply(design);
+                let at = |payload: Option<Payload>| {
+                    self.single_objective(&self.truck_with(&d, payload))
+                        .map_err(|e| format!("robust condition {i}: {e}"))
+                };
+                match c.payload_kg {
+                    Some(kg) => at((kg > 0.0).then(|| Payload::travel(kg))),
+                    None => {
+                        let mut sum = 0.0;
+                        for case in &self.load_cases {
+                            sum += case.weight * at(case.payload())?;
+                        }
+                        Ok(sum / self.load_cases.iter().map(|c| c.weight).sum::<f64>())
+                    }
+                }
+            })
+            .collect::<Result<Vec<f64>, String>>()?;
+        Ok(r.stats(nominal, values))
+    }
+
+    /// The problem's objective kind on one truck (no constraints).
+    fn single_objective(&self, truck: &Truck) -> Result<f64, String> {
+        if self.objective == ObjectiveKind::En13059 {
+            let eq = truck.equilibrium().map_err(|e| e.to_string())?;
+            return truck
+                .en13059(&eq, &self.sim)
+                .map(|w| w.aw_ms2)
+                .map_err(|e| e.to_string());
+        }
+        let s = truck
+            .sweep(&self.speeds_kmh, &self.sim, &self.gamma)
+            .map_err(|e| e.to_string())?;
+        Ok(match &self.objective {
+            ObjectiveKind::Mean => s.mean_gamma_rms_ms2,
+            ObjectiveKind::Max => s.max_gamma_rms_ms2,
+            ObjectiveKind::Weighted(w) => {
+                s.gamma_rms_ms2
+                    .iter()
+                    .zip(w)
+                    .map(|(a, b)| a * b)
+                    .sum::<f64>()
+                    / w.iter().sum::<f64>()
+            }
+            ObjectiveKind::En13059 => unreachable!("handled above"),
+        })
     }
 
     /// The named objectives of a truck (unladen vehicle; each load case's payload is added

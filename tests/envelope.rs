@@ -230,6 +230,7 @@ fn every_exported_tire_of_every_optimisation_study_holds_its_envelope() {
         ("optimise-cubic-split.toml", 24),
         ("softening-vs-hardening.toml", 12),
         ("optimiser-benchmark.toml", 6),
+        ("robust.toml", 30),
     ] {
         let f = small_copy(name, budget, d.path());
         let out = d.path().join(name.trim_end_matches(".toml"));

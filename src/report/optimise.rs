@@ -161,6 +161,7 @@ fn optimise_md(res: &crate::study::optimise::OptimiseResults) -> String {
         );
     }
     envelope_md(&mut s, res);
+    robust_md(&mut s, res);
     super::pareto::pareto_md(&mut s, res);
     s.push_str("\n![γRMS](gamma_vs_speed.svg)\n\n![laws](laws.svg)\n\n## Runs\n\n");
     s.push_str("| run | optimiser | seed | family | split | variables | evaluations | best objective | mean projection distance | stability floor active | deflection limit active | wall (s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
@@ -206,4 +207,42 @@ fn optimise_md(res: &crate::study::optimise::OptimiseResults) -> String {
         let _ = writeln!(s, "\n## Notes\n\n{}", notes.trim());
     }
     s
+}
+
+/// The robust figures of each recommended design under the study's `[problem.robust]`
+/// conditions [issue 10 §3]: nominal, mean and quantile of the objective, and what the design
+/// loses from nominal to the quantile.
+fn robust_md(s: &mut String, res: &crate::study::optimise::OptimiseResults) {
+    use std::fmt::Write;
+    let rows: Vec<_> = res
+        .recommended
+        .iter()
+        .filter_map(|r| r.robust.as_ref().map(|st| (r, st)))
+        .collect();
+    let Some((_, first)) = rows.first() else {
+        return;
+    };
+    let _ = writeln!(
+        s,
+        "\n## Under uncertain conditions\n\nEach design re-simulated under the study's fixed sample of {} conditions (`[problem.robust]`: manufacturing tolerances, payload); objective values in the study's units.\n",
+        first.samples.len()
+    );
+    let _ = writeln!(
+        s,
+        "| run | nominal | mean | {q:.0} % quantile | worst | quantile vs nominal |\n|---|---|---|---|---|---|",
+        q = first.quantile * 100.0
+    );
+    for (r, st) in rows {
+        let worst = st.samples.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let _ = writeln!(
+            s,
+            "| {} | {:.4} | {:.4} | {:.4} | {:.4} | {:+.2} % |",
+            r.name,
+            st.nominal,
+            st.mean,
+            st.quantile_value,
+            worst,
+            (st.quantile_value / st.nominal - 1.0) * 100.0
+        );
+    }
 }

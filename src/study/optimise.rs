@@ -70,6 +70,10 @@ pub struct RawProblem {
     /// reference): a multi-objective problem whose Pareto front is reported [issue 10 §1].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub objectives: Option<Vec<RawObjective>>,
+    /// Uncertain conditions (`[problem.robust]`: manufacturing tolerances, payload range) whose
+    /// fixed sample scores every design [issue 10 §3].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robust: Option<crate::robust::RawRobust>,
 }
 
 /// One objective of a multi-objective study, as written.
@@ -264,6 +268,11 @@ pub struct RawRun {
     /// NSGA-II's population (default: 4 per design variable within 12..=40).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub population: Option<usize>,
+    /// With `[problem.robust]`: optimise the robust statistic (default true) or the nominal
+    /// objective (false; the robust figures are still reported, to show what the nominal
+    /// optimum loses under the conditions).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robust_objective: Option<bool>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub objective: Option<String>,
     #[serde(default)]
@@ -519,6 +528,18 @@ impl OptimiseStudy {
             None => vec![],
             Some(o) => validate_objectives(o, &load_cases, "problem.objectives")?,
         };
+        let robust = p
+            .robust
+            .as_ref()
+            .map(|r| r.resolve("problem.robust"))
+            .transpose()?;
+        if robust.is_some() && !objectives.is_empty() {
+            return Err(InputError::new(
+                "problem.robust",
+                "",
+                "robust objectives are single-objective: remove [[problem.objectives]] or [problem.robust]",
+            ));
+        }
         // The reference truck's laden equilibria start the own-load fixed point of every
         // laden static case (and of the capacity, at the rated load).
         let reference_loads = |payload_kg: f64| -> Result<[f64; 2], InputError> {
@@ -653,7 +674,13 @@ impl OptimiseStudy {
                 r.budget,
                 batch,
                 serde_json::to_string(&load_cases).unwrap_or_default()
-            ) + &if objectives.is_empty() {
+            ) + &match (&robust, r.robust_objective.unwrap_or(true)) {
+                (Some(rb), on) => format!(
+                    "|robust {}|{on}",
+                    serde_json::to_string(rb).unwrap_or_default()
+                ),
+                (None, _) => String::new(),
+            } + &if objectives.is_empty() {
                 String::new()
             } else {
                 format!(
@@ -686,6 +713,8 @@ impl OptimiseStudy {
                     gamma: GammaRmsSettings::default(),
                     effects: effects.clone(),
                     objectives: objectives.clone(),
+                    robust: robust.clone(),
+                    robust_objective: robust.is_some() && r.robust_objective.unwrap_or(true),
                 },
                 fingerprint,
             });
@@ -807,6 +836,10 @@ pub struct Recommended {
     pub load_cases: Vec<CaseResult>,
     /// The stability table [conv §9] (rated load; raised 3.0 m); empty if it has none.
     pub stability: Vec<crate::statics::StabilityCase>,
+    /// Under the study's `[problem.robust]` conditions: the objective at each, their mean and
+    /// quantile, and the nominal objective [issue 10 §3].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<crate::robust::RobustStats>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -1016,6 +1049,17 @@ pub fn run_one(
         let range = [design.front_cm, design.rear_cm]
             .map(|c| crate::constraints::envelope::certified_range_cm(&c, kmin));
         let laden = laden_mean(&truck, laden_kg, &speeds, &params);
+        // A robust run's evaluation carries its figures; a nominal run in a robust study is
+        // put through the same conditions, to show what it loses under them.
+        let robust = match (&ev.robust, &run.problem.robust) {
+            (Some(st), _) => Some(st.clone()),
+            (None, Some(_)) => Some(
+                run.problem
+                    .robust_stats(&design, ev.objective.unwrap_or(f64::NAN))
+                    .map_err(|e| InputError::new(format!("runs.{}", run.name), "robust", e))?,
+            ),
+            (None, None) => None,
+        };
         recommended = Some(Recommended {
             name: run.name.clone(),
             optimiser: run.optimiser.clone(),
@@ -1041,6 +1085,7 @@ pub fn run_one(
                 .stability(&design)
                 .map(|s| s.cases)
                 .unwrap_or_default(),
+            robust,
             load_cases: run
                 .problem
                 .load_cases

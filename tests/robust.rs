@@ -1,0 +1,216 @@
+//! Robust designs [issue 10 §3]: a study with `[problem.robust]` runs from the CLI, every
+//! recommended design's robust figures re-simulate from its exported tire file alone under the
+//! sample drawn from the study's seed, the sample does not depend on the thread count, and bad
+//! robust settings are one-line errors naming the key.
+
+use std::path::Path;
+use std::process::Command;
+
+use tirelab::criteria::GammaRmsSettings;
+use tirelab::design::Design;
+use tirelab::optimise::Objective;
+use tirelab::robust::{quantile, RawRobust};
+use tirelab::sim::SimParams;
+use tirelab::study::optimise::{OptimiseStudy, RawOptimiseStudy};
+use tirelab::tire::TireSet;
+use tirelab::truck::Truck;
+use tirelab::vehicle::Payload;
+
+fn tirelab(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_tirelab"))
+        .args(args)
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .unwrap()
+}
+
+/// `studies/robust.toml` with small budgets and a small sample (CI time).
+fn small(dir: &Path) -> std::path::PathBuf {
+    let text = std::fs::read_to_string("studies/robust.toml").unwrap();
+    let mut v: toml::Value = toml::from_str(&text).unwrap();
+    v["problem"]["robust"]["samples"] = toml::Value::Integer(4);
+    let runs = v["runs"].as_array_mut().unwrap();
+    runs.truncate(2);
+    for r in runs.iter_mut() {
+        r["budget"] = toml::Value::Integer(30);
+    }
+    let f = dir.join("robust.toml");
+    std::fs::write(&f, toml::to_string(&v).unwrap()).unwrap();
+    f
+}
+
+#[test]
+fn robust_figures_re_simulate_from_the_tire_files() {
+    let d = tempfile::tempdir().unwrap();
+    let f = small(d.path());
+    let out = d.path().join("out");
+    let o = tirelab(&[
+        "study",
+        f.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&f).unwrap();
+    let raw: RawOptimiseStudy = toml::from_str(&text).unwrap();
+    let rraw: RawRobust = raw.problem.robust.clone().unwrap();
+    let study = OptimiseStudy::validate(raw, Path::new("studies")).unwrap();
+    let res: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let recs = res["recommended"].as_array().unwrap();
+    assert_eq!(recs.len(), 2, "both runs recommend a design");
+    let sample = rraw.resolve("problem.robust").unwrap();
+    assert_eq!(sample.conditions.len(), 4);
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("## Under uncertain conditions"), "{report}");
+    for rec in recs {
+        let name = rec["name"].as_str().unwrap();
+        let run = study.runs.iter().find(|r| r.name == name).unwrap();
+        let p = &run.problem;
+        let st = &rec["robust"];
+        let samples: Vec<f64> = st["samples"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert_eq!(samples.len(), 4, "{name}");
+        // The tire file alone, built under each condition, swept with the payload drawn.
+        let set = TireSet::from_file(&out.join(rec["tire_file"].as_str().unwrap())).unwrap();
+        let nominal = Design {
+            front_cm: set.front.law.cm_coefficients(),
+            rear_cm: set.rear.law.cm_coefficients(),
+            front_damping_n_s_per_m: set.front.damping_n_s_per_m,
+            rear_damping_n_s_per_m: set.rear.damping_n_s_per_m,
+        };
+        // The design of results.json gives the reported figures bit for bit.
+        let dj: Design = serde_json::from_value(rec["design"].clone()).unwrap();
+        assert_eq!(p.robust_stats(&dj, 0.0).unwrap().samples, samples, "{name}");
+        for (c, want) in sample.conditions.iter().zip(&samples) {
+            let built = c.apply(&nominal);
+            let mut t = set.clone();
+            t.front.law = built.front_law();
+            t.rear.law = built.rear_law();
+            t.front.damping_n_s_per_m = built.front_damping_n_s_per_m;
+            t.rear.damping_n_s_per_m = built.rear_damping_n_s_per_m;
+            let kg = c.payload_kg.expect("the study samples the payload");
+            let v = p
+                .vehicle
+                .clone()
+                .with_payload((kg > 0.0).then(|| Payload::travel(kg)));
+            let got = Truck::new(v, t)
+                .unwrap()
+                .sweep(&p.speeds_kmh, &p.sim, &GammaRmsSettings::default())
+                .unwrap()
+                .mean_gamma_rms_ms2;
+            // The tire file stores the law in SI, so its coefficients come back within an ulp
+            // or two of the design's, and an ulp can move an adaptive step (a wheel leaving the
+            // ground is located to the integrator's tolerance): the re-simulation agrees to the
+            // integration accuracy the convergence tests hold (0.1 %), here seen at ~5e-5.
+            assert!(
+                (got - want).abs() <= 1e-3 * want,
+                "{name}: {got} against {want}"
+            );
+        }
+        let mean = samples.iter().sum::<f64>() / 4.0;
+        assert!((st["mean"].as_f64().unwrap() - mean).abs() < 1e-12);
+        assert!((st["quantile_value"].as_f64().unwrap() - quantile(&samples, 0.9)).abs() < 1e-12);
+        // A robust run minimised the mean: its recorded objective is the mean; a nominal
+        // run's is its nominal objective.
+        let obj = rec["objective"].as_f64().unwrap();
+        if p.robust_objective {
+            assert!((obj - mean).abs() < 1e-12, "{name}: {obj} {mean}");
+        } else {
+            assert!(
+                (obj - st["nominal"].as_f64().unwrap()).abs() < 1e-12,
+                "{name}"
+            );
+        }
+    }
+}
+
+#[test]
+fn robust_figures_do_not_depend_on_the_thread_count() {
+    let d = tempfile::tempdir().unwrap();
+    let f = small(d.path());
+    let text = std::fs::read_to_string(&f).unwrap();
+    let raw: RawOptimiseStudy = toml::from_str(&text).unwrap();
+    let study = OptimiseStudy::validate(raw, Path::new("studies")).unwrap();
+    let p = &study.runs[1].problem;
+    assert!(p.robust_objective);
+    // A feasible design: the projection of the box's centre.
+    let (x, _) = p.project(&vec![0.5; p.space.dim()]).unwrap();
+    let design = p.space.decode(&x);
+    let at = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| p.robust_stats(&design, 1.0).unwrap())
+    };
+    let (a, b) = (at(1), at(2));
+    assert_eq!(a, b);
+    assert!(a.samples.iter().all(|v| v.is_finite() && *v > 0.0));
+    // The sample spreads the objective: the conditions matter.
+    let spread = a.samples.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        - a.samples.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(spread > 1e-3, "{a:?}");
+    let _ = SimParams::default();
+}
+
+fn check_fails(text: &str, needles: &[&str]) {
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("s.toml");
+    std::fs::write(&f, text).unwrap();
+    let o = tirelab(&["study", "--check", f.to_str().unwrap()]);
+    let e = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+    for n in needles {
+        assert!(e.contains(n), "missing {n:?} in {e}");
+    }
+}
+
+#[test]
+fn bad_robust_settings_are_one_line_errors_naming_the_key() {
+    let b = std::fs::read_to_string("studies/robust.toml").unwrap();
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("s.toml");
+    std::fs::write(&f, &b).unwrap();
+    let o = tirelab(&["study", "--check", f.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let sub = |from: &str, to: &str| {
+        assert!(b.contains(from), "{from}");
+        b.replacen(from, to, 1)
+    };
+    check_fails(
+        &sub("stiffness_tolerance = 0.05", "stiffness_tolerance = 0.9"),
+        &["problem.robust.stiffness_tolerance", "0.9"],
+    );
+    check_fails(
+        &sub("samples = 12", "samples = 0"),
+        &["problem.robust.samples", "0"],
+    );
+    check_fails(
+        &sub("statistic = \"mean\"", "statistic = \"median\""),
+        &["problem.robust.statistic", "median"],
+    );
+    check_fails(
+        &sub("quantile = 0.9", "quantile = 0.2"),
+        &["problem.robust.quantile", "0.2"],
+    );
+    check_fails(
+        &sub("payload_kg = [0, 2000]", "payload_kg = [2000, 0]"),
+        &["problem.robust.payload_kg", "lo <= hi"],
+    );
+    check_fails(
+        &sub("seed = 1\nstiffness", "sead = 1\nstiffness"),
+        &["sead"],
+    );
+    check_fails(
+        &sub("robust_objective = false", "robust_objective = 3"),
+        &["robust_objective"],
+    );
+}
