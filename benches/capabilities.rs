@@ -63,20 +63,25 @@ fn chapter5(c: &mut Criterion) {
 fn optimise(c: &mut Criterion) {
     let base = optimise_study("studies/optimise-cubic-split.toml");
     let surrogate = base.runs.iter().find(|r| r.name == "surrogate").unwrap();
-    assert_eq!(surrogate.budget, 300, "the study's surrogate run is the 300-evaluation target");
+    assert_eq!(
+        surrogate.budget, 300,
+        "the study's surrogate run is the 300-evaluation target"
+    );
     let mut study = base.clone();
     study.runs = vec![surrogate.clone()];
     let pool = pool(2);
-    c.bench_function("optimise-cubic-split, surrogate, 300 evaluations, 2 threads", |b| {
-        b.iter(|| pool.install(|| run_optimise(&study)))
-    });
+    c.bench_function(
+        "optimise-cubic-split, surrogate, 300 evaluations, 2 threads",
+        |b| b.iter(|| pool.install(|| run_optimise(&study))),
+    );
     let mut cma = surrogate.clone();
     cma.name = "cmaes".into();
     cma.optimiser = "cmaes".into();
     study.runs = vec![cma];
-    c.bench_function("optimise-cubic-split, CMA-ES, 300 evaluations, 2 threads", |b| {
-        b.iter(|| pool.install(|| run_optimise(&study)))
-    });
+    c.bench_function(
+        "optimise-cubic-split, CMA-ES, 300 evaluations, 2 threads",
+        |b| b.iter(|| pool.install(|| run_optimise(&study))),
+    );
 }
 
 fn pareto(c: &mut Criterion) {
@@ -87,29 +92,32 @@ fn pareto(c: &mut Criterion) {
         r.budget /= 10;
     }
     let pool = pool(2);
-    c.bench_function("pareto, budgets / 10 (NSGA-II 48, ParEGO 16), 2 threads", |b| {
-        b.iter(|| pool.install(|| run_optimise(&study)))
-    });
+    c.bench_function(
+        "pareto, budgets / 10 (NSGA-II 48, ParEGO 16), 2 threads",
+        |b| b.iter(|| pool.install(|| run_optimise(&study))),
+    );
 }
 
 fn discrepancy(c: &mut Criterion) {
-    let set = tirelab::discrepancy::measured::MeasuredSet::load(&repo(
-        "examples/measured/stiffer-tires",
-    ))
-    .unwrap();
+    let set =
+        tirelab::discrepancy::measured::MeasuredSet::load(&repo("examples/measured/stiffer-tires"))
+            .unwrap();
     let opts = tirelab::discrepancy::Options::default();
     let pool = pool(2);
-    c.bench_function("discrepancy, examples/measured/stiffer-tires, 2 threads", |b| {
-        b.iter(|| {
-            pool.install(|| {
-                let dir = tempfile::tempdir().unwrap();
-                let out = tirelab::discrepancy::run(&set, &opts).unwrap();
-                tirelab::report::write_discrepancy(&set, &out, dir.path(), 0.0)
-                    .unwrap()
-                    .len()
+    c.bench_function(
+        "discrepancy, examples/measured/stiffer-tires, 2 threads",
+        |b| {
+            b.iter(|| {
+                pool.install(|| {
+                    let dir = tempfile::tempdir().unwrap();
+                    let out = tirelab::discrepancy::run(&set, &opts).unwrap();
+                    tirelab::report::write_discrepancy(&set, &out, dir.path(), 0.0)
+                        .unwrap()
+                        .len()
+                })
             })
-        })
-    });
+        },
+    );
 }
 
 criterion_group! {
