@@ -6,7 +6,7 @@
 //! workflow on `examples/measured/stiffer-tires`. The Sobol analysis is `benches/sensitivity.rs`,
 //! the sweep and the batch of sweeps `benches/simulate.rs`.
 //!
-//! Run with `cargo bench --bench capabilities` (about 5 min: the surrogate run alone is ~10 s
+//! Run with `cargo bench --bench capabilities` (about 6 min: the surrogate run alone is ~13 s
 //! per iteration and criterion takes at least 10), or one capability with a filter, e.g.
 //! `cargo bench --bench capabilities -- pareto`.
 
