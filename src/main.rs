@@ -73,6 +73,15 @@ enum TireCmd {
     },
     /// List the built-in tire sets.
     List,
+    /// Print the linear set with the tire set's tangent stiffness at the truck's own static
+    /// point (per axle, at its most loaded wheel; unladen, or with --payload-kg) as TOML: the
+    /// "same static stiffness, no curvature" counterpart of a non-linear law [issue 10 §2].
+    Linearise {
+        /// A built-in set or a tire-set TOML file.
+        name: String,
+        #[command(flatten)]
+        truck: TruckArgs,
+    },
 }
 
 #[derive(Subcommand)]
@@ -455,6 +464,13 @@ fn run(cli: Cli) -> Result<(), Error> {
                         BUILTIN_TIRE_SETS.join(", ")
                     ),
                 )
+            })?;
+            console::out(&set.to_toml())
+        }
+        Cmd::Tire(TireCmd::Linearise { name, truck }) => {
+            let tr = build_truck(&name, &truck)?;
+            let (set, _) = tr.tangent_linear_tires().map_err(|e| {
+                InputError::new("tire linearise", &name, format!("no static equilibrium: {e}"))
             })?;
             console::out(&set.to_toml())
         }

@@ -201,6 +201,25 @@ impl Truck {
         sim::equilibrium::solve(&self.model(&Course::flat(), 1.0))
     }
 
+    /// The linear tire set with the same tangent stiffness as this truck's laws at its own
+    /// static point: per axle, the law's F'(z) at the static deflection of the axle's most
+    /// loaded wheel (the wheel the static-deflection constraints hold [conv §9]). The gain of a
+    /// non-linear law over a linear one then splits into its static stiffness (this set
+    /// against the linear reference) and its curvature (the law against this set)
+    /// [issue 10 §2]. Returns the set and the two static deflections (m).
+    pub fn tangent_linear_tires(&self) -> Result<(TireSet, [f64; 2]), SimError> {
+        let eq = self.equilibrium()?;
+        let heaviest = |a: usize, b: usize| {
+            if eq.wheel_loads_n[a] >= eq.wheel_loads_n[b] {
+                eq.deflections_m[a]
+            } else {
+                eq.deflections_m[b]
+            }
+        };
+        let z = [heaviest(0, 1), heaviest(2, 3)];
+        Ok((self.tires.tangent_linear(z), z))
+    }
+
     /// The static equilibrium, or bad input naming where it comes from: the tire set and the
     /// axle's law that cannot carry its load (`--tire t.toml: front.law: no static
     /// equilibrium: ...`), or the vehicle (`payload.mass_kg`, `cog_behind_front_axle_m`) when

@@ -261,6 +261,35 @@ impl TireSet {
         .collect()
     }
 
+    /// The linear set with each axle's tangent stiffness at a static deflection: front
+    /// `F = F'_front(z_front) z`, rear likewise (z in m), every other property (shape factors,
+    /// damping, radius) unchanged. With the static point at the truck's own equilibrium, this
+    /// separates a law's gain into its static stiffness (this set) and its curvature (the
+    /// rest) [issue 10 §2].
+    pub fn tangent_linear(&self, static_deflection_m: [f64; 2]) -> TireSet {
+        let lin = |t: &Tire, z: f64| Tire {
+            name: format!("{} tangent", t.name),
+            law: LoadLaw {
+                c1_n_per_m: t.law.stiffness_n_per_m(z),
+                c2_n_per_m2: 0.0,
+                c3_n_per_m3: 0.0,
+            },
+            certified_range_cm: None,
+            ..t.clone()
+        };
+        TireSet {
+            name: format!("{} tangent-linear", self.name),
+            description: format!(
+                "{}, linear with the tangent stiffness at {:.4} / {:.4} cm (front / rear)",
+                self.name,
+                static_deflection_m[0] * 100.0,
+                static_deflection_m[1] * 100.0
+            ),
+            front: lin(&self.front, static_deflection_m[0]),
+            rear: lin(&self.rear, static_deflection_m[1]),
+        }
+    }
+
     /// The same set with both dampers replaced (N s/m).
     pub fn with_damping(mut self, front_n_s_per_m: f64, rear_n_s_per_m: f64) -> Self {
         self.front.damping_n_s_per_m = front_n_s_per_m;
