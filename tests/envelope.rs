@@ -228,7 +228,9 @@ fn every_exported_tire_of_every_optimisation_study_holds_its_envelope() {
     for (name, budget) in [
         ("envelope.toml", 30),
         ("optimise-cubic-split.toml", 24),
-        ("softening-vs-hardening.toml", 12),
+        ("softening-vs-hardening.toml", 24),
+        ("softening-vs-hardening-envelope.toml", 24),
+        ("same-static-point.toml", 12),
         ("optimiser-benchmark.toml", 6),
     ] {
         let f = small_copy(name, budget, d.path());
