@@ -470,7 +470,11 @@ fn run(cli: Cli) -> Result<(), Error> {
         Cmd::Tire(TireCmd::Linearise { name, truck }) => {
             let tr = build_truck(&name, &truck)?;
             let (set, _) = tr.tangent_linear_tires().map_err(|e| {
-                InputError::new("tire linearise", &name, format!("no static equilibrium: {e}"))
+                InputError::new(
+                    "tire linearise",
+                    &name,
+                    format!("no static equilibrium: {e}"),
+                )
             })?;
             console::out(&set.to_toml())
         }

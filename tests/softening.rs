@@ -73,7 +73,11 @@ fn the_new_study_files_validate() {
     ] {
         let p = Path::new("studies").join(f);
         let o = tirelab(&["study", "--check", p.to_str().unwrap()]);
-        assert!(o.status.success(), "{f}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            o.status.success(),
+            "{f}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
     }
 }
 
@@ -163,8 +167,16 @@ fn the_same_static_point_winner_gains_through_its_static_stiffness() {
     let t = truck(winner.clone());
     let (lin, z) = t.tangent_linear_tires().unwrap();
     assert!((z[0] * 100.0 - 1.5421).abs() < 1e-3 && (z[1] * 100.0 - 1.6775).abs() < 1e-3);
-    let k = [lin.front.law.cm_coefficients(), lin.rear.law.cm_coefficients()];
-    close(k[0][0], c1 + 2.0 * c2 * z[0] * 100.0, 1e-12, "front tangent");
+    let k = [
+        lin.front.law.cm_coefficients(),
+        lin.rear.law.cm_coefficients(),
+    ];
+    close(
+        k[0][0],
+        c1 + 2.0 * c2 * z[0] * 100.0,
+        1e-12,
+        "front tangent",
+    );
     close(k[1][0], c1 + 2.0 * c2 * z[1] * 100.0, 1e-12, "rear tangent");
     assert!(k.iter().all(|k| k[1] == 0.0 && k[2] == 0.0));
     assert_eq!(lin.front.damping_n_s_per_m, winner.front.damping_n_s_per_m);
