@@ -41,34 +41,44 @@ fn axles(v: [f64; 4]) -> [f64; 2] {
     [v[0].max(v[1]), v[2].max(v[3])]
 }
 
-/// Re-simulate every recommended design of a finished study from its tire file and check
-/// every constraint of its run there; returns the number of designs checked.
+/// Re-simulate every recommended design of a finished study (and every Pareto design of a
+/// multi-objective one) from its tire file and check every constraint of its run there;
+/// returns the number of designs checked.
 fn recheck(study_file: &Path, out: &Path) -> usize {
     let text = std::fs::read_to_string(study_file).unwrap();
     let raw: RawOptimiseStudy = toml::from_str(&text).unwrap();
     let study = OptimiseStudy::validate(raw, Path::new("studies")).unwrap();
     let res: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    // The recommended design of every run, and (multi-objective studies) every Pareto design,
+    // which names its run.
     let recs = res["recommended"].as_array().unwrap();
+    let front = res["pareto"].as_array().map(Vec::as_slice).unwrap_or(&[]);
+    let entries = recs
+        .iter()
+        .map(|r| (r, r["name"].as_str().unwrap(), true))
+        .chain(front.iter().map(|d| (d, d["run"].as_str().unwrap(), false)));
     let tol = 1e-4;
-    for rec in recs {
+    for (rec, run_name, recommended) in entries {
         let name = rec["name"].as_str().unwrap();
         let file = out.join(rec["tire_file"].as_str().unwrap());
-        assert!(rec["mean_gamma_rms_ms2"].as_f64().unwrap() > 0.0);
-        assert!(rec["evaluations"].as_u64().unwrap() > 0);
-        let laden_mean = rec["laden_mean_gamma_rms_ms2"].as_f64();
-        assert_eq!(rec["feasible"], true, "{name}");
         for c in rec["constraints"].as_array().unwrap() {
             for k in ["name", "value", "limit", "active", "margin"] {
                 assert!(c.get(k).is_some(), "{name}: constraint without {k}");
             }
         }
-        let run = study.runs.iter().find(|r| r.name == name).unwrap();
+        let run = study.runs.iter().find(|r| r.name == run_name).unwrap();
         let p = &run.problem;
-        // Laden comfort is reported whenever the design carries the rated load (always when a
-        // load case or the capacity asks for it).
-        if p.load_cases.iter().any(|l| l.payload_kg > 0.0) || p.constraints.capacity.is_some() {
-            assert!(laden_mean.unwrap() > 0.0, "{name}");
+        if recommended {
+            assert!(rec["mean_gamma_rms_ms2"].as_f64().unwrap() > 0.0);
+            assert!(rec["evaluations"].as_u64().unwrap() > 0);
+            assert_eq!(rec["feasible"], true, "{name}");
+            // Laden comfort is reported whenever the design carries the rated load (always
+            // when a load case or the capacity asks for it).
+            let laden_mean = rec["laden_mean_gamma_rms_ms2"].as_f64();
+            if p.load_cases.iter().any(|l| l.payload_kg > 0.0) || p.constraints.capacity.is_some() {
+                assert!(laden_mean.unwrap() > 0.0, "{name}");
+            }
         }
         let c = &p.constraints;
         let set = TireSet::from_file(&file).unwrap();
@@ -214,11 +224,13 @@ fn recheck(study_file: &Path, out: &Path) -> usize {
                 "{name}: {r:?}"
             );
             // The reported table is the statics' own.
-            let rep = &rec["stability"];
-            assert_eq!(rep.as_array().unwrap().len(), 3);
+            if recommended {
+                let rep = &rec["stability"];
+                assert_eq!(rep.as_array().unwrap().len(), 3);
+            }
         }
     }
-    recs.len()
+    recs.len() + front.len()
 }
 
 #[test]
