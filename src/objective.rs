@@ -320,19 +320,7 @@ impl Problem {
             } else {
                 match truck.sweep(&self.speeds_kmh, &self.sim, &self.gamma) {
                     Ok(s) => {
-                        let obj = match &self.objective {
-                            ObjectiveKind::Mean => s.mean_gamma_rms_ms2,
-                            ObjectiveKind::Max => s.max_gamma_rms_ms2,
-                            ObjectiveKind::Weighted(w) => {
-                                s.gamma_rms_ms2
-                                    .iter()
-                                    .zip(w)
-                                    .map(|(a, b)| a * b)
-                                    .sum::<f64>()
-                                    / w.iter().sum::<f64>()
-                            }
-                            ObjectiveKind::En13059 => unreachable!("handled above"),
-                        };
+                        let obj = self.sweep_objective(&s);
                         let fold = |f: &dyn Fn(&crate::truck::SweepPoint) -> [f64; 4]| {
                             s.runs.iter().map(f).fold([f64::NEG_INFINITY; 4], |a, b| {
                                 [0, 1, 2, 3].map(|i| a[i].max(b[i]))
@@ -471,7 +459,13 @@ impl Problem {
         let s = truck
             .sweep(&self.speeds_kmh, &self.sim, &self.gamma)
             .map_err(|e| e.to_string())?;
-        Ok(match &self.objective {
+        Ok(self.sweep_objective(&s))
+    }
+
+    /// The objective of a sweep (mean, max or weighted γRMS); the EN 13059 objective is a
+    /// separate run, handled by the callers before they sweep.
+    fn sweep_objective(&self, s: &crate::truck::SweepResult) -> f64 {
+        match &self.objective {
             ObjectiveKind::Mean => s.mean_gamma_rms_ms2,
             ObjectiveKind::Max => s.max_gamma_rms_ms2,
             ObjectiveKind::Weighted(w) => {
@@ -482,8 +476,8 @@ impl Problem {
                     .sum::<f64>()
                     / w.iter().sum::<f64>()
             }
-            ObjectiveKind::En13059 => unreachable!("handled above"),
-        })
+            ObjectiveKind::En13059 => unreachable!("the EN 13059 objective does not sweep"),
+        }
     }
 
     /// The named objectives of a truck (unladen vehicle; each load case's payload is added
