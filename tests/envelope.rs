@@ -4,8 +4,10 @@
 //! keys are one-line errors naming the key; `sweep` warns when a run leaves a tire's certified
 //! range.
 
+mod common;
+use common::{check_fails, tirelab};
+
 use std::path::Path;
-use std::process::Command;
 
 use tirelab::constraints::envelope::certified_range_cm;
 use tirelab::constraints::min_stiffness_n_per_cm;
@@ -26,14 +28,6 @@ fn small_copy(name: &str, budget: i64, dir: &Path) -> std::path::PathBuf {
     let f = dir.join(name);
     std::fs::write(&f, toml::to_string(&v).unwrap()).unwrap();
     f
-}
-
-fn tirelab(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_tirelab"))
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .unwrap()
 }
 
 /// Largest of the two wheels of each axle.
@@ -269,20 +263,6 @@ fn every_exported_tire_of_every_optimisation_study_holds_its_envelope() {
 
 fn base() -> String {
     std::fs::read_to_string("studies/envelope.toml").unwrap()
-}
-
-fn check_fails(text: &str, needles: &[&str]) {
-    let d = tempfile::tempdir().unwrap();
-    let f = d.path().join("s.toml");
-    std::fs::write(&f, text).unwrap();
-    let o = tirelab(&["study", "--check", f.to_str().unwrap()]);
-    let e = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert_eq!(o.status.code(), Some(2), "{e}");
-    assert!(!e.contains("panicked"), "{e}");
-    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
-    for n in needles {
-        assert!(e.contains(n), "missing {n:?} in {e}");
-    }
 }
 
 #[test]

@@ -3,8 +3,10 @@
 //! sample drawn from the study's seed, the sample does not depend on the thread count, and bad
 //! robust settings are one-line errors naming the key.
 
+mod common;
+use common::{check_fails, tirelab};
+
 use std::path::Path;
-use std::process::Command;
 
 use tirelab::criteria::GammaRmsSettings;
 use tirelab::design::Design;
@@ -15,14 +17,6 @@ use tirelab::study::optimise::{OptimiseStudy, RawOptimiseStudy};
 use tirelab::tire::TireSet;
 use tirelab::truck::Truck;
 use tirelab::vehicle::Payload;
-
-fn tirelab(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_tirelab"))
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .unwrap()
-}
 
 /// `studies/robust.toml` with small budgets and a small sample (CI time).
 fn small(dir: &Path) -> std::path::PathBuf {
@@ -157,20 +151,6 @@ fn robust_figures_do_not_depend_on_the_thread_count() {
         - a.samples.iter().cloned().fold(f64::INFINITY, f64::min);
     assert!(spread > 1e-3, "{a:?}");
     let _ = SimParams::default();
-}
-
-fn check_fails(text: &str, needles: &[&str]) {
-    let d = tempfile::tempdir().unwrap();
-    let f = d.path().join("s.toml");
-    std::fs::write(&f, text).unwrap();
-    let o = tirelab(&["study", "--check", f.to_str().unwrap()]);
-    let e = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert_eq!(o.status.code(), Some(2), "{e}");
-    assert!(!e.contains("panicked"), "{e}");
-    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
-    for n in needles {
-        assert!(e.contains(n), "missing {n:?} in {e}");
-    }
 }
 
 #[test]
