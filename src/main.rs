@@ -364,6 +364,16 @@ struct SensitivityArgs {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
+    /// Evaluate only shard I of N (0-based) of the design's sample blocks (4 Sobol rows or one
+    /// Morris trajectory each), journaled in the output folder (default
+    /// results/sensitivity-<study>-shard-I-of-N/); a rerun skips the blocks done; `tirelab merge`
+    /// joins the shards. Without it, a Slurm array task or a Kubernetes Indexed Job pod (with
+    /// --shard-count) runs its own shard, as for `study`.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    /// The shard count N with JOB_COMPLETION_INDEX (the Indexed Job's `completions`).
+    #[arg(long, value_name = "N")]
+    shard_count: Option<usize>,
 }
 
 #[derive(Args)]
@@ -743,15 +753,12 @@ fn study(a: StudyArgs) -> Result<(), Error> {
         .map_err(|e| e.in_source("command line"))?;
     if a.check {
         let part = shard.map_or(String::new(), |(s, _)| {
-            let keys: Vec<String> = tirelab::shard::items(&any)
-                .into_iter()
-                .map(|(k, _)| k)
-                .collect();
-            let mine = tirelab::shard::deal(&keys, s.count)
-                .iter()
-                .filter(|&&i| i == s.index)
-                .count();
-            format!("; shard {s}: {mine} of {} items", keys.len())
+            let target = tirelab::shard::Target::Study {
+                study: any.clone(),
+                sim,
+            };
+            let (mine, all) = tirelab::shard::count(&target, s);
+            format!("; shard {s}: {mine} of {all} items")
         });
         return console::out(&format!(
             "{}: valid: study {}, {}{part}\n",
@@ -761,7 +768,21 @@ fn study(a: StudyArgs) -> Result<(), Error> {
         ));
     }
     if let Some((shard, from)) = shard {
-        return study_shard(a.out.as_ref(), &any, sim, shard, &from, &a);
+        if let AnyStudy::Parametric(study) = &any {
+            for c in &study.configurations {
+                check_step(&c.truck, &sim, &a.num)
+                    .map_err(|e| InputError::new(&c.name, "", e.to_string()))?;
+            }
+        }
+        let target = tirelab::shard::Target::Study { study: any, sim };
+        return run_shard(
+            a.out.as_ref(),
+            &target,
+            shard,
+            &from,
+            a.num.threads,
+            a.quiet,
+        );
     }
     let dir = a
         .out
@@ -839,37 +860,28 @@ fn study(a: StudyArgs) -> Result<(), Error> {
     console::out(&text)
 }
 
-/// One shard of a study ([`tirelab::shard::run_shard`]).
-fn study_shard(
+/// One shard of a study or a sensitivity analysis ([`tirelab::shard::run_shard`]).
+fn run_shard(
     out: Option<&PathBuf>,
-    any: &tirelab::study::AnyStudy,
-    sim: SimParams,
+    target: &tirelab::shard::Target,
     shard: tirelab::shard::Shard,
     from: &str,
-    a: &StudyArgs,
+    threads: Option<usize>,
+    quiet: bool,
 ) -> Result<(), Error> {
-    let dir = out.cloned().unwrap_or_else(|| {
-        PathBuf::from("results").join(format!(
-            "{}-shard-{}-of-{}",
-            any.name(),
-            shard.index,
-            shard.count
-        ))
-    });
-    if let tirelab::study::AnyStudy::Parametric(study) = any {
-        for c in &study.configurations {
-            check_step(&c.truck, &sim, &a.num)
-                .map_err(|e| InputError::new(&c.name, "", e.to_string()))?;
-        }
-    }
+    let dir = out.cloned().unwrap_or_else(|| target.default_dir(shard));
     let _lock = fsutil::lock_dir(&dir)?;
-    let (r, _) = with_pool(a.num.threads, || {
-        tirelab::shard::run_shard(any, sim, shard, &dir, !a.quiet)
+    let (r, _) = with_pool(threads, || {
+        tirelab::shard::run_shard(target, shard, &dir, !quiet)
     })?;
     let r = r?;
+    let what = match target {
+        tirelab::shard::Target::Study { .. } => "study",
+        tirelab::shard::Target::Sensitivity(_) => "sensitivity of study",
+    };
     console::out(&format!(
-        "study {} shard {} (from {from}): {} of {} items; {} run, {} skipped (journaled before) in {:.3} s; journal {}\n",
-        any.name(),
+        "{what} {} shard {} (from {from}): {} of {} items; {} run, {} skipped (journaled before) in {:.3} s; journal {}\n",
+        target.name(),
         r.shard,
         r.assigned,
         r.total,
@@ -882,8 +894,18 @@ fn study_shard(
 
 fn merge(a: MergeArgs) -> Result<(), Error> {
     let m = tirelab::shard::merge(&a.dirs, &a.out)?;
+    // A sensitivity analysis prints its table, as unsharded.
+    let table = m
+        .sensitivity
+        .as_ref()
+        .map_or(String::new(), |r| tirelab::sensitivity::output::to_text(r));
+    let what = if m.sensitivity.is_some() {
+        "sensitivity of study"
+    } else {
+        "study"
+    };
     console::out(&format!(
-        "study {}: merged {} shards, {} items in {:.3} s; {} files in {}\n",
+        "{table}{what} {}: merged {} shards, {} items in {:.3} s; {} files in {}\n",
         m.study,
         m.shards,
         m.items,
@@ -961,6 +983,21 @@ fn sensitivity(a: SensitivityArgs) -> Result<(), Error> {
         radius,
         progress: !a.quiet,
     };
+    let env = |k: &str| std::env::var(k).ok();
+    let shard = tirelab::shard::Shard::resolve(a.shard.as_deref(), a.shard_count, &env)
+        .map_err(|e| e.in_source("command line"))?;
+    if let Some((shard, from)) = shard {
+        if json {
+            return Err(cl(InputError::new(
+                "--format",
+                "json",
+                "a shard writes only its journal, not sensitivity.json: merge the shards (tirelab merge DIR... --out DIR)",
+            )));
+        }
+        let p = problem::Prepared::new(&study, &opts)?;
+        let target = tirelab::shard::Target::Sensitivity(Box::new(p));
+        return run_shard(a.out.as_ref(), &target, shard, &from, a.threads, a.quiet);
+    }
     let dir = a
         .out
         .clone()

@@ -8,6 +8,10 @@
 //!   EN 13059 run and stability table) and each of its runs (one optimiser and seed, whole:
 //!   an optimisation is sequential). Each has a canonical key naming it, not its place in the
 //!   file (`speed|lin 5000|3`, `en13059|lin 5000`, `reference`, `run|cma`).
+//!   A sensitivity analysis (`tirelab sensitivity STUDY --shard I/N`, [`Target::Sensitivity`])
+//!   shards its sample blocks: fixed-size blocks of the Saltelli or Morris design
+//!   ([`crate::sensitivity::Design::blocks`]: `rows|0-3`, `trajectory|5`), each journaled with
+//!   the value of every point.
 //! * Dealing: the items are sorted by a stable 64-bit hash of their key ([`key_hash`]: FNV-1a
 //!   64, then the MurmurHash3 finaliser so that the low bits mix; fixed constants, the same on
 //!   every machine and build) and dealt round-robin: shard I gets ranks I, I + N, I + 2N...
@@ -23,10 +27,12 @@
 //!   back exactly (serde_json `float_roundtrip`), so a merge assembles the very bits a whole run
 //!   would have.
 //! * Merge: the outputs of an unsharded run (`results.json`, CSVs, figures, report; an
-//!   optimisation's journals and tire files), through the same assembly as a whole run
-//!   ([`crate::study::run::assemble`], [`crate::study::optimise::assemble`]). `results.json`
+//!   optimisation's journals and tire files; a sensitivity analysis's `sensitivity.json` and
+//!   chart), through the same assembly as a whole run ([`crate::study::run::assemble`],
+//!   [`crate::study::optimise::assemble`], [`crate::sensitivity::problem::Prepared::report`]). `results.json`
 //!   differs only in its timing: `timing` (the merge's own wall time and threads) and, for an
-//!   optimisation, each run's `wall_time_s` (measured by its shard).
+//!   optimisation, each run's `wall_time_s` (measured by its shard); `sensitivity.json` has no
+//!   timing and is byte-identical.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs::{File, OpenOptions};
@@ -42,6 +48,7 @@ use crate::error::{Error, InputError};
 use crate::fsutil;
 use crate::limits::SHARD_COUNT;
 use crate::optimise::InputHash;
+use crate::sensitivity::problem::{Evaluated, Options as SensitivityOptions, Prepared};
 use crate::sim::SimParams;
 use crate::study::optimise::{fnv, OptimiseStudy, ReferenceResult, RunItem};
 use crate::study::run::{Job, JobOut, RunOptions, Timing};
@@ -259,6 +266,77 @@ pub fn deal(keys: &[String], count: usize) -> Vec<usize> {
     shard
 }
 
+/// What is sharded: a study with the simulation settings of its items (the command line's
+/// `--method`, `--tolerance`, `--step-ms`), or a sensitivity analysis of an optimisation study
+/// (simulated with the study's own settings, as unsharded).
+#[derive(Debug, Clone)]
+pub enum Target {
+    Study { study: AnyStudy, sim: SimParams },
+    Sensitivity(Box<Prepared>),
+}
+
+impl Target {
+    /// The study's name.
+    pub fn name(&self) -> &str {
+        match self {
+            Target::Study { study, .. } => study.name(),
+            Target::Sensitivity(p) => &p.study.name,
+        }
+    }
+
+    /// `parametric`, `optimise` or `sensitivity` (the header's `kind`).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Target::Study {
+                study: AnyStudy::Parametric(_),
+                ..
+            } => "parametric",
+            Target::Study {
+                study: AnyStudy::Optimise(_),
+                ..
+            } => "optimise",
+            Target::Sensitivity(_) => "sensitivity",
+        }
+    }
+
+    /// The simulation settings of every item.
+    pub fn sim(&self) -> SimParams {
+        match self {
+            Target::Study { sim, .. } => *sim,
+            Target::Sensitivity(p) => p.study.sim,
+        }
+    }
+
+    fn path(&self) -> Option<PathBuf> {
+        match self {
+            Target::Study {
+                study: AnyStudy::Parametric(s),
+                ..
+            } => s.path.clone(),
+            Target::Study {
+                study: AnyStudy::Optimise(s),
+                ..
+            } => s.path.clone(),
+            Target::Sensitivity(p) => p.study.path.clone(),
+        }
+    }
+
+    /// The default folder of a shard: `results/<study>-shard-I-of-N`, or
+    /// `results/sensitivity-<study>-shard-I-of-N`.
+    pub fn default_dir(&self, shard: Shard) -> PathBuf {
+        let prefix = match self {
+            Target::Study { .. } => "",
+            Target::Sensitivity(_) => "sensitivity-",
+        };
+        PathBuf::from("results").join(format!(
+            "{prefix}{}-shard-{}-of-{}",
+            self.name(),
+            shard.index,
+            shard.count
+        ))
+    }
+}
+
 /// One independent unit of a study's work.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Work {
@@ -268,16 +346,24 @@ pub enum Work {
     Reference,
     /// An optimisation study's run (index into its runs).
     Run(usize),
+    /// A sensitivity analysis's sample block (index into [`crate::sensitivity::Design::blocks`]).
+    Block(usize),
 }
 
-/// Every item of a study with its canonical key, in the order the study's assembly reads them.
-pub fn items(study: &AnyStudy) -> Vec<(String, Work)> {
-    match study {
-        AnyStudy::Parametric(s) => crate::study::run::jobs(s)
+/// Every item of a target with its canonical key, in the order its assembly reads them.
+pub fn items(target: &Target) -> Vec<(String, Work)> {
+    match target {
+        Target::Study {
+            study: AnyStudy::Parametric(s),
+            ..
+        } => crate::study::run::jobs(s)
             .into_iter()
             .map(|j| (crate::study::run::job_key(s, j), Work::Job(j)))
             .collect(),
-        AnyStudy::Optimise(s) => std::iter::once(("reference".to_string(), Work::Reference))
+        Target::Study {
+            study: AnyStudy::Optimise(s),
+            ..
+        } => std::iter::once(("reference".to_string(), Work::Reference))
             .chain(
                 s.runs
                     .iter()
@@ -285,7 +371,24 @@ pub fn items(study: &AnyStudy) -> Vec<(String, Work)> {
                     .map(|(i, r)| (format!("run|{}", r.name), Work::Run(i))),
             )
             .collect(),
+        Target::Sensitivity(p) => p
+            .design
+            .blocks()
+            .into_iter()
+            .enumerate()
+            .map(|(i, b)| (b.key, Work::Block(i)))
+            .collect(),
     }
+}
+
+/// How many of `target`'s items shard `shard` holds, and how many it has in all.
+pub fn count(target: &Target, shard: Shard) -> (usize, usize) {
+    let keys: Vec<String> = items(target).into_iter().map(|(k, _)| k).collect();
+    let mine = deal(&keys, shard.count)
+        .iter()
+        .filter(|&&i| i == shard.index)
+        .count();
+    (mine, keys.len())
 }
 
 /// What an item computed, as journaled.
@@ -295,6 +398,8 @@ pub enum ItemOut {
     Job(JobOut),
     Reference(ReferenceResult),
     Run(Box<RunItem>),
+    /// A sensitivity block: the value of each of its points, in order.
+    Block(Evaluated),
 }
 
 /// One line of a shard journal after its header.
@@ -323,6 +428,10 @@ pub struct ShardHeader {
     pub items: usize,
     /// The simulation settings of every item (`--method`, `--tolerance`, `--step-ms`).
     pub sim: SimParams,
+    /// A sensitivity analysis's options (`--method`, `--samples`, `--seed`...): the merge
+    /// draws the same design from them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensitivity: Option<SensitivityOptions>,
     /// FNV-1a 64 of every input hash below: equal for the shards of one study.
     pub fingerprint: String,
     /// Every input that changes a result, by content: the study file, each file it names,
@@ -338,8 +447,32 @@ fn hash_input(input: &str, source: &str, bytes: &[u8]) -> InputHash {
     }
 }
 
-/// The inputs of a study run with `sim`, by content (see [`ShardHeader::inputs`]).
-pub fn inputs(study: &AnyStudy, sim: &SimParams) -> Result<Vec<InputHash>, Error> {
+/// The inputs of a target, by content (see [`ShardHeader::inputs`]).
+pub fn inputs(target: &Target) -> Result<Vec<InputHash>, Error> {
+    let sim = &target.sim();
+    let study = match target {
+        Target::Study { study, .. } => study,
+        Target::Sensitivity(p) => {
+            // The study's inputs (its file, the files it names, the simulation settings, the
+            // version), the analysed run's resolved problem, the options and the region they
+            // resolve to (an --around tire file by its values).
+            let run = p.run();
+            let mut v = p.study.journal_header(run).inputs;
+            v.push(hash_input("run", &run.name, run.fingerprint.as_bytes()));
+            let options = serde_json::to_string(&p.options).expect("serialisable");
+            v.push(hash_input(
+                "sensitivity settings",
+                "(--method, --samples, --seed, --bootstrap, --trajectories, --levels, --around, --radius, --run)",
+                options.as_bytes(),
+            ));
+            v.push(hash_input(
+                "region",
+                &p.region.around,
+                format!("{:?}", p.region).as_bytes(),
+            ));
+            return Ok(v);
+        }
+    };
     Ok(match study {
         AnyStudy::Parametric(s) => {
             let mut v = vec![];
@@ -396,29 +529,28 @@ fn fingerprint(inputs: &[InputHash]) -> String {
     fnv(all.as_bytes())
 }
 
-/// The header of `shard` of `study` run with `sim`.
-pub fn header(study: &AnyStudy, sim: &SimParams, shard: Shard) -> Result<ShardHeader, Error> {
-    let path = match study {
-        AnyStudy::Parametric(s) => s.path.clone(),
-        AnyStudy::Optimise(s) => s.path.clone(),
-    }
-    .ok_or_else(|| InputError::new("study", study.name(), "a sharded study needs its file"))?;
-    let inputs = inputs(study, sim)?;
+/// The header of `shard` of `target`.
+pub fn header(target: &Target, shard: Shard) -> Result<ShardHeader, Error> {
+    let path = target
+        .path()
+        .ok_or_else(|| InputError::new("study", target.name(), "a sharded study needs its file"))?;
+    let inputs = inputs(target)?;
     Ok(ShardHeader {
         tirelab_shard: SHARD_FORMAT,
-        study: study.name().into(),
-        kind: match study {
-            AnyStudy::Parametric(_) => "parametric".into(),
-            AnyStudy::Optimise(_) => "optimise".into(),
-        },
+        study: target.name().into(),
+        kind: target.kind().into(),
         study_file: path.display().to_string(),
         study_file_absolute: std::fs::canonicalize(&path)
             .unwrap_or(path.clone())
             .display()
             .to_string(),
         shard,
-        items: items(study).len(),
-        sim: *sim,
+        items: items(target).len(),
+        sim: target.sim(),
+        sensitivity: match target {
+            Target::Study { .. } => None,
+            Target::Sensitivity(p) => Some(p.options.clone()),
+        },
         fingerprint: fingerprint(&inputs),
         inputs,
     })
@@ -428,6 +560,37 @@ pub fn header(study: &AnyStudy, sim: &SimParams, shard: Shard) -> Result<ShardHe
 fn differs(found: &ShardHeader, want: &ShardHeader) -> Option<String> {
     if found.fingerprint == want.fingerprint && found.study == want.study {
         return None;
+    }
+    if found.kind != want.kind {
+        return Some(format!(
+            "its kind is {} (study {}), not {}",
+            found.kind, found.study, want.kind
+        ));
+    }
+    // A sensitivity option that differs is named with both values (`--seed 2, not 1`).
+    let flags = |h: &ShardHeader| -> BTreeMap<String, serde_json::Value> {
+        let v = serde_json::to_value(&h.sensitivity).expect("serialisable");
+        let mut m = BTreeMap::new();
+        let mut flat = |obj: &serde_json::Value| {
+            if let Some(o) = obj.as_object() {
+                for (k, v) in o {
+                    if k != "settings" {
+                        m.insert(format!("--{k}"), v.clone());
+                    }
+                }
+            }
+        };
+        flat(&v);
+        flat(&v["settings"]);
+        m
+    };
+    let (f, w) = (flags(found), flags(want));
+    if let Some((k, a)) = f.iter().find(|(k, a)| w.get(*k) != Some(a)) {
+        let b = w.get(k).cloned().unwrap_or_default();
+        return Some(format!(
+            "fingerprint {} is not {}: the sensitivity settings differ: {k} {a}, not {b}",
+            found.fingerprint, want.fingerprint
+        ));
     }
     let what = want
         .inputs
@@ -549,19 +712,19 @@ pub struct ShardRun {
     pub wall_time_s: f64,
 }
 
-/// Run shard `shard` of `study` with `sim` into `dir` (which the caller has locked): the items
-/// the journal there does not hold yet, each journaled as it ends; on the current rayon pool.
+/// Run shard `shard` of `target` into `dir` (which the caller has locked): the items the
+/// journal there does not hold yet, each journaled as it ends; on the current rayon pool.
 pub fn run_shard(
-    study: &AnyStudy,
-    sim: SimParams,
+    target: &Target,
     shard: Shard,
     dir: &Path,
     progress: bool,
 ) -> Result<ShardRun, Error> {
     let t0 = Instant::now();
-    let header = header(study, &sim, shard)?;
+    let sim = target.sim();
+    let header = header(target, shard)?;
     let path = dir.join(SHARD_FILE);
-    let all = items(study);
+    let all = items(target);
     let keys: Vec<String> = all.iter().map(|(k, _)| k.clone()).collect();
     let dealt = deal(&keys, shard.count);
     let mine: Vec<(String, Work)> = all
@@ -577,7 +740,7 @@ pub fn run_shard(
                 return Err(InputError::new(
                     "header",
                     "",
-                    format!("this folder holds another study's shard: {why}; give another --out or remove the folder"),
+                    format!("this folder holds the shard of another study or analysis: {why}; give another --out or remove the folder"),
                 )
                 .in_source(path.display().to_string())
                 .into());
@@ -629,7 +792,10 @@ pub fn run_shard(
         };
         journal.lock().unwrap_or_else(|p| p.into_inner()).append(&e)
     };
-    let what = format!("study {} shard {shard}", study.name());
+    let what = match target {
+        Target::Study { study, .. } => format!("study {} shard {shard}", study.name()),
+        Target::Sensitivity(p) => format!("{} shard {shard}", p.label()),
+    };
     // Ctrl-C: every finished item is journaled; the same command goes on from there.
     let hint = format!(
         "{} keeps every finished item: rerun the same command to go on",
@@ -643,8 +809,33 @@ pub fn run_shard(
         e => e,
     };
     if !pending.is_empty() {
-        match study {
-            AnyStudy::Parametric(s) => {
+        match target {
+            Target::Sensitivity(p) => {
+                let blocks = p.design.blocks();
+                let bar = crate::progress::bar(pending.len() as u64, &what, "blocks", progress);
+                // Blocks in parallel, and the points of each (rayon nests): a block is small.
+                pending
+                    .par_iter()
+                    .with_max_len(1)
+                    .try_for_each(|(key, work)| -> Result<(), Error> {
+                        crate::cancel::check(&what, None)?;
+                        let Work::Block(b) = *work else {
+                            unreachable!("a sensitivity analysis's items are blocks")
+                        };
+                        let t = Instant::now();
+                        let ev = p.evaluate(&p.design.points[blocks[b].points.clone()], false)?;
+                        record(key, t, ItemOut::Block(ev))?;
+                        bar.inc(1);
+                        Ok(())
+                    })
+                    .inspect_err(|_| bar.abandon())
+                    .map_err(interrupted)?;
+                bar.finish_and_clear();
+            }
+            Target::Study {
+                study: AnyStudy::Parametric(s),
+                ..
+            } => {
                 let opts = RunOptions {
                     sim,
                     ..Default::default()
@@ -672,7 +863,10 @@ pub fn run_shard(
                     .map_err(interrupted)?;
                 bar.finish_and_clear();
             }
-            AnyStudy::Optimise(s) => {
+            Target::Study {
+                study: AnyStudy::Optimise(s),
+                ..
+            } => {
                 let mut s = s.as_ref().clone();
                 s.set_sim(sim);
                 for (key, work) in &pending {
@@ -691,7 +885,9 @@ pub fn run_shard(
                                 .map_err(interrupted)?,
                             ))
                         }
-                        Work::Job(_) => unreachable!("an optimisation study has no jobs"),
+                        Work::Job(_) | Work::Block(_) => {
+                            unreachable!("an optimisation study's items are its reference and runs")
+                        }
                     };
                     record(key, t, out)?;
                 }
@@ -713,9 +909,13 @@ pub fn run_shard(
 #[derive(Debug, Clone)]
 pub struct Merged {
     pub study: String,
+    /// `parametric`, `optimise` or `sensitivity`.
+    pub kind: &'static str,
     pub shards: usize,
     pub items: usize,
     pub files: Vec<PathBuf>,
+    /// A sensitivity analysis's report (what `sensitivity.json` holds).
+    pub sensitivity: Option<Box<crate::sensitivity::problem::Report>>,
     pub wall_time_s: f64,
 }
 
@@ -779,7 +979,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
                 "DIR",
                 d.display(),
                 format!(
-                    "no {SHARD_FILE}: not a shard folder (tirelab study FILE --shard I/N --out DIR)"
+                    "no {SHARD_FILE}: not a shard folder (tirelab study|sensitivity FILE --shard I/N --out DIR)"
                 ),
             )
         };
@@ -855,8 +1055,27 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
             )
             .in_source(src(d0))
         })?;
-    let mut study = AnyStudy::load(&path)?;
-    let now = header(&study, &first.sim, first.shard)?;
+    let study = AnyStudy::load(&path)?;
+    let mut target = match (&first.sensitivity, study) {
+        (None, study) => Target::Study {
+            study,
+            sim: first.sim,
+        },
+        (Some(o), AnyStudy::Optimise(s)) => Target::Sensitivity(Box::new(Prepared::new(&s, o)?)),
+        (Some(_), AnyStudy::Parametric(_)) => {
+            return Err(InputError::new(
+                "header",
+                "",
+                format!(
+                    "a sensitivity shard, but its study file {} is now a parametric study; rerun the shards",
+                    path.display()
+                ),
+            )
+            .in_source(src(d0))
+            .into())
+        }
+    };
+    let now = header(&target, first.shard)?;
     if let Some(why) = differs(&first, &now) {
         return Err(InputError::new(
             "header",
@@ -868,15 +1087,20 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
     }
     // Named as the shards were given it (`study_file` of results.json).
     let given = PathBuf::from(&first.study_file);
-    match &mut study {
-        AnyStudy::Parametric(s) => s.path = Some(given),
-        AnyStudy::Optimise(s) => {
-            let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
-            s.set_source(&given, &text);
-        }
+    let text = || std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e));
+    match &mut target {
+        Target::Study {
+            study: AnyStudy::Parametric(s),
+            ..
+        } => s.path = Some(given),
+        Target::Study {
+            study: AnyStudy::Optimise(s),
+            ..
+        } => s.set_source(&given, &text()?),
+        Target::Sensitivity(p) => p.study.set_source(&given, &text()?),
     }
     // Every item exactly once, each in the shard it was dealt to.
-    let all = items(&study);
+    let all = items(&target);
     let keys: Vec<String> = all.iter().map(|(k, _)| k.clone()).collect();
     let dealt = deal(&keys, first.shard.count);
     let shard_of: BTreeMap<&String, usize> = keys.iter().zip(dealt.iter().copied()).collect();
@@ -935,7 +1159,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
             format!("{} of {} missing", missing.len(), keys.len()),
             format!("{}: {}", why.join("; "), some_keys(missing.into_iter())),
         )
-        .in_source(format!("merge of {}", study.name()))
+        .in_source(format!("merge of {}", target.name()))
         .into());
     }
     let _out_lock = fsutil::lock_dir(out)?;
@@ -944,8 +1168,39 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
         wall_time_s: t0.elapsed().as_secs_f64(),
         threads: rayon::current_num_threads(),
     };
-    let files = match &study {
-        AnyStudy::Parametric(s) => {
+    let mut sensitivity = None;
+    let files = match &target {
+        Target::Sensitivity(p) => {
+            let blocks = p.design.blocks();
+            let mut parts = vec![];
+            for (k, b) in keys.iter().zip(&blocks) {
+                let ItemOut::Block(ev) = take(k) else {
+                    return Err(kind_error(k, &src(d0)));
+                };
+                if ev.values.len() != b.points.len() {
+                    return Err(InputError::new(
+                        "key",
+                        k,
+                        format!(
+                            "journaled with {} values, not the block's {}",
+                            ev.values.len(),
+                            b.points.len()
+                        ),
+                    )
+                    .in_source(src(by_index[&shard_of[k]]))
+                    .into());
+                }
+                parts.push(ev);
+            }
+            let report = p.report(&Evaluated::join(parts))?;
+            let files = crate::sensitivity::output::write(&report, out)?;
+            sensitivity = Some(Box::new(report));
+            files
+        }
+        Target::Study {
+            study: AnyStudy::Parametric(s),
+            ..
+        } => {
             let opts = RunOptions {
                 sim: first.sim,
                 ..Default::default()
@@ -960,7 +1215,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
             let res = crate::study::run::assemble(s, &opts, jobs, timing(t0))?;
             crate::report::write_study(s, &res, out)?
         }
-        AnyStudy::Optimise(s) => {
+        Target::Study {
+            study: AnyStudy::Optimise(s),
+            ..
+        } => {
             let mut s: OptimiseStudy = s.as_ref().clone();
             s.set_sim(first.sim);
             let reference = match take(&keys[0]) {
@@ -988,10 +1246,12 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
         }
     };
     Ok(Merged {
-        study: study.name().into(),
+        study: target.name().into(),
+        kind: target.kind(),
         shards: first.shard.count,
         items: keys.len(),
         files,
+        sensitivity,
         wall_time_s: t0.elapsed().as_secs_f64(),
     })
 }

@@ -2,7 +2,8 @@
 //! built binary) and merged gives the unsharded outputs, `results.json` apart from its wall
 //! times; a merge refuses a missing, duplicated or foreign shard; a shard is picked up from a
 //! Slurm array task's or a Kubernetes Indexed Job pod's environment; bad shard input is exit 2;
-//! a rerun of a shard does only what is left.
+//! a rerun of a shard does only what is left. The same for a sensitivity analysis's sample blocks
+//! (Sobol and Morris): the merge gives the unsharded `sensitivity.json` and chart byte for byte.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -22,8 +23,11 @@ fn tirelab(args: &[&str], env: &[(&str, &str)]) -> Output {
     for v in ENV {
         c.env_remove(v);
     }
-    c.args(args)
-        .args(["--quiet"].iter().filter(|_| args[0] == "study"));
+    c.args(args).args(
+        ["--quiet"]
+            .iter()
+            .filter(|_| args[0] == "study" || args[0] == "sensitivity"),
+    );
     for (k, v) in env {
         c.env(k, v);
     }
@@ -505,4 +509,250 @@ fn shard_folders_and_the_merge_output_are_locked() {
     assert!(e.contains(".tirelab.lock") && e.contains("out"), "{e}");
     drop(held);
     ok(&merge(&[&sh[0], &sh[1], &sh[2]], &out));
+}
+
+/// The analysis of `OPT` (two variables) with `args`, whole into `root/whole-tag`, and its
+/// printed table without the closing timing line.
+fn sensitivity_whole(study: &str, args: &[&str], out: &Path) -> String {
+    let mut a = vec!["sensitivity", study, "--out", s(out)];
+    a.extend_from_slice(args);
+    let text = ok(&tirelab(&a, &[]));
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(lines.last().unwrap().contains("evaluations in"), "{text}");
+    lines[..lines.len() - 1].join("\n")
+}
+
+/// Shard `i` of `n` of the analysis into `dir`.
+fn sensitivity_shard(study: &str, args: &[&str], i: usize, n: usize, dir: &Path) -> Output {
+    let shard = format!("{i}/{n}");
+    let mut a = vec!["sensitivity", study, "--shard", &shard, "--out", s(dir)];
+    a.extend_from_slice(args);
+    tirelab(&a, &[])
+}
+
+fn opt_study(root: &Path) -> PathBuf {
+    let f = root.join("o.toml");
+    std::fs::write(&f, OPT).unwrap();
+    f
+}
+
+const SOBOL: [&str; 4] = ["--samples", "32", "--seed", "5"];
+
+#[test]
+fn a_sensitivity_analysis_as_3_and_7_shards_merges_to_the_unsharded_run() {
+    let d = tempfile::tempdir().unwrap();
+    let f = opt_study(d.path());
+    let study = s(&f);
+    let morris = [
+        "--method",
+        "morris",
+        "--trajectories",
+        "9",
+        "--around",
+        "centre",
+        "--radius",
+        "0.3",
+    ];
+    for (tag, args) in [("sobol", &SOBOL[..]), ("morris", &morris[..])] {
+        let whole = d.path().join(format!("whole-{tag}"));
+        let table = sensitivity_whole(study, args, &whole);
+        for n in [3, 7] {
+            let mut dirs = vec![];
+            let mut blocks = 0;
+            for i in 0..n {
+                let dir = d.path().join(format!("{tag}-{n}-{i}"));
+                let text = ok(&sensitivity_shard(study, args, i, n, &dir));
+                assert!(
+                    text.starts_with(&format!("sensitivity of study opt-shard shard {i}/{n}")),
+                    "{text}"
+                );
+                blocks += keys(&dir).len();
+                dirs.push(dir);
+            }
+            // Sobol: 32 rows in blocks of 4; Morris: 9 trajectories, one a block.
+            assert_eq!(blocks, if tag == "sobol" { 8 } else { 9 }, "{tag}");
+            let merged = d.path().join(format!("{tag}-merged-{n}"));
+            let refs: Vec<&Path> = dirs.iter().map(PathBuf::as_path).collect();
+            let text = ok(&merge(&refs, &merged));
+            assert!(
+                text.starts_with(&table) && text.contains(&format!("merged {n} shards")),
+                "{tag}, {n} shards: the merge prints the table of the unsharded run\n{text}\n{table}"
+            );
+            assert_eq!(files(&merged), files(&whole), "{tag}, {n} shards");
+            for file in ["sensitivity.json", "sensitivity.svg"] {
+                assert!(
+                    std::fs::read(merged.join(file)).unwrap()
+                        == std::fs::read(whole.join(file)).unwrap(),
+                    "{tag}, {n} shards: {file} differs"
+                );
+            }
+        }
+    }
+    // The same shard from a Kubernetes Indexed Job's pod and from a Slurm array task.
+    let flag = d.path().join("sobol-3-1");
+    for (tag, env) in [
+        ("k8s", &[("JOB_COMPLETION_INDEX", "1")][..]),
+        (
+            "slurm",
+            &[
+                ("SLURM_ARRAY_TASK_ID", "1"),
+                ("SLURM_ARRAY_TASK_COUNT", "3"),
+            ][..],
+        ),
+    ] {
+        let dir = d.path().join(tag);
+        let mut a = vec!["sensitivity", study, "--out", s(&dir)];
+        if tag == "k8s" {
+            a.extend(["--shard-count", "3"]);
+        }
+        a.extend_from_slice(&SOBOL);
+        let text = ok(&tirelab(&a, env));
+        assert!(text.contains("shard 1/3 (from "), "{text}");
+        assert_eq!(keys(&dir), keys(&flag), "{tag}");
+    }
+}
+
+#[test]
+fn a_sensitivity_merge_refuses_mismatched_missing_and_duplicated_shards() {
+    let d = tempfile::tempdir().unwrap();
+    let f = opt_study(d.path());
+    let study = s(&f);
+    let sh: Vec<PathBuf> = (0..3)
+        .map(|i| {
+            let dir = d.path().join(format!("3-{i}"));
+            ok(&sensitivity_shard(study, &SOBOL, i, 3, &dir));
+            dir
+        })
+        .collect();
+    let out = d.path().join("out");
+    // Mismatched: shard 2 of another seed, of other samples, of another method.
+    for (tag, args, why) in [
+        (
+            "seed",
+            &["--samples", "32", "--seed", "6"][..],
+            "the sensitivity settings differ: --seed 6, not 5",
+        ),
+        (
+            "samples",
+            &["--samples", "64", "--seed", "5"][..],
+            "the sensitivity settings differ: --samples 64, not 32",
+        ),
+        (
+            "method",
+            &["--method", "morris", "--seed", "5", "--samples", "32"][..],
+            "--method \"morris\", not \"sobol\"",
+        ),
+    ] {
+        let other = d.path().join(tag);
+        ok(&sensitivity_shard(study, args, 2, 3, &other));
+        let e = fails(&merge(&[&sh[0], &sh[1], &other], &out));
+        assert!(
+            e.contains("not a shard of the same study") && e.contains(why),
+            "{tag}: {e}"
+        );
+    }
+    // A shard of the study itself, not of its analysis.
+    let st = d.path().join("study-shard");
+    ok(&tirelab(
+        &["study", study, "--shard", "2/3", "--out", s(&st)],
+        &[],
+    ));
+    let e = fails(&merge(&[&sh[0], &sh[1], &st], &out));
+    assert!(e.contains("its kind is optimise"), "{e}");
+    // Missing: shard 2 not given, or cut short (a block lost).
+    let e = fails(&merge(&[&sh[0], &sh[1]], &out));
+    let n2 = keys(&sh[2]).len();
+    assert!(
+        e.contains(&format!("items = {n2} of 8 missing"))
+            && e.contains("shard 2 of 3 not given")
+            && e.contains("'rows|"),
+        "{e}"
+    );
+    let cut = d.path().join("cut");
+    std::fs::create_dir(&cut).unwrap();
+    let j = std::fs::read_to_string(sh[2].join("shard.jsonl")).unwrap();
+    let head: String = j.lines().take(n2).map(|l| format!("{l}\n")).collect();
+    std::fs::write(cut.join("shard.jsonl"), head).unwrap();
+    let e = fails(&merge(&[&sh[0], &sh[1], &cut], &out));
+    assert!(
+        e.contains("items = 1 of 8 missing") && e.contains("unfinished (1 items to go"),
+        "{e}"
+    );
+    // Duplicated: a copy of a shard, and a block journaled twice.
+    let copy = d.path().join("copy");
+    std::fs::create_dir(&copy).unwrap();
+    std::fs::copy(sh[1].join("shard.jsonl"), copy.join("shard.jsonl")).unwrap();
+    let e = fails(&merge(&[&sh[0], &sh[1], &sh[2], &copy], &out));
+    assert!(e.contains("shard 1/3 is given twice"), "{e}");
+    let twice = d.path().join("twice");
+    std::fs::create_dir(&twice).unwrap();
+    let last = j.lines().last().unwrap();
+    std::fs::write(twice.join("shard.jsonl"), format!("{j}{last}\n")).unwrap();
+    let e = fails(&merge(&[&sh[0], &sh[1], &twice], &out));
+    assert!(e.contains("journaled twice"), "{e}");
+    assert!(!out.exists(), "a refused merge writes nothing");
+    // A shard of other settings into a shard's folder: refused, naming the setting.
+    let e = fails(&sensitivity_shard(
+        study,
+        &["--samples", "32", "--seed", "9"],
+        1,
+        3,
+        &sh[1],
+    ));
+    assert!(e.contains("--seed 5, not 9"), "{e}");
+    ok(&merge(&[&sh[2], &sh[0], &sh[1]], &out));
+}
+
+#[test]
+fn a_killed_sensitivity_shard_resumes() {
+    let d = tempfile::tempdir().unwrap();
+    let f = opt_study(d.path());
+    let study = s(&f);
+    let args = ["--samples", "64", "--seed", "5"];
+    let whole = d.path().join("whole");
+    sensitivity_whole(study, &args, &whole);
+    // Shard 0 of 1 (16 blocks) on one thread, killed (SIGKILL) once it journaled a block.
+    let dir = d.path().join("shard");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tirelab"))
+        .args(["sensitivity", study, "--shard", "0/1", "--out", s(&dir)])
+        .args(args)
+        .args(["--threads", "1", "--quiet"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let journal = dir.join("shard.jsonl");
+    let t0 = std::time::Instant::now();
+    loop {
+        let lines = std::fs::read_to_string(&journal).map_or(0, |j| j.lines().count());
+        if lines >= 2 {
+            break;
+        }
+        assert!(t0.elapsed().as_secs() < 120, "no block journaled");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let done = keys(&dir).len();
+    assert!(
+        (1..16).contains(&done),
+        "{done} blocks journaled before the kill"
+    );
+    // The rerun evaluates only the blocks left, and the merge is the unsharded analysis.
+    let o = sensitivity_shard(study, &args, 0, 1, &dir);
+    let text = ok(&o);
+    assert!(
+        text.contains(&format!(
+            "16 of 16 items; {} run, {done} skipped",
+            16 - done
+        )),
+        "{text}"
+    );
+    let merged = d.path().join("merged");
+    ok(&merge(&[&dir], &merged));
+    assert!(
+        std::fs::read(merged.join("sensitivity.json")).unwrap()
+            == std::fs::read(whole.join("sensitivity.json")).unwrap(),
+        "the resumed shard merges to the unsharded analysis"
+    );
 }

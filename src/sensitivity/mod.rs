@@ -29,7 +29,7 @@ pub mod sampling;
 pub mod sobol;
 
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, InputError};
 use crate::limits::{
@@ -49,7 +49,7 @@ pub const FIRST_ORDER_ESTIMATOR: &str =
 pub const TOTAL_ESTIMATOR: &str = "Jansen 1999 (Saltelli et al. 2010 Table 2 f)";
 
 /// Which analysis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
     Sobol,
@@ -68,7 +68,8 @@ impl Method {
 
 /// The knobs of an analysis (defaults: Sobol, N = 64, seed 1, 1000 bootstrap replicates,
 /// Morris 10 trajectories on 4 levels). Ranges: [`crate::limits`].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Settings {
     pub method: Method,
     /// Sobol: base samples N (a power of two); N (d + 2) evaluations.
@@ -228,8 +229,9 @@ fn stream(seed: u32, k: u64) -> u64 {
     (u64::from(seed) << 8) ^ k.wrapping_mul(0x9E37_79B9_7F4A_7C15)
 }
 
-/// Evaluate `points` in parallel, in order; Ctrl-C stops at the next point.
-fn evaluate<F>(
+/// Evaluate `points` in parallel, in order (a non-finite value is a failure); Ctrl-C stops at
+/// the next point.
+pub fn evaluate<F>(
     points: &[Vec<f64>],
     f: &F,
     label: &str,
@@ -274,6 +276,97 @@ fn failures(points: &[Vec<f64>], values: &[Result<f64, String>]) -> (usize, Vec<
     (n, failed.into_iter().take(LISTED_FAILURES).collect())
 }
 
+/// Rows of the Saltelli design per sample block (the unit a sharded analysis deals, [`Design::blocks`]):
+/// 4 rows, 4 (d + 2) evaluations. Every `--samples` (a power of two, at least 4) is a whole number
+/// of blocks, and the block of a row never depends on N, so keys stay canonical.
+pub const SOBOL_BLOCK_ROWS: usize = 4;
+
+/// Morris trajectories per sample block: one, d + 1 evaluations (a trajectory's elementary
+/// effects need all its points, so it is never split).
+pub const MORRIS_BLOCK_TRAJECTORIES: usize = 1;
+
+/// The sample design of an analysis: every point of the unit cube in evaluation order (Sobol:
+/// row by row, A_j, B_j, A_B^(1)_j, ..., A_B^(d)_j; Morris: trajectory by trajectory).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Design {
+    pub dim: usize,
+    pub settings: Settings,
+    pub points: Vec<Vec<f64>>,
+    trajectories: Vec<sampling::Trajectory>,
+}
+
+/// A block of the design: its canonical key (`rows|0-3`, `trajectory|5`) and its points.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Block {
+    pub key: String,
+    pub points: std::ops::Range<usize>,
+}
+
+impl Design {
+    /// The design of `settings` (validated here) for a `dim`-variable problem.
+    pub fn new(dim: usize, settings: &Settings) -> Result<Design, InputError> {
+        settings.validate(dim)?;
+        Ok(match settings.method {
+            Method::Sobol => Design {
+                dim,
+                settings: *settings,
+                points: sampling::Saltelli::new(dim, settings.samples, settings.seed).points(),
+                trajectories: vec![],
+            },
+            Method::Morris => {
+                let trajectories = sampling::morris(
+                    dim,
+                    settings.trajectories,
+                    settings.levels,
+                    stream(settings.seed, 2),
+                );
+                Design {
+                    dim,
+                    settings: *settings,
+                    points: trajectories
+                        .iter()
+                        .flat_map(|t| t.points.iter().cloned())
+                        .collect(),
+                    trajectories,
+                }
+            }
+        })
+    }
+
+    /// The sample blocks, in design order: [`SOBOL_BLOCK_ROWS`] rows or
+    /// [`MORRIS_BLOCK_TRAJECTORIES`] trajectories each, the last one possibly shorter.
+    pub fn blocks(&self) -> Vec<Block> {
+        let (units, size, per, name) = match self.settings.method {
+            Method::Sobol => (
+                self.settings.samples,
+                SOBOL_BLOCK_ROWS,
+                self.dim + 2,
+                "rows",
+            ),
+            Method::Morris => (
+                self.settings.trajectories,
+                MORRIS_BLOCK_TRAJECTORIES,
+                self.dim + 1,
+                "trajectory",
+            ),
+        };
+        (0..units)
+            .step_by(size)
+            .map(|a| {
+                let b = (a + size).min(units);
+                Block {
+                    key: if b - a == 1 {
+                        format!("{name}|{a}")
+                    } else {
+                        format!("{name}|{a}-{}", b - 1)
+                    },
+                    points: a * per..b * per,
+                }
+            })
+            .collect()
+    }
+}
+
 /// Sobol or Morris indices of `f` over `[0, 1)^dim` with `settings` (validated here). `label`
 /// names the work in the progress bar (shown when `progress` and standard error is a terminal)
 /// and in the message of a Ctrl-C.
@@ -287,28 +380,26 @@ pub fn analyse<F>(
 where
     F: Fn(&[f64]) -> Result<f64, String> + Sync,
 {
-    settings.validate(dim)?;
-    match settings.method {
-        Method::Sobol => analyse_sobol(dim, settings, &f, label, progress),
-        Method::Morris => analyse_morris(dim, settings, &f, label, progress),
+    let design = Design::new(dim, settings)?;
+    let values = evaluate(&design.points, &f, label, progress)?;
+    reduce(&design, &values)
+}
+
+/// The indices from the values of every point of `design` (in its order), however they were
+/// computed (at once, or block by block in shards): sequential, so the same values give the
+/// same bits.
+pub fn reduce(design: &Design, values: &[Result<f64, String>]) -> Result<Analysis, Error> {
+    assert_eq!(values.len(), design.points.len(), "one value per point");
+    match design.settings.method {
+        Method::Sobol => reduce_sobol(design, values),
+        Method::Morris => reduce_morris(design, values),
     }
 }
 
-fn analyse_sobol<F>(
-    dim: usize,
-    s: &Settings,
-    f: &F,
-    label: &str,
-    progress: bool,
-) -> Result<Analysis, Error>
-where
-    F: Fn(&[f64]) -> Result<f64, String> + Sync,
-{
-    let design = sampling::Saltelli::new(dim, s.samples, s.seed);
-    let points = design.points();
-    let values = evaluate(&points, f, label, progress)?;
-    let (failed, listed) = failures(&points, &values);
-    let per = design.per_row();
+fn reduce_sobol(design: &Design, values: &[Result<f64, String>]) -> Result<Analysis, Error> {
+    let (s, points) = (&design.settings, &design.points);
+    let (failed, listed) = failures(points, values);
+    let per = design.dim + 2;
     let mut v = sobol::Values {
         fa: vec![],
         fb: vec![],
@@ -374,28 +465,15 @@ where
     })
 }
 
-fn analyse_morris<F>(
-    dim: usize,
-    s: &Settings,
-    f: &F,
-    label: &str,
-    progress: bool,
-) -> Result<Analysis, Error>
-where
-    F: Fn(&[f64]) -> Result<f64, String> + Sync,
-{
-    let trajectories = sampling::morris(dim, s.trajectories, s.levels, stream(s.seed, 2));
-    let points: Vec<Vec<f64>> = trajectories
-        .iter()
-        .flat_map(|t| t.points.iter().cloned())
-        .collect();
-    let values = evaluate(&points, f, label, progress)?;
-    let (failed, listed) = failures(&points, &values);
+fn reduce_morris(design: &Design, values: &[Result<f64, String>]) -> Result<Analysis, Error> {
+    let (s, points, dim) = (&design.settings, &design.points, design.dim);
+    let trajectories = &design.trajectories;
+    let (failed, listed) = failures(points, values);
     let by_trajectory: Vec<Vec<Option<f64>>> = values
         .chunks(dim + 1)
         .map(|c| c.iter().map(|r| r.as_ref().ok().copied()).collect())
         .collect();
-    let ee = morris::elementary_effects(&trajectories, &by_trajectory);
+    let ee = morris::elementary_effects(trajectories, &by_trajectory);
     let fewest = ee.iter().map(Vec::len).min().unwrap_or(0);
     if fewest < 2 {
         let first = listed.first().cloned().unwrap_or(Failure {

@@ -15,7 +15,7 @@ use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::design::DesignSpace;
 use crate::error::{Error, InputError};
@@ -25,7 +25,7 @@ use crate::optimise::Objective;
 use crate::study::optimise::OptimiseStudy;
 use crate::tire::TireSet;
 
-use super::{Analysis, Settings};
+use super::{Analysis, Design, Settings};
 
 /// A projection that moves a point by more than this (normalised metric) counts as projected
 /// (Clarabel's own tolerance is ~1e-8).
@@ -140,8 +140,9 @@ pub fn centre_of(
     Ok(x)
 }
 
-/// What to analyse.
-#[derive(Debug, Clone, PartialEq)]
+/// What to analyse (a sharded analysis journals it: [`crate::shard::ShardHeader::sensitivity`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Options {
     pub settings: Settings,
     /// The study run whose problem is analysed (default: the first).
@@ -151,6 +152,7 @@ pub struct Options {
     pub around: Option<String>,
     /// The neighbourhood's half-width, a fraction of each variable's range (default 0.1).
     pub radius: Option<f64>,
+    #[serde(skip)]
     pub progress: bool,
 }
 
@@ -216,132 +218,217 @@ fn objective_text(p: &Problem) -> String {
     format!("{kind} over {speeds}, load cases {}", cases.join(", "))
 }
 
-/// Run the analysis on a run of `study`; returns the report and the wall time (s).
-pub fn run(study: &OptimiseStudy, o: &Options) -> Result<(Report, f64), Error> {
-    let run = match &o.run {
-        None => &study.runs[0],
-        Some(name) => study.runs.iter().find(|r| &r.name == name).ok_or_else(|| {
-            InputError::new(
-                "--run",
-                name,
-                format!(
-                    "no such run in study {}: expected one of {}",
-                    study.name,
-                    study
-                        .runs
-                        .iter()
-                        .map(|r| r.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            )
-        })?,
-    };
-    let problem = &run.problem;
-    let space = &problem.space;
-    let dim = space.dim();
-    o.settings.validate(dim)?;
-    if o.radius.is_some() && o.around.is_none() {
-        return Err(InputError::new(
-            "--radius",
-            o.radius.map(crate::limits::fmt_num).unwrap_or_default(),
-            "only with --around DESIGN (the whole box is analysed without it)",
-        )
-        .into());
+/// What a set of points gave: the value of each, in order, and how many the projection moved
+/// or left infeasible (a sharded analysis journals it per block and sums the counts).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Evaluated {
+    pub values: Vec<Result<f64, String>>,
+    pub projected: usize,
+    pub infeasible: usize,
+}
+
+impl Evaluated {
+    /// The evaluations of consecutive point ranges, joined in order.
+    pub fn join(parts: impl IntoIterator<Item = Evaluated>) -> Evaluated {
+        let mut all = Evaluated {
+            values: vec![],
+            projected: 0,
+            infeasible: 0,
+        };
+        for p in parts {
+            all.values.extend(p.values);
+            all.projected += p.projected;
+            all.infeasible += p.infeasible;
+        }
+        all
     }
-    let mut notes = vec![];
-    let region = match &o.around {
-        None => Region::full(dim),
-        Some(a) => {
-            let radius =
-                SENSITIVITY_RADIUS.check("--radius", o.radius.unwrap_or(DEFAULT_RADIUS))?;
-            let centre = match a.as_str() {
-                "centre" => vec![0.5; dim],
-                "reference" => centre_of(
-                    space,
-                    &study.reference.tires,
-                    "--around reference",
-                    &mut notes,
-                )?,
-                other => {
-                    let tires = TireSet::load_as(other, "--around").map_err(|e| match e {
-                        Error::Input(i) => Error::Input(i.in_source("command line")),
-                        e => e,
-                    })?;
-                    centre_of(space, &tires, "--around", &mut notes)
-                        .map_err(|e| e.in_source("command line"))?
-                }
-            };
-            Region::around(a, centre, radius)
+}
+
+/// An analysis ready to evaluate: the study's run, the region and the sample design, every
+/// option checked. The unsharded run evaluates the whole design at once, a shard its blocks
+/// ([`Design::blocks`]); both end in [`Prepared::report`].
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    pub study: OptimiseStudy,
+    pub options: Options,
+    /// Index of the analysed run in the study's runs.
+    pub run: usize,
+    pub region: Region,
+    pub notes: Vec<String>,
+    pub design: Design,
+}
+
+impl Prepared {
+    /// Check `o` against `study` (run, region, settings) and draw the design.
+    pub fn new(study: &OptimiseStudy, o: &Options) -> Result<Prepared, Error> {
+        let run = match &o.run {
+            None => 0,
+            Some(name) => study
+                .runs
+                .iter()
+                .position(|r| &r.name == name)
+                .ok_or_else(|| {
+                    InputError::new(
+                        "--run",
+                        name,
+                        format!(
+                            "no such run in study {}: expected one of {}",
+                            study.name,
+                            study
+                                .runs
+                                .iter()
+                                .map(|r| r.name.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    )
+                })?,
+        };
+        let space = &study.runs[run].problem.space;
+        let dim = space.dim();
+        o.settings.validate(dim)?;
+        if o.radius.is_some() && o.around.is_none() {
+            return Err(InputError::new(
+                "--radius",
+                o.radius.map(crate::limits::fmt_num).unwrap_or_default(),
+                "only with --around DESIGN (the whole box is analysed without it)",
+            )
+            .into());
         }
-    };
-    let projected = AtomicUsize::new(0);
-    let infeasible = AtomicUsize::new(0);
-    let f = |u: &[f64]| -> Result<f64, String> {
-        let x = region.map(u);
-        let (xp, distance) =
-            Objective::project(problem, &x).map_err(|e| format!("projection of x = {x:?}: {e}"))?;
-        if distance > PROJECTED_DISTANCE {
-            projected.fetch_add(1, Ordering::Relaxed);
-        }
-        let ev = problem.evaluate(&xp);
-        match ev.objective {
-            Some(v) => {
-                if ev.violation > 0.0 {
-                    infeasible.fetch_add(1, Ordering::Relaxed);
-                }
-                Ok(v)
+        let mut notes = vec![];
+        let region = match &o.around {
+            None => Region::full(dim),
+            Some(a) => {
+                let radius =
+                    SENSITIVITY_RADIUS.check("--radius", o.radius.unwrap_or(DEFAULT_RADIUS))?;
+                let centre = match a.as_str() {
+                    "centre" => vec![0.5; dim],
+                    "reference" => centre_of(
+                        space,
+                        &study.reference.tires,
+                        "--around reference",
+                        &mut notes,
+                    )?,
+                    other => {
+                        let tires = TireSet::load_as(other, "--around").map_err(|e| match e {
+                            Error::Input(i) => Error::Input(i.in_source("command line")),
+                            e => e,
+                        })?;
+                        centre_of(space, &tires, "--around", &mut notes)
+                            .map_err(|e| e.in_source("command line"))?
+                    }
+                };
+                Region::around(a, centre, radius)
             }
-            None => Err(format!(
-                "design {:?}: {}",
-                space.decode(&xp),
-                ev.failed.unwrap_or_else(|| "no objective".into())
-            )),
-        }
-    };
-    let t0 = Instant::now();
-    let label = format!("sensitivity {}/{}", study.name, run.name);
-    let analysis = super::analyse(dim, &o.settings, f, &label, o.progress)?;
-    let wall = t0.elapsed().as_secs_f64();
-    let projected = projected.into_inner();
-    let variables = space
-        .variables
-        .iter()
-        .enumerate()
-        .map(|(i, v)| {
-            let phys = |t: f64| v.lo + t * (v.hi - v.lo);
-            ReportVariable {
-                name: v.name.clone(),
-                unit: v.unit,
-                lo: phys(region.lo[i]),
-                hi: phys(region.hi[i]),
-                centre: region.centre.as_ref().map(|c| phys(c[i])),
-            }
+        };
+        Ok(Prepared {
+            study: study.clone(),
+            options: o.clone(),
+            run,
+            region,
+            notes,
+            design: Design::new(dim, &o.settings)?,
         })
-        .collect();
-    Ok((
-        Report {
+    }
+
+    /// The run whose problem is analysed.
+    pub fn run(&self) -> &crate::study::optimise::Run {
+        &self.study.runs[self.run]
+    }
+
+    /// What the progress bar and a Ctrl-C name.
+    pub fn label(&self) -> String {
+        format!("sensitivity {}/{}", self.study.name, self.run().name)
+    }
+
+    /// Evaluate `points` of the unit cube (in parallel, in order): the objective of each
+    /// projected design.
+    pub fn evaluate(&self, points: &[Vec<f64>], progress: bool) -> Result<Evaluated, Error> {
+        let problem = &self.run().problem;
+        let space = &problem.space;
+        let projected = AtomicUsize::new(0);
+        let infeasible = AtomicUsize::new(0);
+        let f = |u: &[f64]| -> Result<f64, String> {
+            let x = self.region.map(u);
+            let (xp, distance) = Objective::project(problem, &x)
+                .map_err(|e| format!("projection of x = {x:?}: {e}"))?;
+            if distance > PROJECTED_DISTANCE {
+                projected.fetch_add(1, Ordering::Relaxed);
+            }
+            let ev = problem.evaluate(&xp);
+            match ev.objective {
+                Some(v) => {
+                    if ev.violation > 0.0 {
+                        infeasible.fetch_add(1, Ordering::Relaxed);
+                    }
+                    Ok(v)
+                }
+                None => Err(format!(
+                    "design {:?}: {}",
+                    space.decode(&xp),
+                    ev.failed.unwrap_or_else(|| "no objective".into())
+                )),
+            }
+        };
+        let values = super::evaluate(points, &f, &self.label(), progress)?;
+        Ok(Evaluated {
+            values,
+            projected: projected.into_inner(),
+            infeasible: infeasible.into_inner(),
+        })
+    }
+
+    /// The report from the evaluation of every point of the design, in its order.
+    pub fn report(&self, ev: &Evaluated) -> Result<Report, Error> {
+        let analysis = super::reduce(&self.design, &ev.values)?;
+        let (study, run, region) = (&self.study, self.run(), &self.region);
+        let space = &run.problem.space;
+        let variables = space
+            .variables
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let phys = |t: f64| v.lo + t * (v.hi - v.lo);
+                ReportVariable {
+                    name: v.name.clone(),
+                    unit: v.unit,
+                    lo: phys(region.lo[i]),
+                    hi: phys(region.hi[i]),
+                    centre: region.centre.as_ref().map(|c| phys(c[i])),
+                }
+            })
+            .collect();
+        Ok(Report {
             tirelab_version: env!("CARGO_PKG_VERSION"),
             git_revision: crate::output::GIT_REVISION,
             study: study.name.clone(),
             study_file: study.path.as_ref().map(|p| p.display().to_string()),
             run: run.name.clone(),
-            objective: objective_text(problem),
-            settings: o.settings,
-            region,
+            objective: objective_text(&run.problem),
+            settings: self.options.settings,
+            region: region.clone(),
             variable_names: space.variables.iter().map(|v| v.name.clone()).collect(),
             variables,
             evaluations: analysis.evaluations,
             failed_evaluations: analysis.failed_evaluations,
-            projected_evaluations: projected,
-            projected_fraction: projected as f64 / analysis.evaluations.max(1) as f64,
-            infeasible_evaluations: infeasible.into_inner(),
+            projected_evaluations: ev.projected,
+            projected_fraction: ev.projected as f64 / analysis.evaluations.max(1) as f64,
+            infeasible_evaluations: ev.infeasible,
             treatment: TREATMENT,
-            notes,
+            notes: self.notes.clone(),
             analysis,
-        },
-        wall,
-    ))
+        })
+    }
+}
+
+/// Run the analysis on a run of `study`; returns the report and the wall time (s).
+pub fn run(study: &OptimiseStudy, o: &Options) -> Result<(Report, f64), Error> {
+    let p = Prepared::new(study, o)?;
+    let t0 = Instant::now();
+    let ev = p.evaluate(&p.design.points, o.progress)?;
+    let report = p.report(&ev)?;
+    Ok((report, t0.elapsed().as_secs_f64()))
 }
 
 /// The default output folder of a study's analysis.
