@@ -460,6 +460,22 @@ fn bad_flags_are_one_line_errors_naming_the_flag() {
         (&["--run", "nope"], &["--run", "nope", "surrogate"]),
         (&["--format", "csv"], &["--format", "csv", "text or json"]),
         (&["--threads", "0"], &["--threads", "0"]),
+        (
+            &["--shard", "3/3"],
+            &["--shard", "3/3", "I = 3 is not below N = 3"],
+        ),
+        (
+            &["--shard", "0/0"],
+            &["--shard", "0/0", "[1, 10000] shards"],
+        ),
+        (
+            &["--shard-count", "3"],
+            &["--shard-count", "3", "needs JOB_COMPLETION_INDEX"],
+        ),
+        (
+            &["--shard", "0/2", "--format", "json"],
+            &["--format", "json", "merge the shards"],
+        ),
     ];
     let mut failures = vec![];
     for (args, needles) in cases {

@@ -24,6 +24,7 @@ use tirelab::objective::{ObjectiveKind, Problem as LibProblem};
 use tirelab::optimise::{Objective, FAILED_COST, PROJECTION_PENALTY};
 use tirelab::output::{self, Provenance, SimulateReport, SweepReport};
 use tirelab::road::Course;
+use tirelab::shard::Shard;
 use tirelab::sim::{Method, SimParams};
 use tirelab::study::AnyStudy;
 use tirelab::tire::{LoadLawSpec, TireSet, BUILTIN_TIRE_SETS};
@@ -1013,18 +1014,72 @@ fn read_results<'py>(py: Python<'py>, dir: &Path) -> PyResult<Bound<'py, PyAny>>
     json_to_py(py, &text)
 }
 
+/// ``shard=(i, n)`` as ``--shard I/N``: checked by the CLI's rules, named ``shard``.
+fn shard_arg(shard: Option<(u64, u64)>) -> PyResult<Option<Shard>> {
+    shard
+        .map(|(i, n)| {
+            Shard::parse(&format!("{i}/{n}")).map_err(|e| {
+                py_err(LibInputError {
+                    field: "shard".into(),
+                    value: format!("({i}, {n})"),
+                    ..e
+                })
+            })
+        })
+        .transpose()
+}
+
+/// Run one shard into ``out`` (default ``results/<study>-shard-I-of-N``) as the CLI does, with
+/// the interpreter lock released; what it did, as a dict.
+fn run_shard<'py>(
+    py: Python<'py>,
+    target: &tirelab::shard::Target,
+    shard: Shard,
+    out: Option<PathBuf>,
+    threads: Option<usize>,
+    progress: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let dir = out.unwrap_or_else(|| target.default_dir(shard));
+    let r = py
+        .detach(|| -> Result<tirelab::shard::ShardRun, Error> {
+            let _lock = tirelab::fsutil::lock_dir(&dir)?;
+            let (r, _) = with_pool(threads, || {
+                tirelab::shard::run_shard(target, shard, &dir, progress)
+            })?;
+            r
+        })
+        .map_err(py_err)?;
+    let d = PyDict::new(py);
+    d.set_item("study", target.name())?;
+    d.set_item("kind", target.kind())?;
+    d.set_item("shard", (r.shard.index, r.shard.count))?;
+    d.set_item("items", r.total)?;
+    d.set_item("assigned", r.assigned)?;
+    d.set_item("ran", r.ran)?;
+    d.set_item("skipped", r.skipped)?;
+    d.set_item("journal", r.journal.display().to_string())?;
+    d.set_item("wall_time_s", r.wall_time_s)?;
+    Ok(d.into_any())
+}
+
 /// Run a study file exactly as ``tirelab study FILE --out OUT`` does (parametric or
 /// optimisation; every output file written to ``out``, default ``results/<study name>``) and
 /// return its parsed ``results.json``. ``resume``: optimisation studies continue from their
 /// journals in ``out``.
+///
+/// ``shard=(i, n)`` runs only shard ``i`` of ``n`` (0-based) of the study's items, as
+/// ``tirelab study FILE --shard I/N --out OUT`` (default ``results/<study>-shard-I-of-N``), and
+/// returns what the shard did: ``items``, ``assigned``, ``ran``, ``skipped`` (journaled by an
+/// earlier run of the shard), ``journal``, ``wall_time_s``. ``merge`` joins the shards.
 #[pyfunction]
-#[pyo3(signature = (path, out = None, *, resume = false, progress = false, method = "dopri5",
-                    tolerance = 1e-5, step_ms = 1.0, threads = None))]
+#[pyo3(signature = (path, out = None, *, shard = None, resume = false, progress = false,
+                    method = "dopri5", tolerance = 1e-5, step_ms = 1.0, threads = None))]
 #[allow(clippy::too_many_arguments)]
 fn run_study<'py>(
     py: Python<'py>,
     path: PathBuf,
     out: Option<PathBuf>,
+    shard: Option<(u64, u64)>,
     resume: bool,
     progress: bool,
     method: &str,
@@ -1032,12 +1087,24 @@ fn run_study<'py>(
     step_ms: f64,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let shard = shard_arg(shard)?;
     let any = AnyStudy::load(&path).map_err(py_err)?;
-    let dir = out.unwrap_or_else(|| PathBuf::from("results").join(any.name()));
     let sim = SimParams {
         contact_stats: false,
         ..sim_params(method, tolerance, step_ms, false)?
     };
+    if let Some(shard) = shard {
+        if resume {
+            return Err(arg_err(
+                "resume",
+                true,
+                "a shard always resumes from its journal: leave resume out",
+            ));
+        }
+        let target = tirelab::shard::Target::Study { study: any, sim };
+        return run_shard(py, &target, shard, out, threads, progress);
+    }
+    let dir = out.unwrap_or_else(|| PathBuf::from("results").join(any.name()));
     py.detach(|| -> Result<(), Error> {
         // One run per output folder, as on the command line.
         let _lock = tirelab::fsutil::lock_dir(&dir)?;
@@ -1101,6 +1168,105 @@ fn discrepancy<'py>(
     read_results(py, &dir)
 }
 
+/// The global sensitivity of an optimisation study's objective, exactly as ``tirelab
+/// sensitivity STUDY --out OUT`` (default ``results/sensitivity-<study>``): Sobol indices
+/// (``samples`` N, a power of two) or Morris screening (``trajectories``, ``levels``), over the
+/// box or ``around`` a design (``reference``, ``centre``, a tire set) within ``radius``. Writes
+/// ``sensitivity.json`` and ``sensitivity.svg`` and returns the parsed ``sensitivity.json``.
+///
+/// ``shard=(i, n)`` evaluates only shard ``i`` of ``n`` of the design's sample blocks, as
+/// ``--shard I/N`` (default ``results/sensitivity-<study>-shard-I-of-N``), and returns what the
+/// shard did (as ``run_study`` with ``shard``); ``merge`` joins the shards.
+#[pyfunction]
+#[pyo3(signature = (path, out = None, *, method = "sobol", samples = 64, seed = 1,
+                    bootstrap = 1000, trajectories = 10, levels = 4, around = None, radius = None,
+                    run = None, shard = None, progress = false, threads = None))]
+#[allow(clippy::too_many_arguments)]
+fn sensitivity<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    out: Option<PathBuf>,
+    method: &str,
+    samples: usize,
+    seed: u32,
+    bootstrap: usize,
+    trajectories: usize,
+    levels: usize,
+    around: Option<String>,
+    radius: Option<f64>,
+    run: Option<String>,
+    shard: Option<(u64, u64)>,
+    progress: bool,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use tirelab::sensitivity::{self, problem, Method as SaMethod, Settings};
+    let shard = shard_arg(shard)?;
+    let settings = Settings {
+        method: SaMethod::parse("method", method).map_err(py_err)?,
+        samples,
+        seed,
+        bootstrap,
+        trajectories,
+        levels,
+    };
+    let study = match AnyStudy::load(&path).map_err(py_err)? {
+        AnyStudy::Optimise(s) => s,
+        AnyStudy::Parametric(s) => {
+            return Err(py_err(
+                LibInputError::new(
+                    "kind",
+                    "parametric",
+                    format!(
+                        "study {} has no design variables: sensitivity needs an optimisation study (kind = \"optimise\")",
+                        s.name
+                    ),
+                )
+                .in_source(path.display().to_string()),
+            ))
+        }
+    };
+    let opts = problem::Options {
+        settings,
+        run,
+        around,
+        radius,
+        progress,
+    };
+    let prepared = problem::Prepared::new(&study, &opts).map_err(py_err)?;
+    if let Some(shard) = shard {
+        let target = tirelab::shard::Target::Sensitivity(Box::new(prepared));
+        return run_shard(py, &target, shard, out, threads, progress);
+    }
+    let dir = out.unwrap_or_else(|| problem::default_dir(&study));
+    let text = py
+        .detach(|| -> Result<String, Error> {
+            let _lock = tirelab::fsutil::lock_dir(&dir)?;
+            let (res, _) = with_pool(threads, || problem::run(&study, &opts))?;
+            let (report, _) = res?;
+            sensitivity::output::write(&report, &dir)?;
+            Ok(sensitivity::output::to_json(&report))
+        })
+        .map_err(py_err)?;
+    json_to_py(py, &text)
+}
+
+/// Merge shard folders exactly as ``tirelab merge DIR... --out OUT`` does: it checks that they
+/// are the shards of one study or analysis (the same fingerprint), each once, every item
+/// present, writes the outputs of an unsharded run into ``out`` and returns the parsed
+/// ``results.json`` (a study's; the same as unsharded apart from its timing) or
+/// ``sensitivity.json`` (an analysis's; the same bytes).
+#[pyfunction]
+#[pyo3(signature = (dirs, out))]
+fn merge<'py>(py: Python<'py>, dirs: Vec<PathBuf>, out: PathBuf) -> PyResult<Bound<'py, PyAny>> {
+    let m = py
+        .detach(|| tirelab::shard::merge(&dirs, &out))
+        .map_err(py_err)?;
+    match &m.sensitivity {
+        Some(r) => json_to_py(py, &tirelab::sensitivity::output::to_json(r)),
+        None => read_results(py, &out),
+    }
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -1108,6 +1274,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyProblem>()?;
     m.add_function(wrap_pyfunction!(run_study, m)?)?;
     m.add_function(wrap_pyfunction!(discrepancy, m)?)?;
+    m.add_function(wrap_pyfunction!(sensitivity, m)?)?;
+    m.add_function(wrap_pyfunction!(merge, m)?)?;
     m.add("InputError", py.get_type::<exc::InputError>())?;
     m.add("SimulationError", py.get_type::<exc::SimulationError>())?;
     m.add("BUILTIN_TIRE_SETS", BUILTIN_TIRE_SETS.to_vec())?;

@@ -38,8 +38,8 @@ def test_stubs_cover_the_module_and_everything_is_documented():
         assert cls.__doc__
         for n in native:
             assert getattr(cls, n).__doc__, f"{cls.__name__}.{n} has no docstring"
-    for f in (tirelab.run_study, tirelab.discrepancy, tirelab.InputError,
-              tirelab.SimulationError):
+    for f in (tirelab.run_study, tirelab.discrepancy, tirelab.sensitivity, tirelab.merge,
+              tirelab.InputError, tirelab.SimulationError):
         assert f.__doc__
 
 

@@ -11,6 +11,9 @@ Quick tour::
     run = truck.simulate(10.0)              # time history (numpy) + every criterion
     problem = tirelab.Problem.from_study("studies/optimise-cubic-split.toml")
     problem.evaluate(X)["cost"]             # X: n x problem.dim, in [0, 1]; parallel, GIL released
+    for i in range(2):                      # shards: anywhere, in any order, then merged
+        tirelab.run_study("studies/chapter5.toml", out=f"s/{i}", shard=(i, 2))
+    tirelab.merge(["s/0", "s/1"], out="merged")   # the unsharded results.json (timing aside)
 """
 
 from ._native import (
@@ -23,7 +26,9 @@ from ._native import (
     Truck,
     __version__,
     discrepancy,
+    merge,
     run_study,
+    sensitivity,
 )
 
 __all__ = [
@@ -36,5 +41,7 @@ __all__ = [
     "Truck",
     "__version__",
     "discrepancy",
+    "merge",
     "run_study",
+    "sensitivity",
 ]

@@ -178,6 +178,7 @@ def run_study(
     path: _Path,
     out: Optional[_Path] = None,
     *,
+    shard: Optional[Tuple[int, int]] = None,
     resume: bool = False,
     progress: bool = False,
     method: str = "dopri5",
@@ -185,7 +186,43 @@ def run_study(
     step_ms: float = 1.0,
     threads: Optional[int] = None,
 ) -> Dict[str, Any]:
-    """Run a study file as ``tirelab study FILE --out OUT``; returns its results.json."""
+    """Run a study file as ``tirelab study FILE --out OUT``; returns its results.json.
+
+    ``shard=(i, n)``: only shard ``i`` of ``n`` (0-based), as ``--shard I/N``, journaled in
+    ``out`` (default ``results/<study>-shard-I-of-N``); a rerun skips the items journaled.
+    Returns what the shard did: ``study``, ``kind``, ``shard``, ``items``, ``assigned``,
+    ``ran``, ``skipped``, ``journal``, ``wall_time_s``. ``merge`` joins the shards.
+    """
+
+def sensitivity(
+    path: _Path,
+    out: Optional[_Path] = None,
+    *,
+    method: str = "sobol",
+    samples: int = 64,
+    seed: int = 1,
+    bootstrap: int = 1000,
+    trajectories: int = 10,
+    levels: int = 4,
+    around: Optional[str] = None,
+    radius: Optional[float] = None,
+    run: Optional[str] = None,
+    shard: Optional[Tuple[int, int]] = None,
+    progress: bool = False,
+    threads: Optional[int] = None,
+) -> Dict[str, Any]:
+    """Run ``tirelab sensitivity STUDY --out OUT``; returns its sensitivity.json.
+
+    ``shard=(i, n)``: only shard ``i`` of ``n`` of the design's sample blocks (4 Sobol rows or
+    one Morris trajectory each), as ``--shard I/N``; returns what the shard did (as
+    ``run_study`` with ``shard``). ``merge`` joins the shards.
+    """
+
+def merge(dirs: Sequence[_Path], out: _Path) -> Dict[str, Any]:
+    """Run ``tirelab merge DIR... --out OUT``: check that the shard folders are one study's (or
+    one analysis's), each shard once, every item present; write the outputs of the unsharded
+    run; return its results.json (the same apart from timing) or sensitivity.json (the same
+    bytes)."""
 
 def discrepancy(
     path: _Path,

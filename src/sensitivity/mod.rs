@@ -550,3 +550,73 @@ pub fn parse_count(
         },
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn blocks_cover_the_design_once_in_order_with_canonical_keys() {
+        for (settings, dim, first, last) in [
+            (
+                Settings {
+                    samples: 16,
+                    ..Default::default()
+                },
+                3,
+                "rows|0-3",
+                "rows|12-15",
+            ),
+            (
+                Settings {
+                    method: Method::Morris,
+                    trajectories: 5,
+                    ..Default::default()
+                },
+                2,
+                "trajectory|0",
+                "trajectory|4",
+            ),
+        ] {
+            let d = Design::new(dim, &settings).unwrap();
+            let b = d.blocks();
+            assert_eq!(b.first().unwrap().key, first);
+            assert_eq!(b.last().unwrap().key, last);
+            let mut next = 0;
+            for blk in &b {
+                assert_eq!(blk.points.start, next);
+                next = blk.points.end;
+            }
+            assert_eq!(next, d.points.len());
+            // A row's block does not depend on N: the first blocks of N = 32 are N = 16's.
+            let mut more = settings;
+            more.samples *= 2;
+            more.trajectories *= 2;
+            let d2 = Design::new(dim, &more).unwrap();
+            for (x, y) in b.iter().zip(d2.blocks()) {
+                assert_eq!(x.key, y.key);
+                if settings.method == Method::Sobol {
+                    assert_eq!(d.points[x.points.clone()], d2.points[y.points.clone()]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn reducing_joined_blocks_is_the_whole_analysis() {
+        let f = |u: &[f64]| Ok(u[0] + 2.0 * u[1] * u[1] + u[0] * u[2]);
+        let s = Settings {
+            samples: 32,
+            bootstrap: 200,
+            ..Default::default()
+        };
+        let whole = analyse(3, &s, f, "test", false).unwrap();
+        let d = Design::new(3, &s).unwrap();
+        let mut values = vec![];
+        for b in d.blocks().iter().rev() {
+            let v = evaluate(&d.points[b.points.clone()], &f, "test", false).unwrap();
+            values.splice(0..0, v);
+        }
+        assert_eq!(reduce(&d, &values).unwrap(), whole);
+    }
+}
