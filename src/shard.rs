@@ -19,8 +19,8 @@
 //! * Numbering: I is 0-based, 0 <= I < N, as Kubernetes' `JOB_COMPLETION_INDEX`; a Slurm array
 //!   task is shard `(SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN) / SLURM_ARRAY_TASK_STEP`
 //!   of `SLURM_ARRAY_TASK_COUNT`, so `--array=0-6` and `--array=1-7` both give shards 0..7.
-//! * Journal: `DIR/shard.jsonl`, a header (the study, the shard, the simulation settings and
-//!   every input by content, [`ShardHeader::inputs`], summed up in [`ShardHeader::fingerprint`])
+//! * Journal: `DIR/shard.jsonl`, a header (the study, the shard, the simulation settings, an
+//!   analysis's options, and every input by content, [`ShardHeader::inputs`], summed up in [`ShardHeader::fingerprint`])
 //!   then one line per finished item, flushed as it ends. A rerun of a shard reads it back and
 //!   runs only the items not journaled yet (a killed shard, a requeued task); a journal of other
 //!   inputs is refused, naming what changed. Floats are written shortest-round-trip and read
@@ -418,6 +418,7 @@ pub struct ShardEntry {
 pub struct ShardHeader {
     pub tirelab_shard: u32,
     pub study: String,
+    /// `parametric`, `optimise` or `sensitivity` ([`Target::kind`]).
     pub kind: String,
     /// The study file as the shard was given it (the merge reads it from there, else from
     /// `study_file_absolute`), and as `results.json` names it.
