@@ -13,10 +13,14 @@ import tirelab
 from conftest import run_cli
 
 
-def masked(results: dict) -> dict:
-    """results.json without its timing: the `timing` block and each run's `wall_time_s`."""
+def masked(results: dict, revision: bool = True) -> dict:
+    """results.json without its timing: the `timing` block and each run's `wall_time_s` (and,
+    with `revision=False`, the git revision: the CLI binary and the package may be built at
+    different commits during development)."""
     r = json.loads(json.dumps(results))
     r.pop("timing")
+    if not revision:
+        r.pop("git_revision")
     for run in r.get("runs", []):
         run.pop("wall_time_s", None)
     return r
@@ -41,7 +45,7 @@ def test_a_sharded_study_merges_to_the_unsharded_run(tmp_path: Path, small_study
     dirs = [str(tmp_path / f"3-{i}") for i in range(3)]
     run_cli(cli, "merge", *dirs, "--out", str(tmp_path / "cli-merged"))
     cli_results = json.loads((tmp_path / "cli-merged" / "results.json").read_text())
-    assert masked(cli_results) == masked(whole)
+    assert masked(cli_results, revision=False) == masked(whole, revision=False)
 
 
 def test_a_sharded_sensitivity_analysis_merges_to_the_same_bytes(tmp_path: Path, small_study):
