@@ -127,12 +127,25 @@ impl TruckModel {
     /// Evaluate one wheel.
     #[inline(always)]
     pub fn wheel(&self, i: usize, t: f64, y: &State) -> WheelEval {
+        self.wheel_on(i, t, y, false)
+    }
+
+    /// Evaluate one wheel; with `flat` the caller guarantees that no obstacle is in reach
+    /// ([`Self::obstacle_in_reach`] is `None`), so the test is skipped: the same value, bit
+    /// for bit, since the `None` branch is the one taken.
+    #[inline(always)]
+    fn wheel_on(&self, i: usize, t: f64, y: &State, flat: bool) -> WheelEval {
         let s = &self.stations[i];
         let w = y[0] + s.a_m * y[1] + s.b_m * y[2];
         let wdot = y[3] + s.a_m * y[4] + s.b_m * y[5];
         let z = s.tire.radius_m + w;
         let x = self.front_x_m(t) + s.x_offset_m;
-        let elastic = match self.obstacle_in_reach(s, x) {
+        let near = if flat {
+            None
+        } else {
+            self.obstacle_in_reach(s, x)
+        };
+        let elastic = match near {
             Some((rel, ob)) => s.tire.elastic(rel, z, Some(ob)).elastic_n,
             None => s.tire.flat_force_n(-w),
         };
@@ -147,11 +160,17 @@ impl TruckModel {
     /// Accelerations [Z̈, θ̈, φ̈] and the four wheel evaluations.
     #[inline(always)]
     pub fn accelerations(&self, t: f64, y: &State) -> ([f64; 3], [WheelEval; 4]) {
+        self.accelerations_on(t, y, false)
+    }
+
+    /// [`Self::accelerations`]; `flat` as in [`Self::wheel_on`].
+    #[inline(always)]
+    fn accelerations_on(&self, t: f64, y: &State, flat: bool) -> ([f64; 3], [WheelEval; 4]) {
         let ev = [
-            self.wheel(0, t, y),
-            self.wheel(1, t, y),
-            self.wheel(2, t, y),
-            self.wheel(3, t, y),
+            self.wheel_on(0, t, y, flat),
+            self.wheel_on(1, t, y, flat),
+            self.wheel_on(2, t, y, flat),
+            self.wheel_on(3, t, y, flat),
         ];
         let mut fz = 0.0;
         let mut my = 0.0;
@@ -236,6 +255,27 @@ impl TruckModel {
 }
 
 impl TruckModel {
+    /// The right-hand side on flat ground: valid (and equal to [`OdeSystem::rhs`] bit for bit)
+    /// only where no print is in reach of an obstacle, e.g. from
+    /// [`Self::clear_of_obstacles_s`] on; it skips the obstacle tests of the four wheels.
+    #[inline(always)]
+    pub fn rhs_flat(&self, t: f64, y: &State) -> State {
+        let (acc, _) = self.accelerations_on(t, y, true);
+        [y[3], y[4], y[5], acc[0], acc[1], acc[2]]
+    }
+
+    /// [`OdeSystem::switches`] on flat ground (same validity as [`Self::rhs_flat`]): only the
+    /// ground contacts are active.
+    #[inline(always)]
+    pub fn switches_flat(&self, y: &State, g: &mut [f64; MAX_SWITCHES]) -> usize {
+        g[..4 * SWITCHES_PER_WHEEL].fill(0.0);
+        for i in 0..4 {
+            let s = &self.stations[i];
+            g[i * SWITCHES_PER_WHEEL] = -(y[0] + s.a_m * y[1] + s.b_m * y[2]);
+        }
+        4 * SWITCHES_PER_WHEEL
+    }
+
     /// Time (s) after which every wheel centre is past the last obstacle's zone of influence
     /// (its trailing edge plus the radius and the shock advance, the reach of
     /// [`Self::obstacle_in_reach`]) for good: from then on every contact is the flat-ground

@@ -71,21 +71,34 @@ impl SimParams {
 /// "Integrator").
 pub const TAIL_TOLERANCE_FACTOR: f64 = 10.0;
 
-/// The model with a coarser error tolerance after `tail_from_s` (the free decay).
+/// The model with a coarser error tolerance after `tail_from_s` (the free decay), where the
+/// flat-ground right-hand side is used from `flat_from_s` on.
 struct TailRelaxed<'a> {
     model: &'a TruckModel,
     tail_from_s: f64,
+    /// One micrometre of travel after `tail_from_s`: every print is then past the last
+    /// obstacle's reach by far more than the ~1e-15 m rounding of the track positions, so no
+    /// obstacle is in reach and the flat-ground evaluation gives the same bits.
+    flat_from_s: f64,
     factor: f64,
 }
 
 impl OdeSystem<N_STATE> for TailRelaxed<'_> {
     #[inline(always)]
     fn rhs(&self, t: f64, y: &State) -> State {
-        self.model.rhs(t, y)
+        if t >= self.flat_from_s {
+            self.model.rhs_flat(t, y)
+        } else {
+            self.model.rhs(t, y)
+        }
     }
     #[inline(always)]
     fn switches(&self, t: f64, y: &State, g: &mut [f64; super::integrate::MAX_SWITCHES]) -> usize {
-        self.model.switches(t, y, g)
+        if t >= self.flat_from_s {
+            self.model.switches_flat(y, g)
+        } else {
+            self.model.switches(t, y, g)
+        }
     }
     #[inline(always)]
     fn switch(&self, t: f64, y: &State, j: usize) -> f64 {
@@ -360,9 +373,15 @@ fn run(
                 rec.min_d = lo;
             }
         };
+        let tail_from_s = model.clear_of_obstacles_s().unwrap_or(f64::INFINITY);
         let sys = TailRelaxed {
             model,
-            tail_from_s: model.clear_of_obstacles_s().unwrap_or(f64::INFINITY),
+            tail_from_s,
+            flat_from_s: if v > 0.0 {
+                tail_from_s + 1e-6 / v
+            } else {
+                f64::INFINITY
+            },
             factor: params.tail_tolerance_factor,
         };
         let st = integrate(
