@@ -416,9 +416,9 @@ impl Truck {
         params: &SimParams,
         gamma: &GammaRmsSettings,
     ) -> Result<SweepPoint, SimError> {
-        let r = self.simulate(&Course::single_obstacle(), speed_kmh, eq, params)?;
-        let filtered = criteria::gamma_rms::lowpass(&r.seat_accel_ms2, r.dt_s, gamma);
-        let w = criteria::max_moving_rms(&filtered, r.dt_s, gamma.window_s);
+        let mut r = self.simulate(&Course::single_obstacle(), speed_kmh, eq, params)?;
+        criteria::gamma_rms::lowpass_in_place(&mut r.seat_accel_ms2, r.dt_s, gamma);
+        let w = criteria::max_moving_rms(&r.seat_accel_ms2, r.dt_s, gamma.window_s);
         Ok(SweepPoint {
             speed_kmh,
             gamma_rms_ms2: w.value,

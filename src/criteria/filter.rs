@@ -68,6 +68,26 @@ impl Biquad {
         y
     }
 
+    /// Whether the numerator is `b0 (1 + 2 z⁻¹ + z⁻²)`, exactly: the form of every low-pass
+    /// section of [`Cascade::butterworth_lowpass`] (the bilinear transform of `n0 / D(s)`
+    /// gives `b1 = 2 n0 / a0` and `b0 = b2 = n0 / a0`, and doubling is exact).
+    #[inline(always)]
+    fn is_lowpass_form(&self) -> bool {
+        self.b[1] == 2.0 * self.b[0] && self.b[2] == self.b[0]
+    }
+
+    /// [`Self::step`] for a section of the low-pass form: `b1 x = 2 (b0 x)` and `b2 x = b0 x`
+    /// exactly (doubling a double is exact, outside the subnormal range), so one product
+    /// replaces three and the result is the same bits.
+    #[inline(always)]
+    fn step_lowpass(&self, z: &mut [f64; 2], x: f64) -> f64 {
+        let bx = self.b[0] * x;
+        let y = bx + z[0];
+        z[0] = 2.0 * bx - self.a[0] * y + z[1];
+        z[1] = bx - self.a[1] * y;
+        y
+    }
+
     /// Filter in place, starting from the steady state of a constant input `x0`.
     #[inline]
     pub fn run(&self, x: &mut [f64], x0: f64) {
@@ -127,13 +147,17 @@ impl Cascade {
     /// Causal filtering in place, from the steady state of the first sample. Two sections are
     /// run in one pass (their recursions are independent chains the CPU overlaps).
     pub fn filter(&self, x: &mut [f64]) {
-        self.pass(x, false);
+        self.pass(&mut [x], false);
     }
 
-    /// One causal pass over `x` (or over `x` reversed: last sample first), in place, from the
-    /// steady state of the first sample it sees.
-    fn pass(&self, x: &mut [f64], reverse: bool) {
-        let x0 = if reverse { x.last() } else { x.first() };
+    /// One causal pass over the concatenation of `segs` (or over it reversed: last sample
+    /// first), in place, from the steady state of the first sample it sees.
+    fn pass(&self, segs: &mut [&mut [f64]], reverse: bool) {
+        let x0 = if reverse {
+            segs.iter().rev().find_map(|s| s.last())
+        } else {
+            segs.iter().find_map(|s| s.first())
+        };
         let mut dc = x0.copied().unwrap_or(0.0);
         let mut pairs = self.sections.chunks_exact(2);
         for pair in &mut pairs {
@@ -142,25 +166,22 @@ impl Cascade {
             dc = s2 * q.dc_gain();
             let mut zp = p.steady_state(s1);
             let mut zq = q.steady_state(s2);
-            let mut step = |v: &mut f64| {
-                let u = p.step(&mut zp, *v);
-                *v = q.step(&mut zq, u);
-            };
-            if reverse {
-                x.iter_mut().rev().for_each(&mut step);
+            if p.is_lowpass_form() && q.is_lowpass_form() {
+                each_sample(segs, reverse, |v| {
+                    let u = p.step_lowpass(&mut zp, *v);
+                    *v = q.step_lowpass(&mut zq, u);
+                });
             } else {
-                x.iter_mut().for_each(&mut step);
+                each_sample(segs, reverse, |v| {
+                    let u = p.step(&mut zp, *v);
+                    *v = q.step(&mut zq, u);
+                });
             }
         }
         for s in pairs.remainder() {
             let mut z = s.steady_state(dc);
             dc *= s.dc_gain();
-            let mut step = |v: &mut f64| *v = s.step(&mut z, *v);
-            if reverse {
-                x.iter_mut().rev().for_each(&mut step);
-            } else {
-                x.iter_mut().for_each(&mut step);
-            }
+            each_sample(segs, reverse, |v| *v = s.step(&mut z, *v));
         }
     }
 
@@ -168,24 +189,39 @@ impl Cascade {
     /// `3 × (2 × sections + 1)` samples and steady-state initial conditions, as SciPy's
     /// `sosfiltfilt` does, so that a signal that does not start or end at zero is not ringing.
     pub fn filtfilt(&self, x: &[f64]) -> Vec<f64> {
+        let mut y = x.to_vec();
+        self.filtfilt_in_place(&mut y);
+        y
+    }
+
+    /// [`Self::filtfilt`] in place, with no copy of the record: the two extensions live in
+    /// small buffers of their own, and the front one is not filtered backward, since the
+    /// backward pass reaches it last and its outputs are dropped. The same operations in the
+    /// same order as on one extended buffer, so the same bits.
+    pub fn filtfilt_in_place(&self, x: &mut [f64]) {
         let n = x.len();
         if n == 0 {
-            return vec![];
+            return;
         }
         let pad = (3 * (2 * self.sections.len() + 1)).min(n - 1);
-        let mut ext = Vec::with_capacity(n + 2 * pad);
-        for i in (1..=pad).rev() {
-            ext.push(2.0 * x[0] - x[i]);
+        let mut front: Vec<f64> = (1..=pad).rev().map(|i| 2.0 * x[0] - x[i]).collect();
+        let mut back: Vec<f64> = (1..=pad).map(|i| 2.0 * x[n - 1] - x[n - 1 - i]).collect();
+        self.pass(&mut [&mut front, x, &mut back], false);
+        self.pass(&mut [x, &mut back], true);
+    }
+}
+
+/// Apply `step` to every sample of the concatenation of `segs`, in order or reversed.
+#[inline(always)]
+fn each_sample(segs: &mut [&mut [f64]], reverse: bool, mut step: impl FnMut(&mut f64)) {
+    if reverse {
+        for s in segs.iter_mut().rev() {
+            s.iter_mut().rev().for_each(&mut step);
         }
-        ext.extend_from_slice(x);
-        for i in 1..=pad {
-            ext.push(2.0 * x[n - 1] - x[n - 1 - i]);
+    } else {
+        for s in segs.iter_mut() {
+            s.iter_mut().for_each(&mut step);
         }
-        self.pass(&mut ext, false);
-        self.pass(&mut ext, true);
-        ext.truncate(pad + n);
-        ext.drain(..pad);
-        ext
     }
 }
 

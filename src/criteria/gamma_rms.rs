@@ -79,6 +79,12 @@ pub fn lowpass(raw: &[f64], dt_s: f64, s: &GammaRmsSettings) -> Vec<f64> {
     Cascade::butterworth_lowpass(s.lowpass_order, s.lowpass_hz, 1.0 / dt_s).filtfilt(raw)
 }
 
+/// [`lowpass`] in place: the record is overwritten with its filtered values (no copy).
+pub fn lowpass_in_place(record: &mut [f64], dt_s: f64, s: &GammaRmsSettings) {
+    Cascade::butterworth_lowpass(s.lowpass_order, s.lowpass_hz, 1.0 / dt_s)
+        .filtfilt_in_place(record)
+}
+
 /// γRMS of a raw seat-acceleration record: low-pass, then the max 1-s moving RMS.
 pub fn gamma_rms(raw: &[f64], dt_s: f64, s: &GammaRmsSettings) -> (f64, Vec<f64>) {
     let f = lowpass(raw, dt_s, s);
