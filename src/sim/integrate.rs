@@ -504,9 +504,11 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
     // powers do).
     let mut ln_facold: f64 = 1e-4f64.ln();
     let mut last_rejected = false;
-    let mut g0 = [0.0; MAX_SWITCHES];
-    let mut g1 = [0.0; MAX_SWITCHES];
-    let ng = sys.switches(t, &y, &mut g0);
+    // Switching functions at the start (g0) and at the end (g1) of the trial step; an accepted
+    // step swaps the two references, not the 96-value arrays.
+    let (mut ga, mut gb) = ([0.0; MAX_SWITCHES], [0.0; MAX_SWITCHES]);
+    let (mut g0, mut g1) = (&mut ga, &mut gb);
+    let ng = sys.switches(t, &y, g0);
     // Set when the current trial step was shortened to end on a located crossing.
     let mut landing = false;
     let mut h_after_landing = h;
@@ -551,7 +553,7 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
         }
         let ln_err = err.ln();
         if err <= 1.0 && ng > 0 && !landing {
-            sys.switches(t1, &y1, &mut g1);
+            sys.switches(t1, &y1, g1);
             // No short-circuit: a branch-free pass over all functions vectorises.
             let crossed = g0[..ng]
                 .iter()
@@ -649,7 +651,7 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
             }
             if ng > 0 {
                 if was_landing {
-                    sys.switches(t, &y, &mut g0);
+                    sys.switches(t, &y, g0);
                 } else {
                     // g1 was evaluated at this very point when the step was checked.
                     std::mem::swap(&mut g0, &mut g1);

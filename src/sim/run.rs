@@ -193,7 +193,8 @@ fn run(
     let contact_stats = params.contact_stats || params.record_wheels;
 
     let mut rec = Recorder {
-        accel: vec![0.0; count],
+        // Filled in sample order by pushes (no zeroing pass over the record).
+        accel: Vec::with_capacity(count),
         traces: params.record_wheels.then(|| WheelTraces {
             deflection_m: vec![[0.0; 4]; count],
             force_n: vec![[0.0; 4]; count],
@@ -311,10 +312,10 @@ fn run(
                         up + 1e-12 < hi[i] && down - 1e-12 > lo[i]
                     });
                     if inside {
-                        for (j, kk) in (k..k_end).enumerate() {
+                        rec.accel.extend((0..k_end.saturating_sub(k)).map(|j| {
                             let th = (th0 + j as f64 * dth).min(1.0);
-                            rec.accel[kk] = ((pa[3] * th + pa[2]) * th + pa[1]) * th + pa[0];
-                        }
+                            ((pa[3] * th + pa[2]) * th + pa[1]) * th + pa[0]
+                        }));
                         k = k_end.max(k);
                         return;
                     }
@@ -330,9 +331,10 @@ fn run(
                     [[0.0; 4]; 4]
                 };
                 let mut peak = rec.peak_f;
-                for (j, kk) in (k..k_end).enumerate() {
+                for j in 0..k_end.saturating_sub(k) {
                     let th = (th0 + j as f64 * dth).min(1.0);
-                    rec.accel[kk] = ((pa[3] * th + pa[2]) * th + pa[1]) * th + pa[0];
+                    rec.accel
+                        .push(((pa[3] * th + pa[2]) * th + pa[1]) * th + pa[0]);
                     for i in 0..4 {
                         let defl =
                             -((((pw[4][i] * th + pw[3][i]) * th + pw[2][i]) * th + pw[1][i]) * th
@@ -416,6 +418,8 @@ fn run(
         stats += st;
         stats.rhs_evals += extra;
     }
+    // Every sample was recorded; the resize only guards the length.
+    rec.accel.resize(count, 0.0);
     if let Some(bad) = rec.accel.iter().position(|a| !a.is_finite()) {
         return Err(SimError::Diverged {
             speed_kmh,
@@ -471,7 +475,8 @@ impl Recorder {
         accel: f64,
         contact: bool,
     ) {
-        self.accel[k] = accel;
+        debug_assert_eq!(self.accel.len(), k, "samples are recorded in order");
+        self.accel.push(accel);
         let w = model.wheel_displacements_m(y);
         for i in 0..4 {
             let d = -w[i];
