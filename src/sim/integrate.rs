@@ -248,6 +248,37 @@ impl<const N: usize> Dense<N> {
         [s1, s2 + s3, -s3 + s4 + s5, -s4 - 2.0 * s5, s5]
     }
 
+    /// [`Self::value_poly`] of the four combinations `y_0 + a_i y_1 + b_i y_2` (the wheel
+    /// displacements `Z + a θ + b φ`), coefficient-major (`[j][i]`: θ^j of combination i) so
+    /// that each line is one 4-wide operation. With every `a_i`, `b_i` nonzero these are the
+    /// sums of [`Self::combine`] in the same order (`0 + 1·x = x`), so the same values.
+    #[inline(always)]
+    pub fn value_polys4(&self, a: &[f64; 4], b: &[f64; 4]) -> [[f64; 4]; 5] {
+        let comb = |r: &[f64; N]| {
+            let mut o = [0.0; 4];
+            for i in 0..4 {
+                o[i] = r[0] + a[i] * r[1] + b[i] * r[2];
+            }
+            o
+        };
+        let (s1, s2, s3, s4, s5) = (
+            comb(&self.y0),
+            comb(&self.r2),
+            comb(&self.r3),
+            comb(&self.r4),
+            comb(&self.r5),
+        );
+        let mut p = [[0.0; 4]; 5];
+        for i in 0..4 {
+            p[0][i] = s1[i];
+            p[1][i] = s2[i] + s3[i];
+            p[2][i] = -s3[i] + s4[i] + s5[i];
+            p[3][i] = -s4[i] - 2.0 * s5[i];
+            p[4][i] = s5[i];
+        }
+        p
+    }
+
     /// Power-basis coefficients (ascending in θ, degree 3) of `d/dt Σ c_i y_i` (per second).
     pub fn rate_poly(&self, c: &[f64; N]) -> [f64; 4] {
         let [_, s2, s3, s4, s5] = self.combine(c);

@@ -262,6 +262,8 @@ fn run(
             .stations
             .each_ref()
             .map(|s| [1.0, s.a_m, s.b_m, 0.0, 0.0, 0.0]);
+        let (wa, wb) = (wheel_c.map(|c| c[1]), wheel_c.map(|c| c[2]));
+        let wheels_4wide = wa.iter().chain(&wb).all(|&v| v != 0.0);
         let damping = model.stations.each_ref().map(|s| s.damping_n_s_per_m);
         let mut extra = 0u64;
         let on_step = |d: &Dense<N_STATE>| {
@@ -288,9 +290,12 @@ fn run(
                 // Fast path: cubic seat acceleration and quartic wheel displacements per step,
                 // the four wheels laid out coefficient-major so the loop vectorises.
                 let pa = d.rate_poly(&seat_c);
-                let pw = wheel_c.each_ref().map(|c| d.value_poly(c));
-                let pw: [[f64; 4]; 5] =
-                    [0, 1, 2, 3, 4].map(|j| [pw[0][j], pw[1][j], pw[2][j], pw[3][j]]);
+                let pw: [[f64; 4]; 5] = if wheels_4wide {
+                    d.value_polys4(&wa, &wb)
+                } else {
+                    let pw = wheel_c.each_ref().map(|c| d.value_poly(c));
+                    [0, 1, 2, 3, 4].map(|j| [pw[0][j], pw[1][j], pw[2][j], pw[3][j]])
+                };
                 let mut hi = rec.max_d;
                 let mut lo = rec.min_d;
                 // Samples k..k_end lie in this step; θ advances by dt / h per sample.
