@@ -205,3 +205,51 @@ fn simulate_off_has_no_peak(t: &Truck, speed: f64) -> bool {
         .unwrap();
     r.peak_force_n.is_none() && r.air_time_s.is_none()
 }
+
+/// Once every print is past the obstacle's reach (`clear_of_obstacles_s`), the flat-ground
+/// right-hand side and switching functions of the free decay are the full ones bit for bit,
+/// over lifted, deflected and pitched states; before that instant they differ (the obstacle is
+/// in reach), so the check would catch a wrong boundary.
+#[test]
+fn flat_ground_evaluation_equals_the_full_one_after_the_obstacle() {
+    for name in ["pneumatic", "solid", "mixed"] {
+        let t = truck(name);
+        let y0 = t.equilibrium().unwrap().state();
+        for v in [0.5, 2.0, 9.0, 30.0] {
+            let m = t.model(&Course::single_obstacle(), v);
+            let clear = m.clear_of_obstacles_s().unwrap();
+            let (mut g, mut gf) = ([0.0; MAX_SWITCHES], [0.0; MAX_SWITCHES]);
+            for step in 0..500 {
+                let time = clear + 1e-6 / (v / 3.6) + step as f64 * 7e-3;
+                let mut y = y0;
+                y[0] += 0.02 - 0.05 * ((step * 37) % 101) as f64 / 100.0;
+                y[1] += 0.01 * ((step % 7) as f64 - 3.0) / 3.0;
+                y[2] += 0.01 * ((step % 5) as f64 - 2.0) / 2.0;
+                y[3] = 0.3 * ((step % 11) as f64 - 5.0) / 5.0;
+                y[4] = 0.2 * ((step % 3) as f64 - 1.0);
+                let (a, b) = (m.rhs(time, &y), m.rhs_flat(time, &y));
+                assert_eq!(
+                    a.map(f64::to_bits),
+                    b.map(f64::to_bits),
+                    "{name} {v} km/h t {time}"
+                );
+                let n = m.switches(time, &y, &mut g);
+                assert_eq!(n, m.switches_flat(&y, &mut gf));
+                for j in 0..n {
+                    assert_eq!(
+                        g[j].to_bits(),
+                        gf[j].to_bits(),
+                        "{name} {v} km/h t {time} g{j}"
+                    );
+                }
+            }
+            // Over the rear axle's crossing the obstacle is in reach and the two differ.
+            let x_rear = m.course.obstacles[0].start_m + m.vehicle.wheelbase_m;
+            let t_rear = (x_rear - m.x0_m) / m.speed_m_s;
+            let mut y = y0;
+            y[0] += 0.01;
+            let (a, b) = (m.rhs(t_rear, &y), m.rhs_flat(t_rear, &y));
+            assert_ne!(a, b, "{name} {v} km/h: the rear wheel is on the obstacle");
+        }
+    }
+}

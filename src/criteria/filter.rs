@@ -265,6 +265,49 @@ mod tests {
         );
     }
 
+    /// The in-place zero-phase filter (extensions in their own buffers, one product per
+    /// low-pass step) gives the bits of the textbook form: one extended buffer, each section
+    /// run alone with the three-product step, forward then backward, the extensions dropped.
+    #[test]
+    fn in_place_filtfilt_equals_the_extended_buffer() {
+        let c = Cascade::butterworth_lowpass(4, 10.0, 1000.0);
+        assert!(c.sections.iter().all(Biquad::is_lowpass_form));
+        let reference = |x: &[f64]| -> Vec<f64> {
+            let n = x.len();
+            let pad = (3 * (2 * c.sections.len() + 1)).min(n - 1);
+            let mut ext: Vec<f64> = (1..=pad).rev().map(|i| 2.0 * x[0] - x[i]).collect();
+            ext.extend_from_slice(x);
+            ext.extend((1..=pad).map(|i| 2.0 * x[n - 1] - x[n - 1 - i]));
+            for reverse in [false, true] {
+                let mut dc = if reverse { ext[ext.len() - 1] } else { ext[0] };
+                for s in &c.sections {
+                    let mut z = s.steady_state(dc);
+                    dc *= s.dc_gain();
+                    if reverse {
+                        ext.iter_mut().rev().for_each(|v| *v = s.step(&mut z, *v));
+                    } else {
+                        ext.iter_mut().for_each(|v| *v = s.step(&mut z, *v));
+                    }
+                }
+            }
+            ext[pad..pad + n].to_vec()
+        };
+        for n in [1, 2, 5, 16, 17, 300, 4001] {
+            let x: Vec<f64> = (0..n)
+                .map(|k| (k as f64 * 0.37).sin() * 3.0 + 0.5 * (k % 7) as f64 - 1.0)
+                .collect();
+            let got = c.filtfilt(&x);
+            let want = reference(&x);
+            assert_eq!(got.len(), n);
+            for (k, (a, b)) in got.iter().zip(&want).enumerate() {
+                assert_eq!(a.to_bits(), b.to_bits(), "n = {n}, sample {k}: {a} vs {b}");
+            }
+        }
+        // A section not of the low-pass form takes the general step.
+        let hp = Biquad::bilinear([0.0, 0.0, 1.0], [1.0, 1.4, 1.0], 1000.0, 10.0);
+        assert!(!hp.is_lowpass_form());
+    }
+
     #[test]
     fn filtfilt_is_zero_phase_and_squares_the_gain() {
         let fs = 1000.0;

@@ -759,6 +759,38 @@ mod tests {
         (e, st)
     }
 
+    /// The 4-wide wheel polynomials are [`Dense::value_poly`] of each combination, bit for bit.
+    #[test]
+    fn four_wide_wheel_polynomials_equal_the_general_ones() {
+        let (a, b) = ([0.87, 0.87, -0.805, -0.805], [0.515, -0.45, 0.503, -0.437]);
+        for seed in 0..200u32 {
+            let v = |k: u32| {
+                ((seed * 31 + k * 17) as f64 * 0.618).sin() * 10f64.powi((k % 5) as i32 - 3)
+            };
+            let arr = |o: u32| [v(o), v(o + 1), v(o + 2), v(o + 3), v(o + 4), v(o + 5)];
+            let d = Dense::<6> {
+                t0: 1.0,
+                h: 1e-3 * (1.0 + v(40).abs()),
+                y0: arr(0),
+                r2: arr(6),
+                r3: arr(12),
+                r4: arr(18),
+                r5: arr(24),
+            };
+            let p4 = d.value_polys4(&a, &b);
+            for i in 0..4 {
+                let p = d.value_poly(&[1.0, a[i], b[i], 0.0, 0.0, 0.0]);
+                for j in 0..5 {
+                    assert_eq!(
+                        p4[j][i].to_bits(),
+                        p[j].to_bits(),
+                        "seed {seed} wheel {i} θ^{j}"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn rk4_is_fourth_order() {
         let (e1, _) = max_err(Method::Rk4 { step_s: 4e-3 });
