@@ -204,10 +204,10 @@ impl TruckModel {
     /// Vertical displacement of each wheel centre from a state.
     #[inline(always)]
     pub fn wheel_displacements_m(&self, y: &State) -> [f64; 4] {
-        [0, 1, 2, 3].map(|i| {
-            let s = &self.stations[i];
-            y[0] + s.a_m * y[1] + s.b_m * y[2]
-        })
+        // Written out: `[0, 1, 2, 3].map(..)` was left as a call (callgrind).
+        let w = |s: &Station| y[0] + s.a_m * y[1] + s.b_m * y[2];
+        let st = &self.stations;
+        [w(&st[0]), w(&st[1]), w(&st[2]), w(&st[3])]
     }
 
     /// Whether wheel `i` has an elastic contact force, decided cheaply when the answer does not
