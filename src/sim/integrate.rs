@@ -248,6 +248,37 @@ impl<const N: usize> Dense<N> {
         [s1, s2 + s3, -s3 + s4 + s5, -s4 - 2.0 * s5, s5]
     }
 
+    /// [`Self::value_poly`] of the four combinations `y_0 + a_i y_1 + b_i y_2` (the wheel
+    /// displacements `Z + a θ + b φ`), coefficient-major (`[j][i]`: θ^j of combination i) so
+    /// that each line is one 4-wide operation. With every `a_i`, `b_i` nonzero these are the
+    /// sums of [`Self::combine`] in the same order (`0 + 1·x = x`), so the same values.
+    #[inline(always)]
+    pub fn value_polys4(&self, a: &[f64; 4], b: &[f64; 4]) -> [[f64; 4]; 5] {
+        let comb = |r: &[f64; N]| {
+            let mut o = [0.0; 4];
+            for i in 0..4 {
+                o[i] = r[0] + a[i] * r[1] + b[i] * r[2];
+            }
+            o
+        };
+        let (s1, s2, s3, s4, s5) = (
+            comb(&self.y0),
+            comb(&self.r2),
+            comb(&self.r3),
+            comb(&self.r4),
+            comb(&self.r5),
+        );
+        let mut p = [[0.0; 4]; 5];
+        for i in 0..4 {
+            p[0][i] = s1[i];
+            p[1][i] = s2[i] + s3[i];
+            p[2][i] = -s3[i] + s4[i] + s5[i];
+            p[3][i] = -s4[i] - 2.0 * s5[i];
+            p[4][i] = s5[i];
+        }
+        p
+    }
+
     /// Power-basis coefficients (ascending in θ, degree 3) of `d/dt Σ c_i y_i` (per second).
     pub fn rate_poly(&self, c: &[f64; N]) -> [f64; 4] {
         let [_, s2, s3, s4, s5] = self.combine(c);
@@ -504,9 +535,11 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
     // powers do).
     let mut ln_facold: f64 = 1e-4f64.ln();
     let mut last_rejected = false;
-    let mut g0 = [0.0; MAX_SWITCHES];
-    let mut g1 = [0.0; MAX_SWITCHES];
-    let ng = sys.switches(t, &y, &mut g0);
+    // Switching functions at the start (g0) and at the end (g1) of the trial step; an accepted
+    // step swaps the two references, not the 96-value arrays.
+    let (mut ga, mut gb) = ([0.0; MAX_SWITCHES], [0.0; MAX_SWITCHES]);
+    let (mut g0, mut g1) = (&mut ga, &mut gb);
+    let ng = sys.switches(t, &y, g0);
     // Set when the current trial step was shortened to end on a located crossing.
     let mut landing = false;
     let mut h_after_landing = h;
@@ -551,7 +584,7 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
         }
         let ln_err = err.ln();
         if err <= 1.0 && ng > 0 && !landing {
-            sys.switches(t1, &y1, &mut g1);
+            sys.switches(t1, &y1, g1);
             // No short-circuit: a branch-free pass over all functions vectorises.
             let crossed = g0[..ng]
                 .iter()
@@ -649,7 +682,7 @@ fn dopri5<const N: usize, S: OdeSystem<N>>(
             }
             if ng > 0 {
                 if was_landing {
-                    sys.switches(t, &y, &mut g0);
+                    sys.switches(t, &y, g0);
                 } else {
                     // g1 was evaluated at this very point when the step was checked.
                     std::mem::swap(&mut g0, &mut g1);
@@ -724,6 +757,38 @@ mod tests {
         )
         .unwrap();
         (e, st)
+    }
+
+    /// The 4-wide wheel polynomials are [`Dense::value_poly`] of each combination, bit for bit.
+    #[test]
+    fn four_wide_wheel_polynomials_equal_the_general_ones() {
+        let (a, b) = ([0.87, 0.87, -0.805, -0.805], [0.515, -0.45, 0.503, -0.437]);
+        for seed in 0..200u32 {
+            let v = |k: u32| {
+                ((seed * 31 + k * 17) as f64 * 0.618).sin() * 10f64.powi((k % 5) as i32 - 3)
+            };
+            let arr = |o: u32| [v(o), v(o + 1), v(o + 2), v(o + 3), v(o + 4), v(o + 5)];
+            let d = Dense::<6> {
+                t0: 1.0,
+                h: 1e-3 * (1.0 + v(40).abs()),
+                y0: arr(0),
+                r2: arr(6),
+                r3: arr(12),
+                r4: arr(18),
+                r5: arr(24),
+            };
+            let p4 = d.value_polys4(&a, &b);
+            for i in 0..4 {
+                let p = d.value_poly(&[1.0, a[i], b[i], 0.0, 0.0, 0.0]);
+                for j in 0..5 {
+                    assert_eq!(
+                        p4[j][i].to_bits(),
+                        p[j].to_bits(),
+                        "seed {seed} wheel {i} θ^{j}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -71,21 +71,34 @@ impl SimParams {
 /// "Integrator").
 pub const TAIL_TOLERANCE_FACTOR: f64 = 10.0;
 
-/// The model with a coarser error tolerance after `tail_from_s` (the free decay).
+/// The model with a coarser error tolerance after `tail_from_s` (the free decay), where the
+/// flat-ground right-hand side is used from `flat_from_s` on.
 struct TailRelaxed<'a> {
     model: &'a TruckModel,
     tail_from_s: f64,
+    /// One micrometre of travel after `tail_from_s`: every print is then past the last
+    /// obstacle's reach by far more than the ~1e-15 m rounding of the track positions, so no
+    /// obstacle is in reach and the flat-ground evaluation gives the same bits.
+    flat_from_s: f64,
     factor: f64,
 }
 
 impl OdeSystem<N_STATE> for TailRelaxed<'_> {
     #[inline(always)]
     fn rhs(&self, t: f64, y: &State) -> State {
-        self.model.rhs(t, y)
+        if t >= self.flat_from_s {
+            self.model.rhs_flat(t, y)
+        } else {
+            self.model.rhs(t, y)
+        }
     }
     #[inline(always)]
     fn switches(&self, t: f64, y: &State, g: &mut [f64; super::integrate::MAX_SWITCHES]) -> usize {
-        self.model.switches(t, y, g)
+        if t >= self.flat_from_s {
+            self.model.switches_flat(y, g)
+        } else {
+            self.model.switches(t, y, g)
+        }
     }
     #[inline(always)]
     fn switch(&self, t: f64, y: &State, j: usize) -> f64 {
@@ -180,7 +193,8 @@ fn run(
     let contact_stats = params.contact_stats || params.record_wheels;
 
     let mut rec = Recorder {
-        accel: vec![0.0; count],
+        // Filled in sample order by pushes (no zeroing pass over the record).
+        accel: Vec::with_capacity(count),
         traces: params.record_wheels.then(|| WheelTraces {
             deflection_m: vec![[0.0; 4]; count],
             force_n: vec![[0.0; 4]; count],
@@ -248,6 +262,8 @@ fn run(
             .stations
             .each_ref()
             .map(|s| [1.0, s.a_m, s.b_m, 0.0, 0.0, 0.0]);
+        let (wa, wb) = (wheel_c.map(|c| c[1]), wheel_c.map(|c| c[2]));
+        let wheels_4wide = wa.iter().chain(&wb).all(|&v| v != 0.0);
         let damping = model.stations.each_ref().map(|s| s.damping_n_s_per_m);
         let mut extra = 0u64;
         let on_step = |d: &Dense<N_STATE>| {
@@ -274,9 +290,12 @@ fn run(
                 // Fast path: cubic seat acceleration and quartic wheel displacements per step,
                 // the four wheels laid out coefficient-major so the loop vectorises.
                 let pa = d.rate_poly(&seat_c);
-                let pw = wheel_c.each_ref().map(|c| d.value_poly(c));
-                let pw: [[f64; 4]; 5] =
-                    [0, 1, 2, 3, 4].map(|j| [pw[0][j], pw[1][j], pw[2][j], pw[3][j]]);
+                let pw: [[f64; 4]; 5] = if wheels_4wide {
+                    d.value_polys4(&wa, &wb)
+                } else {
+                    let pw = wheel_c.each_ref().map(|c| d.value_poly(c));
+                    [0, 1, 2, 3, 4].map(|j| [pw[0][j], pw[1][j], pw[2][j], pw[3][j]])
+                };
                 let mut hi = rec.max_d;
                 let mut lo = rec.min_d;
                 // Samples k..k_end lie in this step; θ advances by dt / h per sample.
@@ -298,10 +317,10 @@ fn run(
                         up + 1e-12 < hi[i] && down - 1e-12 > lo[i]
                     });
                     if inside {
-                        for (j, kk) in (k..k_end).enumerate() {
+                        rec.accel.extend((0..k_end.saturating_sub(k)).map(|j| {
                             let th = (th0 + j as f64 * dth).min(1.0);
-                            rec.accel[kk] = ((pa[3] * th + pa[2]) * th + pa[1]) * th + pa[0];
-                        }
+                            ((pa[3] * th + pa[2]) * th + pa[1]) * th + pa[0]
+                        }));
                         k = k_end.max(k);
                         return;
                     }
@@ -317,9 +336,10 @@ fn run(
                     [[0.0; 4]; 4]
                 };
                 let mut peak = rec.peak_f;
-                for (j, kk) in (k..k_end).enumerate() {
+                for j in 0..k_end.saturating_sub(k) {
                     let th = (th0 + j as f64 * dth).min(1.0);
-                    rec.accel[kk] = ((pa[3] * th + pa[2]) * th + pa[1]) * th + pa[0];
+                    rec.accel
+                        .push(((pa[3] * th + pa[2]) * th + pa[1]) * th + pa[0]);
                     for i in 0..4 {
                         let defl =
                             -((((pw[4][i] * th + pw[3][i]) * th + pw[2][i]) * th + pw[1][i]) * th
@@ -360,9 +380,15 @@ fn run(
                 rec.min_d = lo;
             }
         };
+        let tail_from_s = model.clear_of_obstacles_s().unwrap_or(f64::INFINITY);
         let sys = TailRelaxed {
             model,
-            tail_from_s: model.clear_of_obstacles_s().unwrap_or(f64::INFINITY),
+            tail_from_s,
+            flat_from_s: if v > 0.0 {
+                tail_from_s + 1e-6 / v
+            } else {
+                f64::INFINITY
+            },
             factor: params.tail_tolerance_factor,
         };
         let st = integrate(
@@ -397,6 +423,8 @@ fn run(
         stats += st;
         stats.rhs_evals += extra;
     }
+    // Every sample was recorded; the resize only guards the length.
+    rec.accel.resize(count, 0.0);
     if let Some(bad) = rec.accel.iter().position(|a| !a.is_finite()) {
         return Err(SimError::Diverged {
             speed_kmh,
@@ -452,7 +480,8 @@ impl Recorder {
         accel: f64,
         contact: bool,
     ) {
-        self.accel[k] = accel;
+        debug_assert_eq!(self.accel.len(), k, "samples are recorded in order");
+        self.accel.push(accel);
         let w = model.wheel_displacements_m(y);
         for i in 0..4 {
             let d = -w[i];
