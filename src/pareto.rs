@@ -146,6 +146,64 @@ fn hso(mut pts: Vec<&[f64]>, r: &[f64]) -> f64 {
     }
 }
 
+/// One group's front among several (the runs of a design family, say): see [`group_fronts`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroupFront {
+    /// Indices into the points: the group's non-dominated set, one per objective vector,
+    /// sorted by the first objective.
+    pub front: Vec<usize>,
+    /// The hypervolume of `front` against the common reference point.
+    pub hypervolume: f64,
+    /// For every group (this one included, where it is 0), how many members of that group's
+    /// front some member of this front dominates.
+    pub dominates: Vec<usize>,
+}
+
+/// The front of each group of `points` (`group[i]` < `n_groups`: the group of point `i`),
+/// each one's hypervolume against `reference`, and how many of each other group's front it
+/// dominates. Deterministic in the input order alone, so the same evaluations give the same
+/// fronts however they were computed.
+pub fn group_fronts(
+    points: &[Vec<f64>],
+    group: &[usize],
+    n_groups: usize,
+    reference: &[f64],
+) -> Vec<GroupFront> {
+    let fronts: Vec<Vec<usize>> = (0..n_groups)
+        .map(|g| {
+            let members: Vec<usize> = (0..points.len()).filter(|&i| group[i] == g).collect();
+            let pts: Vec<Vec<f64>> = members.iter().map(|&i| points[i].clone()).collect();
+            let mut front: Vec<usize> = vec![];
+            for k in non_dominated(&pts) {
+                if !front.iter().any(|&j| points[j] == pts[k]) {
+                    front.push(members[k]);
+                }
+            }
+            front.sort_by(|&a, &b| points[a][0].total_cmp(&points[b][0]));
+            front
+        })
+        .collect();
+    fronts
+        .iter()
+        .map(|front| GroupFront {
+            front: front.clone(),
+            hypervolume: hypervolume(
+                &front.iter().map(|&i| points[i].clone()).collect::<Vec<_>>(),
+                reference,
+            ),
+            dominates: fronts
+                .iter()
+                .map(|other| {
+                    other
+                        .iter()
+                        .filter(|&&j| front.iter().any(|&i| dominates(&points[i], &points[j])))
+                        .count()
+                })
+                .collect(),
+        })
+        .collect()
+}
+
 /// The rule [`knee`] applies, for reports.
 pub const KNEE_RULE: &str = "in objective space normalised by the front's ideal and nadir \
     points, the design farthest below the hyperplane through the normalised extremes \
@@ -274,6 +332,43 @@ mod tests {
         // A front flat in the third objective: the 2-D staircase (6) times the depth (2).
         let p = pts(&[&[1.0, 3.0, 0.0], &[2.0, 2.0, 0.0], &[3.0, 1.0, 0.0]]);
         assert!((hypervolume(&p, &[4.0, 4.0, 2.0]) - 12.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn group_fronts_by_hand() {
+        // Group 0: a staircase (1,3), (3,1) and a point it dominates (3,3), and a duplicate of
+        // (1,3). Group 1: (2,2) (non-dominated against group 0) and (1.5,3.5), which (1,3)
+        // dominates. Group 2: (0.5, 0.5), which dominates everything else, and is alone.
+        let p = pts(&[
+            &[1.0, 3.0],
+            &[3.0, 3.0],
+            &[2.0, 2.0],
+            &[3.0, 1.0],
+            &[1.5, 3.5],
+            &[1.0, 3.0],
+            &[0.5, 0.5],
+        ]);
+        let g = [0, 0, 1, 0, 1, 0, 2];
+        let r = [5.0, 5.0];
+        let f = group_fronts(&p, &g, 3, &r);
+        assert_eq!(f[0].front, vec![0, 3]);
+        // Group 1's front is (1.5,3.5) and (2,2): (1.5,3.5) is dominated only across groups.
+        assert_eq!(f[1].front, vec![4, 2]);
+        assert_eq!(f[2].front, vec![6]);
+        // Hypervolumes under (5,5): {(1,3),(3,1)}: 4·2 + 2·2 = 12; {(1.5,3.5),(2,2)}:
+        // 3.5·1.5 + 3·1.5 = 9.75; (0.5,0.5): 4.5² = 20.25.
+        assert!((f[0].hypervolume - 12.0).abs() < 1e-12);
+        assert!((f[1].hypervolume - 9.75).abs() < 1e-12);
+        assert!((f[2].hypervolume - 20.25).abs() < 1e-12);
+        // (1,3) dominates (1.5,3.5); nothing of group 1 dominates group 0's front; group 2
+        // dominates both fronts whole; nothing dominates a front of its own group.
+        assert_eq!(f[0].dominates, vec![0, 1, 0]);
+        assert_eq!(f[1].dominates, vec![0, 0, 0]);
+        assert_eq!(f[2].dominates, vec![2, 2, 0]);
+        // An empty group has an empty front and volume.
+        let f = group_fronts(&p, &g, 4, &r);
+        assert!(f[3].front.is_empty() && f[3].hypervolume == 0.0);
+        assert_eq!(f[3].dominates, vec![0, 0, 0, 0]);
     }
 
     #[test]

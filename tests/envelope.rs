@@ -48,17 +48,35 @@ fn recheck(study_file: &Path, out: &Path) -> usize {
     // which names its run.
     let recs = res["recommended"].as_array().unwrap();
     let front = res["pareto"].as_array().map(Vec::as_slice).unwrap_or(&[]);
+    // The designs of the fronts per group that are not on the study's front: exported too.
+    let groups: Vec<&serde_json::Value> = res["groups"]
+        .as_array()
+        .map(Vec::as_slice)
+        .unwrap_or(&[])
+        .iter()
+        .flat_map(|g| g["pareto"].as_array().unwrap())
+        .filter(|d| d["in_study_front"] == false)
+        .collect();
     let entries = recs
         .iter()
         .map(|r| (r, r["name"].as_str().unwrap(), true))
-        .chain(front.iter().map(|d| (d, d["run"].as_str().unwrap(), false)));
+        .chain(front.iter().map(|d| (d, d["run"].as_str().unwrap(), false)))
+        .chain(
+            groups
+                .into_iter()
+                .map(|d| (d, d["run"].as_str().unwrap(), false)),
+        );
     let tol = 1e-4;
     for (rec, run_name, recommended) in entries {
         let name = rec["name"].as_str().unwrap();
         let file = out.join(rec["tire_file"].as_str().unwrap());
-        for c in rec["constraints"].as_array().unwrap() {
-            for k in ["name", "value", "limit", "active", "margin"] {
-                assert!(c.get(k).is_some(), "{name}: constraint without {k}");
+        // A group's design lists no constraints (the study front's and the recommended do);
+        // it is re-checked below all the same.
+        if rec.get("in_study_front").is_none() {
+            for c in rec["constraints"].as_array().unwrap() {
+                for k in ["name", "value", "limit", "active", "margin"] {
+                    assert!(c.get(k).is_some(), "{name}: constraint without {k}");
+                }
             }
         }
         let run = study.runs.iter().find(|r| r.name == run_name).unwrap();

@@ -53,23 +53,28 @@ impl Surrogate {
 
 /// A fitted Gaussian process on standardised outputs.
 pub struct Gp {
-    x: Vec<Vec<f64>>,
+    /// The inputs divided by the length scales, row after row (n × d): the kernel then needs
+    /// no division, and a prediction walks one contiguous block.
+    xs: Vec<f64>,
     alpha: DVector<f64>,
-    chol: nalgebra::Cholesky<f64, nalgebra::Dyn>,
+    /// The Cholesky factor's lower triangle packed row after row (row i: L[i][0..=i]): a
+    /// prediction's forward substitution is then one contiguous dot product per row, where
+    /// nalgebra's generic column sweep was 40 % of the surrogate's own instructions.
+    rows: Vec<f64>,
     pub(super) ls: Vec<f64>,
     mean: f64,
     scale: f64,
 }
 
-fn matern52(a: &[f64], b: &[f64], ls: &[f64]) -> f64 {
-    let r2: f64 = a
-        .iter()
-        .zip(b)
-        .zip(ls)
-        .map(|((x, y), l)| ((x - y) / l).powi(2))
-        .sum();
+/// The Matérn-5/2 kernel of two points already divided by the length scales.
+fn matern52_scaled(a: &[f64], b: &[f64]) -> f64 {
+    let r2: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
     let r = (5.0 * r2).sqrt();
     (1.0 + r + 5.0 / 3.0 * r2) * (-r).exp()
+}
+
+fn scaled(p: &[f64], ls: &[f64]) -> Vec<f64> {
+    p.iter().zip(ls).map(|(v, l)| v / l).collect()
 }
 
 const NUGGET: f64 = 1e-6;
@@ -82,18 +87,25 @@ impl Gp {
         let var = y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64;
         let scale = var.sqrt().max(1e-12);
         let ys = DVector::from_iterator(n, y.iter().map(|v| (v - mean) / scale));
+        let d = ls.len();
+        let xs: Vec<f64> = x.iter().flat_map(|p| scaled(p, ls)).collect();
+        let row = |i: usize| &xs[i * d..(i + 1) * d];
         let k = DMatrix::from_fn(n, n, |i, j| {
-            matern52(&x[i], &x[j], ls) + if i == j { NUGGET } else { 0.0 }
+            matern52_scaled(row(i), row(j)) + if i == j { NUGGET } else { 0.0 }
         });
         let chol = k.cholesky()?;
         let alpha = chol.solve(&ys);
-        let logdet: f64 = chol.l().diagonal().iter().map(|v| v.ln()).sum::<f64>() * 2.0;
+        let l = chol.l_dirty();
+        let logdet: f64 = (0..n).map(|i| l[(i, i)].ln()).sum::<f64>() * 2.0;
+        let rows: Vec<f64> = (0..n)
+            .flat_map(|i| (0..=i).map(move |j| l[(i, j)]))
+            .collect();
         let lml = -0.5 * ys.dot(&alpha) - 0.5 * logdet;
         Some((
             Gp {
-                x: x.to_vec(),
+                xs,
                 alpha,
-                chol,
+                rows,
                 ls: ls.to_vec(),
                 mean,
                 scale,
@@ -137,21 +149,39 @@ impl Gp {
 
     /// Posterior mean and standard deviation (original units).
     pub fn predict(&self, p: &[f64]) -> (f64, f64) {
-        let ks = DVector::from_iterator(
-            self.x.len(),
-            self.x.iter().map(|xi| matern52(xi, p, &self.ls)),
-        );
-        let mu = ks.dot(&self.alpha);
-        // `l_dirty` borrows the factor (the triangular solve reads only its lower half); `l()`
-        // would copy the n × n matrix for every prediction, which was 30 % of a 300-point run.
-        let v = self
-            .chol
-            .l_dirty()
-            .solve_lower_triangular(&ks)
-            .unwrap_or_else(|| ks.clone());
-        let var = (1.0 + NUGGET - v.dot(&v)).max(1e-12);
+        let q = scaled(p, &self.ls);
+        let d = q.len();
+        let mut v: Vec<f64> = self
+            .xs
+            .chunks_exact(d)
+            .map(|xi| matern52_scaled(xi, &q))
+            .collect();
+        let mu = dot(&v, self.alpha.as_slice());
+        // v ← L⁻¹ k by forward substitution, in place.
+        let mut start = 0;
+        for i in 0..v.len() {
+            let row = &self.rows[start..start + i + 1];
+            v[i] = (v[i] - dot(&row[..i], &v[..i])) / row[i];
+            start += i + 1;
+        }
+        let var = (1.0 + NUGGET - dot(&v, &v)).max(1e-12);
         (self.mean + self.scale * mu, self.scale * var.sqrt())
     }
+}
+
+/// A dot product with four partial sums (the loop vectorises; the order is fixed, so the
+/// result is the same on every run).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut s = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            s[k] += x[k] * y[k];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (s[0] + s[1]) + (s[2] + s[3]) + tail
 }
 
 fn norm_cdf(z: f64) -> f64 {
@@ -381,12 +411,18 @@ pub(super) fn believer_batch(
         x.push(p.clone());
         y.push(mu);
         batch.push(p);
-        if let Some((g, _)) = Gp::fit(x, y, &gp.ls) {
-            gp = g;
+        // The next pick needs the believer in the model; after the last one it is not used.
+        if batch.len() < n {
+            if let Some((g, _)) = Gp::fit(x, y, &gp.ls) {
+                gp = g;
+            }
         }
     }
     batch
 }
+
+/// Iterations between two length-scale searches of the objective's model.
+const REFIT: usize = 5;
 
 impl Optimiser for Surrogate {
     fn name(&self) -> &'static str {
@@ -436,9 +472,15 @@ impl Optimiser for Surrogate {
                 })
                 .map(site);
             let cons = constraint_models(entries, iter % 5 == 0, &mut cons_ls);
-            // Refit the length scales every 5 iterations; reuse them in between.
-            let refit = iter % 5 == 0 || ls.is_none();
-            let gp = match Gp::fit_ml(&x, &y, if refit { None } else { ls.as_deref() }) {
+            // Refit the length scales every REFIT iterations, by the likelihood search warm-started
+            // from the last ones; in between, keep them (one factorisation instead of the search's
+            // 33, which were half of the surrogate's time).
+            let refit = iter % REFIT == 0 || ls.is_none();
+            let kept = match (&ls, refit) {
+                (Some(l), false) => Gp::fit(&x, &y, l).map(|g| g.0),
+                _ => None,
+            };
+            let gp = match kept.or_else(|| Gp::fit_ml(&x, &y, ls.as_deref())) {
                 Some(g) => g,
                 None => Gp::fit_ml(&x, &y, None).ok_or(Stop::Budget)?,
             };

@@ -77,6 +77,42 @@ pub(super) fn write_figures(res: &OptimiseResults, dir: &Path) -> Result<Vec<Pat
         }
     }
     plot::draw(&dir.join("pareto.svg"), &charts)?;
+    let mut files = vec![dir.join("pareto.svg")];
+    if !f.groups.is_empty() {
+        // One front per group, every pair of objectives.
+        let mut charts = vec![];
+        for a in 0..m {
+            for b in a + 1..m {
+                let at = |d: &crate::study::front::GroupDesign, k: usize| {
+                    d.objectives
+                        .get(&f.objectives[k].name)
+                        .copied()
+                        .unwrap_or(f64::NAN)
+                };
+                let mut c = Chart::new(
+                    format!(
+                        "Front of each group: {} against {}",
+                        f.objectives[b].name, f.objectives[a].name
+                    ),
+                    label(f, a),
+                    label(f, b),
+                    f.groups
+                        .iter()
+                        .map(|g| Series {
+                            label: format!("{} ({})", g.name, g.pareto.len()),
+                            x: g.pareto.iter().map(|d| at(d, a)).collect(),
+                            y: g.pareto.iter().map(|d| at(d, b)).collect(),
+                            markers: false,
+                        })
+                        .collect(),
+                );
+                c.points_only = true;
+                charts.push(c);
+            }
+        }
+        plot::draw(&dir.join("groups.svg"), &charts)?;
+        files.push(dir.join("groups.svg"));
+    }
     let hv = Chart::new(
         "Hypervolume of each run's feasible non-dominated set",
         "evaluations",
@@ -93,7 +129,8 @@ pub(super) fn write_figures(res: &OptimiseResults, dir: &Path) -> Result<Vec<Pat
             .collect(),
     );
     plot::draw(&dir.join("hypervolume.svg"), &[hv])?;
-    Ok(vec![dir.join("pareto.svg"), dir.join("hypervolume.svg")])
+    files.push(dir.join("hypervolume.svg"));
+    Ok(files)
 }
 
 /// The report section.
@@ -183,4 +220,80 @@ pub(super) fn pareto_md(s: &mut String, res: &OptimiseResults) {
         );
     }
     s.push_str("\n![Pareto front](pareto.svg)\n\n![hypervolume](hypervolume.svg)\n");
+    groups_md(s, f);
+}
+
+/// The fronts per group: sizes, hypervolumes (the study's reference point), ideal points and
+/// cross-domination, then each group's front.
+fn groups_md(s: &mut String, f: &Front) {
+    if f.groups.is_empty() {
+        return;
+    }
+    s.push_str("\n## Fronts per group\n\nEach group's front is the non-dominated set of the feasible evaluations of its runs; its hypervolume uses the study's reference point. \"Dominates\" counts the designs of another group's front that some design of this front dominates.\n\n");
+    let mut head =
+        "| group | runs | feasible evaluations | front | on the study's front | hypervolume |"
+            .to_string();
+    let mut rule = "|---|---|---|---|---|---|".to_string();
+    for o in &f.objectives {
+        let _ = write!(head, " best {} |", o.name);
+        rule.push_str("---|");
+    }
+    let _ = writeln!(s, "{head} dominates |\n{rule}---|");
+    for g in &f.groups {
+        let _ = write!(
+            s,
+            "| {} | {} | {} | {} | {} | {:.6} |",
+            g.name,
+            g.runs.join(", "),
+            g.feasible_evaluations,
+            g.pareto.len(),
+            g.in_study_front,
+            g.hypervolume
+        );
+        for o in &f.objectives {
+            match g.ideal.get(&o.name) {
+                Some(v) => {
+                    let _ = write!(s, " {v:.4} |");
+                }
+                None => s.push_str(" – |"),
+            }
+        }
+        let dom: Vec<String> = g
+            .dominates
+            .iter()
+            .map(|d| format!("{} of {} {}", d.count, d.of, d.group))
+            .collect();
+        let _ = writeln!(s, " {} |", dom.join("; "));
+    }
+    s.push_str("\n![fronts per group](groups.svg)\n");
+    for g in &f.groups {
+        let _ = writeln!(s, "\n### Front of group {}\n", g.name);
+        let mut head = "| design |".to_string();
+        let mut rule = "|---|".to_string();
+        for o in &f.objectives {
+            let _ = write!(head, " {} |", o.name);
+            rule.push_str("---|");
+        }
+        let _ = writeln!(
+            s,
+            "{head} on the study's front | tire file |\n{rule}---|---|"
+        );
+        for d in &g.pareto {
+            let _ = write!(s, "| {} |", d.name);
+            for o in &f.objectives {
+                let _ = write!(
+                    s,
+                    " {:.4} |",
+                    d.objectives.get(&o.name).copied().unwrap_or(f64::NAN)
+                );
+            }
+            let _ = writeln!(
+                s,
+                " {} | [{}]({}) |",
+                if d.in_study_front { "yes" } else { "" },
+                d.tire_file,
+                d.tire_file
+            );
+        }
+    }
 }

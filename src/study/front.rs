@@ -74,6 +74,43 @@ pub struct Knee {
     pub rule: String,
 }
 
+/// A design of a group's front (its tire file is exported as the study front's are).
+#[derive(Debug, Clone, Serialize)]
+pub struct GroupDesign {
+    pub name: String,
+    pub tire_file: String,
+    pub run: String,
+    pub evaluation: usize,
+    pub objectives: BTreeMap<String, f64>,
+    /// Whether it is also on the study's front (no other group's design dominates it).
+    pub in_study_front: bool,
+}
+
+/// How many designs of another group's front this group's front dominates.
+#[derive(Debug, Clone, Serialize)]
+pub struct Domination {
+    pub group: String,
+    pub count: usize,
+    /// The size of that group's front.
+    pub of: usize,
+}
+
+/// The front of one group of runs [issue 10 §2]: the non-dominated set of the feasible
+/// evaluations of its runs, with the study's reference point.
+#[derive(Debug, Clone, Serialize)]
+pub struct GroupFront {
+    pub name: String,
+    pub runs: Vec<String>,
+    pub feasible_evaluations: usize,
+    pub hypervolume: f64,
+    /// The best value of each objective on the group's front (absent: an empty front).
+    pub ideal: BTreeMap<String, f64>,
+    /// How many of the group's front designs are on the study's front.
+    pub in_study_front: usize,
+    pub dominates: Vec<Domination>,
+    pub pareto: Vec<GroupDesign>,
+}
+
 /// Everything the front adds to `results.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Front {
@@ -81,6 +118,10 @@ pub struct Front {
     pub pareto: Vec<ParetoDesign>,
     pub hypervolume: Hypervolume,
     pub knee: Option<Knee>,
+    /// One front per group of runs, in the order the groups first appear in the study file
+    /// (empty, and absent from `results.json`, when the runs name no groups).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub groups: Vec<GroupFront>,
 }
 
 fn named(objectives: &[NamedObjective], v: &[f64]) -> BTreeMap<String, f64> {
@@ -168,9 +209,8 @@ pub fn select(
         &front.iter().map(|&i| pts[i].clone()).collect::<Vec<_>>(),
         &reference,
     );
-    let mut designs = vec![];
-    let mut tires = vec![];
-    for &i in &front {
+    // The design of feasible evaluation `i` (an index into `all`) and its tire set.
+    let export = |i: usize| {
         let (r, index, v) = &all[i];
         let (run, entries) = &outcomes[*r];
         let e = &entries[*index];
@@ -197,17 +237,106 @@ pub fn select(
             values.join(", ")
         );
         let tire_file = format!("tires/pareto/{name}.toml");
-        tires.push((tire_file.clone(), set));
-        designs.push(ParetoDesign {
-            name,
-            tire_file,
-            objectives: named(&objectives, v),
-            run: run.name.clone(),
-            evaluation: *index,
-            knee: knee == Some(i),
-            design,
-            certified_range_cm: range,
-            constraints: e.constraints.clone().unwrap_or_default(),
+        (
+            ParetoDesign {
+                name,
+                tire_file: tire_file.clone(),
+                objectives: named(&objectives, v),
+                run: run.name.clone(),
+                evaluation: *index,
+                knee: knee == Some(i),
+                design,
+                certified_range_cm: range,
+                constraints: e.constraints.clone().unwrap_or_default(),
+            },
+            (tire_file, set),
+        )
+    };
+    let mut designs = vec![];
+    let mut tires = vec![];
+    for &i in &front {
+        let (d, t) = export(i);
+        tires.push(t);
+        designs.push(d);
+    }
+    // Fronts per group: the groups in the order of their first run, and each group's front
+    // from the same feasible evaluations (read from the journals, so a merge of shards gives
+    // the same fronts). A group design off the study's front is exported too.
+    let mut names: Vec<&str> = vec![];
+    for (run, _) in outcomes {
+        if let Some(g) = run.group.as_deref() {
+            if !names.contains(&g) {
+                names.push(g);
+            }
+        }
+    }
+    let of_run: Vec<usize> = outcomes
+        .iter()
+        .map(|(run, _)| {
+            run.group
+                .as_deref()
+                .and_then(|g| names.iter().position(|n| *n == g))
+                .unwrap_or(names.len())
+        })
+        .collect();
+    let member: Vec<usize> = all.iter().map(|a| of_run[a.0]).collect();
+    let stats = pareto::group_fronts(&pts, &member, names.len(), &reference);
+    let mut groups = vec![];
+    for (g, st) in stats.iter().enumerate() {
+        let mut members = vec![];
+        for &i in &st.front {
+            let (d, t) = export(i);
+            let on_study = front.contains(&i);
+            if !on_study {
+                tires.push(t);
+            }
+            members.push(GroupDesign {
+                name: d.name,
+                tire_file: d.tire_file,
+                run: d.run,
+                evaluation: d.evaluation,
+                objectives: d.objectives,
+                in_study_front: on_study,
+            });
+        }
+        let ideal = match st.front.is_empty() {
+            true => BTreeMap::new(),
+            false => objectives
+                .iter()
+                .enumerate()
+                .map(|(k, o)| {
+                    let best = st
+                        .front
+                        .iter()
+                        .map(|&i| pts[i][k])
+                        .fold(f64::INFINITY, f64::min);
+                    (o.name.clone(), o.sense.minimised(best))
+                })
+                .collect(),
+        };
+        groups.push(GroupFront {
+            name: names[g].to_string(),
+            runs: outcomes
+                .iter()
+                .zip(&of_run)
+                .filter(|(_, &k)| k == g)
+                .map(|((run, _), _)| run.name.clone())
+                .collect(),
+            feasible_evaluations: member.iter().filter(|&&k| k == g).count(),
+            hypervolume: st.hypervolume,
+            ideal,
+            in_study_front: members.iter().filter(|d| d.in_study_front).count(),
+            dominates: names
+                .iter()
+                .enumerate()
+                .filter(|(h, _)| *h != g)
+                .map(|(h, n)| Domination {
+                    group: n.to_string(),
+                    count: st.dominates[h],
+                    of: stats[h].front.len(),
+                })
+                .collect(),
+            pareto: members,
         });
     }
     let knee = designs.iter().find(|d| d.knee).map(|d| Knee {
@@ -226,6 +355,7 @@ pub fn select(
             objectives,
             pareto: designs,
             knee,
+            groups,
         },
         tires,
     )))

@@ -275,6 +275,10 @@ pub struct RawRun {
     pub robust_objective: Option<bool>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub objective: Option<String>,
+    /// A multi-objective study reports a front per group of runs (a design family, say) beside
+    /// the study's own [issue 10 §2]; either every run names its group or none does.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub group: Option<String>,
     #[serde(default)]
     pub design: RawDesign,
     #[serde(default)]
@@ -291,6 +295,8 @@ pub struct Run {
     pub batch: usize,
     /// NSGA-II's population (`None`: its default).
     pub population: Option<usize>,
+    /// The group whose front this run's evaluations join ([`RawRun::group`]).
+    pub group: Option<String>,
     pub problem: Problem,
     /// Fingerprint of the resolved problem and run settings (journal ownership).
     pub fingerprint: String,
@@ -591,6 +597,26 @@ impl OptimiseStudy {
                     "searches for a Pareto front: name at least two [[problem.objectives]]",
                 ));
             }
+            match &r.group {
+                Some(_) if objectives.is_empty() => {
+                    return Err(InputError::new(
+                        format!("{f}.group"),
+                        r.group.as_deref().unwrap_or_default(),
+                        "groups are fronts: only for a study with [[problem.objectives]]",
+                    ))
+                }
+                Some(g) => {
+                    super::validate_name(&format!("{f}.group"), g)?;
+                }
+                None if raw.runs.iter().any(|o| o.group.is_some()) => {
+                    return Err(InputError::new(
+                        format!("{f}.group"),
+                        "(missing)",
+                        "another run names a group: every run needs one",
+                    ))
+                }
+                None => {}
+            }
             if let Some(n) = r.population {
                 if r.optimiser != "nsga2" {
                     return Err(InputError::new(
@@ -697,6 +723,7 @@ impl OptimiseStudy {
                 budget: r.budget,
                 batch,
                 population: r.population,
+                group: r.group.clone(),
                 problem: Problem {
                     vehicle: vehicle.clone(),
                     base: base.clone(),
