@@ -79,6 +79,9 @@ fn scaled(p: &[f64], ls: &[f64]) -> Vec<f64> {
 
 const NUGGET: f64 = 1e-6;
 
+/// The isotropic length scales a likelihood search starts from (inputs normalised to [0, 1]).
+const ISOTROPIC: [f64; 5] = [0.1, 0.2, 0.35, 0.6, 1.0];
+
 impl Gp {
     /// Fit with given length scales; `None` if the kernel matrix is not positive definite.
     pub(super) fn fit(x: &[Vec<f64>], y: &[f64], ls: &[f64]) -> Option<(Gp, f64)> {
@@ -128,11 +131,40 @@ impl Gp {
         match start {
             Some(s) => consider(s.to_vec(), &mut best),
             None => {
-                for l in [0.1, 0.2, 0.35, 0.6, 1.0] {
+                for l in ISOTROPIC {
                     consider(vec![l; d], &mut best);
                 }
             }
         }
+        Gp::search(x, y, best)
+    }
+
+    /// [`Gp::fit_ml`] from the isotropic starts *and* `warm` (the last fit's length scales): a
+    /// warm start alone can stay in a poorer optimum of the likelihood than the fresh starts
+    /// find, and the reverse.
+    pub fn refit(x: &[Vec<f64>], y: &[f64], warm: &[f64]) -> Option<Gp> {
+        let d = x[0].len();
+        let mut best: Option<(Gp, f64)> = None;
+        for ls in std::iter::once(warm.to_vec()).chain(ISOTROPIC.iter().map(|&l| vec![l; d])) {
+            if let Some((g, l)) = Gp::fit(x, y, &ls) {
+                if best.as_ref().is_none_or(|b| l > b.1) {
+                    best = Some((g, l));
+                }
+            }
+        }
+        Gp::search(x, y, best)
+    }
+
+    /// Coordinate search in log length scale from `best` (a fit and its log likelihood).
+    fn search(x: &[Vec<f64>], y: &[f64], mut best: Option<(Gp, f64)>) -> Option<Gp> {
+        let d = x[0].len();
+        let consider = |ls: Vec<f64>, best: &mut Option<(Gp, f64)>| {
+            if let Some((g, l)) = Gp::fit(x, y, &ls) {
+                if best.as_ref().is_none_or(|b| l > b.1) {
+                    *best = Some((g, l));
+                }
+            }
+        };
         // Coordinate search in log length scale.
         for step in [2.0f64, 1.4] {
             for k in 0..d {
@@ -147,17 +179,28 @@ impl Gp {
         best.map(|b| b.0)
     }
 
-    /// Posterior mean and standard deviation (original units).
-    pub fn predict(&self, p: &[f64]) -> (f64, f64) {
+    /// The kernel vector k(X, p) and the posterior mean (original units): O(n).
+    fn kernel_and_mean(&self, p: &[f64]) -> (Vec<f64>, f64) {
         let q = scaled(p, &self.ls);
         let d = q.len();
-        let mut v: Vec<f64> = self
+        let k: Vec<f64> = self
             .xs
             .chunks_exact(d)
             .map(|xi| matern52_scaled(xi, &q))
             .collect();
-        let mu = dot(&v, self.alpha.as_slice());
-        // v ← L⁻¹ k by forward substitution, in place.
+        let mu = dot(&k, self.alpha.as_slice());
+        (k, self.mean + self.scale * mu)
+    }
+
+    /// Posterior mean and standard deviation (original units).
+    pub fn predict(&self, p: &[f64]) -> (f64, f64) {
+        let (v, mu) = self.kernel_and_mean(p);
+        (mu, self.sd(v))
+    }
+
+    /// The posterior standard deviation from the kernel vector (consumed: v ← L⁻¹ k by forward
+    /// substitution, in place).
+    fn sd(&self, mut v: Vec<f64>) -> f64 {
         let mut start = 0;
         for i in 0..v.len() {
             let row = &self.rows[start..start + i + 1];
@@ -165,7 +208,23 @@ impl Gp {
             start += i + 1;
         }
         let var = (1.0 + NUGGET - dot(&v, &v)).max(1e-12);
-        (self.mean + self.scale * mu, self.scale * var.sqrt())
+        self.scale * var.sqrt()
+    }
+
+    /// The expected improvement below `best` at `p`, or `None` when it is certainly at most
+    /// `floor`. The bound costs O(n) where the exact value costs O(n²): kᵀK⁻¹k ≥ k_i²/K_ii for
+    /// every i (Cauchy–Schwarz in the K⁻¹ inner product), so σ² ≤ 1 + ν − max k_i²/(1 + ν),
+    /// and EI grows with σ. Most candidates of a search fall below the best one's EI.
+    pub fn expected_improvement_above(&self, p: &[f64], best: f64, floor: f64) -> Option<f64> {
+        let (k, mu) = self.kernel_and_mean(p);
+        let kmax = k.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let bound = self.scale * (1.0 + NUGGET - kmax * kmax / (1.0 + NUGGET)).max(1e-12).sqrt();
+        // A margin for the erfc approximation's 1e-7 (EI's monotonicity in σ is exact only
+        // for the exact normal CDF).
+        if expected_improvement(mu, bound, best) * (1.0 + 1e-6) + 1e-300 < floor {
+            return None;
+        }
+        Some(expected_improvement(mu, self.sd(k), best))
     }
 }
 
@@ -375,18 +434,29 @@ pub(super) fn believer_batch(
                 }
             }
         }
-        let acq = |c: &[f64]| {
-            let pof = probability_of_feasibility(cons, c);
+        // The acquisition at `c`, or `NEG_INFINITY` where it certainly does not exceed `floor`
+        // (the probability of feasibility is at most 1, so EI alone bounds EI × PoF): the
+        // same choices as evaluating it everywhere, at a fraction of the O(n²) variances.
+        let acq = |c: &[f64], floor: f64| {
             if best.is_finite() {
-                let (mu, sd) = gp.predict(c);
-                expected_improvement(mu, sd, best) * pof
+                match gp.expected_improvement_above(c, best, floor) {
+                    Some(ei) if ei > floor => ei * probability_of_feasibility(cons, c),
+                    _ => f64::NEG_INFINITY,
+                }
             } else {
-                pof
+                probability_of_feasibility(cons, c)
             }
         };
-        let (pick, mut top) = cands.iter().map(|c| acq(c)).enumerate().fold(
+        let (pick, mut top) = cands.iter().enumerate().fold(
             (0, f64::NEG_INFINITY),
-            |(bi, bv), (i, v)| if v > bv { (i, v) } else { (bi, bv) },
+            |(bi, bv), (i, c)| {
+                let v = acq(c, bv);
+                if v > bv {
+                    (i, v)
+                } else {
+                    (bi, bv)
+                }
+            },
         );
         let mut p = cands.swap_remove(pick);
         // Polish the pick: shrinking Gaussian steps (clamped to the box, so faces
@@ -398,7 +468,7 @@ pub(super) fn believer_batch(
                     .iter()
                     .map(|v| (v + scale * super::cmaes::normal(rng)).clamp(0.0, 1.0))
                     .collect();
-                let a = acq(&q);
+                let a = acq(&q, top);
                 if a > top {
                     top = a;
                     p = q;
@@ -480,7 +550,11 @@ impl Optimiser for Surrogate {
                 (Some(l), false) => Gp::fit(&x, &y, l).map(|g| g.0),
                 _ => None,
             };
-            let gp = match kept.or_else(|| Gp::fit_ml(&x, &y, ls.as_deref())) {
+            let searched = || match &ls {
+                Some(l) => Gp::refit(&x, &y, l),
+                None => Gp::fit_ml(&x, &y, None),
+            };
+            let gp = match kept.or_else(searched) {
                 Some(g) => g,
                 None => Gp::fit_ml(&x, &y, None).ok_or(Stop::Budget)?,
             };
