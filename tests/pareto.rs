@@ -133,6 +133,8 @@ fn small_pareto(dir: &Path) -> std::path::PathBuf {
     for r in v["runs"].as_array_mut().unwrap() {
         let nsga = r["optimiser"].as_str() == Some("nsga2");
         r["budget"] = toml::Value::Integer(if nsga { 96 } else { 40 });
+        // A front per method: the fronts per group ride along every check below.
+        r["group"] = r["optimiser"].clone();
         if nsga {
             r["population"] = toml::Value::Integer(16);
         }
@@ -373,11 +375,66 @@ fn a_pareto_study_exports_a_front_that_re_simulates_and_resumes_identically() {
         })
         .collect();
     assert_eq!(pareto::non_dominated(&pts).len(), pts.len());
-    for fig in ["pareto.svg", "hypervolume.svg", "report.md"] {
+    // The fronts per group (one per method here): each is non-dominated within itself, holds
+    // every study-front design of its runs (flagged as such) and no other, has at most the
+    // study's hypervolume, and the cross-domination counts are those of its points.
+    let groups = a["groups"].as_array().unwrap();
+    assert_eq!(groups.len(), 2);
+    let point = |p: &serde_json::Value| -> Vec<f64> {
+        keys.iter()
+            .zip(senses)
+            .map(|(k, s)| s * p["objectives"][k].as_f64().unwrap())
+            .collect()
+    };
+    let gpts: Vec<Vec<Vec<f64>>> = groups
+        .iter()
+        .map(|g| g["pareto"].as_array().unwrap().iter().map(point).collect())
+        .collect();
+    for (g, ps) in groups.iter().zip(&gpts) {
+        let name = g["name"].as_str().unwrap();
+        assert_eq!(g["runs"], serde_json::json!([name]));
+        assert_eq!(pareto::non_dominated(ps).len(), ps.len(), "{name}");
+        let members = g["pareto"].as_array().unwrap();
+        for d in members {
+            assert!(out.join(d["tire_file"].as_str().unwrap()).exists());
+            let on = front.iter().any(|p| p["name"] == d["name"]);
+            assert_eq!(d["in_study_front"], on, "{}", d["name"]);
+        }
+        for p in front.iter().filter(|p| p["run"] == name) {
+            assert!(
+                members.iter().any(|d| d["name"] == p["name"]),
+                "{}",
+                p["name"]
+            );
+        }
+        assert!(g["hypervolume"].as_f64().unwrap() <= hv["value"].as_f64().unwrap() + 1e-12);
+        let run_hv = hv["runs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["run"] == name)
+            .unwrap()["final_value"]
+            .as_f64()
+            .unwrap();
+        assert!((g["hypervolume"].as_f64().unwrap() - run_hv).abs() < 1e-12);
+    }
+    for (i, g) in groups.iter().enumerate() {
+        let d = &g["dominates"][0];
+        let j = 1 - i;
+        assert_eq!(d["group"], groups[j]["name"]);
+        let count = gpts[j]
+            .iter()
+            .filter(|q| gpts[i].iter().any(|p| pareto::dominates(p, q)))
+            .count();
+        assert_eq!(d["count"], count);
+        assert_eq!(d["of"], gpts[j].len());
+    }
+    for fig in ["pareto.svg", "hypervolume.svg", "groups.svg", "report.md"] {
         assert!(out.join(fig).exists(), "{fig}");
     }
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("## Pareto front") && md.contains("knee"));
+    assert!(md.contains("## Fronts per group") && md.contains("### Front of group parego"));
     assert_eq!(recheck(&f, &out, &a), front.len());
 
     // Resume: the NSGA-II journal cut in the middle of a generation (a killed run) and no
@@ -498,6 +555,39 @@ fn bad_objective_keys_are_one_line_errors_naming_the_key() {
         &none,
         &["runs[0].optimiser", "nsga2", "[[problem.objectives]]"],
     );
+    // Groups: every run names one or none does, a group is a name, and only a front has them.
+    let grouped = base
+        .replacen(
+            "optimiser = \"nsga2\"",
+            "optimiser = \"nsga2\"\ngroup = \"a\"",
+            1,
+        )
+        .replacen(
+            "optimiser = \"parego\"",
+            "optimiser = \"parego\"\ngroup = \"b\"",
+            1,
+        );
+    assert!(check(&grouped).status.success());
+    fails(
+        &base.replacen(
+            "optimiser = \"nsga2\"",
+            "optimiser = \"nsga2\"\ngroup = \"a\"",
+            1,
+        ),
+        &["runs[1].group", "every run needs one"],
+    );
+    fails(
+        &grouped.replacen("group = \"b\"", "group = \"b/c\"", 1),
+        &["runs[1].group", "b/c"],
+    );
+    let single = std::fs::read_to_string("studies/envelope.toml")
+        .unwrap()
+        .replacen(
+            "optimiser = \"surrogate\"",
+            "optimiser = \"surrogate\"\ngroup = \"a\"",
+            1,
+        );
+    fails(&single, &["runs[0].group", "[[problem.objectives]]"]);
 }
 
 #[test]

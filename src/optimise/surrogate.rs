@@ -218,7 +218,10 @@ impl Gp {
     pub fn expected_improvement_above(&self, p: &[f64], best: f64, floor: f64) -> Option<f64> {
         let (k, mu) = self.kernel_and_mean(p);
         let kmax = k.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let bound = self.scale * (1.0 + NUGGET - kmax * kmax / (1.0 + NUGGET)).max(1e-12).sqrt();
+        let bound = self.scale
+            * (1.0 + NUGGET - kmax * kmax / (1.0 + NUGGET))
+                .max(1e-12)
+                .sqrt();
         // A margin for the erfc approximation's 1e-7 (EI's monotonicity in σ is exact only
         // for the exact normal CDF).
         if expected_improvement(mu, bound, best) * (1.0 + 1e-6) + 1e-300 < floor {
@@ -447,17 +450,18 @@ pub(super) fn believer_batch(
                 probability_of_feasibility(cons, c)
             }
         };
-        let (pick, mut top) = cands.iter().enumerate().fold(
-            (0, f64::NEG_INFINITY),
-            |(bi, bv), (i, c)| {
-                let v = acq(c, bv);
-                if v > bv {
-                    (i, v)
-                } else {
-                    (bi, bv)
-                }
-            },
-        );
+        let (pick, mut top) =
+            cands
+                .iter()
+                .enumerate()
+                .fold((0, f64::NEG_INFINITY), |(bi, bv), (i, c)| {
+                    let v = acq(c, bv);
+                    if v > bv {
+                        (i, v)
+                    } else {
+                        (bi, bv)
+                    }
+                });
         let mut p = cands.swap_remove(pick);
         // Polish the pick: shrinking Gaussian steps (clamped to the box, so faces
         // are reachable), keeping improvements of the acquisition.
