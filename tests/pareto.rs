@@ -134,7 +134,8 @@ fn small_pareto(dir: &Path) -> std::path::PathBuf {
         let nsga = r["optimiser"].as_str() == Some("nsga2");
         r["budget"] = toml::Value::Integer(if nsga { 96 } else { 40 });
         // A front per method: the fronts per group ride along every check below.
-        r["group"] = r["optimiser"].clone();
+        let method = r["optimiser"].clone();
+        r.as_table_mut().unwrap().insert("group".into(), method);
         if nsga {
             r["population"] = toml::Value::Integer(16);
         }
