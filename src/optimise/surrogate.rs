@@ -28,7 +28,17 @@
 //!
 //! Tried and not kept (no better on the same seeds): a TuRBO-style trust region (1.000 /
 //! 0.888), a smaller initial design (1.281 / 0.885), λ = 0.3 or 3 in the model, no penalty
-//! (1.201 / 0.965), a greedy (minimum-mean) second point per batch (1.069 / 0.872).
+//! (1.201 / 0.965), a greedy (minimum-mean) second point per batch (1.069 / 0.872); with the
+//! faster model below, on seeds 1–5 and 6–10: a greedy second point in the later half of the
+//! budget (1.073 / 0.917, 1.194 / 0.902) and the projected designs of the 10 best evaluations
+//! as observations at their exact cost (1.441 / 1.126, 1.440 / 1.184). Where it still loses at
+//! 100 (seeds 1–5: 0.886 against CMA-ES 0.867) is the penalty: every proposal it can score lies
+//! on or outside the curved boundary, and λ d(x) costs as much as the last 3 % of objective.
+//!
+//! Its own time [issue 10 §5], in instructions on the benchmark's 100-evaluation run: 99 M per
+//! batch of two before, 43 M now, against 47 M per simulation (with its projection). The length
+//! scales are searched every [`REFIT`] batches only, and the EI search skips candidates whose
+//! O(n) bound on EI is below the best so far ([`Gp::expected_improvement_above`]).
 
 use nalgebra::{DMatrix, DVector};
 use rand::Rng;
