@@ -28,7 +28,17 @@
 //!
 //! Tried and not kept (no better on the same seeds): a TuRBO-style trust region (1.000 /
 //! 0.888), a smaller initial design (1.281 / 0.885), λ = 0.3 or 3 in the model, no penalty
-//! (1.201 / 0.965), a greedy (minimum-mean) second point per batch (1.069 / 0.872).
+//! (1.201 / 0.965), a greedy (minimum-mean) second point per batch (1.069 / 0.872); with the
+//! faster model below, on seeds 1–5 and 6–10: a greedy second point in the later half of the
+//! budget (1.073 / 0.917, 1.194 / 0.902) and the projected designs of the 10 best evaluations
+//! as observations at their exact cost (1.441 / 1.126, 1.440 / 1.184). Where it still loses at
+//! 100 (seeds 1–5: 0.886 against CMA-ES 0.867) is the penalty: every proposal it can score lies
+//! on or outside the curved boundary, and λ d(x) costs as much as the last 3 % of objective.
+//!
+//! Its own time [issue 10 §5], in instructions on the benchmark's 100-evaluation run: 99 M per
+//! batch of two before, 43 M now, against 47 M per simulation (with its projection). The length
+//! scales are searched every [`REFIT`] batches only, and the EI search skips candidates whose
+//! O(n) bound on EI is below the best so far ([`Gp::expected_improvement_above`]).
 
 use nalgebra::{DMatrix, DVector};
 use rand::Rng;
@@ -53,26 +63,34 @@ impl Surrogate {
 
 /// A fitted Gaussian process on standardised outputs.
 pub struct Gp {
-    x: Vec<Vec<f64>>,
+    /// The inputs divided by the length scales, row after row (n × d): the kernel then needs
+    /// no division, and a prediction walks one contiguous block.
+    xs: Vec<f64>,
     alpha: DVector<f64>,
-    chol: nalgebra::Cholesky<f64, nalgebra::Dyn>,
+    /// The Cholesky factor's lower triangle packed row after row (row i: L[i][0..=i]): a
+    /// prediction's forward substitution is then one contiguous dot product per row, where
+    /// nalgebra's generic column sweep was 40 % of the surrogate's own instructions.
+    rows: Vec<f64>,
     pub(super) ls: Vec<f64>,
     mean: f64,
     scale: f64,
 }
 
-fn matern52(a: &[f64], b: &[f64], ls: &[f64]) -> f64 {
-    let r2: f64 = a
-        .iter()
-        .zip(b)
-        .zip(ls)
-        .map(|((x, y), l)| ((x - y) / l).powi(2))
-        .sum();
+/// The Matérn-5/2 kernel of two points already divided by the length scales.
+fn matern52_scaled(a: &[f64], b: &[f64]) -> f64 {
+    let r2: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
     let r = (5.0 * r2).sqrt();
     (1.0 + r + 5.0 / 3.0 * r2) * (-r).exp()
 }
 
+fn scaled(p: &[f64], ls: &[f64]) -> Vec<f64> {
+    p.iter().zip(ls).map(|(v, l)| v / l).collect()
+}
+
 const NUGGET: f64 = 1e-6;
+
+/// The isotropic length scales a likelihood search starts from (inputs normalised to [0, 1]).
+const ISOTROPIC: [f64; 5] = [0.1, 0.2, 0.35, 0.6, 1.0];
 
 impl Gp {
     /// Fit with given length scales; `None` if the kernel matrix is not positive definite.
@@ -82,18 +100,25 @@ impl Gp {
         let var = y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64;
         let scale = var.sqrt().max(1e-12);
         let ys = DVector::from_iterator(n, y.iter().map(|v| (v - mean) / scale));
+        let d = ls.len();
+        let xs: Vec<f64> = x.iter().flat_map(|p| scaled(p, ls)).collect();
+        let row = |i: usize| &xs[i * d..(i + 1) * d];
         let k = DMatrix::from_fn(n, n, |i, j| {
-            matern52(&x[i], &x[j], ls) + if i == j { NUGGET } else { 0.0 }
+            matern52_scaled(row(i), row(j)) + if i == j { NUGGET } else { 0.0 }
         });
         let chol = k.cholesky()?;
         let alpha = chol.solve(&ys);
-        let logdet: f64 = chol.l().diagonal().iter().map(|v| v.ln()).sum::<f64>() * 2.0;
+        let l = chol.l_dirty();
+        let logdet: f64 = (0..n).map(|i| l[(i, i)].ln()).sum::<f64>() * 2.0;
+        let rows: Vec<f64> = (0..n)
+            .flat_map(|i| (0..=i).map(move |j| l[(i, j)]))
+            .collect();
         let lml = -0.5 * ys.dot(&alpha) - 0.5 * logdet;
         Some((
             Gp {
-                x: x.to_vec(),
+                xs,
                 alpha,
-                chol,
+                rows,
                 ls: ls.to_vec(),
                 mean,
                 scale,
@@ -116,11 +141,40 @@ impl Gp {
         match start {
             Some(s) => consider(s.to_vec(), &mut best),
             None => {
-                for l in [0.1, 0.2, 0.35, 0.6, 1.0] {
+                for l in ISOTROPIC {
                     consider(vec![l; d], &mut best);
                 }
             }
         }
+        Gp::search(x, y, best)
+    }
+
+    /// [`Gp::fit_ml`] from the isotropic starts *and* `warm` (the last fit's length scales): a
+    /// warm start alone can stay in a poorer optimum of the likelihood than the fresh starts
+    /// find, and the reverse.
+    pub fn refit(x: &[Vec<f64>], y: &[f64], warm: &[f64]) -> Option<Gp> {
+        let d = x[0].len();
+        let mut best: Option<(Gp, f64)> = None;
+        for ls in std::iter::once(warm.to_vec()).chain(ISOTROPIC.iter().map(|&l| vec![l; d])) {
+            if let Some((g, l)) = Gp::fit(x, y, &ls) {
+                if best.as_ref().is_none_or(|b| l > b.1) {
+                    best = Some((g, l));
+                }
+            }
+        }
+        Gp::search(x, y, best)
+    }
+
+    /// Coordinate search in log length scale from `best` (a fit and its log likelihood).
+    fn search(x: &[Vec<f64>], y: &[f64], mut best: Option<(Gp, f64)>) -> Option<Gp> {
+        let d = x[0].len();
+        let consider = |ls: Vec<f64>, best: &mut Option<(Gp, f64)>| {
+            if let Some((g, l)) = Gp::fit(x, y, &ls) {
+                if best.as_ref().is_none_or(|b| l > b.1) {
+                    *best = Some((g, l));
+                }
+            }
+        };
         // Coordinate search in log length scale.
         for step in [2.0f64, 1.4] {
             for k in 0..d {
@@ -135,23 +189,71 @@ impl Gp {
         best.map(|b| b.0)
     }
 
+    /// The kernel vector k(X, p) and the posterior mean (original units): O(n).
+    fn kernel_and_mean(&self, p: &[f64]) -> (Vec<f64>, f64) {
+        let q = scaled(p, &self.ls);
+        let d = q.len();
+        let k: Vec<f64> = self
+            .xs
+            .chunks_exact(d)
+            .map(|xi| matern52_scaled(xi, &q))
+            .collect();
+        let mu = dot(&k, self.alpha.as_slice());
+        (k, self.mean + self.scale * mu)
+    }
+
     /// Posterior mean and standard deviation (original units).
     pub fn predict(&self, p: &[f64]) -> (f64, f64) {
-        let ks = DVector::from_iterator(
-            self.x.len(),
-            self.x.iter().map(|xi| matern52(xi, p, &self.ls)),
-        );
-        let mu = ks.dot(&self.alpha);
-        // `l_dirty` borrows the factor (the triangular solve reads only its lower half); `l()`
-        // would copy the n × n matrix for every prediction, which was 30 % of a 300-point run.
-        let v = self
-            .chol
-            .l_dirty()
-            .solve_lower_triangular(&ks)
-            .unwrap_or_else(|| ks.clone());
-        let var = (1.0 + NUGGET - v.dot(&v)).max(1e-12);
-        (self.mean + self.scale * mu, self.scale * var.sqrt())
+        let (v, mu) = self.kernel_and_mean(p);
+        (mu, self.sd(v))
     }
+
+    /// The posterior standard deviation from the kernel vector (consumed: v ← L⁻¹ k by forward
+    /// substitution, in place).
+    fn sd(&self, mut v: Vec<f64>) -> f64 {
+        let mut start = 0;
+        for i in 0..v.len() {
+            let row = &self.rows[start..start + i + 1];
+            v[i] = (v[i] - dot(&row[..i], &v[..i])) / row[i];
+            start += i + 1;
+        }
+        let var = (1.0 + NUGGET - dot(&v, &v)).max(1e-12);
+        self.scale * var.sqrt()
+    }
+
+    /// The expected improvement below `best` at `p`, or `None` when it is certainly at most
+    /// `floor`. The bound costs O(n) where the exact value costs O(n²): kᵀK⁻¹k ≥ k_i²/K_ii for
+    /// every i (Cauchy–Schwarz in the K⁻¹ inner product), so σ² ≤ 1 + ν − max k_i²/(1 + ν),
+    /// and EI grows with σ. Most candidates of a search fall below the best one's EI.
+    pub fn expected_improvement_above(&self, p: &[f64], best: f64, floor: f64) -> Option<f64> {
+        let (k, mu) = self.kernel_and_mean(p);
+        let kmax = k.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let bound = self.scale
+            * (1.0 + NUGGET - kmax * kmax / (1.0 + NUGGET))
+                .max(1e-12)
+                .sqrt();
+        // A margin for the erfc approximation's 1e-7 (EI's monotonicity in σ is exact only
+        // for the exact normal CDF).
+        if expected_improvement(mu, bound, best) * (1.0 + 1e-6) + 1e-300 < floor {
+            return None;
+        }
+        Some(expected_improvement(mu, self.sd(k), best))
+    }
+}
+
+/// A dot product with four partial sums (the loop vectorises; the order is fixed, so the
+/// result is the same on every run).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut s = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            s[k] += x[k] * y[k];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (s[0] + s[1]) + (s[2] + s[3]) + tail
 }
 
 fn norm_cdf(z: f64) -> f64 {
@@ -345,19 +447,31 @@ pub(super) fn believer_batch(
                 }
             }
         }
-        let acq = |c: &[f64]| {
-            let pof = probability_of_feasibility(cons, c);
+        // The acquisition at `c`, or `NEG_INFINITY` where it certainly does not exceed `floor`
+        // (the probability of feasibility is at most 1, so EI alone bounds EI × PoF): the
+        // same choices as evaluating it everywhere, at a fraction of the O(n²) variances.
+        let acq = |c: &[f64], floor: f64| {
             if best.is_finite() {
-                let (mu, sd) = gp.predict(c);
-                expected_improvement(mu, sd, best) * pof
+                match gp.expected_improvement_above(c, best, floor) {
+                    Some(ei) if ei > floor => ei * probability_of_feasibility(cons, c),
+                    _ => f64::NEG_INFINITY,
+                }
             } else {
-                pof
+                probability_of_feasibility(cons, c)
             }
         };
-        let (pick, mut top) = cands.iter().map(|c| acq(c)).enumerate().fold(
-            (0, f64::NEG_INFINITY),
-            |(bi, bv), (i, v)| if v > bv { (i, v) } else { (bi, bv) },
-        );
+        let (pick, mut top) =
+            cands
+                .iter()
+                .enumerate()
+                .fold((0, f64::NEG_INFINITY), |(bi, bv), (i, c)| {
+                    let v = acq(c, bv);
+                    if v > bv {
+                        (i, v)
+                    } else {
+                        (bi, bv)
+                    }
+                });
         let mut p = cands.swap_remove(pick);
         // Polish the pick: shrinking Gaussian steps (clamped to the box, so faces
         // are reachable), keeping improvements of the acquisition.
@@ -368,7 +482,7 @@ pub(super) fn believer_batch(
                     .iter()
                     .map(|v| (v + scale * super::cmaes::normal(rng)).clamp(0.0, 1.0))
                     .collect();
-                let a = acq(&q);
+                let a = acq(&q, top);
                 if a > top {
                     top = a;
                     p = q;
@@ -381,12 +495,18 @@ pub(super) fn believer_batch(
         x.push(p.clone());
         y.push(mu);
         batch.push(p);
-        if let Some((g, _)) = Gp::fit(x, y, &gp.ls) {
-            gp = g;
+        // The next pick needs the believer in the model; after the last one it is not used.
+        if batch.len() < n {
+            if let Some((g, _)) = Gp::fit(x, y, &gp.ls) {
+                gp = g;
+            }
         }
     }
     batch
 }
+
+/// Iterations between two length-scale searches of the objective's model.
+const REFIT: usize = 5;
 
 impl Optimiser for Surrogate {
     fn name(&self) -> &'static str {
@@ -436,9 +556,19 @@ impl Optimiser for Surrogate {
                 })
                 .map(site);
             let cons = constraint_models(entries, iter % 5 == 0, &mut cons_ls);
-            // Refit the length scales every 5 iterations; reuse them in between.
-            let refit = iter % 5 == 0 || ls.is_none();
-            let gp = match Gp::fit_ml(&x, &y, if refit { None } else { ls.as_deref() }) {
+            // Refit the length scales every REFIT iterations, by the likelihood search warm-started
+            // from the last ones; in between, keep them (one factorisation instead of the search's
+            // 33, which were half of the surrogate's time).
+            let refit = iter % REFIT == 0 || ls.is_none();
+            let kept = match (&ls, refit) {
+                (Some(l), false) => Gp::fit(&x, &y, l).map(|g| g.0),
+                _ => None,
+            };
+            let searched = || match &ls {
+                Some(l) => Gp::refit(&x, &y, l),
+                None => Gp::fit_ml(&x, &y, None),
+            };
+            let gp = match kept.or_else(searched) {
                 Some(g) => g,
                 None => Gp::fit_ml(&x, &y, None).ok_or(Stop::Budget)?,
             };
