@@ -46,8 +46,8 @@ enum Cmd {
     Stability(StabilityArgs),
     /// Run a study file (a base configuration and variants) and write its report.
     Study(StudyArgs),
-    /// Merge the shard folders of a sharded study (`study --shard`) into the outputs of an
-    /// unsharded run.
+    /// Merge the shard folders of a sharded study (`study --shard`) or sensitivity analysis
+    /// (`sensitivity --shard`) into the outputs of an unsharded run.
     Merge(MergeArgs),
     /// Global sensitivity of an optimisation study's objective to its design variables (Sobol
     /// indices with bootstrap intervals, or Morris screening), over the box or around a design.
@@ -291,7 +291,8 @@ struct StudyArgs {
 
 #[derive(Args)]
 struct MergeArgs {
-    /// The shard folders (each written by `tirelab study FILE --shard I/N --out DIR`).
+    /// The shard folders (each written by `tirelab study FILE --shard I/N --out DIR` or
+    /// `tirelab sensitivity STUDY --shard I/N --out DIR`).
     #[arg(required = true, value_name = "DIR")]
     dirs: Vec<PathBuf>,
     /// Output folder of the merged study.
