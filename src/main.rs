@@ -56,6 +56,9 @@ enum Cmd {
     Discrepancy(DiscrepancyArgs),
     /// Generate a measurement set from the model with an effect hidden in it.
     Synth(SynthArgs),
+    /// The discrepancy benchmark matrix: generated sets (exact, alternative, paired, absent,
+    /// unexplained) through the workflow, scored; writes benchmark.json and benchmark.md.
+    DiscrepancyBenchmark(BenchmarkArgs),
     /// Built-in tire sets.
     #[command(subcommand)]
     Tire(TireCmd),
@@ -225,8 +228,37 @@ struct DiscrepancyArgs {
 }
 
 #[derive(Args)]
+struct BenchmarkArgs {
+    /// Seeds (comma-separated): one set per cell and seed.
+    #[arg(long, value_delimiter = ',', default_values_t = [11u64, 12])]
+    seeds: Vec<u64>,
+    /// Sensor noise levels (m/s², comma-separated).
+    #[arg(long, value_delimiter = ',', default_values_t = [0.05, 0.15])]
+    noise: Vec<f64>,
+    /// With traces, without (γRMS only), or both.
+    #[arg(long, default_value = "both", value_parser = ["both", "with", "without"])]
+    traces: String,
+    /// Catalogue effects of the exact/alternative/paired cells (comma-separated; default all).
+    #[arg(long, value_delimiter = ',')]
+    effects: Vec<String>,
+    /// Cells (comma-separated): exact, alternative, paired, absent, unexplained (default all).
+    #[arg(long, value_delimiter = ',', value_parser = ["exact", "alternative", "paired", "absent", "unexplained"])]
+    kinds: Vec<String>,
+    /// Speed jitter of every set (fraction).
+    #[arg(long, default_value_t = 0.02)]
+    jitter: f64,
+    /// Output folder (benchmark.json, benchmark.md).
+    #[arg(long)]
+    out: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Args)]
 struct SynthArgs {
-    /// Hidden effect(s): NAME:param=value,... (repeat for a mix), or `none`.
+    /// Hidden effect(s): NAME:param=value,... (repeat for a mix), or `none` (with --form: the
+    /// forms alone).
     #[arg(long, required = true)]
     effect: Vec<String>,
     /// Tire set: pneumatic, solid, mixed or a tire-set TOML file.
@@ -249,6 +281,11 @@ struct SynthArgs {
     /// Write γRMS only (no traces/).
     #[arg(long)]
     no_traces: bool,
+    /// Alternative form of an effect (repeatable): damping-table[:speeds_kmh=5/10/12,front=..,rear=..],
+    /// progressive-stiffness:front_per_cm=G,rear_per_cm=G, hysteretic-mount:freq_hz=F,loss_factor=E,
+    /// obstacle-heights:heights_m=H1/H2/.., pitch-inertia:factor=K.
+    #[arg(long)]
+    form: Vec<String>,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
@@ -432,7 +469,11 @@ impl Cmd {
     fn stops_cooperatively(&self) -> bool {
         matches!(
             self,
-            Cmd::Study(_) | Cmd::Sensitivity(_) | Cmd::Discrepancy(_) | Cmd::Synth(_)
+            Cmd::Study(_)
+                | Cmd::Sensitivity(_)
+                | Cmd::Discrepancy(_)
+                | Cmd::Synth(_)
+                | Cmd::DiscrepancyBenchmark(_)
         )
     }
 }
@@ -497,6 +538,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Cmd::Sensitivity(a) => sensitivity(a),
         Cmd::Discrepancy(a) => discrepancy(a),
         Cmd::Synth(a) => synth(a),
+        Cmd::DiscrepancyBenchmark(a) => discrepancy_benchmark(a),
         Cmd::Simulate(a) => simulate(a),
         Cmd::Sweep(a) => sweep(a),
     }
@@ -674,10 +716,76 @@ fn synth(a: SynthArgs) -> Result<(), Error> {
         speed_jitter: a.jitter,
         traces: !a.no_traces,
         sample_rate_hz: 1000.0,
+        forms: a
+            .form
+            .iter()
+            .map(|f| {
+                tirelab::discrepancy::forms::Form::parse(f, "--form")
+                    .map_err(|e| e.in_source("command line"))
+            })
+            .collect::<Result<_, _>>()?,
     };
     let _lock = fsutil::lock_dir(&a.out)?;
     tirelab::discrepancy::synth::synth_with_progress(&spec, &a.out, true)?;
     console::out(&format!("measurement set written to {}\n", a.out.display()))
+}
+
+fn discrepancy_benchmark(a: BenchmarkArgs) -> Result<(), Error> {
+    use tirelab::discrepancy::benchmark::{self as bench, Kind};
+    let spec = bench::Spec {
+        seeds: a.seeds.clone(),
+        noise_ms2: a.noise.clone(),
+        traces: match a.traces.as_str() {
+            "with" => vec![true],
+            "without" => vec![false],
+            _ => vec![true, false],
+        },
+        effects: if a.effects.is_empty() {
+            bench::Spec::default().effects
+        } else {
+            a.effects.clone()
+        },
+        kinds: if a.kinds.is_empty() {
+            Kind::ALL.to_vec()
+        } else {
+            Kind::ALL
+                .iter()
+                .copied()
+                .filter(|k| a.kinds.iter().any(|n| n == k.name()))
+                .collect()
+        },
+        speed_jitter: a.jitter,
+        progress: true,
+    };
+    // Every argument is checked before the first (slow) case runs.
+    bench::cases(&spec)?;
+    let _lock = fsutil::lock_dir(&a.out)?;
+    let t0 = Instant::now();
+    let (b, threads) = with_pool(a.threads, || {
+        bench::benchmark(&spec, &tirelab::discrepancy::Options::default())
+    })?;
+    let b = b?;
+    let wall = t0.elapsed().as_secs_f64();
+    fsutil::ensure_dir(&a.out)?;
+    let mut json = serde_json::to_value(&b).expect("serialisable");
+    json["timing"] = serde_json::json!({ "wall_time_s": wall, "threads": threads });
+    fsutil::write_atomic(
+        &a.out.join("benchmark.json"),
+        (serde_json::to_string_pretty(&json).expect("serialisable") + "\n").as_bytes(),
+    )?;
+    let md = format!(
+        "# Discrepancy benchmark\n\n{}\nWall time {:.0} s on {} threads.\n",
+        bench::markdown(&b),
+        wall,
+        threads
+    );
+    fsutil::write_atomic(&a.out.join("benchmark.md"), md.as_bytes())?;
+    console::out(&format!(
+        "{} cases; benchmark.json and benchmark.md in {} ({:.0} s)\n",
+        b.results.len(),
+        a.out.display(),
+        wall
+    ))
 }
 
 fn discrepancy(a: DiscrepancyArgs) -> Result<(), Error> {

@@ -476,6 +476,7 @@ fn what_synth_writes_the_reader_accepts() {
             speed_jitter: jitter,
             traces: true,
             sample_rate_hz: 1000.0,
+            forms: vec![],
         };
         let out = d.path().join(format!("set{i}"));
         synth(&spec, &out).unwrap_or_else(|e| panic!("case {i}: {e}"));
@@ -494,6 +495,7 @@ fn what_synth_writes_the_reader_accepts() {
         speed_jitter: 0.0,
         traces: true,
         sample_rate_hz: 300.0,
+        forms: vec![],
     };
     let out = d.path().join("rate300");
     synth(&spec, &out).unwrap();

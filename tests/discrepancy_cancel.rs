@@ -21,6 +21,7 @@ fn an_interrupted_run_stops_with_a_message_and_no_result() {
         speed_jitter: 0.01,
         traces: false,
         sample_rate_hz: 1000.0,
+        forms: vec![],
     };
     synth(&spec, d.path()).unwrap();
     let set = MeasuredSet::load(d.path()).unwrap();

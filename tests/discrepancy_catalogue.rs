@@ -26,6 +26,7 @@ fn case(effects: &[&str], seed: u64, traces: bool) -> tirelab::discrepancy::Outc
         speed_jitter: 0.01,
         traces,
         sample_rate_hz: 1000.0,
+        forms: vec![],
     };
     synth(&spec, d.path()).unwrap();
     let set = MeasuredSet::load(d.path()).unwrap();

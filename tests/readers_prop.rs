@@ -290,6 +290,7 @@ fn base_set() -> &'static (tempfile::TempDir, Vec<(String, String)>) {
             speed_jitter: 0.01,
             traces: true,
             sample_rate_hz: 1000.0,
+            forms: vec![],
         };
         tirelab::discrepancy::synth::synth(&spec, &out).unwrap();
         let mut files = vec![];

@@ -50,7 +50,7 @@ impl Calibration<'_> {
 
     pub(crate) fn chi2_at(&self, x: &[f64]) -> Result<(f64, usize, Vec<Prediction>), SimError> {
         let truck = self.base.clone().with_effects(self.effects(x));
-        let pred = predict(&truck, &self.data.speeds, !self.data.traces.is_empty())?;
+        let pred = predict(&truck, &self.data.sim_speeds, !self.data.traces.is_empty())?;
         let (mut c, mut n) = self.data.chi2(&pred, true);
         if !self.fit_only {
             let (c2, n2) = self.data.chi2(&pred, false);

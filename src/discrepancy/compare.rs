@@ -4,7 +4,8 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::measured::MeasuredSet;
+use super::align::RunSpeed;
+use super::measured::{MeasuredSet, Trace};
 use super::spectra::{at, fingerprint, lowpassed_with_onset};
 use crate::error::SimError;
 use crate::road::Course;
@@ -25,9 +26,12 @@ pub struct Compare {
     pub noise_rel_gamma: f64,
     pub noise_log_band: f64,
     /// Time-domain residual of the base model (RMS of measured − simulated over RMS of measured,
-    /// 10 Hz low-passed, aligned on the first impact), mean over traces, per part of the
-    /// crossing: front-axle impact, rear-axle impact, free decay.
+    /// 10 Hz low-passed, the trace aligned on the simulation by cross-correlation at the run's
+    /// estimated speed), mean over traces, per part of the crossing: front-axle impact,
+    /// rear-axle impact, free decay.
     pub phase_residual: Option<PhaseResidual>,
+    /// Each traced run's estimated speed and alignment [issue 11 §5] (empty without traces).
+    pub run_speeds: Vec<RunSpeed>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -37,8 +41,8 @@ pub struct PhaseResidual {
     pub free_decay: f64,
 }
 
-/// Measured against simulated at one speed (10 Hz low-passed, aligned on the first impact,
-/// 200 Hz), with the band spectra.
+/// Measured against simulated at one speed (10 Hz low-passed, 200 Hz; time from the simulated
+/// first impact, the trace aligned by cross-correlation), with the band spectra.
 #[derive(Debug, Clone, Serialize)]
 pub struct Overlay {
     pub speed_kmh: f64,
@@ -62,9 +66,30 @@ fn raw_trace(truck: &Truck, v: f64) -> Result<(Vec<f64>, f64), SimError> {
     Ok((r.seat_accel_ms2, r.dt_s))
 }
 
+/// The run's speed (estimated, else nominal) and the trace's 10 Hz low-passed signal.
+fn aligned(tr: &Trace, run: Option<&RunSpeed>) -> (f64, Vec<f64>) {
+    (
+        run.map_or(tr.speed_kmh, |r| r.speed_kmh),
+        lowpassed_with_onset(&tr.accel_ms2, tr.dt_s).0,
+    )
+}
+
+/// The trace's sample at the simulation's onset sample `os` (step `sdt`): by the
+/// cross-correlation alignment when the run has one, else the trace's own onset.
+fn measured_onset(tr: &Trace, run: Option<&RunSpeed>, os: usize, sdt: f64) -> usize {
+    match run {
+        Some(r) => {
+            let k = (r.offset_s - tr.t0_s + os as f64 * sdt) / tr.dt_s;
+            k.round().max(0.0) as usize
+        }
+        None => lowpassed_with_onset(&tr.accel_ms2, tr.dt_s).1,
+    }
+}
+
 pub(crate) fn phase_residuals(
     set: &MeasuredSet,
     base: &Truck,
+    runs: &[RunSpeed],
 ) -> Result<Option<PhaseResidual>, SimError> {
     if set.traces.is_empty() {
         return Ok(None);
@@ -73,11 +98,13 @@ pub(crate) fn phase_residuals(
     let per: Vec<[f64; 3]> = set
         .traces
         .par_iter()
-        .map(|tr| {
-            let (m, om) = lowpassed_with_onset(&tr.accel_ms2, tr.dt_s);
-            let (sraw, sdt) = raw_trace(base, tr.speed_kmh)?;
+        .enumerate()
+        .map(|(k, tr)| {
+            let (v, m) = aligned(tr, runs.get(k));
+            let (sraw, sdt) = raw_trace(base, v)?;
             let (sl, os) = lowpassed_with_onset(&sraw, sdt);
-            let tau = wb / (tr.speed_kmh / 3.6);
+            let om = measured_onset(tr, runs.get(k), os, sdt);
+            let tau = wb / (v / 3.6);
             let windows = [
                 (-0.3, tau - 0.15),
                 (tau - 0.15, tau + 0.6),
@@ -111,6 +138,7 @@ pub(crate) fn overlays(
     set: &MeasuredSet,
     base: &Truck,
     aug: &Truck,
+    runs: &[RunSpeed],
 ) -> Result<Vec<Overlay>, SimError> {
     if set.traces.is_empty() {
         return Ok(vec![]);
@@ -130,23 +158,26 @@ pub(crate) fn overlays(
     picks
         .iter()
         .map(|&v| {
-            let tr = set
+            let k = set
                 .traces
                 .iter()
-                .find(|t| t.speed_kmh == v)
+                .position(|t| t.speed_kmh == v)
                 .expect("picked from the traces");
-            let (m, om) = lowpassed_with_onset(&tr.accel_ms2, tr.dt_s);
-            let (braw, bdt) = raw_trace(base, v)?;
-            let (araw, adt) = raw_trace(aug, v)?;
+            let tr = &set.traces[k];
+            let (va, m) = aligned(tr, runs.get(k));
+            let (braw, bdt) = raw_trace(base, va)?;
+            let (araw, adt) = raw_trace(aug, va)?;
             let (bl, ob) = lowpassed_with_onset(&braw, bdt);
-            let (al, oa) = lowpassed_with_onset(&araw, adt);
+            // Both simulations share their time origin: the augmented one on the base's onset.
+            let (al, _) = lowpassed_with_onset(&araw, adt);
+            let om = measured_onset(tr, runs.get(k), ob, bdt);
             let time_s: Vec<f64> = (0..700).map(|k| -0.5 + k as f64 * 0.005).collect();
             Ok(Overlay {
                 speed_kmh: v,
                 trace: tr.file.clone(),
                 measured_ms2: time_s.iter().map(|&t| at(&m, om, tr.dt_s, t)).collect(),
                 base_ms2: time_s.iter().map(|&t| at(&bl, ob, bdt, t)).collect(),
-                augmented_ms2: time_s.iter().map(|&t| at(&al, oa, adt, t)).collect(),
+                augmented_ms2: time_s.iter().map(|&t| at(&al, ob, adt, t)).collect(),
                 time_s,
                 bands_measured: fingerprint(&tr.accel_ms2, tr.dt_s).0,
                 bands_base: fingerprint(&braw, bdt).0,

@@ -1,9 +1,10 @@
 //! The measured side reduced to what the scores use (speeds, held-out split, γRMS rows, log
-//! band spectra, noise levels), the model's predictions at the measured speeds, and the scores:
-//! χ² over fitted or held-out speeds and the held-out γRMS gap.
+//! band spectra, noise levels, each run's actual speed), the model's predictions at the runs'
+//! speeds, and the scores: χ² over fitted or held-out speeds and the held-out γRMS gap.
 
 use rayon::prelude::*;
 
+use super::align::{estimate_all, RunSpeed};
 use super::measured::MeasuredSet;
 use super::spectra::{fingerprint, fingerprint_quiet, BANDS};
 use super::Options;
@@ -15,6 +16,7 @@ use crate::truck::Truck;
 
 /// The measured side, reduced to what the scores use.
 pub(crate) struct Data {
+    /// The distinct nominal speeds, sorted (the held-out split and the per-speed views).
     pub(crate) speeds: Vec<f64>,
     pub(crate) held: Vec<bool>,
     /// (speed index, γRMS) per row.
@@ -24,17 +26,29 @@ pub(crate) struct Data {
     pub(crate) s_rel: f64,
     pub(crate) s_band: f64,
     pub(crate) bands_used: usize,
+    /// Per nominal speed, the speeds the model is simulated at: the runs' estimated speeds
+    /// with traces ([`super::align`]), else the nominal speed alone [issue 11 §5].
+    pub(crate) sim_speeds: Vec<Vec<f64>>,
+    /// Per row and per trace: which of its speed's `sim_speeds` it is compared with.
+    pub(crate) row_sim: Vec<usize>,
+    pub(crate) trace_sim: Vec<usize>,
+    /// Each trace's estimated speed and alignment (empty without traces or `use_traces`).
+    pub(crate) run_speeds: Vec<RunSpeed>,
 }
 
-/// What a model predicts at one speed.
+/// What a model predicts at one nominal speed: the mean over the speed's simulated runs, and
+/// each run's own prediction (in the order of [`Data::sim_speeds`]).
 pub(crate) struct Prediction {
     pub(crate) gamma: f64,
     pub(crate) bands: Vec<f64>,
+    pub(crate) runs: Vec<(f64, Vec<f64>)>,
 }
 
+/// Predictions at every nominal speed (`speeds[i]`: the speeds simulated for nominal speed i;
+/// [`Data::sim_speeds`], or `[[v]]` per speed for the nominal speeds alone).
 pub(crate) fn predict(
     truck: &Truck,
-    speeds: &[f64],
+    speeds: &[Vec<f64>],
     want_bands: bool,
 ) -> Result<Vec<Prediction>, SimError> {
     let eq = truck.equilibrium()?;
@@ -42,7 +56,8 @@ pub(crate) fn predict(
         contact_stats: false,
         ..Default::default()
     };
-    speeds
+    let flat: Vec<f64> = speeds.iter().flatten().copied().collect();
+    let mut one: Vec<(f64, Vec<f64>)> = flat
         .par_iter()
         .with_max_len(1)
         .map(|&v| {
@@ -53,13 +68,35 @@ pub(crate) fn predict(
             } else {
                 vec![]
             };
-            Ok(Prediction { gamma: g, bands })
+            Ok((g, bands))
         })
-        .collect()
+        .collect::<Result<Vec<_>, SimError>>()?
+        .into_iter()
+        .rev()
+        .collect();
+    Ok(speeds
+        .iter()
+        .map(|vs| {
+            let runs: Vec<(f64, Vec<f64>)> =
+                (0..vs.len()).map(|_| one.pop().expect("one per speed")).collect();
+            let n = runs.len() as f64;
+            let gamma = runs.iter().map(|r| r.0).sum::<f64>() / n;
+            let nb = runs[0].1.len();
+            let bands = (0..nb)
+                .map(|b| runs.iter().map(|r| r.1[b]).sum::<f64>() / n)
+                .collect();
+            Prediction { gamma, bands, runs }
+        })
+        .collect())
+}
+
+/// The nominal speeds alone, in [`predict`]'s form.
+pub(crate) fn nominal(speeds: &[f64]) -> Vec<Vec<f64>> {
+    speeds.iter().map(|&v| vec![v]).collect()
 }
 
 impl Data {
-    pub(crate) fn new(set: &MeasuredSet, o: &Options) -> Data {
+    pub(crate) fn new(set: &MeasuredSet, o: &Options, base: &Truck) -> Result<Data, SimError> {
         let speeds = set.speeds();
         let idx = |v: f64| speeds.iter().position(|s| *s == v).expect("speed listed");
         let held: Vec<bool> = (0..speeds.len())
@@ -140,7 +177,56 @@ impl Data {
         } else {
             0.1
         };
-        Data {
+        // Each traced run's actual speed [issue 11 §5]. A γRMS row takes the speed of the
+        // trace of the same run: the rows of one speed pair with its traces in run order when
+        // there are as many of each (the files a set's writer makes per run), else every row
+        // of that speed takes the mean of its traces' speeds. Speeds without traces keep the
+        // nominal one.
+        let run_speeds = if o.use_traces && !set.traces.is_empty() {
+            estimate_all(base, &set.traces)?
+        } else {
+            vec![]
+        };
+        let mut sim_speeds: Vec<Vec<f64>> = vec![vec![]; speeds.len()];
+        let mut slot = |i: usize, v: f64| -> usize {
+            match sim_speeds[i].iter().position(|w| *w == v) {
+                Some(k) => k,
+                None => {
+                    sim_speeds[i].push(v);
+                    sim_speeds[i].len() - 1
+                }
+            }
+        };
+        let mut trace_sim = vec![0; traces.len()];
+        let mut row_sim = vec![0; rows.len()];
+        for i in 0..speeds.len() {
+            // The traces of this speed in run order (then file order), with their speeds.
+            let mut tr: Vec<(Option<u32>, &str, usize, f64)> = run_speeds
+                .iter()
+                .zip(&set.traces)
+                .enumerate()
+                .filter(|(_, (_, t))| idx(t.speed_kmh) == i)
+                .map(|(k, (r, t))| (t.run, t.file.as_str(), k, r.speed_kmh))
+                .collect();
+            tr.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+            let row_ids: Vec<usize> = (0..rows.len()).filter(|&r| rows[r].0 == i).collect();
+            for &(_, _, k, v) in &tr {
+                trace_sim[k] = slot(i, v);
+            }
+            if tr.is_empty() {
+                let k = slot(i, speeds[i]);
+                row_ids.iter().for_each(|&r| row_sim[r] = k);
+            } else if tr.len() == row_ids.len() {
+                for (r, t) in row_ids.iter().zip(&tr) {
+                    row_sim[*r] = slot(i, t.3);
+                }
+            } else {
+                let m = tr.iter().map(|t| t.3).sum::<f64>() / tr.len() as f64;
+                let k = slot(i, m);
+                row_ids.iter().for_each(|&r| row_sim[r] = k);
+            }
+        }
+        Ok(Data {
             speeds,
             held,
             rows,
@@ -148,7 +234,11 @@ impl Data {
             s_rel,
             s_band,
             bands_used,
-        }
+            sim_speeds,
+            row_sim,
+            trace_sim,
+            run_speeds,
+        })
     }
 
     /// χ² of a prediction over the fitted (`fit`) or held-out rows and traces, and the number
@@ -156,15 +246,15 @@ impl Data {
     pub(crate) fn chi2(&self, pred: &[Prediction], fit: bool) -> (f64, usize) {
         let mut c = 0.0;
         let mut n = 0;
-        for &(i, g) in &self.rows {
+        for (&(i, g), &k) in self.rows.iter().zip(&self.row_sim) {
             if self.held[i] == fit {
                 continue;
             }
-            let m = pred[i].gamma;
+            let m = pred[i].runs[k].0;
             c += ((g - m) / (self.s_rel * m.max(1e-6))).powi(2);
             n += 1;
         }
-        for (i, lb, noise, dt) in &self.traces {
+        for ((i, lb, noise, dt), &k) in self.traces.iter().zip(&self.trace_sim) {
             if self.held[*i] == fit {
                 continue;
             }
@@ -172,7 +262,7 @@ impl Data {
                 // The measured spectrum carries the sensor noise: add its share of the band.
                 let (lo, hi) = BANDS[b];
                 let pn = noise * noise * (hi - lo) / (0.5 / dt);
-                let m = (pred[*i].bands[b].powi(2) + pn).sqrt().max(1e-9).ln();
+                let m = (pred[*i].runs[k].1[b].powi(2) + pn).sqrt().max(1e-9).ln();
                 c += ((lb[b] - m) / self.s_band).powi(2);
                 n += 1;
             }
@@ -180,7 +270,8 @@ impl Data {
         (c, n)
     }
 
-    /// RMS relative error of the mean γRMS per speed (held-out or fitted speeds).
+    /// RMS relative error of the mean γRMS per speed (held-out or fitted speeds), each row
+    /// against the prediction at its own run's speed.
     pub(crate) fn gap(&self, pred: &[Prediction], held: bool) -> f64 {
         let mut s = 0.0;
         let mut n = 0;
@@ -188,9 +279,16 @@ impl Data {
             if self.held[i] != held {
                 continue;
             }
-            let g: Vec<f64> = self.rows.iter().filter(|r| r.0 == i).map(|r| r.1).collect();
-            let m = g.iter().sum::<f64>() / g.len() as f64;
-            s += ((m - pred[i].gamma) / m).powi(2);
+            let (mut gm, mut pm, mut c) = (0.0, 0.0, 0.0);
+            for (r, &k) in self.rows.iter().zip(&self.row_sim) {
+                if r.0 == i {
+                    gm += r.1;
+                    pm += pred[i].runs[k].0;
+                    c += 1.0;
+                }
+            }
+            let (m, p) = (gm / c, pm / c);
+            s += ((m - p) / m).powi(2);
             n += 1;
         }
         if n == 0 {

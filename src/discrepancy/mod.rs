@@ -3,6 +3,9 @@
 //! driver, score the candidates by BIC on fitted speeds and by their error on held-out speeds,
 //! name the winner (or "no significant missing effect"), and write the augmented model.
 
+pub mod align;
+pub mod benchmark;
+pub mod forms;
 pub mod measured;
 pub mod synth;
 
@@ -19,7 +22,7 @@ use crate::truck::Truck;
 use calibrate::{calibrate, Calibration};
 use compare::{overlays, phase_residuals};
 pub use compare::{Compare, Overlay, PhaseResidual};
-use data::{predict, Data};
+use data::{nominal, predict, Data};
 use measured::MeasuredSet;
 pub use spectra::{fingerprint, fingerprint_quiet, BANDS};
 
@@ -96,7 +99,6 @@ pub struct Outcome {
 
 /// Run the workflow on a measurement set.
 pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
-    let data = Data::new(set, o);
     // One step per calibration: the catalogue, the refit of the winner and (for a mix) the
     // second-effect candidates, added to the length when they start.
     let bar = crate::progress::bar(
@@ -106,8 +108,9 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         o.progress,
     );
     let base = Truck::new(set.vehicle.clone(), set.tires.clone())?;
+    let data = Data::new(set, o, &base)?;
     let with_bands = !data.traces.is_empty();
-    let base_pred = predict(&base, &data.speeds, with_bands)?;
+    let base_pred = predict(&base, &data.sim_speeds, with_bands)?;
     let (c_base, n_fit) = data.chi2(&base_pred, true);
     let consistent = c_base <= n_fit as f64 + 3.0 * (2.0 * n_fit as f64).sqrt();
     let chi2_held_base = data.chi2(&base_pred, false).0;
@@ -142,10 +145,11 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         noise_rel_gamma: data.s_rel,
         noise_log_band: data.s_band,
         phase_residual: if o.use_traces {
-            phase_residuals(set, &base)?
+            phase_residuals(set, &base, &data.run_speeds)?
         } else {
             None
         },
+        run_speeds: data.run_speeds.clone(),
     };
     let mut ranking = vec![Candidate {
         name: "none".into(),
@@ -204,7 +208,6 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         && chi2_held_base - best.chi2_held_out > 10.0;
     let mut second = None;
     let mut effects = Effects::default();
-    let mut aug_pred_gamma: Vec<f64> = base_pred.iter().map(|p| p.gamma).collect();
     let mut gap_after = gap_before;
     let mut gap_after_fit = gap_before_fit;
     let mut verdict = if consistent {
@@ -240,7 +243,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
             data: &data,
             fit_only: false,
         };
-        let (c0, _, pred) = cal.chi2_at(&x)?;
+        let (c0, _, _) = cal.chi2_at(&x)?;
         let ps = params(name).expect("catalogue");
         let mut params_out = vec![];
         for (j, p) in ps.iter().enumerate() {
@@ -266,7 +269,6 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
             params_out.push((p.name.to_string(), v, sigma_x * (p.hi - p.lo)));
         }
         effects = cal.effects(&x);
-        aug_pred_gamma = pred.iter().map(|p| p.gamma).collect();
         if let Some(c) = ranking.iter_mut().find(|c| c.name == name) {
             c.parameters = params_out;
         }
@@ -327,6 +329,11 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
 
     bar.finish_and_clear();
     let augmented = base.clone().with_effects(effects.clone());
+    // At the nominal speeds: what `sweep --model` on the written model file gives.
+    let aug_pred_gamma: Vec<f64> = predict(&augmented, &nominal(&data.speeds), false)?
+        .iter()
+        .map(|p| p.gamma)
+        .collect();
     Ok(Outcome {
         named_effect: named_out,
         second_effect: second,
@@ -344,7 +351,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         base_consistent_with_noise: consistent,
         used_traces: with_bands,
         overlays: if with_bands {
-            overlays(set, &base, &augmented)?
+            overlays(set, &base, &augmented, &data.run_speeds)?
         } else {
             vec![]
         },

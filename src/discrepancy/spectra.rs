@@ -15,7 +15,7 @@ pub const BANDS: [(f64, f64); 6] = [
 ];
 
 /// In-place radix-2 FFT (length a power of two).
-fn fft(re: &mut [f64], im: &mut [f64]) {
+pub(crate) fn fft(re: &mut [f64], im: &mut [f64]) {
     let n = re.len();
     let mut j = 0;
     for i in 1..n {

@@ -6,6 +6,7 @@ use std::path::Path;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
+use super::forms::Form;
 use super::measured::MeasuredSet;
 use crate::criteria::{self, GammaRmsSettings};
 use crate::effects::Effects;
@@ -33,7 +34,25 @@ pub struct SynthSpec {
     pub speed_jitter: f64,
     pub traces: bool,
     pub sample_rate_hz: f64,
+    /// Alternative forms hidden with (or instead of) the catalogue effects [issue 11 §7].
+    pub forms: Vec<Form>,
 }
+
+/// What a generated set hides, written beside it as `truth.json` (the measured-data reader
+/// ignores it): each run's actual speed, the effects and the forms.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Truth {
+    pub seed: u64,
+    pub effects: Effects,
+    pub forms: Vec<Form>,
+    pub noise_ms2: f64,
+    pub speed_jitter: f64,
+    /// (nominal km/h, run from 1, actual km/h) in the order the runs were made.
+    pub runs: Vec<(f64, usize, f64)>,
+}
+
+/// The file name of [`Truth`] in a generated set.
+pub const TRUTH_FILE: &str = "truth.json";
 
 fn speed_name(v: f64) -> String {
     if (v - v.round()).abs() < 1e-9 {
@@ -105,6 +124,19 @@ pub fn validate(spec: &SynthSpec) -> Result<(), Error> {
     for e in &spec.effects.0 {
         crate::model_file::check_effect(e, "--effect").map_err(in_cli)?;
     }
+    for f in &spec.forms {
+        f.validate("--form").map_err(in_cli)?;
+        if let Some(e) = f
+            .catalogue_effect()
+            .filter(|n| spec.effects.find(n).is_some())
+        {
+            return Err(arg(
+                "--form",
+                f.describe(),
+                format!("is a form of {e}, which --effect also hides: give one of the two"),
+            ));
+        }
+    }
     Ok(())
 }
 
@@ -151,6 +183,7 @@ pub fn synth_with_progress(spec: &SynthSpec, out: &Path, progress: bool) -> Resu
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(spec.seed);
     let mut csv = String::from("speed_kmh,gamma_rms_ms2\n");
     let mut files: Vec<(String, String)> = vec![];
+    let mut runs = vec![];
     let bar = crate::progress::bar(
         (spec.speeds_kmh.len() * spec.runs_per_speed) as u64,
         "synth",
@@ -162,7 +195,19 @@ pub fn synth_with_progress(spec: &SynthSpec, out: &Path, progress: bool) -> Resu
             // Nothing is written before every run is simulated: an interrupt leaves no set.
             crate::cancel::check("synth", None)?;
             let actual = v * (1.0 + spec.speed_jitter * (2.0 * rng.random::<f64>() - 1.0));
-            let r = truck.simulate(&Course::single_obstacle(), actual, &eq, &params)?;
+            runs.push((v, run, actual));
+            let mut r = if spec.forms.is_empty() {
+                truck.simulate(&Course::single_obstacle(), actual, &eq, &params)?
+            } else {
+                let t = spec
+                    .forms
+                    .iter()
+                    .fold(truck.clone(), |t, f| f.apply_truck(t, actual, run));
+                t.simulate(&Course::single_obstacle(), actual, &t.equilibrium()?, &params)?
+            };
+            for f in &spec.forms {
+                f.apply_signal(&mut r.seat_accel_ms2, r.dt_s);
+            }
             let a: Vec<f64> = r
                 .seat_accel_ms2
                 .iter()
@@ -199,7 +244,25 @@ pub fn synth_with_progress(spec: &SynthSpec, out: &Path, progress: bool) -> Resu
         files.push(("tire.toml".into(), text));
         "tire_file = \"tire.toml\"".to_string()
     };
-    let hidden: Vec<String> = spec.effects.0.iter().map(|e| e.describe()).collect();
+    let hidden: Vec<String> = spec
+        .effects
+        .0
+        .iter()
+        .map(|e| e.describe())
+        .chain(spec.forms.iter().map(|f| format!("form {}", f.describe())))
+        .collect();
+    let truth = Truth {
+        seed: spec.seed,
+        effects: spec.effects.clone(),
+        forms: spec.forms.clone(),
+        noise_ms2: spec.noise_ms2,
+        speed_jitter: spec.speed_jitter,
+        runs,
+    };
+    files.push((
+        TRUTH_FILE.into(),
+        serde_json::to_string_pretty(&truth).expect("serialisable") + "\n",
+    ));
     let mt = format!(
         "{tire_line}\nnoise_ms2 = {}\ndescription = \"synthetic set by tirelab {} (seed {}): hidden effect {}; noise {} m/s2; speed jitter {} %; {} run(s) per speed\"\n",
         spec.noise_ms2,

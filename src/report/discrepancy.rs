@@ -207,6 +207,7 @@ pub fn write_discrepancy(
             p.front_impact, p.rear_impact, p.free_decay
         );
     }
+    s.push_str(&run_speeds_table(&c.run_speeds));
     for f in &overlay_files {
         let _ = writeln!(s, "\n![{f}]({f})");
     }
@@ -248,4 +249,31 @@ pub fn write_discrepancy(
     write_file(&dir.join("report.md"), &s)?;
     files.push(dir.join("report.md"));
     Ok(files)
+}
+
+/// The traced runs' estimated speeds and alignments [issue 11 §5], a Markdown section (empty
+/// without traces).
+fn run_speeds_table(runs: &[crate::discrepancy::align::RunSpeed]) -> String {
+    if runs.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from("\n### Run speeds and alignment\n\nEach traced run's actual speed, estimated from its trace (front- and rear-axle impacts one wheelbase apart: cross-correlation with the base model over speeds within ±8 % of nominal); the model is simulated at these speeds. Offset: the trace time of the simulation's start; check: the onset rule's offset minus it.\n\n| trace | nominal km/h | estimated km/h | ratio | correlation | offset (s) | check (ms) |\n|---|---|---|---|---|---|---|\n");
+    for r in runs {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.4} | {:.3} | {:.4} | {:+.1} |",
+            r.trace,
+            r.nominal_speed_kmh,
+            if r.estimated {
+                format!("{:.3}", r.speed_kmh)
+            } else {
+                format!("{} (not estimated: nominal kept)", r.nominal_speed_kmh)
+            },
+            r.speed_kmh / r.nominal_speed_kmh,
+            r.correlation,
+            r.offset_s,
+            r.onset_minus_xcorr_s * 1000.0
+        );
+    }
+    s
 }

@@ -1,0 +1,218 @@
+//! Per-run speeds and time alignment from the traces [issue 11 §5].
+//!
+//! A run's front and rear axles cross the obstacle one wheelbase apart in distance
+//! ([`crate::vehicle::Vehicle::wheelbase_m`], 1.675 m [conv §1]; one obstacle per γRMS run
+//! [conv §2], [`crate::road::Course::single_obstacle`]), so the two impacts of a trace lie
+//! `wheelbase / v` apart in time and the actual speed `v` is in the trace. It is found by
+//! cross-correlating the trace with the base model's simulated response over a grid of speeds
+//! around the nominal one: only at the right speed do both impacts (and the obstacle's own
+//! crossing time `l / v`) line up with the simulation at one lag. The lag at that speed aligns
+//! the trace's arbitrary time origin on the simulation's (t = 0: front wheel centres
+//! `run_in_m` before the obstacle [conv §1]).
+//!
+//! Cross-correlation against a model is robust to sensor noise (white noise averages out over
+//! the whole record) but sees the model's waveform: a hidden effect that changes the response
+//! (a mast mode, a mount resonance) can bias the speed a little. The workflow's tests bound the
+//! error on generated sets with such effects (tests/discrepancy_align.rs).
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::measured::Trace;
+use super::spectra::{fft, lowpassed_with_onset};
+use crate::error::SimError;
+use crate::limits;
+use crate::road::Course;
+use crate::sim::SimParams;
+use crate::truck::Truck;
+
+/// Largest speed deviation searched (fraction of the nominal speed): a driver holds the nominal
+/// speed within a few per cent ([`limits::SPEED_JITTER`]'s reason).
+pub const SEARCH_HALF_WIDTH: f64 = 0.08;
+
+/// One run's speed and alignment, as estimated from its trace.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunSpeed {
+    /// The trace file (`traces/<name>`).
+    pub trace: String,
+    pub nominal_speed_kmh: f64,
+    /// The speed the workflow simulates this run at: the estimate, or the nominal speed when
+    /// the estimate failed (`estimated` false).
+    pub speed_kmh: f64,
+    /// Whether `speed_kmh` is the trace's estimate (false: the estimate lay beyond
+    /// ±[`SEARCH_HALF_WIDTH`] of nominal).
+    pub estimated: bool,
+    /// Normalised peak cross-correlation of the trace with the base model's response at
+    /// `speed_kmh` (1: the same waveform up to a factor).
+    pub correlation: f64,
+    /// Trace time (in the trace file's own `time_s`) of the simulation's t = 0.
+    pub offset_s: f64,
+    /// The same offset by the onset rule the spectral windows use (first time the 10 Hz
+    /// low-passed signal exceeds 20 % of its peak, measured against simulated), minus
+    /// `offset_s`: a check of the onset alignment (s).
+    pub onset_minus_xcorr_s: f64,
+}
+
+/// The band the speed estimate correlates in (Hz): the wheels' impact transients, above the
+/// body modes (heave and pitch at 2–6 Hz [R §IV]) that a hidden mast mode or stiffness error
+/// reshapes most, below the bands where sensor noise dominates.
+pub const BAND_HZ: (f64, f64) = (10.0, 40.0);
+
+/// Band weight of frequency bin `k` of an `n`-point spectrum at step `dt` (the square of a
+/// raised-cosine band-pass with 2-Hz flanks: the filter applied to both signals).
+fn band_weight(k: usize, n: usize, dt: f64) -> f64 {
+    let kk = if k <= n / 2 { k } else { n - k };
+    let f = kk as f64 / (n as f64 * dt);
+    let (lo, hi) = BAND_HZ;
+    let edge = 2.0;
+    let m = if f < lo - edge || f > hi + edge {
+        0.0
+    } else if f < lo {
+        0.5 - 0.5 * (std::f64::consts::PI * (f - lo + edge) / edge).cos()
+    } else if f > hi {
+        0.5 + 0.5 * (std::f64::consts::PI * (f - hi) / edge).cos()
+    } else {
+        1.0
+    };
+    m * m
+}
+
+/// Peak of the band-passed cross-correlation of `x` (its spectrum `xf`, padded length `n`)
+/// with `s`: (lag in samples of `s`'s start in `x`, sub-sample refined; the peak normalised by
+/// both band-passed norms).
+fn xcorr_peak(xf: &(Vec<f64>, Vec<f64>), n: usize, s: &[f64], dt: f64) -> (f64, f64) {
+    let mut re = vec![0.0; n];
+    let mut im = vec![0.0; n];
+    re[..s.len()].copy_from_slice(s);
+    fft(&mut re, &mut im);
+    let (mut es, mut ex) = (0.0, 0.0);
+    // R = X · conj(S) · W; the inverse FFT by conjugation: ifft(R) = conj(fft(conj(R))) / n.
+    for k in 0..n {
+        let w = band_weight(k, n, dt);
+        let (a, b) = (xf.0[k], xf.1[k]);
+        let (c, d) = (re[k], -im[k]);
+        es += (c * c + d * d) * w;
+        ex += (a * a + b * b) * w;
+        re[k] = (a * c - b * d) * w;
+        im[k] = -(a * d + b * c) * w;
+    }
+    fft(&mut re, &mut im);
+    let norm = (es * ex).sqrt().max(1e-300);
+    let (mut best, mut kbest) = (f64::NEG_INFINITY, 0usize);
+    for (k, &r) in re.iter().enumerate() {
+        if r > best {
+            best = r;
+            kbest = k;
+        }
+    }
+    // Parabolic refinement of the peak between its neighbours (circular indices).
+    let (rm, rp) = (re[(kbest + n - 1) % n], re[(kbest + 1) % n]);
+    let den = rm - 2.0 * best + rp;
+    let frac = if den < 0.0 {
+        (0.5 * (rm - rp) / den).clamp(-0.5, 0.5)
+    } else {
+        0.0
+    };
+    let lag = if kbest > n / 2 {
+        kbest as f64 - n as f64
+    } else {
+        kbest as f64
+    };
+    // Parseval: Σ x y = (1/n) Σ X conj(Y); the norms carry the same 1/n each.
+    (lag + frac, best / norm)
+}
+
+/// Estimate one run's speed and alignment against `base` (the set's base model).
+///
+/// The trace is cross-correlated, in the band [`BAND_HZ`], with the base model's response at
+/// speeds within ±[`SEARCH_HALF_WIDTH`] of nominal (1 % steps, then 0.2 % steps around the
+/// best, then a parabola through the best three): in that band the response is the wheels'
+/// impact transients, whose timing is the geometry (entry and exit of each print, the axles one
+/// wheelbase apart), so the correlation peaks where both axles' transients line up at one lag.
+/// The lag at the chosen speed aligns the record.
+pub fn estimate(base: &Truck, trace: &Trace) -> Result<RunSpeed, SimError> {
+    let eq = base.equilibrium()?;
+    let dt = trace.dt_s;
+    let p = SimParams {
+        contact_stats: false,
+        sample_rate_hz: 1.0 / dt,
+        ..Default::default()
+    };
+    let v0 = trace.speed_kmh;
+    let course = Course::single_obstacle();
+    let sim = |v: f64| -> Result<Vec<f64>, SimError> {
+        Ok(base.simulate(&course, v, &eq, &p)?.seat_accel_ms2)
+    };
+    let (coarse_step, fine_step) = (0.01, 0.002);
+    let v_lo = (v0 * (1.0 - SEARCH_HALF_WIDTH - 2.0 * fine_step)).max(limits::SPEED_KMH.lo);
+    let v_hi = (v0 * (1.0 + SEARCH_HALF_WIDTH + 2.0 * fine_step)).min(limits::SPEED_KMH.hi);
+    let longest = course.duration_s(v_lo / 3.6, base.vehicle.wheelbase_m) / dt;
+    let n = (trace.accel_ms2.len() + longest.ceil() as usize + 2).next_power_of_two();
+    let mean = trace.accel_ms2.iter().sum::<f64>() / trace.accel_ms2.len() as f64;
+    let mut xr = vec![0.0; n];
+    let mut xi = vec![0.0; n];
+    for (k, a) in trace.accel_ms2.iter().enumerate() {
+        xr[k] = a - mean;
+    }
+    fft(&mut xr, &mut xi);
+    let xf = (xr, xi);
+    let score = |v: f64| -> Result<(f64, f64, f64), SimError> {
+        let (lag, c) = xcorr_peak(&xf, n, &sim(v)?, dt);
+        Ok((v, lag, c))
+    };
+    let grid = |centre: f64, half: f64, step: f64| -> Vec<f64> {
+        let m = (half / step).round() as i64;
+        (-m..=m)
+            .map(|k| v0 * (centre + k as f64 * step))
+            .filter(|v| (v_lo..=v_hi).contains(v))
+            .collect()
+    };
+    let scored = |vs: Vec<f64>| -> Result<Vec<(f64, f64, f64)>, SimError> {
+        vs.into_iter().map(score).collect()
+    };
+    let best = |xs: &[(f64, f64, f64)]| -> usize {
+        (0..xs.len())
+            .max_by(|&a, &b| xs[a].2.total_cmp(&xs[b].2))
+            .expect("a grid of at least one speed")
+    };
+    let coarse = scored(grid(1.0, SEARCH_HALF_WIDTH, coarse_step))?;
+    let ib = best(&coarse);
+    let on_edge = ib == 0 || ib + 1 == coarse.len();
+    let fine = scored(grid(coarse[ib].0 / v0, coarse_step, fine_step))?;
+    let jb = best(&fine);
+    let mut v_hat = fine[jb].0;
+    if jb > 0 && jb + 1 < fine.len() {
+        let (c0, c1, c2) = (fine[jb - 1].2, fine[jb].2, fine[jb + 1].2);
+        let den = c0 - 2.0 * c1 + c2;
+        if den < 0.0 {
+            v_hat += (0.5 * (c0 - c2) / den).clamp(-0.5, 0.5) * (fine[jb + 1].0 - fine[jb].0);
+        }
+    }
+    let estimated = !on_edge && fine[jb].2 > 0.0;
+    let v = if estimated { v_hat } else { v0 };
+    let s = sim(v)?;
+    let (lag, c) = xcorr_peak(&xf, n, &s, dt);
+    let offset_s = trace.t0_s + lag * dt;
+    // The onset rule: first |low-passed| > 20 % of the peak, in both signals.
+    let (_, om) = lowpassed_with_onset(&trace.accel_ms2, dt);
+    let (_, os) = lowpassed_with_onset(&s, dt);
+    let onset_offset_s = trace.t0_s + (om as f64 - os as f64) * dt;
+    Ok(RunSpeed {
+        trace: trace.file.clone(),
+        nominal_speed_kmh: v0,
+        speed_kmh: v,
+        estimated,
+        correlation: c,
+        offset_s,
+        onset_minus_xcorr_s: onset_offset_s - offset_s,
+    })
+}
+
+/// [`estimate`] for every trace, in parallel, in the traces' order.
+pub fn estimate_all(base: &Truck, traces: &[Trace]) -> Result<Vec<RunSpeed>, SimError> {
+    traces
+        .par_iter()
+        .with_max_len(1)
+        .map(|t| estimate(base, t))
+        .collect()
+}

@@ -1,0 +1,602 @@
+//! The discrepancy benchmark matrix [issue 11 §7]: for each catalogue effect, sets generated
+//! with its exact form, an alternative form of the same physics ([`super::forms`]), paired with
+//! a second effect, plus sets with no effect and with a discrepancy no catalogue effect makes;
+//! at several noise levels, with and without traces, over several seeds. Each set goes through
+//! [`super::run`] and is scored: top-1 accuracy, all effects of a mix found, abstention where
+//! it should abstain, and whether the reported parameter intervals cover the truth.
+//!
+//! The scoring reads the workflow's output through its serialised form (the fields of
+//! `results.json`: `named_effect`, `second_effect`, an `effects` list of names or of
+//! `{name, values}`, and the named candidates' `parameters` in `ranking`, as
+//! `[name, value, σ]` or `{name, value, sigma | lo, hi}`), so a reworked workflow that keeps
+//! those field names is re-measured by the same command.
+
+use serde::Serialize;
+use serde_json::Value;
+
+use super::forms::Form;
+use super::measured::MeasuredSet;
+use super::synth::{synth, SynthSpec};
+use super::{run, Options};
+use crate::effects::{Effect, Effects, CATALOGUE};
+use crate::error::{Error, InputError};
+
+/// What a cell of the matrix hides.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kind {
+    /// The catalogue effect with the catalogue's formula.
+    Exact,
+    /// The same physics in another shape ([`alternative`]).
+    Alternative,
+    /// The exact effect and the next catalogue effect's exact form (cyclic order).
+    Paired,
+    /// No hidden effect: the right answer is no name.
+    Absent,
+    /// A pitch-inertia error (no catalogue effect): the right answer is "unexplained".
+    Unexplained,
+}
+
+impl Kind {
+    pub const ALL: [Kind; 5] = [
+        Kind::Exact,
+        Kind::Alternative,
+        Kind::Paired,
+        Kind::Absent,
+        Kind::Unexplained,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Exact => "exact",
+            Kind::Alternative => "alternative",
+            Kind::Paired => "paired",
+            Kind::Absent => "absent",
+            Kind::Unexplained => "unexplained",
+        }
+    }
+}
+
+/// The exact form of each catalogue effect in the matrix: the first magnitude of
+/// tests/discrepancy_catalogue.rs (mast: its mix's 500 kg at 4 Hz).
+pub fn exact(effect: &str) -> Effect {
+    let text = match effect {
+        "speed-dependent-damping" => {
+            "speed-dependent-damping:front_c10=1300,front_slope=-80,rear_c10=1250,rear_slope=-40"
+        }
+        "mast-mode" => "mast-mode:mass_kg=500,freq_hz=4,damping_ratio=0.1,position_m=1.3",
+        "sensor-mount-resonance" => "sensor-mount-resonance:freq_hz=15,damping_ratio=0.1",
+        "stiffness-error" => "stiffness-error:front_factor=1.08,rear_factor=1.08",
+        "sensor-position" => "sensor-position:dx_m=0.3,dy_m=-0.3",
+        _ => "obstacle-height:height_m=0.013",
+    };
+    Effect::parse(text, "benchmark").expect("a valid catalogue effect")
+}
+
+/// The alternative form of each catalogue effect: a form of [`super::forms`], or (mast mode,
+/// sensor position) the catalogue effect outside its calibration box.
+pub fn alternative(effect: &str) -> (Vec<Effect>, Vec<Form>) {
+    let form = |t: &str| Form::parse(t, "benchmark").expect("a valid form");
+    let eff = |t: &str| Effect::parse(t, "benchmark").expect("a valid effect");
+    match effect {
+        "speed-dependent-damping" => (vec![], vec![form("damping-table")]),
+        // 2.2 m forward of the CoG: a long load on the forks, beyond the box's 0.9–1.8 m.
+        "mast-mode" => (
+            vec![eff(
+                "mast-mode:mass_kg=400,freq_hz=5,damping_ratio=0.1,position_m=2.2",
+            )],
+            vec![],
+        ),
+        "sensor-mount-resonance" => (
+            vec![],
+            vec![form("hysteretic-mount:freq_hz=15,loss_factor=0.2")],
+        ),
+        "stiffness-error" => (
+            vec![],
+            vec![form(
+                "progressive-stiffness:front_per_cm=0.05,rear_per_cm=0.02",
+            )],
+        ),
+        // 0.8 m forward: beyond the box's ±0.6 m.
+        "sensor-position" => (vec![eff("sensor-position:dx_m=0.8,dy_m=-0.4")], vec![]),
+        _ => (
+            vec![],
+            vec![form("obstacle-heights:heights_m=0.012/0.015")],
+        ),
+    }
+}
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct Spec {
+    pub seeds: Vec<u64>,
+    /// Sensor noise levels (m/s² RMS).
+    pub noise_ms2: Vec<f64>,
+    /// With traces (true) and/or γRMS only (false).
+    pub traces: Vec<bool>,
+    /// Catalogue effects of the exact / alternative / paired cells.
+    pub effects: Vec<String>,
+    pub kinds: Vec<Kind>,
+    /// Speed jitter of every set (the real speeds differ from nominal).
+    pub speed_jitter: f64,
+    /// Show one line per case on standard error.
+    pub progress: bool,
+}
+
+impl Default for Spec {
+    fn default() -> Self {
+        Spec {
+            seeds: vec![11, 12],
+            noise_ms2: vec![0.05, 0.15],
+            traces: vec![true, false],
+            effects: CATALOGUE.iter().map(|s| s.to_string()).collect(),
+            kinds: Kind::ALL.to_vec(),
+            speed_jitter: 0.02,
+            progress: false,
+        }
+    }
+}
+
+/// One cell × seed × noise × traces.
+#[derive(Debug, Clone, Serialize)]
+pub struct Case {
+    pub kind: Kind,
+    /// The catalogue effect of the cell ("none" for absent, "pitch-inertia" for unexplained).
+    pub effect: String,
+    pub seed: u64,
+    /// The set's generator seed (from the seed and the cell).
+    pub synth_seed: u64,
+    pub noise_ms2: f64,
+    pub speed_jitter: f64,
+    pub traces: bool,
+    /// The hidden effects and forms, as `synth --effect` / `--form` write them.
+    pub hidden: Vec<String>,
+    /// The catalogue names a right answer names (empty: abstain; ["unexplained"]).
+    pub truth: Vec<String>,
+    #[serde(skip)]
+    effects: Vec<Effect>,
+    #[serde(skip)]
+    forms: Vec<Form>,
+}
+
+/// One parameter's interval against the truth.
+#[derive(Debug, Clone, Serialize)]
+pub struct Coverage {
+    pub effect: String,
+    pub param: String,
+    pub truth: f64,
+    pub value: f64,
+    /// The reported 95 % interval (value ± 1.96 σ, or the reported bounds).
+    pub lo: f64,
+    pub hi: f64,
+    pub covered: bool,
+}
+
+/// One case's outcome and scores.
+#[derive(Debug, Clone, Serialize)]
+pub struct CaseResult {
+    #[serde(flatten)]
+    pub case: Case,
+    pub named: Vec<String>,
+    pub verdict: String,
+    /// The first name is one of the truth's (cases that hide a catalogue effect).
+    pub top1: Option<bool>,
+    /// Every hidden catalogue effect is named (cases that hide one or more).
+    pub all_found: Option<bool>,
+    /// The named set equals the truth exactly (a mix completely, or a correct abstention or
+    /// "unexplained", with no spurious name).
+    pub correct: bool,
+    pub coverage: Vec<Coverage>,
+    pub gap_before: f64,
+    pub gap_after: f64,
+}
+
+/// Aggregates over a group of cases.
+#[derive(Debug, Clone, Serialize)]
+pub struct Row {
+    pub kind: Kind,
+    pub traces: bool,
+    pub noise_ms2: f64,
+    pub cases: usize,
+    pub correct: usize,
+    /// Over the cases where it applies.
+    pub top1: (usize, usize),
+    pub all_found: (usize, usize),
+    pub covered: (usize, usize),
+}
+
+/// The whole matrix.
+#[derive(Debug, Clone, Serialize)]
+pub struct Benchmark {
+    pub seeds: Vec<u64>,
+    pub speed_jitter: f64,
+    pub results: Vec<CaseResult>,
+    pub summary: Vec<Row>,
+}
+
+fn bad(flag: &str, value: impl std::fmt::Display, reason: &str) -> Error {
+    InputError::new(flag, value, reason)
+        .in_source("command line")
+        .into()
+}
+
+/// Every case of the spec, in a fixed order.
+pub fn cases(spec: &Spec) -> Result<Vec<Case>, Error> {
+    crate::limits::SPEED_JITTER
+        .check("--jitter", spec.speed_jitter)
+        .map_err(|e| Error::from(e.in_source("command line")))?;
+    if spec.seeds.is_empty() {
+        return Err(bad("--seeds", "", "at least one seed"));
+    }
+    if spec.noise_ms2.is_empty() || spec.traces.is_empty() || spec.kinds.is_empty() {
+        return Err(bad(
+            "--noise/--traces/--kinds",
+            "",
+            "each needs at least one value",
+        ));
+    }
+    for e in &spec.effects {
+        if !CATALOGUE.contains(&e.as_str()) {
+            return Err(bad(
+                "--effects",
+                e,
+                &format!("unknown effect: expected {}", CATALOGUE.join(", ")),
+            ));
+        }
+    }
+    let mut cells: Vec<(Kind, String, Vec<Effect>, Vec<Form>, Vec<String>)> = vec![];
+    for &k in &spec.kinds {
+        match k {
+            Kind::Absent => cells.push((k, "none".into(), vec![], vec![], vec![])),
+            Kind::Unexplained => cells.push((
+                k,
+                "pitch-inertia".into(),
+                vec![],
+                vec![Form::PitchInertia { factor: 1.3 }],
+                vec!["unexplained".into()],
+            )),
+            _ => {
+                for e in &spec.effects {
+                    let (effects, forms, truth) = match k {
+                        Kind::Exact => (vec![exact(e)], vec![], vec![e.clone()]),
+                        Kind::Alternative => {
+                            let (ef, fo) = alternative(e);
+                            (ef, fo, vec![e.clone()])
+                        }
+                        _ => {
+                            let i = CATALOGUE.iter().position(|c| c == e).expect("checked");
+                            let other = CATALOGUE[(i + 1) % CATALOGUE.len()];
+                            (
+                                vec![exact(e), exact(other)],
+                                vec![],
+                                vec![e.clone(), other.to_string()],
+                            )
+                        }
+                    };
+                    cells.push((k, e.clone(), effects, forms, truth));
+                }
+            }
+        }
+    }
+    let mut out = vec![];
+    for &seed in &spec.seeds {
+        for &traces in &spec.traces {
+            for &noise in &spec.noise_ms2 {
+                crate::limits::NOISE_MS2
+                    .check("--noise", noise)
+                    .map_err(|e| Error::from(e.in_source("command line")))?;
+                for (ci, (kind, effect, effects, forms, truth)) in cells.iter().enumerate() {
+                    let hidden = effects
+                        .iter()
+                        .map(|e| e.describe())
+                        .chain(forms.iter().map(|f| f.describe()))
+                        .collect();
+                    out.push(Case {
+                        kind: *kind,
+                        effect: effect.clone(),
+                        seed,
+                        // One set per cell and seed, shared by the noise levels and trace
+                        // settings only through the seed: every set is its own draw.
+                        synth_seed: seed
+                            .wrapping_mul(1_000_003)
+                            .wrapping_add(ci as u64 * 101 + (noise * 1000.0) as u64)
+                            .wrapping_add(traces as u64 * 7),
+                        noise_ms2: noise,
+                        speed_jitter: spec.speed_jitter,
+                        traces,
+                        hidden,
+                        truth: truth.clone(),
+                        effects: effects.clone(),
+                        forms: forms.clone(),
+                    });
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The names an outcome gives, in order: `named_effect`, then `second_effect`, then any names
+/// of an `effects` list not yet listed.
+fn names(v: &Value) -> Vec<String> {
+    let mut out: Vec<String> = vec![];
+    let mut add = |s: &str| {
+        if s != "none" && !out.iter().any(|o| o == s) {
+            out.push(s.to_string());
+        }
+    };
+    if let Some(s) = v["named_effect"].as_str() {
+        add(s);
+    }
+    if let Some(s) = v["second_effect"].as_str() {
+        add(s);
+    }
+    if let Some(list) = v["effects"].as_array() {
+        for e in list {
+            if let Some(s) = e.as_str().or_else(|| e["name"].as_str()) {
+                add(s);
+            }
+        }
+    }
+    out
+}
+
+/// (name, value, lo, hi) of each reported parameter of the candidate `effect`.
+fn intervals(v: &Value, effect: &str) -> Vec<(String, f64, f64, f64)> {
+    let Some(c) = v["ranking"]
+        .as_array()
+        .and_then(|r| r.iter().find(|c| c["name"] == effect))
+    else {
+        return vec![];
+    };
+    let mut out = vec![];
+    for p in c["parameters"].as_array().into_iter().flatten() {
+        let (name, value, lo, hi) = if let Some(a) = p.as_array() {
+            let (n, x, s) = (
+                a.first().and_then(Value::as_str),
+                a.get(1).and_then(Value::as_f64),
+                a.get(2).and_then(Value::as_f64),
+            );
+            match (n, x) {
+                (Some(n), Some(x)) => {
+                    let s = s.unwrap_or(f64::INFINITY);
+                    (n.to_string(), x, x - 1.96 * s, x + 1.96 * s)
+                }
+                _ => continue,
+            }
+        } else {
+            let (Some(n), Some(x)) = (p["name"].as_str(), p["value"].as_f64()) else {
+                continue;
+            };
+            match (p["lo"].as_f64(), p["hi"].as_f64(), p["sigma"].as_f64()) {
+                (Some(lo), Some(hi), _) => (n.to_string(), x, lo, hi),
+                (_, _, Some(s)) => (n.to_string(), x, x - 1.96 * s, x + 1.96 * s),
+                _ => (n.to_string(), x, f64::NEG_INFINITY, f64::INFINITY),
+            }
+        };
+        out.push((name, value, lo, hi));
+    }
+    out
+}
+
+/// Score one outcome (its serialised form) against a case.
+pub fn score(case: &Case, outcome: &Value) -> CaseResult {
+    let named = names(outcome);
+    let catalogue_truth = matches!(case.kind, Kind::Exact | Kind::Alternative | Kind::Paired);
+    let top1 = catalogue_truth.then(|| named.first().is_some_and(|n| case.truth.contains(n)));
+    let all_found = catalogue_truth.then(|| case.truth.iter().all(|t| named.contains(t)));
+    let correct = named.len() == case.truth.len() && case.truth.iter().all(|t| named.contains(t));
+    // Coverage where the truth is a catalogue effect's own parameters and it was named.
+    let mut coverage = vec![];
+    for e in &case.effects {
+        if !named.contains(&e.name) {
+            continue;
+        }
+        let ps = crate::effects::params(&e.name).unwrap_or(&[]);
+        let reported = intervals(outcome, &e.name);
+        for (p, truth) in ps.iter().zip(&e.values) {
+            if let Some((_, value, lo, hi)) = reported.iter().find(|r| r.0 == p.name) {
+                let (lo, hi) = if lo.is_nan() || hi.is_nan() {
+                    (f64::NEG_INFINITY, f64::INFINITY)
+                } else {
+                    (*lo, *hi)
+                };
+                coverage.push(Coverage {
+                    effect: e.name.clone(),
+                    param: p.name.to_string(),
+                    truth: *truth,
+                    value: *value,
+                    lo,
+                    hi,
+                    covered: (lo..=hi).contains(truth),
+                });
+            }
+        }
+    }
+    CaseResult {
+        case: case.clone(),
+        named,
+        verdict: outcome["verdict"].as_str().unwrap_or_default().to_string(),
+        top1,
+        all_found,
+        correct,
+        coverage,
+        gap_before: outcome["gap_before"].as_f64().unwrap_or(f64::NAN),
+        gap_after: outcome["gap_after"].as_f64().unwrap_or(f64::NAN),
+    }
+}
+
+/// Generate one case's set (in a temporary folder), run the workflow and score it.
+pub fn run_case(case: &Case, o: &Options) -> Result<CaseResult, Error> {
+    let d = tempfile::tempdir().map_err(|e| Error::io(&std::env::temp_dir(), e))?;
+    let spec = SynthSpec {
+        tire: "pneumatic".into(),
+        effects: Effects(case.effects.clone()),
+        noise_ms2: case.noise_ms2,
+        seed: case.synth_seed,
+        speeds_kmh: (2..=15).map(f64::from).collect(),
+        runs_per_speed: 2,
+        speed_jitter: case.speed_jitter,
+        traces: case.traces,
+        sample_rate_hz: 1000.0,
+        forms: case.forms.clone(),
+    };
+    synth(&spec, d.path())?;
+    let set = MeasuredSet::load(d.path())?;
+    let out = run(
+        &set,
+        &Options {
+            use_traces: case.traces,
+            seed: case.seed,
+            progress: false,
+            ..o.clone()
+        },
+    )?;
+    let v = serde_json::to_value(&out).expect("an outcome serialises");
+    Ok(score(case, &v))
+}
+
+fn frac((a, b): (usize, usize)) -> String {
+    if b == 0 {
+        "–".into()
+    } else {
+        format!("{a}/{b} ({:.0} %)", 100.0 * a as f64 / b as f64)
+    }
+}
+
+fn summarise(results: &[CaseResult]) -> Vec<Row> {
+    let mut rows: Vec<Row> = vec![];
+    for r in results {
+        let c = &r.case;
+        let i = match rows
+            .iter()
+            .position(|x| x.kind == c.kind && x.traces == c.traces && x.noise_ms2 == c.noise_ms2)
+        {
+            Some(i) => i,
+            None => {
+                rows.push(Row {
+                    kind: c.kind,
+                    traces: c.traces,
+                    noise_ms2: c.noise_ms2,
+                    cases: 0,
+                    correct: 0,
+                    top1: (0, 0),
+                    all_found: (0, 0),
+                    covered: (0, 0),
+                });
+                rows.len() - 1
+            }
+        };
+        let row = &mut rows[i];
+        row.cases += 1;
+        row.correct += r.correct as usize;
+        if let Some(t) = r.top1 {
+            row.top1.0 += t as usize;
+            row.top1.1 += 1;
+        }
+        if let Some(t) = r.all_found {
+            row.all_found.0 += t as usize;
+            row.all_found.1 += 1;
+        }
+        row.covered.0 += r.coverage.iter().filter(|c| c.covered).count();
+        row.covered.1 += r.coverage.len();
+    }
+    rows
+}
+
+/// Run the matrix (the cases in order, each workflow run parallel inside).
+pub fn benchmark(spec: &Spec, o: &Options) -> Result<Benchmark, Error> {
+    let all = cases(spec)?;
+    let mut results = vec![];
+    for (i, c) in all.iter().enumerate() {
+        let r = run_case(c, o)?;
+        if spec.progress {
+            crate::console::note(&format!(
+                "[{}/{}] {} {} seed {} noise {} {}: named {:?} ({})",
+                i + 1,
+                all.len(),
+                c.kind.name(),
+                c.effect,
+                c.seed,
+                c.noise_ms2,
+                if c.traces { "traces" } else { "γRMS only" },
+                r.named,
+                if r.correct { "correct" } else { "wrong" }
+            ));
+        }
+        results.push(r);
+    }
+    let summary = summarise(&results);
+    Ok(Benchmark {
+        seeds: spec.seeds.clone(),
+        speed_jitter: spec.speed_jitter,
+        results,
+        summary,
+    })
+}
+
+/// The matrix as a Markdown table (one row per kind × traces × noise) and the totals.
+pub fn markdown(b: &Benchmark) -> String {
+    use std::fmt::Write as _;
+    let mut s = format!(
+        "Seeds {:?}, speed jitter {} %, speeds 2–15 km/h, two runs per speed.\n\n| cell | traces | noise (m/s²) | cases | correct verdict | top-1 | all effects found | intervals cover the truth (95 %) |\n|---|---|---|---|---|---|---|---|\n",
+        b.seeds,
+        b.speed_jitter * 100.0
+    );
+    for r in &b.summary {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.kind.name(),
+            if r.traces { "yes" } else { "no" },
+            r.noise_ms2,
+            r.cases,
+            frac((r.correct, r.cases)),
+            frac(r.top1),
+            frac(r.all_found),
+            frac(r.covered)
+        );
+    }
+    for traces in [true, false] {
+        let rs: Vec<&Row> = b.summary.iter().filter(|r| r.traces == traces).collect();
+        if rs.is_empty() {
+            continue;
+        }
+        let (c, n) = rs.iter().fold((0, 0), |a, r| (a.0 + r.correct, a.1 + r.cases));
+        let cov = rs
+            .iter()
+            .fold((0, 0), |a, r| (a.0 + r.covered.0, a.1 + r.covered.1));
+        let _ = writeln!(
+            s,
+            "| **all** | {} | | {n} | {} | | | {} |",
+            if traces { "yes" } else { "no" },
+            frac((c, n)),
+            frac(cov)
+        );
+    }
+    s.push_str("\n| cell | effect | seed | noise | traces | hidden | named | correct |\n|---|---|---|---|---|---|---|---|\n");
+    for r in &b.results {
+        let c = &r.case;
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | `{}` | {} | {} |",
+            c.kind.name(),
+            c.effect,
+            c.seed,
+            c.noise_ms2,
+            if c.traces { "yes" } else { "no" },
+            if c.hidden.is_empty() {
+                "none".to_string()
+            } else {
+                c.hidden.join(" + ")
+            },
+            if r.named.is_empty() {
+                "—".to_string()
+            } else {
+                r.named.join(" + ")
+            },
+            if r.correct { "yes" } else { "no" }
+        );
+    }
+    s
+}
