@@ -5,15 +5,16 @@
 //! [conv §2], [`crate::road::Course::single_obstacle`]), so the two impacts of a trace lie
 //! `wheelbase / v` apart in time and the actual speed `v` is in the trace. It is found by
 //! cross-correlating the trace with the base model's simulated response over a grid of speeds
-//! around the nominal one: only at the right speed do both impacts (and the obstacle's own
-//! crossing time `l / v`) line up with the simulation at one lag. The lag at that speed aligns
+//! around the nominal one, in a band ([`BAND_HZ`]) above the body modes: there the response
+//! is the prints' entry and exit transients, whose times are the track geometry, and only at
+//! the right speed do both axles' transients line up at one lag. The lag at that speed aligns
 //! the trace's arbitrary time origin on the simulation's (t = 0: front wheel centres
 //! `run_in_m` before the obstacle [conv §1]).
 //!
-//! Cross-correlation against a model is robust to sensor noise (white noise averages out over
-//! the whole record) but sees the model's waveform: a hidden effect that changes the response
-//! (a mast mode, a mount resonance) can bias the speed a little. The workflow's tests bound the
-//! error on generated sets with such effects (tests/discrepancy_align.rs).
+//! The correlation still sees the base model's waveform: a hidden effect that reshapes the
+//! transients (a mount resonance, a stiffness error) can bias a run's speed by a few tenths of
+//! a per cent, and a few runs lock on a neighbouring correlation peak (errors of 1–5 %). The
+//! test (tests/discrepancy_align.rs) states the tolerances measured on generated sets.
 
 use rayon::prelude::*;
 use serde::Serialize;

@@ -99,10 +99,7 @@ pub fn alternative(effect: &str) -> (Vec<Effect>, Vec<Form>) {
         ),
         // 0.8 m forward: beyond the box's ±0.6 m.
         "sensor-position" => (vec![eff("sensor-position:dx_m=0.8,dy_m=-0.4")], vec![]),
-        _ => (
-            vec![],
-            vec![form("obstacle-heights:heights_m=0.012/0.015")],
-        ),
+        _ => (vec![], vec![form("obstacle-heights:heights_m=0.012/0.015")]),
     }
 }
 
@@ -220,6 +217,9 @@ fn bad(flag: &str, value: impl std::fmt::Display, reason: &str) -> Error {
         .into()
 }
 
+/// A cell: kind, effect, hidden effects and forms, the names a right answer gives.
+type Cell = (Kind, String, Vec<Effect>, Vec<Form>, Vec<String>);
+
 /// Every case of the spec, in a fixed order.
 pub fn cases(spec: &Spec) -> Result<Vec<Case>, Error> {
     crate::limits::SPEED_JITTER
@@ -244,7 +244,7 @@ pub fn cases(spec: &Spec) -> Result<Vec<Case>, Error> {
             ));
         }
     }
-    let mut cells: Vec<(Kind, String, Vec<Effect>, Vec<Form>, Vec<String>)> = vec![];
+    let mut cells: Vec<Cell> = vec![];
     for &k in &spec.kinds {
         match k {
             Kind::Absent => cells.push((k, "none".into(), vec![], vec![], vec![])),
@@ -428,7 +428,7 @@ pub fn score(case: &Case, outcome: &Value) -> CaseResult {
 
 /// Generate one case's set (in a temporary folder), run the workflow and score it.
 pub fn run_case(case: &Case, o: &Options) -> Result<CaseResult, Error> {
-    let d = tempfile::tempdir().map_err(|e| Error::io(&std::env::temp_dir(), e))?;
+    let d = tempfile::tempdir().map_err(|e| Error::io(std::env::temp_dir(), e))?;
     let spec = SynthSpec {
         tire: "pneumatic".into(),
         effects: Effects(case.effects.clone()),
@@ -562,7 +562,9 @@ pub fn markdown(b: &Benchmark) -> String {
         if rs.is_empty() {
             continue;
         }
-        let (c, n) = rs.iter().fold((0, 0), |a, r| (a.0 + r.correct, a.1 + r.cases));
+        let (c, n) = rs
+            .iter()
+            .fold((0, 0), |a, r| (a.0 + r.correct, a.1 + r.cases));
         let cov = rs
             .iter()
             .fold((0, 0), |a, r| (a.0 + r.covered.0, a.1 + r.covered.1));

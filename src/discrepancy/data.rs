@@ -77,8 +77,9 @@ pub(crate) fn predict(
     Ok(speeds
         .iter()
         .map(|vs| {
-            let runs: Vec<(f64, Vec<f64>)> =
-                (0..vs.len()).map(|_| one.pop().expect("one per speed")).collect();
+            let runs: Vec<(f64, Vec<f64>)> = (0..vs.len())
+                .map(|_| one.pop().expect("one per speed"))
+                .collect();
             let n = runs.len() as f64;
             let gamma = runs.iter().map(|r| r.0).sum::<f64>() / n;
             let nb = runs[0].1.len();

@@ -113,7 +113,11 @@ impl Form {
                 return Err(bad(
                     field,
                     k,
-                    format!("unknown key of {}: expected {}", name.trim(), keys.join(", ")),
+                    format!(
+                        "unknown key of {}: expected {}",
+                        name.trim(),
+                        keys.join(", ")
+                    ),
                 ));
             }
         }
@@ -123,7 +127,11 @@ impl Form {
             let x = list(field, k, v)?;
             match x.as_slice() {
                 [x] => Ok(*x),
-                _ => Err(bad(format!("{field}.{k}").as_str(), v, "expected one number")),
+                _ => Err(bad(
+                    format!("{field}.{k}").as_str(),
+                    v,
+                    "expected one number",
+                )),
             }
         };
         let f = match name.trim() {
@@ -279,7 +287,9 @@ impl Form {
             Form::ProgressiveStiffness {
                 front_per_cm,
                 rear_per_cm,
-            } => format!("progressive-stiffness:front_per_cm={front_per_cm},rear_per_cm={rear_per_cm}"),
+            } => format!(
+                "progressive-stiffness:front_per_cm={front_per_cm},rear_per_cm={rear_per_cm}"
+            ),
             Form::HystereticMount {
                 freq_hz,
                 loss_factor,
@@ -363,7 +373,11 @@ impl Form {
         let eta = *loss_factor;
         for k in 0..n {
             // Signed frequency: H(−f) = conj(H(f)) keeps the output real.
-            let kk = if k <= n / 2 { k as f64 } else { k as f64 - n as f64 };
+            let kk = if k <= n / 2 {
+                k as f64
+            } else {
+                k as f64 - n as f64
+            };
             let r = (kk * df / freq_hz).powi(2);
             let (hr, hi) = {
                 // (1 + iη) / ((1 − r) + iη·sign)
@@ -437,7 +451,10 @@ mod tests {
             m.apply_signal(&mut a, dt);
             let g = rms(&a) / r0;
             // |H| = √(1 + η²) / √((1 − r)² + η²): 1 at 1 Hz, 5.10 at f_n, 0.0425 at 5 f_n.
-            assert!((g / gain - 1.0).abs() < 0.03, "{f} Hz: gain {g}, expected {gain}");
+            assert!(
+                (g / gain - 1.0).abs() < 0.03,
+                "{f} Hz: gain {g}, expected {gain}"
+            );
         }
     }
 
@@ -463,9 +480,18 @@ mod tests {
         for (t, says) in [
             ("wobble", "unknown form"),
             ("hysteretic-mount:freq_hz=15", "loss_factor"),
-            ("hysteretic-mount:freq_hz=15,loss_factor=0.2,zeta=1", "unknown key"),
-            ("damping-table:speeds_kmh=5/10,front=1,rear=1/2", "one value per speed"),
-            ("damping-table:speeds_kmh=10/5,front=1/2,rear=1/2", "increase"),
+            (
+                "hysteretic-mount:freq_hz=15,loss_factor=0.2,zeta=1",
+                "unknown key",
+            ),
+            (
+                "damping-table:speeds_kmh=5/10,front=1,rear=1/2",
+                "one value per speed",
+            ),
+            (
+                "damping-table:speeds_kmh=10/5,front=1/2,rear=1/2",
+                "increase",
+            ),
             ("obstacle-heights:heights_m=0.012/x", "not a finite number"),
             ("obstacle-heights:heights_m=0.5", "heights_m"),
             ("pitch-inertia:factor=9", "factor"),

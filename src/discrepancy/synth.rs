@@ -203,7 +203,12 @@ pub fn synth_with_progress(spec: &SynthSpec, out: &Path, progress: bool) -> Resu
                     .forms
                     .iter()
                     .fold(truck.clone(), |t, f| f.apply_truck(t, actual, run));
-                t.simulate(&Course::single_obstacle(), actual, &t.equilibrium()?, &params)?
+                t.simulate(
+                    &Course::single_obstacle(),
+                    actual,
+                    &t.equilibrium()?,
+                    &params,
+                )?
             };
             for f in &spec.forms {
                 f.apply_signal(&mut r.seat_accel_ms2, r.dt_s);
