@@ -219,6 +219,9 @@ struct DiscrepancyArgs {
     /// Ignore the traces (γRMS only).
     #[arg(long)]
     no_traces: bool,
+    /// Simulate each traced run at the speed estimated from its trace (reported either way).
+    #[arg(long)]
+    estimate_speeds: bool,
     /// Seed of the calibrations.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -247,6 +250,9 @@ struct BenchmarkArgs {
     /// Speed jitter of every set (fraction).
     #[arg(long, default_value_t = 0.02)]
     jitter: f64,
+    /// Run the workflow with `discrepancy --estimate-speeds`.
+    #[arg(long)]
+    estimate_speeds: bool,
     /// Output folder (benchmark.json, benchmark.md).
     #[arg(long)]
     out: PathBuf,
@@ -762,7 +768,13 @@ fn discrepancy_benchmark(a: BenchmarkArgs) -> Result<(), Error> {
     let _lock = fsutil::lock_dir(&a.out)?;
     let t0 = Instant::now();
     let (b, threads) = with_pool(a.threads, || {
-        bench::benchmark(&spec, &tirelab::discrepancy::Options::default())
+        bench::benchmark(
+            &spec,
+            &tirelab::discrepancy::Options {
+                estimate_speeds: a.estimate_speeds,
+                ..Default::default()
+            },
+        )
     })?;
     let b = b?;
     let wall = t0.elapsed().as_secs_f64();
@@ -792,6 +804,7 @@ fn discrepancy(a: DiscrepancyArgs) -> Result<(), Error> {
     let set = tirelab::discrepancy::measured::MeasuredSet::load(&a.dir)?;
     let opts = tirelab::discrepancy::Options {
         use_traces: !a.no_traces,
+        estimate_speeds: a.estimate_speeds,
         seed: a.seed,
         progress: true,
         ..Default::default()

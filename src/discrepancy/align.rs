@@ -43,6 +43,9 @@ pub struct RunSpeed {
     /// Whether `speed_kmh` is the trace's estimate (false: the estimate lay beyond
     /// ±[`SEARCH_HALF_WIDTH`] of nominal).
     pub estimated: bool,
+    /// Whether the workflow simulates this run at `speed_kmh` (with
+    /// [`super::Options::estimate_speeds`]; else at the nominal speed, the estimate reported).
+    pub used: bool,
     /// Normalised peak cross-correlation of the trace with the base model's response at
     /// `speed_kmh` (1: the same waveform up to a factor).
     pub correlation: f64,
@@ -203,6 +206,7 @@ pub fn estimate(base: &Truck, trace: &Trace) -> Result<RunSpeed, SimError> {
         nominal_speed_kmh: v0,
         speed_kmh: v,
         estimated,
+        used: false,
         correlation: c,
         offset_s,
         onset_minus_xcorr_s: onset_offset_s - offset_s,

@@ -206,6 +206,8 @@ pub struct Row {
 #[derive(Debug, Clone, Serialize)]
 pub struct Benchmark {
     pub seeds: Vec<u64>,
+    /// Whether the workflow ran with [`Options::estimate_speeds`].
+    pub estimate_speeds: bool,
     pub speed_jitter: f64,
     pub results: Vec<CaseResult>,
     pub summary: Vec<Row>,
@@ -529,6 +531,7 @@ pub fn benchmark(spec: &Spec, o: &Options) -> Result<Benchmark, Error> {
     let summary = summarise(&results);
     Ok(Benchmark {
         seeds: spec.seeds.clone(),
+        estimate_speeds: o.estimate_speeds,
         speed_jitter: spec.speed_jitter,
         results,
         summary,
@@ -539,9 +542,14 @@ pub fn benchmark(spec: &Spec, o: &Options) -> Result<Benchmark, Error> {
 pub fn markdown(b: &Benchmark) -> String {
     use std::fmt::Write as _;
     let mut s = format!(
-        "Seeds {:?}, speed jitter {} %, speeds 2–15 km/h, two runs per speed.\n\n| cell | traces | noise (m/s²) | cases | correct verdict | top-1 | all effects found | intervals cover the truth (95 %) |\n|---|---|---|---|---|---|---|---|\n",
+        "Seeds {:?}, speed jitter {} %, speeds 2–15 km/h, two runs per speed, {} speeds.\n\n| cell | traces | noise (m/s²) | cases | correct verdict | top-1 | all effects found | intervals cover the truth (95 %) |\n|---|---|---|---|---|---|---|---|\n",
         b.seeds,
-        b.speed_jitter * 100.0
+        b.speed_jitter * 100.0,
+        if b.estimate_speeds {
+            "estimated"
+        } else {
+            "nominal"
+        }
     );
     for r in &b.summary {
         let _ = writeln!(

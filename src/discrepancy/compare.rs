@@ -66,10 +66,11 @@ fn raw_trace(truck: &Truck, v: f64) -> Result<(Vec<f64>, f64), SimError> {
     Ok((r.seat_accel_ms2, r.dt_s))
 }
 
-/// The run's speed (estimated, else nominal) and the trace's 10 Hz low-passed signal.
+/// The run's speed (estimated when the workflow uses it, else nominal) and the trace's 10 Hz
+/// low-passed signal.
 fn aligned(tr: &Trace, run: Option<&RunSpeed>) -> (f64, Vec<f64>) {
     (
-        run.map_or(tr.speed_kmh, |r| r.speed_kmh),
+        run.filter(|r| r.used).map_or(tr.speed_kmh, |r| r.speed_kmh),
         lowpassed_with_onset(&tr.accel_ms2, tr.dt_s).0,
     )
 }

@@ -183,11 +183,14 @@ impl Data {
         // there are as many of each (the files a set's writer makes per run), else every row
         // of that speed takes the mean of its traces' speeds. Speeds without traces keep the
         // nominal one.
-        let run_speeds = if o.use_traces && !set.traces.is_empty() {
+        let mut run_speeds = if o.use_traces && !set.traces.is_empty() {
             estimate_all(base, &set.traces)?
         } else {
             vec![]
         };
+        for r in run_speeds.iter_mut() {
+            r.used = o.estimate_speeds && r.estimated;
+        }
         let mut sim_speeds: Vec<Vec<f64>> = vec![vec![]; speeds.len()];
         let mut slot = |i: usize, v: f64| -> usize {
             match sim_speeds[i].iter().position(|w| *w == v) {
@@ -207,7 +210,10 @@ impl Data {
                 .zip(&set.traces)
                 .enumerate()
                 .filter(|(_, (_, t))| idx(t.speed_kmh) == i)
-                .map(|(k, (r, t))| (t.run, t.file.as_str(), k, r.speed_kmh))
+                .map(|(k, (r, t))| {
+                    let v = if r.used { r.speed_kmh } else { t.speed_kmh };
+                    (t.run, t.file.as_str(), k, v)
+                })
                 .collect();
             tr.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
             let row_ids: Vec<usize> = (0..rows.len()).filter(|&r| rows[r].0 == i).collect();

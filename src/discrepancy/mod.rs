@@ -38,6 +38,13 @@ pub struct Options {
     pub use_traces: bool,
     /// Show a progress bar (calibrations) on standard error when it is a terminal.
     pub progress: bool,
+    /// Simulate each traced run at the speed estimated from its trace ([`align`]) instead of
+    /// the nominal one. Off by default: on the shared stiffer-tires example the estimates
+    /// err by up to 4 % at some speeds (the 8 % stiffer tires reshape the transients the
+    /// estimate correlates) and the held-out gap after grows from 1.5 % to 4.7 %, though both
+    /// fitted factors land within 0.1 % of the disclosed 1.08. The estimates are reported
+    /// either way.
+    pub estimate_speeds: bool,
 }
 
 impl Default for Options {
@@ -48,6 +55,7 @@ impl Default for Options {
             seed: 1,
             use_traces: true,
             progress: false,
+            estimate_speeds: false,
         }
     }
 }

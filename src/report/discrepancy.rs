@@ -257,11 +257,11 @@ fn run_speeds_table(runs: &[crate::discrepancy::align::RunSpeed]) -> String {
     if runs.is_empty() {
         return String::new();
     }
-    let mut s = String::from("\n### Run speeds and alignment\n\nEach traced run's actual speed, estimated from its trace (front- and rear-axle impacts one wheelbase apart: cross-correlation with the base model over speeds within ±8 % of nominal); the model is simulated at these speeds. Offset: the trace time of the simulation's start; check: the onset rule's offset minus it.\n\n| trace | nominal km/h | estimated km/h | ratio | correlation | offset (s) | check (ms) |\n|---|---|---|---|---|---|---|\n");
+    let mut s = String::from("\n### Run speeds and alignment\n\nEach traced run's actual speed, estimated from its trace (front- and rear-axle impacts one wheelbase apart: cross-correlation with the base model over speeds within ±8 % of nominal); the model is simulated at them where `used` says so (`--estimate-speeds`), else at the nominal speed. Offset: the trace time of the simulation's start; check: the onset rule's offset minus it.\n\n| trace | nominal km/h | estimated km/h | ratio | used | correlation | offset (s) | check (ms) |\n|---|---|---|---|---|---|---|---|\n");
     for r in runs {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {:.4} | {:.3} | {:.4} | {:+.1} |",
+            "| {} | {} | {} | {:.4} | {} | {:.3} | {:.4} | {:+.1} |",
             r.trace,
             r.nominal_speed_kmh,
             if r.estimated {
@@ -270,6 +270,7 @@ fn run_speeds_table(runs: &[crate::discrepancy::align::RunSpeed]) -> String {
                 format!("{} (not estimated: nominal kept)", r.nominal_speed_kmh)
             },
             r.speed_kmh / r.nominal_speed_kmh,
+            if r.used { "yes" } else { "no" },
             r.correlation,
             r.offset_s,
             r.onset_minus_xcorr_s * 1000.0
