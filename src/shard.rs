@@ -809,29 +809,39 @@ pub fn run_shard(
         },
         e => e,
     };
+    // The items of a parametric study or a sensitivity analysis are short and independent: in
+    // parallel, one per task (a block's points nest in rayon), each journaled as it finishes.
+    let in_parallel = |unit: &str,
+                       eval: &(dyn Fn(&Work) -> Result<ItemOut, Error> + Sync)|
+     -> Result<(), Error> {
+        let bar = crate::progress::bar(pending.len() as u64, &what, unit, progress);
+        pending
+            .par_iter()
+            .with_max_len(1)
+            .try_for_each(|(key, work)| -> Result<(), Error> {
+                crate::cancel::check(&what, None)?;
+                let t = Instant::now();
+                let out = eval(work)?;
+                record(key, t, out)?;
+                bar.inc(1);
+                Ok(())
+            })
+            .inspect_err(|_| bar.abandon())
+            .map_err(interrupted)?;
+        bar.finish_and_clear();
+        Ok(())
+    };
     if !pending.is_empty() {
         match target {
             Target::Sensitivity(p) => {
                 let blocks = p.design.blocks();
-                let bar = crate::progress::bar(pending.len() as u64, &what, "blocks", progress);
-                // Blocks in parallel, and the points of each (rayon nests): a block is small.
-                pending
-                    .par_iter()
-                    .with_max_len(1)
-                    .try_for_each(|(key, work)| -> Result<(), Error> {
-                        crate::cancel::check(&what, None)?;
-                        let Work::Block(b) = *work else {
-                            unreachable!("a sensitivity analysis's items are blocks")
-                        };
-                        let t = Instant::now();
-                        let ev = p.evaluate(&p.design.points[blocks[b].points.clone()], false)?;
-                        record(key, t, ItemOut::Block(ev))?;
-                        bar.inc(1);
-                        Ok(())
-                    })
-                    .inspect_err(|_| bar.abandon())
-                    .map_err(interrupted)?;
-                bar.finish_and_clear();
+                in_parallel("blocks", &|work| {
+                    let Work::Block(b) = *work else {
+                        unreachable!("a sensitivity analysis's items are blocks")
+                    };
+                    let ev = p.evaluate(&p.design.points[blocks[b].points.clone()], false)?;
+                    Ok(ItemOut::Block(ev))
+                })?;
             }
             Target::Study {
                 study: AnyStudy::Parametric(s),
@@ -842,27 +852,16 @@ pub fn run_shard(
                     ..Default::default()
                 };
                 let eqs = crate::study::run::equilibria(s)?;
-                let bar = crate::progress::bar(pending.len() as u64, &what, "runs", progress);
-                pending
-                    .par_iter()
-                    .with_max_len(1)
-                    .try_for_each(|(key, work)| -> Result<(), Error> {
-                        crate::cancel::check(&what, None)?;
-                        let Work::Job(job) = *work else {
-                            unreachable!("a parametric study's items are jobs")
-                        };
-                        let ci = match job {
-                            Job::Speed(ci, _) | Job::En13059(ci) => ci,
-                        };
-                        let t = Instant::now();
-                        let out = crate::study::run::run_job(s, job, &eqs[ci], &opts)?;
-                        record(key, t, ItemOut::Job(out))?;
-                        bar.inc(1);
-                        Ok(())
-                    })
-                    .inspect_err(|_| bar.abandon())
-                    .map_err(interrupted)?;
-                bar.finish_and_clear();
+                in_parallel("runs", &|work| {
+                    let Work::Job(job) = *work else {
+                        unreachable!("a parametric study's items are jobs")
+                    };
+                    let ci = match job {
+                        Job::Speed(ci, _) | Job::En13059(ci) => ci,
+                    };
+                    let out = crate::study::run::run_job(s, job, &eqs[ci], &opts)?;
+                    Ok(ItemOut::Job(out))
+                })?;
             }
             Target::Study {
                 study: AnyStudy::Optimise(s),
