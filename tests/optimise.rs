@@ -1,6 +1,9 @@
 //! Feasibility (Clarabel), the optimisation driver (journal, resume, determinism) and bad input
 //! of optimisation studies.
 
+mod common;
+use common::check_fails;
+
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -349,58 +352,47 @@ fn check(text: &str) -> Output {
         .unwrap()
 }
 
-fn fails(text: &str, needles: &[&str]) {
-    let o = check(text);
-    let e = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert_eq!(o.status.code(), Some(2), "{e}");
-    assert!(!e.contains("panicked"), "{e}");
-    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
-    for n in needles {
-        assert!(e.contains(n), "missing {n:?} in {e}");
-    }
-}
-
 #[test]
 fn bad_optimisation_studies() {
     assert!(check(STUDY).status.success());
-    fails(
+    check_fails(
         &STUDY.replace("[2000, 9000]", "[9000, 2000]"),
         &["design.c1_n_per_cm", "lower bound > upper bound"],
     );
-    fails(
+    check_fails(
         &STUDY.replace(
             "c1_n_per_cm = [2000, 9000]\nc2_n_per_cm2 = [-1500, 1500]",
             "c1_n_per_cm = 6000\nc2_n_per_cm2 = 0",
         ),
         &["empty design space"],
     );
-    fails(
+    check_fails(
         &STUDY.replace("optimiser = \"cmaes\"", "optimiser = \"simplex\""),
         &["runs[0].optimiser = simplex", "unknown optimiser"],
     );
-    fails(
+    check_fails(
         &STUDY.replace("budget = 24", "budget = 0"),
         &["runs[0].budget = 0"],
     );
-    fails(
+    check_fails(
         &STUDY.replace("[-1500, 1500]", "[-1500, nan]"),
         &["c2_n_per_cm2", "finite"],
     );
-    fails(
+    check_fails(
         &STUDY.replace(
             "max_static_deflection_cm = 1.6",
             "max_static_deflection_cm = 0.3",
         ),
         &["Clarabel status", "max_static_deflection_cm = 0.3"],
     );
-    fails(
+    check_fails(
         &STUDY.replace(
             "min_stiffness_n_per_cm = 1000",
             "min_stiffness_n_per_cm = -1",
         ),
         &["min_stiffness_n_per_cm = -1"],
     );
-    fails(
+    check_fails(
         &STUDY
             .replace(
                 "[[runs]]\nname = \"cma\"\noptimiser = \"cmaes\"\nseed = 3\nbudget = 24\n",

@@ -4,6 +4,9 @@
 //! resumed NSGA-II study gives the same results as an uninterrupted one; bad objective keys are
 //! one-line errors naming the key.
 
+mod common;
+use common::{check_fails, tirelab};
+
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -116,14 +119,6 @@ fn nsga2_and_parego_reach_the_zdt1_front() {
         let e = optimise_with(&One, m, None, 1, 10, 2, None, false, None).unwrap_err();
         assert!(e.to_string().contains("at least two objectives"), "{e}");
     }
-}
-
-fn tirelab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tirelab"))
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .unwrap()
 }
 
 /// `studies/pareto.toml` with small budgets (CI time).
@@ -470,17 +465,6 @@ fn check(text: &str) -> Output {
     tirelab(&["study", "--check", f.to_str().unwrap()])
 }
 
-fn fails(text: &str, needles: &[&str]) {
-    let o = check(text);
-    let e = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert_eq!(o.status.code(), Some(2), "{e}");
-    assert!(!e.contains("panicked"), "{e}");
-    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
-    for n in needles {
-        assert!(e.contains(n), "missing {n:?} in {e}");
-    }
-}
-
 #[test]
 fn bad_objective_keys_are_one_line_errors_naming_the_key() {
     let base = std::fs::read_to_string("studies/pareto.toml").unwrap();
@@ -539,7 +523,7 @@ fn bad_objective_keys_are_one_line_errors_naming_the_key() {
         ),
     ] {
         assert!(base.contains(from), "{from}");
-        fails(&base.replacen(from, to, 1), needles);
+        check_fails(&base.replacen(from, to, 1), needles);
     }
     // One objective is not a front; a Pareto method without objectives is refused.
     let one = base
@@ -548,11 +532,11 @@ fn bad_objective_keys_are_one_line_errors_naming_the_key() {
         .collect::<Vec<_>>()
         .join("[[problem.objectives]]")
         + "\n[[runs]]\nname = \"x\"\noptimiser = \"nsga2\"\nseed = 1\nbudget = 10\n";
-    fails(&one, &["problem.objectives", "2 to 5"]);
+    check_fails(&one, &["problem.objectives", "2 to 5"]);
     let none = std::fs::read_to_string("studies/envelope.toml")
         .unwrap()
         .replacen("optimiser = \"surrogate\"", "optimiser = \"nsga2\"", 1);
-    fails(
+    check_fails(
         &none,
         &["runs[0].optimiser", "nsga2", "[[problem.objectives]]"],
     );
@@ -569,7 +553,7 @@ fn bad_objective_keys_are_one_line_errors_naming_the_key() {
             1,
         );
     assert!(check(&grouped).status.success());
-    fails(
+    check_fails(
         &base.replacen(
             "optimiser = \"nsga2\"",
             "optimiser = \"nsga2\"\ngroup = \"a\"",
@@ -577,7 +561,7 @@ fn bad_objective_keys_are_one_line_errors_naming_the_key() {
         ),
         &["runs[1].group", "every run needs one"],
     );
-    fails(
+    check_fails(
         &grouped.replacen("group = \"b\"", "group = \"b/c\"", 1),
         &["runs[1].group", "b/c"],
     );
@@ -588,7 +572,7 @@ fn bad_objective_keys_are_one_line_errors_naming_the_key() {
             "optimiser = \"surrogate\"\ngroup = \"a\"",
             1,
         );
-    fails(&single, &["runs[0].group", "[[problem.objectives]]"]);
+    check_fails(&single, &["runs[0].group", "[[problem.objectives]]"]);
 }
 
 #[test]
