@@ -10,9 +10,8 @@ use tirelab::console::{self, note};
 use tirelab::criteria::GammaRmsSettings;
 use tirelab::error::{Error, InputError};
 use tirelab::fsutil;
-use tirelab::output::{self, Format, Provenance, SimulateReport, SweepReport};
+use tirelab::output::{self, Format, SimulateReport, SweepReport};
 use tirelab::plot::{self, Chart, Series};
-use tirelab::road::Course;
 use tirelab::sim::{Method, SimParams};
 use tirelab::tire::{TireSet, BUILTIN_TIRE_SETS};
 use tirelab::truck::{self, Truck};
@@ -693,19 +692,6 @@ fn with_pool<T: Send>(
     }
 }
 
-fn provenance(truck: &Truck, p: &SimParams, threads: usize, wall_time_s: f64) -> Provenance {
-    Provenance {
-        tirelab_version: env!("CARGO_PKG_VERSION"),
-        git_revision: output::GIT_REVISION,
-        vehicle: truck.vehicle.name.clone(),
-        method: p.method,
-        sample_rate_hz: p.sample_rate_hz,
-        gamma: GammaRmsSettings::default(),
-        threads,
-        wall_time_s,
-    }
-}
-
 /// `text` to the `--out` file (atomically: see `tirelab::fsutil`) or to standard output.
 fn emit(text: &str, out: Option<&PathBuf>) -> Result<(), Error> {
     match out {
@@ -1191,25 +1177,10 @@ fn simulate(a: SimulateArgs) -> Result<(), Error> {
     let params = sim_params(&a.num, trace_path.is_some() || a.plot.is_some())?;
     check_step(&truck, &params, &a.num)?;
     let gamma = GammaRmsSettings::default();
-    let t0 = Instant::now();
-    let ((run, en), threads) = with_pool(a.num.threads, || -> Result<_, Error> {
-        let eq = truck.equilibrium()?;
-        let (run, en) = rayon::join(
-            || truck.run(&eq, &Course::single_obstacle(), speed, &params, &gamma),
-            || {
-                truck.en13059(
-                    &eq,
-                    &SimParams {
-                        record_wheels: false,
-                        ..params
-                    },
-                )
-            },
-        );
-        Ok((run?, en?))
+    let ((report, run), _) = with_pool(a.num.threads, || {
+        SimulateReport::compute(&truck, speed, &params, &gamma)
     })
-    .and_then(|(r, n)| r.map(|v| (v, n)))?;
-    let wall = t0.elapsed().as_secs_f64();
+    .and_then(|(r, n)| Ok((r?, n)))?;
     for w in truck
         .tires
         .stiffness_warnings(&run.criteria.max_deflection_m)
@@ -1219,16 +1190,6 @@ fn simulate(a: SimulateArgs) -> Result<(), Error> {
     for w in truck.tires.range_warnings(run.response.max_deflection_m) {
         console::note(&format!("warning: {w}"));
     }
-    let report = SimulateReport {
-        tire: truck.tires.name.clone(),
-        criteria: run.criteria.clone(),
-        en13059: en,
-        damping_n_s_per_m: [
-            truck.tires.front.damping_n_s_per_m,
-            truck.tires.rear.damping_n_s_per_m,
-        ],
-        provenance: provenance(&truck, &params, threads, wall),
-    };
     let text = match a.format {
         Format::Table => output::simulate_table(&report),
         Format::Csv => output::simulate_csv(&report),
@@ -1330,35 +1291,18 @@ fn sweep(a: SweepArgs) -> Result<(), Error> {
     let bar = tirelab::progress::bar((trucks.len() * speeds.len()) as u64, "sweep", "runs", true);
     let step = || bar.inc(1);
     for truck in &trucks {
-        let t0 = Instant::now();
-        let (res, threads) = with_pool(a.num.threads, || -> Result<_, Error> {
-            let (s, en) = rayon::join(
-                || truck.sweep_observed(&speeds, &params, &gamma, &step),
-                || {
-                    truck
-                        .equilibrium()
-                        .and_then(|eq| truck.en13059(&eq, &params))
-                },
-            );
-            Ok((s?, en?))
+        let (report, _) = with_pool(a.num.threads, || {
+            SweepReport::compute(truck, &speeds, &params, &gamma, &step)
         })?;
-        let (sweep, en) = res?;
-        let wall = t0.elapsed().as_secs_f64();
+        let report = report?;
+        let sweep = &report.sweep;
         for w in truck.tires.stiffness_warnings(&sweep.max_deflection_m()) {
             console::note(&format!("warning: {}: {w}", sweep.tire));
         }
         for w in truck.tires.range_warnings(sweep.max_deflection_m()) {
             console::note(&format!("warning: {w}"));
         }
-        reports.push(SweepReport {
-            damping_n_s_per_m: [
-                truck.tires.front.damping_n_s_per_m,
-                truck.tires.rear.damping_n_s_per_m,
-            ],
-            sweep,
-            en13059: en,
-            provenance: provenance(truck, &params, threads, wall),
-        });
+        reports.push(report);
     }
     bar.finish_and_clear();
     let text = match a.out.format {

@@ -4,9 +4,13 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
+use crate::criteria::GammaRmsSettings;
 use crate::criteria::WeightedValues;
+use crate::error::SimError;
+use crate::road::Course;
 use crate::sim::modes::Modal;
-use crate::truck::{RunCriteria, SweepResult};
+use crate::sim::SimParams;
+use crate::truck::{RunCriteria, RunOutcome, SweepResult, Truck};
 use crate::vehicle::Wheel;
 
 /// Output format of the CLI.
@@ -35,6 +39,23 @@ pub const GIT_REVISION: &str = match option_env!("TIRELAB_GIT_REVISION") {
     None => "unknown",
 };
 
+impl Provenance {
+    /// What a result was computed with: this crate's version and revision, the truck's
+    /// vehicle, the integrator, the γRMS settings and the pool's thread count.
+    pub fn new(truck: &Truck, p: &SimParams, threads: usize, wall_time_s: f64) -> Provenance {
+        Provenance {
+            tirelab_version: env!("CARGO_PKG_VERSION"),
+            git_revision: GIT_REVISION,
+            vehicle: truck.vehicle.name.clone(),
+            method: p.method,
+            sample_rate_hz: p.sample_rate_hz,
+            gamma: GammaRmsSettings::default(),
+            threads,
+            wall_time_s,
+        }
+    }
+}
+
 /// A sweep with its EN 13059 figure.
 #[derive(Debug, Clone, Serialize)]
 pub struct SweepReport {
@@ -56,6 +77,81 @@ pub struct SimulateReport {
     pub en13059: WeightedValues,
     pub damping_n_s_per_m: [f64; 2],
     pub provenance: Provenance,
+}
+
+impl SweepReport {
+    /// The sweep of `truck` and its EN 13059 values side by side on the current rayon pool
+    /// (the runs and the two-obstacle course share its threads), timed, with `done` called
+    /// after each speed: what `tirelab sweep` and the Python `Truck.sweep` report.
+    pub fn compute(
+        truck: &Truck,
+        speeds_kmh: &[f64],
+        params: &SimParams,
+        gamma: &GammaRmsSettings,
+        done: &(dyn Fn() + Sync),
+    ) -> Result<SweepReport, SimError> {
+        let t0 = std::time::Instant::now();
+        let (sweep, en) = rayon::join(
+            || truck.sweep_observed(speeds_kmh, params, gamma, done),
+            || {
+                truck
+                    .equilibrium()
+                    .and_then(|eq| truck.en13059(&eq, params))
+            },
+        );
+        let (sweep, en13059) = (sweep?, en?);
+        let wall = t0.elapsed().as_secs_f64();
+        Ok(SweepReport {
+            damping_n_s_per_m: [
+                truck.tires.front.damping_n_s_per_m,
+                truck.tires.rear.damping_n_s_per_m,
+            ],
+            sweep,
+            en13059,
+            provenance: Provenance::new(truck, params, rayon::current_num_threads(), wall),
+        })
+    }
+}
+
+impl SimulateReport {
+    /// One single-obstacle run at `speed_kmh` with every criterion and, beside it on the
+    /// current rayon pool, the EN 13059 values (no wheel records), both from the static pose,
+    /// timed: what `tirelab simulate` and the Python `Truck.simulate` report. The run itself
+    /// is returned too, for its traces.
+    pub fn compute(
+        truck: &Truck,
+        speed_kmh: f64,
+        params: &SimParams,
+        gamma: &GammaRmsSettings,
+    ) -> Result<(SimulateReport, RunOutcome), SimError> {
+        let t0 = std::time::Instant::now();
+        let eq = truck.equilibrium()?;
+        let (run, en) = rayon::join(
+            || truck.run(&eq, &Course::single_obstacle(), speed_kmh, params, gamma),
+            || {
+                truck.en13059(
+                    &eq,
+                    &SimParams {
+                        record_wheels: false,
+                        ..*params
+                    },
+                )
+            },
+        );
+        let (run, en13059) = (run?, en?);
+        let wall = t0.elapsed().as_secs_f64();
+        let report = SimulateReport {
+            tire: truck.tires.name.clone(),
+            criteria: run.criteria.clone(),
+            en13059,
+            damping_n_s_per_m: [
+                truck.tires.front.damping_n_s_per_m,
+                truck.tires.rear.damping_n_s_per_m,
+            ],
+            provenance: Provenance::new(truck, params, rayon::current_num_threads(), wall),
+        };
+        Ok((report, run))
+    }
 }
 
 pub fn sweep_table(reports: &[SweepReport]) -> String {

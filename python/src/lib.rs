@@ -22,8 +22,7 @@ use tirelab::effects::Effects;
 use tirelab::error::{require_nonnegative, Error, InputError as LibInputError};
 use tirelab::objective::{ObjectiveKind, Problem as LibProblem};
 use tirelab::optimise::{Objective, FAILED_COST, PROJECTION_PENALTY};
-use tirelab::output::{self, Provenance, SimulateReport, SweepReport};
-use tirelab::road::Course;
+use tirelab::output::{self, SimulateReport, SweepReport};
 use tirelab::shard::Shard;
 use tirelab::sim::{Method, SimParams};
 use tirelab::study::AnyStudy;
@@ -120,20 +119,6 @@ fn sim_params(
         })
     })?;
     Ok(p)
-}
-
-fn provenance(truck: &Truck, p: &SimParams, threads: usize, wall_time_s: f64) -> Provenance {
-    Provenance {
-        // The binding is versioned with the crate (python/Cargo.toml follows Cargo.toml).
-        tirelab_version: env!("CARGO_PKG_VERSION"),
-        git_revision: output::GIT_REVISION,
-        vehicle: truck.vehicle.name.clone(),
-        method: p.method,
-        sample_rate_hz: p.sample_rate_hz,
-        gamma: GammaRmsSettings::default(),
-        threads,
-        wall_time_s,
-    }
 }
 
 /// Parse JSON text (one of the library's serialisations) into Python objects.
@@ -374,29 +359,10 @@ impl PyTruck {
         let gamma = GammaRmsSettings::default();
         let report = py
             .detach(|| -> Result<SweepReport, Error> {
-                let t0 = Instant::now();
-                let (res, threads) = with_pool(threads, || -> Result<_, Error> {
-                    let (s, en) = rayon::join(
-                        || truck.sweep(&speeds, &params, &gamma),
-                        || {
-                            truck
-                                .equilibrium()
-                                .and_then(|eq| truck.en13059(&eq, &params))
-                        },
-                    );
-                    Ok((s?, en?))
+                let (report, _) = with_pool(threads, || {
+                    SweepReport::compute(truck, &speeds, &params, &gamma, &|| {})
                 })?;
-                let (sweep, en) = res?;
-                let wall = t0.elapsed().as_secs_f64();
-                Ok(SweepReport {
-                    damping_n_s_per_m: [
-                        truck.tires.front.damping_n_s_per_m,
-                        truck.tires.rear.damping_n_s_per_m,
-                    ],
-                    sweep,
-                    en13059: en,
-                    provenance: provenance(truck, &params, threads, wall),
-                })
+                Ok(report?)
             })
             .map_err(py_err)?;
         let d = json_to_py(py, &output::sweep_json(std::slice::from_ref(&report)))?;
@@ -434,36 +400,10 @@ impl PyTruck {
         let gamma = GammaRmsSettings::default();
         let (report, run) = py
             .detach(|| -> Result<_, Error> {
-                let t0 = Instant::now();
-                let (res, threads) = with_pool(threads, || -> Result<_, Error> {
-                    let eq = truck.equilibrium()?;
-                    let (run, en) = rayon::join(
-                        || truck.run(&eq, &Course::single_obstacle(), speed, &params, &gamma),
-                        || {
-                            truck.en13059(
-                                &eq,
-                                &SimParams {
-                                    record_wheels: false,
-                                    ..params
-                                },
-                            )
-                        },
-                    );
-                    Ok((run?, en?))
+                let (res, _) = with_pool(threads, || {
+                    SimulateReport::compute(truck, speed, &params, &gamma)
                 })?;
-                let (run, en) = res?;
-                let wall = t0.elapsed().as_secs_f64();
-                let report = SimulateReport {
-                    tire: truck.tires.name.clone(),
-                    criteria: run.criteria.clone(),
-                    en13059: en,
-                    damping_n_s_per_m: [
-                        truck.tires.front.damping_n_s_per_m,
-                        truck.tires.rear.damping_n_s_per_m,
-                    ],
-                    provenance: provenance(truck, &params, threads, wall),
-                };
-                Ok((report, run))
+                Ok(res?)
             })
             .map_err(py_err)?;
         let d = json_to_py(py, &output::json(&report))?;
