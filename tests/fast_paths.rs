@@ -253,3 +253,57 @@ fn flat_ground_evaluation_equals_the_full_one_after_the_obstacle() {
         }
     }
 }
+
+/// The right-hand side with the wheels as lanes ([`WheelLanes`], the one the runs integrate)
+/// is the plain per-wheel one bit for bit: over the whole course (the rest, both axles'
+/// crossings, the gap and the free decay), over lifted, deflected, pitched and rolled states,
+/// with one and two obstacles, with edited stations (damping per wheel) and a static load; and
+/// its flat form is `rhs_flat` after the obstacle.
+#[test]
+fn four_wide_right_hand_side_equals_the_plain_one() {
+    use tirelab::sim::lanes::WheelLanes;
+    for name in ["pneumatic", "solid", "mixed"] {
+        let t = truck(name);
+        let y0 = t.equilibrium().unwrap().state();
+        let mut two = Course::single_obstacle();
+        let mut second = two.obstacles[0];
+        second.start_m += 1.1;
+        second.height_m *= 0.6;
+        two.obstacles.push(second);
+        for (course, v) in [
+            (Course::single_obstacle(), 0.5),
+            (Course::single_obstacle(), 2.0),
+            (Course::single_obstacle(), 9.0),
+            (two.clone(), 4.0),
+            (Course::flat(), 5.0),
+        ] {
+            let mut m = t.model(&course, v);
+            if v == 4.0 {
+                for (i, s) in m.stations.iter_mut().enumerate() {
+                    s.damping_n_s_per_m *= 1.0 + 0.3 * i as f64;
+                }
+                m.static_load = Some((900.0, 0.4, 0.05));
+            }
+            let lanes = WheelLanes::new(&m);
+            let t_end = course.duration_s(m.speed_m_s, m.vehicle.wheelbase_m);
+            let clear = m.clear_of_obstacles_s();
+            for step in 0..6000 {
+                let time = t_end * step as f64 / 6000.0;
+                let mut y = y0;
+                y[0] += 0.02 - 0.05 * ((step * 37) % 101) as f64 / 100.0;
+                y[1] += 0.01 * ((step % 7) as f64 - 3.0) / 3.0;
+                y[2] += 0.01 * ((step % 5) as f64 - 2.0) / 2.0;
+                y[3] = 0.3 * ((step % 11) as f64 - 5.0) / 5.0;
+                y[4] = 0.2 * ((step % 3) as f64 - 1.0);
+                y[5] = 0.1 * ((step % 13) as f64 - 6.0) / 6.0;
+                let plain = m.rhs(time, &y).map(f64::to_bits);
+                let four = lanes.rhs(&m, time, &y, false).map(f64::to_bits);
+                assert_eq!(four, plain, "{name} {v} km/h t {time}");
+                if clear.is_some_and(|c| time >= c + 1e-6 / m.speed_m_s) {
+                    let flat = lanes.rhs(&m, time, &y, true).map(f64::to_bits);
+                    assert_eq!(flat, plain, "{name} {v} km/h t {time} (flat)");
+                }
+            }
+        }
+    }
+}

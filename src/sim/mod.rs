@@ -2,6 +2,7 @@
 
 pub mod equilibrium;
 pub mod integrate;
+pub mod lanes;
 pub mod mast;
 pub mod model;
 pub mod modes;

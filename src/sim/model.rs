@@ -180,19 +180,23 @@ impl TruckModel {
             my += s.a_m * e.force_n;
             mx += s.b_m * e.force_n;
         }
+        (self.generalised_accelerations(fz, my, mx), ev)
+    }
+
+    /// [Z̈, θ̈, φ̈] from the summed tire force `fz` and its moments `my`, `mx` about the CoG:
+    /// the static point load subtracted, gravity added.
+    #[inline(always)]
+    pub fn generalised_accelerations(&self, mut fz: f64, mut my: f64, mut mx: f64) -> [f64; 3] {
         if let Some((l, a, b)) = self.static_load {
             fz -= l;
             my -= a * l;
             mx -= b * l;
         }
-        (
-            [
-                fz * self.inv_mass - self.gravity,
-                my * self.inv_pitch,
-                mx * self.inv_roll,
-            ],
-            ev,
-        )
+        [
+            fz * self.inv_mass - self.gravity,
+            my * self.inv_pitch,
+            mx * self.inv_roll,
+        ]
     }
 
     /// Seat-base vertical acceleration `Z̈ + a_s θ̈ + b_s φ̈` [conv §5] from a state derivative.

@@ -6,6 +6,7 @@ use super::equilibrium::Equilibrium;
 use super::integrate::{
     horner, integrate, Dense, IntegrationError, IntegrationStats, Method, OdeSystem, SampleGrid,
 };
+use super::lanes::WheelLanes;
 use super::model::{State, TruckModel, N_STATE};
 use crate::error::{InputError, SimError};
 use crate::tire::ContactTire;
@@ -75,6 +76,8 @@ pub const TAIL_TOLERANCE_FACTOR: f64 = 10.0;
 /// flat-ground right-hand side is used from `flat_from_s` on.
 struct TailRelaxed<'a> {
     model: &'a TruckModel,
+    /// The model's wheels as lanes: its right-hand side 4-wide, the same bits.
+    lanes: WheelLanes,
     tail_from_s: f64,
     /// One micrometre of travel after `tail_from_s`: every print is then past the last
     /// obstacle's reach by far more than the ~1e-15 m rounding of the track positions, so no
@@ -86,11 +89,7 @@ struct TailRelaxed<'a> {
 impl OdeSystem<N_STATE> for TailRelaxed<'_> {
     #[inline(always)]
     fn rhs(&self, t: f64, y: &State) -> State {
-        if t >= self.flat_from_s {
-            self.model.rhs_flat(t, y)
-        } else {
-            self.model.rhs(t, y)
-        }
+        self.lanes.rhs(self.model, t, y, t >= self.flat_from_s)
     }
     #[inline(always)]
     fn switches(&self, t: f64, y: &State, g: &mut [f64; super::integrate::MAX_SWITCHES]) -> usize {
@@ -383,6 +382,7 @@ fn run(
         let tail_from_s = model.clear_of_obstacles_s().unwrap_or(f64::INFINITY);
         let sys = TailRelaxed {
             model,
+            lanes: WheelLanes::new(model),
             tail_from_s,
             flat_from_s: if v > 0.0 {
                 tail_from_s + 1e-6 / v

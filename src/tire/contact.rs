@@ -63,6 +63,11 @@ impl ShapeFactor {
         &self.c[..self.len]
     }
 
+    /// The coefficients zero-padded to six (what [`Self::raw`] evaluates).
+    pub fn padded_coefficients(&self) -> &[f64; MAX_SHAPE_COEFFICIENTS] {
+        &self.c
+    }
+
     /// Unclamped polynomial value.
     #[inline(always)]
     pub fn raw(&self, r: f64) -> f64 {
