@@ -266,6 +266,46 @@ fn a_resumed_run_equals_an_uninterrupted_one_and_threads_do_not_matter() {
     assert_eq!(objectives(&single), objectives(&full));
 }
 
+/// The surrogate proposes beyond the unit box (its candidates span [−m, 1 + m]ⁿ, m =
+/// `BEYOND_BOX`) and every simulated design is the projection, inside the box; its result does
+/// not depend on the thread count (the batch's simulations run in parallel, the model does
+/// not); and it lands on the optimum (a vertex of two active constraints here) that CMA-ES finds.
+#[test]
+fn the_surrogate_proposes_beyond_the_box_and_threads_do_not_matter() {
+    let s = study(&STUDY.replace("cmaes", "surrogate"));
+    let r = &s.runs[0];
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| optimise(&r.problem, "surrogate", 3, 24, 2, None, false, None).unwrap())
+    };
+    let (one, two) = (run(1), run(2));
+    let proposed = |o: &tirelab::optimise::RunOutcome| -> Vec<Vec<u64>> {
+        o.entries
+            .iter()
+            .map(|e| e.proposed.iter().map(|v| v.to_bits()).collect())
+            .collect()
+    };
+    assert_eq!(proposed(&one), proposed(&two));
+    assert_eq!(objectives(&one), objectives(&two));
+    let m = tirelab::optimise::surrogate::BEYOND_BOX;
+    let mut beyond = 0;
+    for e in &one.entries {
+        assert!(
+            e.proposed.iter().all(|v| (-m..=1.0 + m).contains(v)),
+            "{e:?}"
+        );
+        assert!(e.projected.iter().all(|v| (0.0..=1.0).contains(v)), "{e:?}");
+        beyond += e.proposed.iter().any(|v| !(0.0..=1.0).contains(v)) as usize;
+    }
+    assert!(beyond > 0, "no proposal beyond the box");
+    let cma = optimise(&r.problem, "cmaes", 3, 24, 2, None, false, None).unwrap();
+    let (b, c) = (one.best_objective.unwrap(), cma.best_objective.unwrap());
+    assert!(b <= c * (1.0 + 1e-4), "surrogate {b} against CMA-ES {c}");
+}
+
 #[test]
 fn a_journal_that_diverges_is_cut_where_it_does_and_the_run_goes_on_from_there() {
     let s = study(STUDY);

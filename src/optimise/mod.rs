@@ -8,6 +8,7 @@
 
 pub mod cmaes;
 pub mod feasibility;
+pub mod gp;
 pub mod journal;
 pub mod methods;
 pub mod nsga2;

@@ -8,8 +8,9 @@
 use rand::Rng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
+use super::gp::Gp;
 use super::random::latin_hypercube;
-use super::surrogate::{believer_batch, constraint_models, site, Gp};
+use super::surrogate::{believer_batch, constraint_models, site};
 use super::{Driver, Optimiser, Stop};
 
 /// Weight of the linear term of the augmented Tchebycheff scalarisation (Knowles 2006).
@@ -146,6 +147,7 @@ impl Optimiser for ParEgo {
                 gp,
                 n,
                 centre.as_deref(),
+                0.0,
                 rng,
             );
             driver.evaluate(&batch)?;

@@ -24,26 +24,37 @@
 //! 2. the optimum sits on the box (c2 at its floor, damping at its top) and on two active
 //!    constraints, where uniform candidates never land and the model must resolve 1 %: the log
 //!    of the objective, candidates on the box faces and a shrinking local polish of the EI
-//!    maximiser: → 0.960 / 0.875.
+//!    maximiser: → 0.960 / 0.875 (0.886 with the faster model below; CMA-ES 0.867);
+//! 3. that optimum is a *vertex* (per axle: c2's floor, damping's top, the static deflection
+//!    and the stiffness floor), and inside the box only the vertex itself projects onto it: the
+//!    other active constraints' normals push c2 below its floor too. CMA-ES got there from
+//!    proposals 0.8–1.5 beyond it; the surrogate's late proposals (evaluations 50–100) stayed
+//!    near the incumbent (0.08–0.13 from it, 0.06–0.26 outside the feasible set) and their
+//!    projections 0.03–0.12 short of c2's face, because with λ d(x) the vertex is a kink that a
+//!    smooth model cannot resolve. Proposals over [−1, 2]ⁿ ([`BEYOND_BOX`]) and the model of
+//!    ln f(P(x)) without the penalty (flat over the cone that projects onto the vertex):
+//!    → 0.879 / 0.845 on seeds 1–5 (every seed on the vertex, 0.8454), 0.943 / 0.845 on 6–10.
+//!    Either change alone does not do it (seeds 1–5, 6–10): the margin with the penalty 1.015 /
+//!    0.878, 1.135 / 0.891; the model without the penalty inside the box 1.172 / 0.902, 1.189 /
+//!    0.966.
 //!
-//! Tried and not kept (no better on the same seeds): a TuRBO-style trust region (1.000 /
-//! 0.888), a smaller initial design (1.281 / 0.885), λ = 0.3 or 3 in the model, no penalty
-//! (1.201 / 0.965), a greedy (minimum-mean) second point per batch (1.069 / 0.872); with the
-//! faster model below, on seeds 1–5 and 6–10: a greedy second point in the later half of the
-//! budget (1.073 / 0.917, 1.194 / 0.902) and the projected designs of the 10 best evaluations
-//! as observations at their exact cost (1.441 / 1.126, 1.440 / 1.184). Where it still loses at
-//! 100 (seeds 1–5: 0.886 against CMA-ES 0.867) is the penalty: every proposal it can score lies
-//! on or outside the curved boundary, and λ d(x) costs as much as the last 3 % of objective.
+//! Tried and not kept (no better on the same seeds, before 3.): a TuRBO-style trust region
+//! (1.000 / 0.888), a smaller initial design (1.281 / 0.885), λ = 0.3 or 3 in the model, a
+//! greedy (minimum-mean) second point per batch (1.069 / 0.872); with the faster model below,
+//! on seeds 1–5 and 6–10: a greedy second point in the later half of the budget (1.073 / 0.917,
+//! 1.194 / 0.902) and the projected designs of the 10 best evaluations as observations at their
+//! exact cost (1.441 / 1.126, 1.440 / 1.184).
 //!
-//! Its own time [issue 10 §5], in instructions on the benchmark's 100-evaluation run: 99 M per
-//! batch of two before, 43 M now, against 47 M per simulation (with its projection). The length
-//! scales are searched every [`REFIT`] batches only, and the EI search skips candidates whose
-//! O(n) bound on EI is below the best so far ([`Gp::expected_improvement_above`]).
+//! Its own time [issue 10 §5], in instructions (callgrind) on the benchmark's 100-evaluation
+//! run `surrogate-1`: 99 M per batch of two at first, 45 M now (1.86 G over 41 batches), 23 M
+//! per proposal, against 43 M per simulation with its projection (85 M per batch of two). The
+//! length scales are searched every [`REFIT`] batches only, and the EI search skips candidates
+//! whose O(n) bound on EI is below the best so far ([`Gp::expected_improvement_above`]).
 
-use nalgebra::{DMatrix, DVector};
 use rand::Rng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
+use super::gp::{probability_of_feasibility, Gp};
 use super::random::latin_hypercube;
 use super::{Driver, Optimiser, Stop, FAILED_COST};
 
@@ -59,240 +70,6 @@ impl Surrogate {
             batch: batch.max(1),
         }
     }
-}
-
-/// A fitted Gaussian process on standardised outputs.
-pub struct Gp {
-    /// The inputs divided by the length scales, row after row (n × d): the kernel then needs
-    /// no division, and a prediction walks one contiguous block.
-    xs: Vec<f64>,
-    alpha: DVector<f64>,
-    /// The Cholesky factor's lower triangle packed row after row (row i: L[i][0..=i]): a
-    /// prediction's forward substitution is then one contiguous dot product per row, where
-    /// nalgebra's generic column sweep was 40 % of the surrogate's own instructions.
-    rows: Vec<f64>,
-    pub(super) ls: Vec<f64>,
-    mean: f64,
-    scale: f64,
-}
-
-/// The Matérn-5/2 kernel of two points already divided by the length scales.
-fn matern52_scaled(a: &[f64], b: &[f64]) -> f64 {
-    let r2: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
-    let r = (5.0 * r2).sqrt();
-    (1.0 + r + 5.0 / 3.0 * r2) * (-r).exp()
-}
-
-fn scaled(p: &[f64], ls: &[f64]) -> Vec<f64> {
-    p.iter().zip(ls).map(|(v, l)| v / l).collect()
-}
-
-const NUGGET: f64 = 1e-6;
-
-/// The isotropic length scales a likelihood search starts from (inputs normalised to [0, 1]).
-const ISOTROPIC: [f64; 5] = [0.1, 0.2, 0.35, 0.6, 1.0];
-
-impl Gp {
-    /// Fit with given length scales; `None` if the kernel matrix is not positive definite.
-    pub(super) fn fit(x: &[Vec<f64>], y: &[f64], ls: &[f64]) -> Option<(Gp, f64)> {
-        let n = x.len();
-        let mean = y.iter().sum::<f64>() / n as f64;
-        let var = y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64;
-        let scale = var.sqrt().max(1e-12);
-        let ys = DVector::from_iterator(n, y.iter().map(|v| (v - mean) / scale));
-        let d = ls.len();
-        let xs: Vec<f64> = x.iter().flat_map(|p| scaled(p, ls)).collect();
-        let row = |i: usize| &xs[i * d..(i + 1) * d];
-        let k = DMatrix::from_fn(n, n, |i, j| {
-            matern52_scaled(row(i), row(j)) + if i == j { NUGGET } else { 0.0 }
-        });
-        let chol = k.cholesky()?;
-        let alpha = chol.solve(&ys);
-        let l = chol.l_dirty();
-        let logdet: f64 = (0..n).map(|i| l[(i, i)].ln()).sum::<f64>() * 2.0;
-        let rows: Vec<f64> = (0..n)
-            .flat_map(|i| (0..=i).map(move |j| l[(i, j)]))
-            .collect();
-        let lml = -0.5 * ys.dot(&alpha) - 0.5 * logdet;
-        Some((
-            Gp {
-                xs,
-                alpha,
-                rows,
-                ls: ls.to_vec(),
-                mean,
-                scale,
-            },
-            lml,
-        ))
-    }
-
-    /// Fit, choosing the length scales by maximum marginal likelihood.
-    pub fn fit_ml(x: &[Vec<f64>], y: &[f64], start: Option<&[f64]>) -> Option<Gp> {
-        let d = x[0].len();
-        let mut best: Option<(Gp, f64)> = None;
-        let consider = |ls: Vec<f64>, best: &mut Option<(Gp, f64)>| {
-            if let Some((g, l)) = Gp::fit(x, y, &ls) {
-                if best.as_ref().is_none_or(|b| l > b.1) {
-                    *best = Some((g, l));
-                }
-            }
-        };
-        match start {
-            Some(s) => consider(s.to_vec(), &mut best),
-            None => {
-                for l in ISOTROPIC {
-                    consider(vec![l; d], &mut best);
-                }
-            }
-        }
-        Gp::search(x, y, best)
-    }
-
-    /// [`Gp::fit_ml`] from the isotropic starts *and* `warm` (the last fit's length scales): a
-    /// warm start alone can stay in a poorer optimum of the likelihood than the fresh starts
-    /// find, and the reverse.
-    pub fn refit(x: &[Vec<f64>], y: &[f64], warm: &[f64]) -> Option<Gp> {
-        let d = x[0].len();
-        let mut best: Option<(Gp, f64)> = None;
-        for ls in std::iter::once(warm.to_vec()).chain(ISOTROPIC.iter().map(|&l| vec![l; d])) {
-            if let Some((g, l)) = Gp::fit(x, y, &ls) {
-                if best.as_ref().is_none_or(|b| l > b.1) {
-                    best = Some((g, l));
-                }
-            }
-        }
-        Gp::search(x, y, best)
-    }
-
-    /// Coordinate search in log length scale from `best` (a fit and its log likelihood).
-    fn search(x: &[Vec<f64>], y: &[f64], mut best: Option<(Gp, f64)>) -> Option<Gp> {
-        let d = x[0].len();
-        let consider = |ls: Vec<f64>, best: &mut Option<(Gp, f64)>| {
-            if let Some((g, l)) = Gp::fit(x, y, &ls) {
-                if best.as_ref().is_none_or(|b| l > b.1) {
-                    *best = Some((g, l));
-                }
-            }
-        };
-        // Coordinate search in log length scale.
-        for step in [2.0f64, 1.4] {
-            for k in 0..d {
-                let cur = best.as_ref()?.0.ls.clone();
-                for f in [step, 1.0 / step] {
-                    let mut ls = cur.clone();
-                    ls[k] = (ls[k] * f).clamp(0.02, 5.0);
-                    consider(ls, &mut best);
-                }
-            }
-        }
-        best.map(|b| b.0)
-    }
-
-    /// The kernel vector k(X, p) and the posterior mean (original units): O(n).
-    fn kernel_and_mean(&self, p: &[f64]) -> (Vec<f64>, f64) {
-        let q = scaled(p, &self.ls);
-        let d = q.len();
-        let k: Vec<f64> = self
-            .xs
-            .chunks_exact(d)
-            .map(|xi| matern52_scaled(xi, &q))
-            .collect();
-        let mu = dot(&k, self.alpha.as_slice());
-        (k, self.mean + self.scale * mu)
-    }
-
-    /// Posterior mean and standard deviation (original units).
-    pub fn predict(&self, p: &[f64]) -> (f64, f64) {
-        let (v, mu) = self.kernel_and_mean(p);
-        (mu, self.sd(v))
-    }
-
-    /// The posterior standard deviation from the kernel vector (consumed: v ← L⁻¹ k by forward
-    /// substitution, in place).
-    fn sd(&self, mut v: Vec<f64>) -> f64 {
-        let mut start = 0;
-        for i in 0..v.len() {
-            let row = &self.rows[start..start + i + 1];
-            v[i] = (v[i] - dot(&row[..i], &v[..i])) / row[i];
-            start += i + 1;
-        }
-        let var = (1.0 + NUGGET - dot(&v, &v)).max(1e-12);
-        self.scale * var.sqrt()
-    }
-
-    /// The expected improvement below `best` at `p`, or `None` when it is certainly at most
-    /// `floor`. The bound costs O(n) where the exact value costs O(n²): kᵀK⁻¹k ≥ k_i²/K_ii for
-    /// every i (Cauchy–Schwarz in the K⁻¹ inner product), so σ² ≤ 1 + ν − max k_i²/(1 + ν),
-    /// and EI grows with σ. Most candidates of a search fall below the best one's EI.
-    pub fn expected_improvement_above(&self, p: &[f64], best: f64, floor: f64) -> Option<f64> {
-        let (k, mu) = self.kernel_and_mean(p);
-        let kmax = k.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let bound = self.scale
-            * (1.0 + NUGGET - kmax * kmax / (1.0 + NUGGET))
-                .max(1e-12)
-                .sqrt();
-        // A margin for the erfc approximation's 1e-7 (EI's monotonicity in σ is exact only
-        // for the exact normal CDF).
-        if expected_improvement(mu, bound, best) * (1.0 + 1e-6) + 1e-300 < floor {
-            return None;
-        }
-        Some(expected_improvement(mu, self.sd(k), best))
-    }
-}
-
-/// A dot product with four partial sums (the loop vectorises; the order is fixed, so the
-/// result is the same on every run).
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut s = [0.0f64; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for k in 0..4 {
-            s[k] += x[k] * y[k];
-        }
-    }
-    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
-    (s[0] + s[1]) + (s[2] + s[3]) + tail
-}
-
-fn norm_cdf(z: f64) -> f64 {
-    0.5 * erfc(-z / std::f64::consts::SQRT_2)
-}
-
-fn norm_pdf(z: f64) -> f64 {
-    (-0.5 * z * z).exp() / (2.0 * std::f64::consts::PI).sqrt()
-}
-
-/// Complementary error function (Numerical Recipes' erfcc, relative error < 1.2e-7).
-fn erfc(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let r = t
-        * (-z * z - 1.265_512_23
-            + t * (1.000_023_68
-                + t * (0.374_091_96
-                    + t * (0.096_784_18
-                        + t * (-0.186_288_06
-                            + t * (0.278_868_07
-                                + t * (-1.135_203_98
-                                    + t * (1.488_515_87
-                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
-            .exp();
-    if x >= 0.0 {
-        r
-    } else {
-        2.0 - r
-    }
-}
-
-/// Expected improvement below `best` (minimisation).
-pub fn expected_improvement(mu: f64, sd: f64, best: f64) -> f64 {
-    if sd <= 0.0 {
-        return (best - mu).max(0.0);
-    }
-    let z = (best - mu) / sd;
-    (best - mu) * norm_cdf(z) + sd * norm_pdf(z)
 }
 
 /// A GP per constraint that some observation violated; a failed simulation counts as the worst
@@ -350,34 +127,36 @@ pub(super) fn constraint_models(
 /// projects every proposal onto the feasible set, and the acquisition is maximised over
 /// proposals; a model over the projected points would score a candidate at a place other than
 /// the one that gets simulated (on the optimiser benchmark the EI maximisers lay 0.3–0.4
-/// (normalised) outside the feasible set, and their projections landed elsewhere). The
-/// objective seen from the proposal, f(P(x)) + λ d(x), is what the other optimisers see too.
+/// (normalised) outside the feasible set, and their projections landed elsewhere). So the model
+/// is of the function a proposal actually yields, x ↦ f(P(x)).
 pub(super) fn site(e: &super::JournalEntry) -> Vec<f64> {
     e.proposed.clone()
 }
 
-/// The value the model learns for an evaluation at its [`site`]: the log of the objective plus
-/// the projection penalty, ln(f(P(x)) + λ d(x)). The log (every objective here is a positive
-/// acceleration) evens out the scale between the 3–4 m/s² of the box's corners and the ~0.9
-/// near the optimum, where the search has to resolve differences of 1 %.
+/// The value the model learns for an evaluation at its [`site`]: ln f(P(x)), the log of the
+/// projected design's own objective, which is the number the run reports. The log (every
+/// objective here is a positive acceleration) evens out the scale between the 3–4 m/s² of the
+/// box's corners and the ~0.9 near the optimum, where the search has to resolve 1 %.
+///
+/// No projection penalty (the λ d(x) of [`super::feasibility::cost`]) [issue 10 §5]: an
+/// optimum at a vertex of the feasible set (the benchmark's: two box faces and two active
+/// constraints per axle) is the projection of a whole cone of proposals beyond it, where
+/// f(P(x)) is flat at the optimum's value; the penalty turns that cone into a slope up from the
+/// vertex, so the vertex itself is the only minimiser, and a smooth model cannot resolve its
+/// kink (the late proposals stopped 0.03–0.12 short of the faces, 2–7 % above the optimum).
 fn seen(e: &super::JournalEntry) -> Option<f64> {
-    e.objective.map(|o| {
-        (o + super::PROJECTION_PENALTY * e.projection_distance)
-            .max(1e-9)
-            .ln()
-    })
+    e.objective.map(|o| o.max(1e-9).ln())
 }
 
-/// Probability that every modelled margin is ≥ 0 (independent GPs).
-pub fn probability_of_feasibility(models: &[Gp], p: &[f64]) -> f64 {
-    models
-        .iter()
-        .map(|g| {
-            let (mu, sd) = g.predict(p);
-            norm_cdf(mu / sd.max(1e-12))
-        })
-        .product()
-}
+/// How far beyond the unit box (per coordinate, normalised) the surrogate proposes: the domain
+/// of its candidates is [−m, 1 + m]ⁿ. A vertex of the feasible set on a box face is the
+/// projection only of proposals beyond that face, since the normals of the other active
+/// constraints push the same coordinate outward too; inside the box that set has measure zero.
+/// One box width: CMA-ES's best proposals on the benchmark lay 0.8–1.5 from their projections.
+/// (Measured with 0.3 / 0.5 / 0.7 / 1.0, median after 50 evaluations, seeds 1–5: 1.259 / 1.041
+/// / 0.899 / 0.879; seeds 6–10: 1.429 / 0.850 / 0.862 / 0.943; after 100: 0.845 for all but 0.3
+/// on seeds 6–10, 0.849.)
+pub const BEYOND_BOX: f64 = 1.0;
 
 /// A batch of `n` proposals by expected improvement below `best` (× the probability of
 /// feasibility of `cons`; before any feasible point, that probability alone), with the kriging
@@ -397,14 +176,17 @@ pub(super) fn believer_batch(
     mut gp: Gp,
     n: usize,
     centre: Option<&[f64]>,
+    margin: f64,
     rng: &mut Xoshiro256PlusPlus,
 ) -> Vec<Vec<f64>> {
     let d = x[0].len();
+    let (lo, hi) = (-margin, 1.0 + margin);
+    let draw = |rng: &mut Xoshiro256PlusPlus| lo + (hi - lo) * rng.random::<f64>();
     let mut batch = vec![];
     for _ in 0..n {
         // Candidates: random points and perturbations of the best points.
         let mut cands: Vec<Vec<f64>> = (0..1000)
-            .map(|_| (0..d).map(|_| rng.random::<f64>()).collect())
+            .map(|_| (0..d).map(|_| draw(rng)).collect())
             .collect();
         // Design optima often lie on the box (the damping the maker can build, the
         // curvature the box allows): candidates with coordinates on its faces — the
@@ -412,7 +194,7 @@ pub(super) fn believer_batch(
         // coordinate snapped to a random face with probability 1/d.
         if let Some(c) = centre {
             for k in 0..d {
-                for face in [0.0, 1.0] {
+                for face in [lo, hi] {
                     let mut p = c.to_vec();
                     p[k] = face;
                     cands.push(p);
@@ -423,7 +205,7 @@ pub(super) fn believer_batch(
             let mut p = cands[i].clone();
             for v in p.iter_mut() {
                 if rng.random::<f64>() < 1.0 / d as f64 {
-                    *v = if rng.random::<bool>() { 1.0 } else { 0.0 };
+                    *v = if rng.random::<bool>() { hi } else { lo };
                 }
             }
             cands.push(p);
@@ -441,7 +223,7 @@ pub(super) fn believer_batch(
                 for _ in 0..20 {
                     cands.push(
                         x[i].iter()
-                            .map(|v| (v + s * super::cmaes::normal(rng)).clamp(0.0, 1.0))
+                            .map(|v| (v + s * super::cmaes::normal(rng)).clamp(lo, hi))
                             .collect(),
                     );
                 }
@@ -480,7 +262,7 @@ pub(super) fn believer_batch(
             for _ in 0..20 {
                 let q: Vec<f64> = p
                     .iter()
-                    .map(|v| (v + scale * super::cmaes::normal(rng)).clamp(0.0, 1.0))
+                    .map(|v| (v + scale * super::cmaes::normal(rng)).clamp(lo, hi))
                     .collect();
                 let a = acq(&q, top);
                 if a > top {
@@ -588,6 +370,7 @@ impl Optimiser for Surrogate {
                 gp,
                 n,
                 centre.as_deref(),
+                BEYOND_BOX,
                 rng,
             );
             driver.evaluate(&batch)?;
@@ -600,21 +383,65 @@ impl Optimiser for Surrogate {
 mod tests {
     use super::*;
 
-    #[test]
-    fn gp_interpolates_and_ei_is_sane() {
-        let x: Vec<Vec<f64>> = (0..12).map(|i| vec![i as f64 / 11.0]).collect();
-        let y: Vec<f64> = x.iter().map(|p| (6.0 * p[0]).sin()).collect();
-        let gp = Gp::fit_ml(&x, &y, None).unwrap();
-        for (p, v) in x.iter().zip(&y) {
-            let (mu, sd) = gp.predict(p);
-            assert!((mu - v).abs() < 1e-2 && sd < 0.05, "{mu} {v} {sd}");
+    fn entry(objective: f64, distance: f64) -> crate::optimise::JournalEntry {
+        crate::optimise::JournalEntry {
+            index: 0,
+            proposed: vec![1.5],
+            projected: vec![1.0],
+            projection_distance: distance,
+            objective: Some(objective),
+            mean_gamma_rms_ms2: Some(objective),
+            gamma_rms_ms2: vec![],
+            failed: None,
+            time_s: 0.0,
+            violation: None,
+            failed_constraints: None,
+            constraints: None,
+            objectives: None,
         }
-        let (mu, _) = gp.predict(&[0.5 / 11.0]);
-        assert!((mu - (6.0f64 * 0.5 / 11.0).sin()).abs() < 0.05);
-        assert!((norm_cdf(0.0) - 0.5).abs() < 1e-7 && (norm_cdf(1.96) - 0.975).abs() < 1e-4);
-        assert!(
-            expected_improvement(0.0, 1.0, 0.0) > 0.39
-                && expected_improvement(0.0, 1.0, 0.0) < 0.40
-        );
+    }
+
+    #[test]
+    fn the_model_learns_the_projected_objective_without_the_penalty() {
+        // The same projected design from two proposals: the model sees one value.
+        let (near, far) = (entry(2.0, 0.1), entry(2.0, 0.9));
+        assert_eq!(seen(&near), Some(2.0f64.ln()));
+        assert_eq!(seen(&near), seen(&far));
+        assert_eq!(site(&far), vec![1.5]);
+    }
+
+    /// A model of a cost that falls towards the face x = 1: with the domain extended beyond the
+    /// box, the acquisition's pick lies past the face (where the projection would land on the
+    /// face); with no margin it stays in the box. Either way within [−m, 1 + m].
+    #[test]
+    fn candidates_reach_beyond_the_box_by_the_margin_and_no_further() {
+        use rand::SeedableRng;
+        let x0: Vec<Vec<f64>> = (0..8).map(|i| vec![i as f64 / 10.0]).collect();
+        let y0: Vec<f64> = x0.iter().map(|p| 1.0 - p[0]).collect();
+        let best = y0.iter().cloned().fold(f64::INFINITY, f64::min);
+        for (margin, beyond) in [(0.0, false), (BEYOND_BOX, true)] {
+            let (mut x, mut y) = (x0.clone(), y0.clone());
+            let gp = Gp::fit_ml(&x, &y, None).unwrap();
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+            let key = |_: usize| None;
+            let centre = [0.7];
+            let b = believer_batch(
+                &mut x,
+                &mut y,
+                &key,
+                best,
+                &[],
+                gp,
+                2,
+                Some(&centre[..]),
+                margin,
+                &mut rng,
+            );
+            assert_eq!(b.len(), 2);
+            for p in &b {
+                assert!(p[0] >= -margin && p[0] <= 1.0 + margin, "{margin}: {p:?}");
+            }
+            assert_eq!(b[0][0] > 1.0, beyond, "{margin}: {b:?}");
+        }
     }
 }
