@@ -3,12 +3,22 @@
 //! and the held-out γRMS gap shrinks by at least 70 %; data with no hidden effect gets no name.
 //! The seeds are the first ones tried (one per case), not tuned.
 
+use tirelab::discrepancy::forms::Form;
 use tirelab::discrepancy::measured::MeasuredSet;
 use tirelab::discrepancy::synth::{synth, SynthSpec};
 use tirelab::discrepancy::{run, Options};
 use tirelab::effects::{Effect, Effects};
 
 fn case(effects: &[&str], seed: u64, traces: bool) -> tirelab::discrepancy::Outcome {
+    case_with_forms(effects, vec![], seed, traces)
+}
+
+fn case_with_forms(
+    effects: &[&str],
+    forms: Vec<Form>,
+    seed: u64,
+    traces: bool,
+) -> tirelab::discrepancy::Outcome {
     let d = tempfile::tempdir().unwrap();
     let spec = SynthSpec {
         tire: "pneumatic".into(),
@@ -26,7 +36,7 @@ fn case(effects: &[&str], seed: u64, traces: bool) -> tirelab::discrepancy::Outc
         speed_jitter: 0.01,
         traces,
         sample_rate_hz: 1000.0,
-        forms: vec![],
+        forms,
     };
     synth(&spec, d.path()).unwrap();
     let set = MeasuredSet::load(d.path()).unwrap();
@@ -158,7 +168,8 @@ fn gamma_rms_only() {
     );
 }
 
-/// A mix of two effects: the larger (here the mast) is named first.
+/// A mix of two effects: both are named, the larger (here the mast) first, and the model with
+/// both closes the held-out gap.
 #[test]
 fn a_mix_names_the_larger_first() {
     let o = case(
@@ -175,5 +186,46 @@ fn a_mix_names_the_larger_first() {
         "{}",
         o.verdict
     );
+    assert_eq!(
+        o.second_effect.as_deref(),
+        Some("stiffness-error"),
+        "{}",
+        o.verdict
+    );
+    let names: Vec<&str> = o.effects.0.iter().map(|e| e.name.as_str()).collect();
+    assert_eq!(names, ["mast-mode", "stiffness-error"], "{}", o.verdict);
     assert!(o.gap_after < 0.5 * o.gap_before);
+    // Each is in with bootstrap inclusion probability above one half, and both carry intervals.
+    for n in names {
+        let p = o.inclusion.iter().find(|i| i.effect == n).unwrap();
+        assert!(p.chosen && p.probability > 0.5, "{n}: {p:?}");
+        assert!(o.intervals.iter().any(|(e, v)| e == n && v.sigma > 0.0));
+    }
+}
+
+/// A discrepancy no catalogue effect makes (the chassis pitch inertia 30 % off, a form of
+/// `synth --form`): the verdict is "unexplained", with where it lies, and no effect is added.
+#[test]
+fn pitch_inertia_is_unexplained() {
+    let o = case_with_forms(
+        &["none"],
+        vec![Form::PitchInertia { factor: 1.3 }],
+        42,
+        true,
+    );
+    assert_eq!(
+        o.named_effect.as_deref(),
+        Some("unexplained"),
+        "{}",
+        o.verdict
+    );
+    assert!(o.second_effect.is_none() && o.effects.0.is_empty());
+    let loc = o.unexplained.as_ref().unwrap();
+    assert!(!loc.speeds_kmh.is_empty(), "{loc:?}");
+    assert!(loc.crossing_part.is_some());
+    assert!(
+        o.verdict.starts_with("unexplained discrepancy"),
+        "{}",
+        o.verdict
+    );
 }

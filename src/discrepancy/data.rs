@@ -36,8 +36,17 @@ pub(crate) struct Data {
     pub(crate) run_speeds: Vec<RunSpeed>,
 }
 
+/// Which measured run a residual comes from: a γRMS row or a trace (indices into
+/// [`Data::rows`] and [`Data::traces`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Term {
+    Row(usize),
+    Trace(usize),
+}
+
 /// What a model predicts at one nominal speed: the mean over the speed's simulated runs, and
 /// each run's own prediction (in the order of [`Data::sim_speeds`]).
+#[derive(Clone)]
 pub(crate) struct Prediction {
     pub(crate) gamma: f64,
     pub(crate) bands: Vec<f64>,
@@ -251,17 +260,22 @@ impl Data {
     /// χ² of a prediction over the fitted (`fit`) or held-out rows and traces, and the number
     /// of terms.
     pub(crate) fn chi2(&self, pred: &[Prediction], fit: bool) -> (f64, usize) {
-        let mut c = 0.0;
-        let mut n = 0;
-        for (&(i, g), &k) in self.rows.iter().zip(&self.row_sim) {
+        let r = self.residuals(pred, fit);
+        (r.iter().map(|t| t.1 * t.1).sum(), r.len())
+    }
+
+    /// The normalised residuals (χ² = Σ r²) over the fitted (`fit`) or held-out rows and
+    /// traces, each with the run it comes from (the bootstrap resamples runs).
+    pub(crate) fn residuals(&self, pred: &[Prediction], fit: bool) -> Vec<(Term, f64)> {
+        let mut out = vec![];
+        for (r, (&(i, g), &k)) in self.rows.iter().zip(&self.row_sim).enumerate() {
             if self.held[i] == fit {
                 continue;
             }
             let m = pred[i].runs[k].0;
-            c += ((g - m) / (self.s_rel * m.max(1e-6))).powi(2);
-            n += 1;
+            out.push((Term::Row(r), (g - m) / (self.s_rel * m.max(1e-6))));
         }
-        for ((i, lb, noise, dt), &k) in self.traces.iter().zip(&self.trace_sim) {
+        for (t, ((i, lb, noise, dt), &k)) in self.traces.iter().zip(&self.trace_sim).enumerate() {
             if self.held[*i] == fit {
                 continue;
             }
@@ -270,11 +284,10 @@ impl Data {
                 let (lo, hi) = BANDS[b];
                 let pn = noise * noise * (hi - lo) / (0.5 / dt);
                 let m = (pred[*i].runs[k].1[b].powi(2) + pn).sqrt().max(1e-9).ln();
-                c += ((lb[b] - m) / self.s_band).powi(2);
-                n += 1;
+                out.push((Term::Trace(t), (lb[b] - m) / self.s_band));
             }
         }
-        (c, n)
+        out
     }
 
     /// RMS relative error of the mean γRMS per speed (held-out or fitted speeds), each row

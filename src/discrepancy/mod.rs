@@ -1,7 +1,10 @@
 //! The model-discrepancy workflow: compare a measurement set with the base model, explain the
 //! gap by calibrating each catalogued physical effect ([`crate::effects`]) with the optimisation
-//! driver, score the candidates by BIC on fitted speeds and by their error on held-out speeds,
-//! name the winner (or "no significant missing effect"), and write the augmented model.
+//! driver, select a model by forward selection and a backward check ([`select`]) scored by BIC
+//! on fitted speeds and by χ² on held-out speeds, let a generic smooth discrepancy compete
+//! ([`generic`]: "unexplained" when it wins), give the named model's intervals
+//! ([`uncertainty`]), BIC weights and inclusion probabilities ([`evidence`]) and
+//! identifiability ([`identifiability`]), and write the augmented model.
 
 pub mod align;
 pub mod benchmark;
@@ -12,19 +15,29 @@ pub mod synth;
 mod calibrate;
 pub mod compare;
 mod data;
+pub mod evidence;
+pub mod generic;
+pub mod identifiability;
+mod local;
+pub mod select;
 pub mod spectra;
+pub mod uncertainty;
 
 use serde::Serialize;
 
-use crate::effects::{params, Effects, CATALOGUE};
+use crate::effects::{Effects, CATALOGUE};
 use crate::error::Error;
 use crate::truck::Truck;
-use calibrate::{calibrate, Calibration};
 use compare::{overlays, phase_residuals};
 pub use compare::{Compare, Overlay, PhaseResidual};
 use data::{nominal, predict, Data};
+use evidence::{Inclusion, ModelScore};
+use generic::{Generic, Location};
+use identifiability::Identifiability;
 use measured::MeasuredSet;
+use select::{pays, within_noise, Ctx, Fitted, Step};
 pub use spectra::{fingerprint, fingerprint_quiet, BANDS};
+use uncertainty::ParamValue;
 
 /// Knobs of the workflow.
 #[derive(Debug, Clone)]
@@ -60,17 +73,26 @@ impl Default for Options {
     }
 }
 
-/// One ranked candidate.
+/// Bootstrap resamples of the named model's intervals (one model evaluation each) and of the
+/// inclusion probabilities (linearised refits: no evaluation).
+const INTERVAL_RESAMPLES: usize = 40;
+const INCLUSION_RESAMPLES: usize = 200;
+
+/// One ranked candidate: a catalogue effect fitted alone on the fitted speeds.
 #[derive(Debug, Clone, Serialize)]
 pub struct Candidate {
     pub name: String,
-    pub parameters: Vec<(String, f64, f64)>,
+    /// The fitted values; for the named effects, refitted jointly on every speed with their
+    /// intervals.
+    pub parameters: Vec<ParamValue>,
     pub n_params: usize,
     pub chi2_fit: f64,
     pub n_fit: usize,
     pub bic: f64,
     /// BIC of the base model minus this candidate's (positive: evidence for the effect).
     pub delta_bic: f64,
+    /// Its BIC weight among every model fitted ([`Outcome::models`]).
+    pub bic_weight: f64,
     pub gap_fit: f64,
     pub gap_held_out: f64,
     /// χ² on the held-out speeds (predicted, not fitted).
@@ -80,22 +102,38 @@ pub struct Candidate {
 
 #[derive(Debug, Clone, Serialize)]
 pub struct Outcome {
-    /// A catalogue name, or `None`: "no significant missing effect".
+    /// The first (largest) named effect, `"unexplained"` when the generic discrepancy wins, or
+    /// `None`: "no significant missing effect".
     pub named_effect: Option<String>,
-    /// A second effect whose addition to the first is still significant (a mix).
+    /// The second named effect of a mix.
     pub second_effect: Option<String>,
     pub verdict: String,
     /// Candidates whose evidence is within 2 (BIC) of the winner: the data cannot tell them apart.
     pub indistinguishable: Vec<String>,
     pub evidence_margin: Option<f64>,
     pub ranking: Vec<Candidate>,
+    /// The forward selection and backward check, step by step.
+    pub selection: Vec<Step>,
+    /// Every model fitted, with its BIC weight.
+    pub models: Vec<ModelScore>,
+    /// The generic discrepancy hypothesis fitted on the fitted speeds.
+    pub generic: Generic,
+    /// Where the discrepancy lies, when the verdict is "unexplained".
+    pub unexplained: Option<Location>,
+    /// Bootstrap inclusion probability of each effect the final decision tested.
+    pub inclusion: Vec<Inclusion>,
+    /// The named model's parameters with their intervals, `effect.parameter`-ordered as `effects`.
+    pub intervals: Vec<(String, ParamValue)>,
+    /// The factor √(χ²/ν) the intervals are inflated by (1 when the fit is within the noise).
+    pub interval_inflation: Option<f64>,
+    pub identifiability: Option<Identifiability>,
     pub compare: Compare,
     /// Held-out RMS relative error of γRMS, base and augmented model.
     pub gap_before: f64,
     pub gap_after: f64,
     pub gap_before_fit: f64,
     pub gap_after_fit: f64,
-    /// The augmented model's effects, refitted on every speed.
+    /// The augmented model's effects, largest first, refitted on every speed.
     pub effects: Effects,
     /// The augmented model's predictions at the measured speeds.
     pub augmented_gamma_rms_ms2: Vec<f64>,
@@ -105,12 +143,47 @@ pub struct Outcome {
     pub overlays: Vec<Overlay>,
 }
 
+fn candidate(f: &Fitted, bic_base: f64) -> Candidate {
+    let name = f.names.first().copied().unwrap_or("none");
+    let ps = crate::effects::params(name).unwrap_or(&[]);
+    Candidate {
+        name: name.into(),
+        parameters: ps
+            .iter()
+            .zip(&f.x)
+            .map(|(p, x)| ParamValue::point(p.name, p.lo + x * (p.hi - p.lo)))
+            .collect(),
+        n_params: f.x.len(),
+        chi2_fit: f.chi2_fit,
+        n_fit: f.n_fit,
+        bic: f.bic,
+        delta_bic: bic_base - f.bic,
+        bic_weight: f64::NAN,
+        gap_fit: f.gap_fit,
+        gap_held_out: f.gap_held,
+        chi2_held_out: f.chi2_held,
+        evaluations: f.evaluations,
+    }
+}
+
+fn model_score(f: &Fitted) -> ModelScore {
+    ModelScore {
+        effects: f.names.iter().map(|s| s.to_string()).collect(),
+        n_params: f.x.len(),
+        chi2_fit: f.chi2_fit,
+        bic: f.bic,
+        chi2_held_out: f.chi2_held,
+        gap_held_out: f.gap_held,
+        bic_weight: f64::NAN,
+    }
+}
+
 /// Run the workflow on a measurement set.
 pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
-    // One step per calibration: the catalogue, the refit of the winner and (for a mix) the
-    // second-effect candidates, added to the length when they start.
+    // One step per global calibration: the catalogue, then the joint fits of the selection,
+    // added to the length when they start.
     let bar = crate::progress::bar(
-        CATALOGUE.len() as u64 + 1,
+        CATALOGUE.len() as u64,
         "discrepancy",
         "calibrations",
         o.progress,
@@ -119,12 +192,255 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     let data = Data::new(set, o, &base)?;
     let with_bands = !data.traces.is_empty();
     let base_pred = predict(&base, &data.sim_speeds, with_bands)?;
-    let (c_base, n_fit) = data.chi2(&base_pred, true);
-    let consistent = c_base <= n_fit as f64 + 3.0 * (2.0 * n_fit as f64).sqrt();
-    let chi2_held_base = data.chi2(&base_pred, false).0;
-    let bic_base = c_base;
-    let gap_before = data.gap(&base_pred, true);
-    let gap_before_fit = data.gap(&base_pred, false);
+    let compare = compare_step(set, o, &base, &data, &base_pred)?;
+    let ctx = Ctx {
+        base: &base,
+        data: &data,
+        o,
+        bar: &bar,
+    };
+    let base_fit = ctx.score(vec![], &[], 0)?;
+    let consistent = within_noise(base_fit.chi2_fit, base_fit.n_fit);
+    let (gap_before, gap_before_fit) = (base_fit.gap_held, base_fit.gap_fit);
+    let singles: Vec<Fitted> = CATALOGUE
+        .iter()
+        .map(|n| ctx.fit(vec![n], None, true))
+        .collect::<Result<_, Error>>()?;
+    let generic = generic::fit(&data, &base_pred);
+    let sel = select::select(&ctx, &base_fit, &singles)?;
+    let generic_fit = Fitted {
+        names: vec![],
+        x: vec![],
+        chi2_fit: generic.chi2_fit,
+        n_fit: generic.n_fit,
+        bic: generic.bic,
+        chi2_held: generic.chi2_held_out,
+        gap_fit: generic.gap_fit,
+        gap_held: generic.gap_held_out,
+        evaluations: 0,
+    };
+    // "Unexplained" [issue 11 §3], with the base model inconsistent with the noise: either the
+    // generic discrepancy pays for itself (ΔBIC > 10 with every coefficient counted, and
+    // clearly better on the held-out speeds) over the best the catalogue does, or no named
+    // effect pays at all and the residual has structure in speed that the noise does not
+    // explain (the generic discrepancy gains ΔBIC > 10 on the fitted speeds). A discrepancy
+    // sharper in speed than the spacing of the speeds (a shifted resonance) defeats any smooth
+    // function on the held-out speeds: that is the second case.
+    let unexplained = !consistent
+        && (pays(&sel.model, &generic_fit)
+            || (sel.chosen.is_empty() && base_fit.bic - generic.bic > 10.0));
+
+    // The evidence: BIC weights over every model fitted.
+    let mut fitted: Vec<Fitted> = vec![base_fit.clone()];
+    for f in sel.fitted.iter() {
+        if !fitted.iter().any(|g| g.names == f.names) {
+            fitted.push(f.clone());
+        }
+    }
+    let mut models: Vec<ModelScore> = fitted.iter().map(model_score).collect();
+    models.push(ModelScore {
+        effects: vec!["generic".into()],
+        n_params: generic.n_params,
+        chi2_fit: generic.chi2_fit,
+        bic: generic.bic,
+        chi2_held_out: generic.chi2_held_out,
+        gap_held_out: generic.gap_held_out,
+        bic_weight: f64::NAN,
+    });
+    let weights = evidence::bic_weights(&models.iter().map(|m| m.bic).collect::<Vec<_>>());
+    models
+        .iter_mut()
+        .zip(&weights)
+        .for_each(|(m, w)| m.bic_weight = *w);
+    let mut ranking: Vec<Candidate> = std::iter::once(&base_fit)
+        .chain(&singles)
+        .map(|f| candidate(f, base_fit.bic))
+        .collect();
+    for c in ranking.iter_mut() {
+        let key: Vec<String> = if c.name == "none" {
+            vec![]
+        } else {
+            vec![c.name.clone()]
+        };
+        c.bic_weight = models
+            .iter()
+            .find(|m| m.effects == key)
+            .map_or(f64::NAN, |m| m.bic_weight);
+    }
+    ranking.sort_by(|a, b| a.bic.total_cmp(&b.bic));
+    let inclusion =
+        evidence::inclusion(&ctx, &sel.tests, &sel.chosen, o.seed, INCLUSION_RESAMPLES)?;
+
+    let mut out = Outcome {
+        named_effect: None,
+        second_effect: None,
+        verdict: String::new(),
+        indistinguishable: vec![],
+        evidence_margin: None,
+        ranking,
+        selection: sel.path.clone(),
+        models,
+        generic: generic.clone(),
+        unexplained: None,
+        inclusion,
+        intervals: vec![],
+        interval_inflation: None,
+        identifiability: None,
+        compare,
+        gap_before,
+        gap_after: gap_before,
+        gap_before_fit,
+        gap_after_fit: gap_before_fit,
+        effects: Effects::default(),
+        augmented_gamma_rms_ms2: vec![],
+        base_consistent_with_noise: consistent,
+        used_traces: with_bands,
+        overlays: vec![],
+    };
+    let best_single = singles
+        .iter()
+        .min_by(|a, b| a.bic.total_cmp(&b.bic))
+        .expect("a catalogue");
+    if consistent {
+        out.verdict =
+            "no significant missing effect: the base model explains the data within the noise"
+                .into();
+    } else if unexplained {
+        let loc = generic::locate(&data, &out.compare);
+        out.named_effect = Some("unexplained".into());
+        out.verdict = unexplained_verdict(&sel.model, &generic, &loc);
+        out.unexplained = Some(loc);
+    } else if sel.chosen.is_empty() {
+        out.verdict = format!(
+            "no significant missing effect: no candidate improves the evidence enough (best: {}, ΔBIC {:.1})",
+            best_single.names[0],
+            base_fit.bic - best_single.bic
+        );
+    } else {
+        named(&ctx, &sel, &singles, &base_fit, o, &mut out)?;
+    }
+    bar.finish_and_clear();
+    let augmented = base.clone().with_effects(out.effects.clone());
+    // At the nominal speeds: what `sweep --model` on the written model file gives.
+    out.augmented_gamma_rms_ms2 = predict(&augmented, &nominal(&data.speeds), false)?
+        .iter()
+        .map(|p| p.gamma)
+        .collect();
+    if with_bands {
+        out.overlays = overlays(set, &base, &augmented, &data.run_speeds)?;
+    }
+    Ok(out)
+}
+
+fn unexplained_verdict(named: &Fitted, g: &Generic, loc: &Location) -> String {
+    let against = if named.names.is_empty() {
+        "no catalogue effect pays on BIC and on the held-out speeds, and".to_string()
+    } else {
+        format!(
+            "the best named model ({}) does not explain the data, and",
+            named.names.join(" + ")
+        )
+    };
+    let speeds: Vec<String> = loc.speeds_kmh.iter().map(|v| format!("{v}")).collect();
+    let bands: Vec<String> = loc
+        .bands_hz
+        .iter()
+        .map(|(a, b)| format!("{a}–{b} Hz"))
+        .collect();
+    format!(
+        "unexplained discrepancy: {against} a smooth discrepancy in speed ({} parameters) gains ΔBIC {:.1} over it (held-out χ² {:.1} against {:.1}); it lies at {} km/h{}{}",
+        g.n_params,
+        named.bic - g.bic,
+        g.chi2_held_out,
+        named.chi2_held,
+        if speeds.is_empty() { "no single".into() } else { speeds.join(", ") },
+        if bands.is_empty() { String::new() } else { format!(", in the bands {}", bands.join(", ")) },
+        loc.crossing_part
+            .as_ref()
+            .map_or(String::new(), |p| format!(", mostly in the {p} of the crossing"))
+    )
+}
+
+/// The named model: refit on every speed, intervals, identifiability, the verdict.
+fn named(
+    ctx: &Ctx,
+    sel: &select::Selection,
+    singles: &[Fitted],
+    base_fit: &Fitted,
+    o: &Options,
+    out: &mut Outcome,
+) -> Result<(), Error> {
+    let chosen = sel.chosen.clone();
+    let cal = ctx.cal(chosen.clone(), false);
+    let x = local::polish(&cal, &sel.model.x, 6)?.x;
+    let iv = uncertainty::intervals(&cal, &x, o.seed, INTERVAL_RESAMPLES)?;
+    let ident = identifiability::check(&chosen, &iv.jacobian);
+    out.effects = cal.effects(&x);
+    out.gap_after = sel.model.gap_held;
+    out.gap_after_fit = sel.model.gap_fit;
+    for c in out.ranking.iter_mut() {
+        if chosen.contains(&c.name.as_str()) {
+            c.parameters = iv
+                .params
+                .iter()
+                .filter(|(e, _)| *e == c.name)
+                .map(|(_, p)| p.clone())
+                .collect();
+        }
+    }
+    let first = singles
+        .iter()
+        .find(|s| s.names[0] == chosen[0])
+        .expect("a single fit");
+    out.indistinguishable = singles
+        .iter()
+        .filter(|s| s.names[0] != chosen[0] && s.bic - first.bic < 2.0)
+        .map(|s| s.names[0].to_string())
+        .collect();
+    let runner = singles
+        .iter()
+        .filter(|s| s.names[0] != chosen[0])
+        .min_by(|a, b| a.bic.total_cmp(&b.bic));
+    out.evidence_margin = runner.map(|r| r.bic - first.bic);
+    let confounded: Vec<String> = ident
+        .confounded_effects
+        .iter()
+        .map(|(a, b)| format!("{a} and {b}"))
+        .collect();
+    out.verdict = format!(
+        "missing effect: {}{} (ΔBIC {:.1} over the base model{}; held-out γRMS gap {:.1} % → {:.1} %)",
+        chosen.join(" + "),
+        if confounded.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; {} are confounded: the data cannot tell them apart, both are named",
+                confounded.join(", ")
+            )
+        },
+        base_fit.bic - sel.model.bic,
+        out.evidence_margin
+            .filter(|_| chosen.len() == 1)
+            .map_or(String::new(), |m| format!(", {m:.1} over the runner-up")),
+        out.gap_before * 100.0,
+        out.gap_after * 100.0
+    );
+    out.named_effect = Some(chosen[0].to_string());
+    out.second_effect = chosen.get(1).map(|s| s.to_string());
+    out.intervals = iv.params;
+    out.interval_inflation = Some(iv.inflation);
+    out.identifiability = Some(ident);
+    Ok(())
+}
+
+/// The compare step: the base model's residuals per speed, per band and per part of the crossing.
+fn compare_step(
+    set: &MeasuredSet,
+    o: &Options,
+    base: &Truck,
+    data: &Data,
+    base_pred: &[data::Prediction],
+) -> Result<Compare, Error> {
     let mean_meas: Vec<f64> = (0..data.speeds.len())
         .map(|i| {
             let g: Vec<f64> = data.rows.iter().filter(|r| r.0 == i).map(|r| r.1).collect();
@@ -138,11 +454,11 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
                 (lb[b] - base_pred[*i].bands[b].max(1e-9).ln()) / data.traces.len() as f64;
         }
     }
-    let compare = Compare {
+    Ok(Compare {
         speeds_kmh: data.speeds.clone(),
         relative_residual: mean_meas
             .iter()
-            .zip(&base_pred)
+            .zip(base_pred)
             .map(|(m, p)| m / p.gamma - 1.0)
             .collect(),
         measured_mean_gamma_rms_ms2: mean_meas.clone(),
@@ -153,215 +469,10 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         noise_rel_gamma: data.s_rel,
         noise_log_band: data.s_band,
         phase_residual: if o.use_traces {
-            phase_residuals(set, &base, &data.run_speeds)?
+            phase_residuals(set, base, &data.run_speeds)?
         } else {
             None
         },
         run_speeds: data.run_speeds.clone(),
-    };
-    let mut ranking = vec![Candidate {
-        name: "none".into(),
-        parameters: vec![],
-        n_params: 0,
-        chi2_fit: c_base,
-        n_fit,
-        bic: bic_base,
-        delta_bic: 0.0,
-        gap_fit: gap_before_fit,
-        gap_held_out: gap_before,
-        chi2_held_out: data.chi2(&base_pred, false).0,
-        evaluations: 0,
-    }];
-    for name in CATALOGUE {
-        let (x, evals) = calibrate(&base, &data, vec![name], true, o, &bar)?;
-        let cal = Calibration {
-            base: &base,
-            names: vec![name],
-            data: &data,
-            fit_only: true,
-        };
-        let (c, n, pred) = cal.chi2_at(&x)?;
-        let k = x.len();
-        let bic = c + k as f64 * (n as f64).ln();
-        let eff = cal.effects(&x);
-        let ps = params(name).expect("catalogue");
-        ranking.push(Candidate {
-            name: name.into(),
-            parameters: ps
-                .iter()
-                .zip(&eff.0[0].values)
-                .map(|(p, v)| (p.name.to_string(), *v, f64::NAN))
-                .collect(),
-            n_params: k,
-            chi2_fit: c,
-            n_fit: n,
-            bic,
-            delta_bic: bic_base - bic,
-            gap_fit: data.gap(&pred, false),
-            gap_held_out: data.gap(&pred, true),
-            chi2_held_out: data.chi2(&pred, false).0,
-            evaluations: evals,
-        });
-    }
-    ranking.sort_by(|a, b| a.bic.total_cmp(&b.bic));
-    let best = ranking[0].clone();
-    let runner = ranking.iter().skip(1).find(|c| c.name != "none").cloned();
-    // Named only if it wins on the fitted speeds (ΔBIC > 10) *and* predicts the held-out speeds,
-    // which it never saw, clearly better than the base model (χ² down by 30 % and by more than
-    // 10): an effect that merely absorbs noise on the fitted speeds fails the second test.
-    let significant = !consistent
-        && best.name != "none"
-        && best.delta_bic > 10.0
-        && best.chi2_held_out < 0.7 * chi2_held_base
-        && chi2_held_base - best.chi2_held_out > 10.0;
-    let mut second = None;
-    let mut effects = Effects::default();
-    let mut gap_after = gap_before;
-    let mut gap_after_fit = gap_before_fit;
-    let mut verdict = if consistent {
-        "no significant missing effect: the base model explains the data within the noise"
-            .to_string()
-    } else {
-        format!("no significant missing effect: no candidate improves the evidence enough (best: {}, ΔBIC {:.1})", best.name, best.delta_bic)
-    };
-    let mut indistinguishable = vec![];
-    let mut named_out = None;
-    let mut margin_out = None;
-    if significant {
-        let name: &'static str = CATALOGUE
-            .iter()
-            .copied()
-            .find(|n| *n == best.name)
-            .expect("catalogue");
-        let named = Some(name.to_string());
-        gap_after = best.gap_held_out;
-        gap_after_fit = best.gap_fit;
-        indistinguishable = ranking
-            .iter()
-            .skip(1)
-            .filter(|c| c.name != "none" && c.bic - best.bic < 2.0)
-            .map(|c| c.name.clone())
-            .collect();
-        // Refit on every speed for the model file, then the parameter uncertainty from the
-        // curvature of χ² (Δχ² = 1 at one standard deviation).
-        let (x, _) = calibrate(&base, &data, vec![name], false, o, &bar)?;
-        let cal = Calibration {
-            base: &base,
-            names: vec![name],
-            data: &data,
-            fit_only: false,
-        };
-        let (c0, _, _) = cal.chi2_at(&x)?;
-        let ps = params(name).expect("catalogue");
-        let mut params_out = vec![];
-        for (j, p) in ps.iter().enumerate() {
-            let h = 0.02;
-            let mut xp = x.clone();
-            let mut xm = x.clone();
-            xp[j] = (x[j] + h).min(1.0);
-            xm[j] = (x[j] - h).max(0.0);
-            let (cp, _, _) = cal.chi2_at(&xp)?;
-            let (cm, _, _) = cal.chi2_at(&xm)?;
-            let (hp, hm) = (xp[j] - x[j], x[j] - xm[j]);
-            let curv = if hp > 0.0 && hm > 0.0 {
-                2.0 * (hm * cp + hp * cm - (hp + hm) * c0) / (hp * hm * (hp + hm))
-            } else {
-                f64::NAN
-            };
-            let sigma_x = if curv > 0.0 {
-                (2.0 / curv).sqrt()
-            } else {
-                f64::INFINITY
-            };
-            let v = p.lo + x[j] * (p.hi - p.lo);
-            params_out.push((p.name.to_string(), v, sigma_x * (p.hi - p.lo)));
-        }
-        effects = cal.effects(&x);
-        if let Some(c) = ranking.iter_mut().find(|c| c.name == name) {
-            c.parameters = params_out;
-        }
-        // A mix: does a second effect on top still pay for itself?
-        let (c_one, n_one) = {
-            let calf = Calibration {
-                base: &base,
-                names: vec![name],
-                data: &data,
-                fit_only: true,
-            };
-            bar.inc_length(1);
-            let xf = calibrate(&base, &data, vec![name], true, o, &bar)?.0;
-            let (c, n, _) = calf.chi2_at(&xf)?;
-            (c, n)
-        };
-        // Only a clear misfit (χ² per term above 2) is worth a second effect, and the pair must
-        // both win on evidence and cut the remaining held-out gap by a quarter: a calibration
-        // that merely absorbs noise does not generalise to the held-out speeds.
-        if c_one > 2.0 * n_one as f64 {
-            bar.inc_length(CATALOGUE.len() as u64 - 1);
-            let bic_one = best.bic;
-            let mut best_pair: Option<(f64, &'static str)> = None;
-            for other in CATALOGUE.iter().copied().filter(|n| *n != name) {
-                let (x2, _) = calibrate(&base, &data, vec![name, other], true, o, &bar)?;
-                let cal2 = Calibration {
-                    base: &base,
-                    names: vec![name, other],
-                    data: &data,
-                    fit_only: true,
-                };
-                let (c2, n2, pred2) = cal2.chi2_at(&x2)?;
-                let bic2 = c2 + x2.len() as f64 * (n2 as f64).ln();
-                let held2 = data.gap(&pred2, true);
-                if bic_one - bic2 > (0.25 * c_one).max(10.0)
-                    && held2 < 0.75 * best.gap_held_out
-                    && best_pair.is_none_or(|b| bic2 < b.0)
-                {
-                    best_pair = Some((bic2, other));
-                }
-            }
-            if let Some((_, other)) = best_pair {
-                second = Some(other.to_string());
-            }
-        }
-        let margin = runner.as_ref().map(|r| r.bic - best.bic);
-        verdict = format!(
-            "missing effect: {name}{} (ΔBIC {:.1} over the base model{}; held-out γRMS gap {:.1} % → {:.1} %)",
-            second.as_ref().map_or(String::new(), |s| format!(" + {s}")),
-            best.delta_bic,
-            margin.map_or(String::new(), |m| format!(", {m:.1} over the runner-up")),
-            gap_before * 100.0,
-            gap_after * 100.0
-        );
-        named_out = named;
-        margin_out = margin;
-    }
-
-    bar.finish_and_clear();
-    let augmented = base.clone().with_effects(effects.clone());
-    // At the nominal speeds: what `sweep --model` on the written model file gives.
-    let aug_pred_gamma: Vec<f64> = predict(&augmented, &nominal(&data.speeds), false)?
-        .iter()
-        .map(|p| p.gamma)
-        .collect();
-    Ok(Outcome {
-        named_effect: named_out,
-        second_effect: second,
-        verdict,
-        indistinguishable,
-        evidence_margin: margin_out,
-        ranking,
-        compare,
-        gap_before,
-        gap_after,
-        gap_before_fit,
-        gap_after_fit,
-        effects,
-        augmented_gamma_rms_ms2: aug_pred_gamma,
-        base_consistent_with_noise: consistent,
-        used_traces: with_bands,
-        overlays: if with_bands {
-            overlays(set, &base, &augmented, &data.run_speeds)?
-        } else {
-            vec![]
-        },
     })
 }

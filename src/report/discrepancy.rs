@@ -39,6 +39,17 @@ pub fn write_discrepancy(
         "indistinguishable": out.indistinguishable,
         "evidence_margin": out.evidence_margin,
         "ranking": out.ranking,
+        "selection": out.selection,
+        "models": out.models,
+        "generic": out.generic,
+        "unexplained": out.unexplained,
+        "inclusion": out.inclusion,
+        "intervals": out.intervals.iter().map(|(e, p)| serde_json::json!({
+            "effect": e, "name": p.name, "value": p.value, "sigma": p.sigma,
+            "lo": p.lo, "hi": p.hi, "on_bound": p.on_bound
+        })).collect::<Vec<_>>(),
+        "interval_inflation": out.interval_inflation,
+        "identifiability": out.identifiability,
         "gap_before": out.gap_before,
         "gap_after": out.gap_after,
         "gap_before_fit": out.gap_before_fit,
@@ -211,22 +222,12 @@ pub fn write_discrepancy(
     for f in &overlay_files {
         let _ = writeln!(s, "\n![{f}]({f})");
     }
-    s.push_str("\n## Explain: the candidates, ranked\n\nχ² over the fitted speeds (γRMS and, with traces, band spectra); BIC = χ² + k ln n; ΔBIC against the base model.\n\n| rank | effect | parameters | χ² (n) | BIC | ΔBIC | held-out gap | evaluations |\n|---|---|---|---|---|---|---|---|\n");
+    s.push_str("\n## Explain: the candidates, ranked\n\nEach effect alone, fitted on the fitted speeds; χ² over them (γRMS and, with traces, band spectra); BIC = χ² + k ln n; ΔBIC against the base model; BIC weight among every model fitted (below). The named effects show their values refitted jointly on every speed, with 95 % intervals.\n\n| rank | effect | parameters | χ² (n) | BIC | ΔBIC | BIC weight | held-out gap | evaluations |\n|---|---|---|---|---|---|---|---|---|\n");
     for (i, r) in out.ranking.iter().enumerate() {
-        let p: Vec<String> = r
-            .parameters
-            .iter()
-            .map(|(n, v, sd)| {
-                if sd.is_finite() {
-                    format!("{n} = {v:.4} ± {sd:.4}")
-                } else {
-                    format!("{n} = {v:.4}")
-                }
-            })
-            .collect();
+        let p: Vec<String> = r.parameters.iter().map(param_text).collect();
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {:.1} ({}) | {:.1} | {:+.1} | {:.2} % | {} |",
+            "| {} | {} | {} | {:.1} ({}) | {:.1} | {:+.1} | {:.3} | {:.2} % | {} |",
             i + 1,
             r.name,
             p.join(", "),
@@ -234,6 +235,7 @@ pub fn write_discrepancy(
             r.n_fit,
             r.bic,
             r.delta_bic,
+            r.bic_weight,
             r.gap_held_out * 100.0,
             r.evaluations
         );
@@ -245,10 +247,180 @@ pub fn write_discrepancy(
             out.indistinguishable.join(", ")
         );
     }
-    let _ = writeln!(s, "\n## Add\n\nThe augmented model (base + the named effect with the parameters refitted on every speed) is [`{model_name}`]({model_name}); every command accepts it with `--model {model_name}`.");
+    s.push_str(&selection_text(out));
+    s.push_str(&uncertainty_text(out));
+    let _ = writeln!(s, "\n## Add\n\nThe augmented model (base + the named effects with their parameters refitted jointly on every speed; the base model alone when nothing is named or the discrepancy is unexplained) is [`{model_name}`]({model_name}); every command accepts it with `--model {model_name}`.");
     write_file(&dir.join("report.md"), &s)?;
     files.push(dir.join("report.md"));
     Ok(files)
+}
+
+fn param_text(p: &crate::discrepancy::uncertainty::ParamValue) -> String {
+    let bound = if p.on_bound { " (on its bound)" } else { "" };
+    if p.sigma.is_finite() {
+        format!(
+            "{} = {:.4} ± {:.4} [{:.4}, {:.4}]{bound}",
+            p.name, p.value, p.sigma, p.lo, p.hi
+        )
+    } else {
+        format!("{} = {:.4}{bound}", p.name, p.value)
+    }
+}
+
+fn effects_text(e: &[String]) -> String {
+    if e.is_empty() {
+        "base".into()
+    } else {
+        e.join(" + ")
+    }
+}
+
+/// The selection path, the generic discrepancy and (when it won) where the discrepancy lies.
+fn selection_text(out: &crate::discrepancy::Outcome) -> String {
+    let mut s = String::from("\n## Select: forward selection and backward check\n\nAn effect is added only if the joint refit with the chosen ones pays on the fitted speeds (ΔBIC > 10) and on the held-out speeds (χ² lower by 30 % and by more than 10); nothing is added once the model is within the noise. The backward check drops a chosen effect that no longer pays with the others in. Named effects are listed largest first (by the BIC cost of removing each).\n\n| step | from | tried | χ² fit | BIC | ΔBIC | held-out χ² | pays |\n|---|---|---|---|---|---|---|---|\n");
+    for (i, st) in out.selection.iter().enumerate() {
+        if st.tried.is_empty() {
+            let _ = writeln!(
+                s,
+                "| {} {} | {} | – | | | | | {} |",
+                i + 1,
+                st.action,
+                effects_text(&st.from),
+                st.note
+            );
+        }
+        for t in &st.tried {
+            let _ = writeln!(
+                s,
+                "| {} {} | {} | {} | {:.1} | {:.1} | {:+.1} | {:.1} | {} |",
+                i + 1,
+                st.action,
+                effects_text(&st.from),
+                effects_text(&t.effects),
+                t.chi2_fit,
+                t.bic,
+                t.delta_bic,
+                t.chi2_held_out,
+                if t.pays { "yes" } else { "no" }
+            );
+        }
+        if !st.tried.is_empty() {
+            let _ = writeln!(
+                s,
+                "| {} {} | {} | → {} | | | | | {} |",
+                i + 1,
+                st.action,
+                effects_text(&st.from),
+                st.chosen.as_deref().unwrap_or("nothing"),
+                st.note
+            );
+        }
+    }
+    let g = &out.generic;
+    let _ = writeln!(
+        s,
+        "\n**The generic discrepancy** (the unexplained hypothesis: ln of measured over base γRMS a Legendre polynomial of degree {} in speed{}; {} parameters): χ² {:.1} ({}), BIC {:.1}, held-out χ² {:.1}, held-out gap {:.2} %.",
+        g.gamma_degree,
+        g.band_degree
+            .map_or(String::new(), |d| format!(", and per band one of degree {d}")),
+        g.n_params,
+        g.chi2_fit,
+        g.n_fit,
+        g.bic,
+        g.chi2_held_out,
+        g.gap_held_out * 100.0
+    );
+    if let Some(loc) = &out.unexplained {
+        let _ = writeln!(
+            s,
+            "\n**Unexplained discrepancy.** It lies at the speeds {} km/h (base residual beyond twice the noise of a mean), in the bands {}{}. No catalogue effect is named: adding one would be a wrong name.",
+            if loc.speeds_kmh.is_empty() {
+                "–".to_string()
+            } else {
+                loc.speeds_kmh.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", ")
+            },
+            if loc.bands_hz.is_empty() {
+                "–".to_string()
+            } else {
+                loc.bands_hz.iter().map(|(a, b)| format!("{a}–{b} Hz")).collect::<Vec<_>>().join(", ")
+            },
+            loc.crossing_part
+                .as_ref()
+                .map_or(String::new(), |p| format!("; the largest time-domain residual is in the {p}"))
+        );
+    }
+    s.push_str("\n**Every model fitted**, with its BIC weight exp(−BIC/2) normalised:\n\n| model | k | χ² fit | BIC | held-out χ² | held-out gap | BIC weight |\n|---|---|---|---|---|---|---|\n");
+    for m in &out.models {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.1} | {:.1} | {:.1} | {:.2} % | {:.3} |",
+            effects_text(&m.effects),
+            m.n_params,
+            m.chi2_fit,
+            m.bic,
+            m.chi2_held_out,
+            m.gap_held_out * 100.0,
+            m.bic_weight
+        );
+    }
+    s
+}
+
+/// Intervals, inclusion probabilities and identifiability.
+fn uncertainty_text(out: &crate::discrepancy::Outcome) -> String {
+    let mut s = String::new();
+    if !out.inclusion.is_empty() {
+        s.push_str("\n## Evidence: bootstrap inclusion probabilities\n\nThe fraction of resamples (each speed's runs drawn with replacement, every model refitted by a linearised step) in which the model with the effect beats the model without it by ΔBIC > 10.\n\n| effect | chosen | probability | resamples |\n|---|---|---|---|\n");
+        for i in &out.inclusion {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.2} | {} |",
+                i.effect,
+                if i.chosen { "yes" } else { "no" },
+                i.probability,
+                i.resamples
+            );
+        }
+    }
+    if !out.intervals.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n## Uncertainty of the named model\n\nRefitted on every speed. σ: the cluster bootstrap over runs per speed (refitted from the best point), never below the Fisher-information σ, times √(χ²/ν) = {:.2} (1 when the fit is within the noise); interval: value ± 1.96 σ.\n\n| effect | parameter | value | σ | 95 % interval | on bound |\n|---|---|---|---|---|---|",
+            out.interval_inflation.unwrap_or(1.0)
+        );
+        for (e, p) in &out.intervals {
+            let _ = writeln!(
+                s,
+                "| {e} | {} | {:.4} | {:.4} | [{:.4}, {:.4}] | {} |",
+                p.name,
+                p.value,
+                p.sigma,
+                p.lo,
+                p.hi,
+                if p.on_bound { "yes" } else { "" }
+            );
+        }
+    }
+    if let Some(id) = &out.identifiability {
+        let _ = writeln!(
+            s,
+            "\n**Identifiability.** Condition number of the Fisher information in the normalised box: {:.3e}.",
+            id.condition_number
+        );
+        if id.confounded.is_empty() {
+            let _ = writeln!(
+                s,
+                "No parameter pair is correlated beyond {}.",
+                crate::discrepancy::identifiability::CONFOUNDED
+            );
+        } else {
+            s.push_str("Confounded parameter pairs (the data cannot separate them):\n\n| a | b | correlation |\n|---|---|---|\n");
+            for c in &id.confounded {
+                let _ = writeln!(s, "| {} | {} | {:+.3} |", c.a, c.b, c.correlation);
+            }
+        }
+    }
+    s
 }
 
 /// The traced runs' estimated speeds and alignments [issue 11 §5], a Markdown section (empty

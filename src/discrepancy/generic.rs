@@ -1,0 +1,246 @@
+//! The generic discrepancy hypothesis [issue 11 §3], in the spirit of Kennedy and O'Hagan
+//! (2001): the measurements are the base model times a smooth function of speed that no
+//! physics names, ln(measured γRMS / model γRMS) = Σ a_j P_j(u) with P_j the Legendre
+//! polynomials of the speed mapped onto [−1, 1], and with traces, per band, ln(measured band
+//! RMS / model band RMS) = Σ b_{band,j} P_j(u). It is fitted on the fitted speeds only (linear
+//! least squares in the logarithms), its degrees chosen by BIC with every coefficient counted,
+//! and judged by the same χ² on the held-out speeds as the named effects. When it beats every
+//! named model, the data hold a discrepancy the catalogue does not explain.
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use super::compare::Compare;
+use super::data::{Data, Prediction};
+use super::spectra::BANDS;
+
+/// Highest polynomial degree in speed of the γRMS and of the band terms: cubic is as much
+/// shape as 9–10 fitted speeds support with a held-out speed between every two fitted ones.
+const MAX_GAMMA_DEGREE: usize = 3;
+const MAX_BAND_DEGREE: usize = 2;
+
+/// The fitted generic hypothesis.
+#[derive(Debug, Clone, Serialize)]
+pub struct Generic {
+    pub gamma_degree: usize,
+    /// `None` without traces.
+    pub band_degree: Option<usize>,
+    pub n_params: usize,
+    pub chi2_fit: f64,
+    pub n_fit: usize,
+    pub bic: f64,
+    pub chi2_held_out: f64,
+    pub gap_fit: f64,
+    pub gap_held_out: f64,
+    /// Coefficients of ln(γRMS ratio) on the Legendre polynomials, lowest first.
+    pub gamma_coefficients: Vec<f64>,
+}
+
+/// Where an unexplained discrepancy lies (from the compare step's residuals of the base model).
+#[derive(Debug, Clone, Serialize)]
+pub struct Location {
+    /// Speeds where the base model's γRMS residual exceeds twice the noise of a mean.
+    pub speeds_kmh: Vec<f64>,
+    /// Bands whose mean log residual exceeds twice its noise.
+    pub bands_hz: Vec<(f64, f64)>,
+    /// The part of the crossing with the largest time-domain residual, with traces.
+    pub crossing_part: Option<String>,
+}
+
+fn legendre(u: f64, degree: usize) -> Vec<f64> {
+    let mut p = vec![1.0, u];
+    for n in 1..degree {
+        let n = n as f64;
+        let next = ((2.0 * n + 1.0) * u * p[n as usize] - n * p[n as usize - 1]) / (n + 1.0);
+        p.push(next);
+    }
+    p.truncate(degree + 1);
+    p
+}
+
+/// Weighted linear least squares: the coefficients minimising Σ w (y − X a)².
+fn lsq(rows: &[(Vec<f64>, f64, f64)]) -> Option<Vec<f64>> {
+    let k = rows.first()?.0.len();
+    if rows.len() <= k {
+        return None;
+    }
+    let x = DMatrix::from_fn(rows.len(), k, |i, j| rows[i].0[j] * rows[i].2.sqrt());
+    let y = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1 * r.2.sqrt()));
+    let svd = x.svd(true, true);
+    svd.solve(&y, 1e-12)
+        .ok()
+        .map(|a| a.iter().copied().collect())
+}
+
+/// Fit the generic hypothesis on top of the base model's predictions `base`.
+pub(crate) fn fit(data: &Data, base: &[Prediction]) -> Generic {
+    let (lo, hi) = data
+        .speeds
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
+    let u = |i: usize| {
+        if hi > lo {
+            2.0 * (data.speeds[i] - lo) / (hi - lo) - 1.0
+        } else {
+            0.0
+        }
+    };
+    // ln(measured / model) per fitted γRMS row, weight 1/σ².
+    let gamma_rows = |deg: usize| -> Vec<(Vec<f64>, f64, f64)> {
+        data.rows
+            .iter()
+            .zip(&data.row_sim)
+            .filter(|((i, _), _)| !data.held[*i])
+            .map(|(&(i, g), &k)| {
+                let m = base[i].runs[k].0.max(1e-6);
+                (
+                    legendre(u(i), deg),
+                    (g.max(1e-6) / m).ln(),
+                    data.s_rel.powi(-2),
+                )
+            })
+            .collect()
+    };
+    // Per band: the log ratio of the measured band RMS, less the sensor noise's share, to the
+    // model's (floored where the noise dominates the band: there the ratio says nothing).
+    let band_rows = |b: usize, deg: usize| -> Vec<(Vec<f64>, f64, f64)> {
+        let (flo, fhi) = BANDS[b];
+        data.traces
+            .iter()
+            .zip(&data.trace_sim)
+            .filter(|((i, ..), _)| !data.held[*i])
+            .map(|((i, lb, noise, dt), &k)| {
+                let pn = noise * noise * (fhi - flo) / (0.5 / dt);
+                let meas2 = (2.0 * lb[b]).exp();
+                let signal2 = (meas2 - pn).max(0.1 * meas2);
+                let m = base[*i].runs[k].1[b].max(1e-9);
+                (
+                    legendre(u(*i), deg),
+                    0.5 * (signal2 / (m * m)).ln(),
+                    data.s_band.powi(-2),
+                )
+            })
+            .collect()
+    };
+    let apply = |ga: &[f64], ba: &[Vec<f64>]| -> Vec<Prediction> {
+        base.iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let lg = legendre(u(i), ga.len() - 1);
+                let fg: f64 = ga.iter().zip(&lg).map(|(a, l)| a * l).sum::<f64>().exp();
+                let fb: Vec<f64> = ba
+                    .iter()
+                    .map(|c| {
+                        let l = legendre(u(i), c.len() - 1);
+                        c.iter().zip(&l).map(|(a, l)| a * l).sum::<f64>().exp()
+                    })
+                    .collect();
+                let scale = |v: &[f64]| -> Vec<f64> {
+                    v.iter()
+                        .enumerate()
+                        .map(|(b, x)| x * fb.get(b).copied().unwrap_or(1.0))
+                        .collect()
+                };
+                Prediction {
+                    gamma: p.gamma * fg,
+                    bands: scale(&p.bands),
+                    runs: p.runs.iter().map(|r| (r.0 * fg, scale(&r.1))).collect(),
+                }
+            })
+            .collect()
+    };
+    let with_bands = !data.traces.is_empty() && data.bands_used > 0;
+    let band_degrees: Vec<Option<usize>> = if with_bands {
+        (0..=MAX_BAND_DEGREE).map(Some).collect()
+    } else {
+        vec![None]
+    };
+    let mut best: Option<Generic> = None;
+    for dg in 0..=MAX_GAMMA_DEGREE {
+        let Some(ga) = lsq(&gamma_rows(dg)) else {
+            continue;
+        };
+        for &db in &band_degrees {
+            let ba: Option<Vec<Vec<f64>>> = match db {
+                Some(d) => (0..data.bands_used)
+                    .map(|b| lsq(&band_rows(b, d)))
+                    .collect(),
+                None => Some(vec![]),
+            };
+            let Some(ba) = ba else { continue };
+            let pred = apply(&ga, &ba);
+            let (c, n) = data.chi2(&pred, true);
+            let k = ga.len() + ba.iter().map(Vec::len).sum::<usize>();
+            let bic = c + k as f64 * (n as f64).ln();
+            if best.as_ref().is_none_or(|b| bic < b.bic) {
+                best = Some(Generic {
+                    gamma_degree: dg,
+                    band_degree: db,
+                    n_params: k,
+                    chi2_fit: c,
+                    n_fit: n,
+                    bic,
+                    chi2_held_out: data.chi2(&pred, false).0,
+                    gap_fit: data.gap(&pred, false),
+                    gap_held_out: data.gap(&pred, true),
+                    gamma_coefficients: ga.clone(),
+                });
+            }
+        }
+    }
+    best.expect("a constant fits whenever there are more fitted rows than one")
+}
+
+/// Where the base model's residuals exceed their noise: speeds (the mean of a speed's rows),
+/// bands (the mean over traces) and the part of the crossing with the largest time-domain
+/// residual.
+pub(crate) fn locate(data: &Data, c: &Compare) -> Location {
+    let speeds_kmh = (0..data.speeds.len())
+        .filter(|&i| {
+            let n = data.rows.iter().filter(|r| r.0 == i).count().max(1) as f64;
+            c.relative_residual[i].abs() > 2.0 * data.s_rel / n.sqrt()
+        })
+        .map(|i| data.speeds[i])
+        .collect();
+    let nt = data.traces.len().max(1) as f64;
+    let bands_hz = c
+        .band_log_residual
+        .iter()
+        .zip(&c.bands_hz)
+        .filter(|(r, _)| r.abs() > 2.0 * data.s_band / nt.sqrt())
+        .map(|(_, b)| *b)
+        .collect();
+    let crossing_part = c.phase_residual.as_ref().map(|p| {
+        let parts = [
+            ("front-axle impact", p.front_impact),
+            ("rear-axle impact", p.rear_impact),
+            ("free decay", p.free_decay),
+        ];
+        parts
+            .iter()
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|p| p.0.to_string())
+            .expect("three parts")
+    });
+    Location {
+        speeds_kmh,
+        bands_hz,
+        crossing_part,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::legendre;
+
+    #[test]
+    fn legendre_polynomials() {
+        let p = legendre(0.5, 3);
+        assert_eq!(p.len(), 4);
+        assert!((p[2] - (3.0 * 0.25 - 1.0) / 2.0).abs() < 1e-12);
+        assert!((p[3] - (5.0 * 0.125 - 3.0 * 0.5) / 2.0).abs() < 1e-12);
+        assert_eq!(legendre(0.3, 0), vec![1.0]);
+    }
+}

@@ -1,0 +1,387 @@
+//! Candidate scoring and model selection [issue 11 §4]: each catalogue effect calibrated alone
+//! on the fitted speeds, then forward selection with a joint refit of every chosen effect (an
+//! effect is added only if it pays on BIC, ΔBIC > 10, *and* on the held-out speeds it never
+//! saw) and a backward check that each chosen effect still pays once the others are in.
+
+use indicatif::ProgressBar;
+use serde::Serialize;
+
+use super::calibrate::{calibrate, Calibration};
+use super::data::Data;
+use super::local::polish;
+use super::Options;
+use crate::effects::params;
+use crate::error::Error;
+use crate::truck::Truck;
+
+/// At most this many effects in one model: each needs its own evidence, and beyond three the
+/// joint fits cost more than the 30-s budget of a run allows.
+const MAX_EFFECTS: usize = 3;
+
+/// Levenberg–Marquardt iterations after each global calibration (and of a warm refit).
+const POLISH: usize = 4;
+
+/// What the selection works with.
+pub(crate) struct Ctx<'a> {
+    pub(crate) base: &'a Truck,
+    pub(crate) data: &'a Data,
+    pub(crate) o: &'a Options,
+    pub(crate) bar: &'a ProgressBar,
+}
+
+/// A combination of catalogue effects fitted on the fitted speeds, scored on both.
+#[derive(Debug, Clone)]
+pub(crate) struct Fitted {
+    pub(crate) names: Vec<&'static str>,
+    /// In the normalised box, the effects' parameters in `names` order.
+    pub(crate) x: Vec<f64>,
+    pub(crate) chi2_fit: f64,
+    pub(crate) n_fit: usize,
+    pub(crate) bic: f64,
+    pub(crate) chi2_held: f64,
+    pub(crate) gap_fit: f64,
+    pub(crate) gap_held: f64,
+    pub(crate) evaluations: usize,
+}
+
+/// χ² consistent with the noise: within three standard deviations of its expectation n.
+pub(crate) fn within_noise(chi2: f64, n: usize) -> bool {
+    chi2 <= n as f64 + 3.0 * (2.0 * n as f64).sqrt()
+}
+
+/// `new` pays for itself over `cur`: ΔBIC > 10 on the fitted speeds, and on the held-out speeds
+/// (predicted, not fitted) χ² lower by 30 % and by more than 10. An effect that merely absorbs
+/// noise or a calibration's misfit on the fitted speeds fails the second test.
+pub(crate) fn pays(cur: &Fitted, new: &Fitted) -> bool {
+    cur.bic - new.bic > 10.0
+        && new.chi2_held < 0.7 * cur.chi2_held
+        && cur.chi2_held - new.chi2_held > 10.0
+}
+
+fn n_params(names: &[&'static str]) -> usize {
+    names.iter().map(|n| params(n).map_or(0, |p| p.len())).sum()
+}
+
+/// The slice of `x` that belongs to effect `which` of `names`.
+fn slice(names: &[&'static str], x: &[f64], which: usize) -> Vec<f64> {
+    let a = n_params(&names[..which]);
+    x[a..a + n_params(&names[which..=which])].to_vec()
+}
+
+impl Ctx<'_> {
+    pub(crate) fn cal(&self, names: Vec<&'static str>, fit_only: bool) -> Calibration<'_> {
+        Calibration {
+            base: self.base,
+            names,
+            data: self.data,
+            fit_only,
+        }
+    }
+
+    /// Score `names` at `x` (fitted on the fitted speeds).
+    pub(crate) fn score(
+        &self,
+        names: Vec<&'static str>,
+        x: &[f64],
+        evaluations: usize,
+    ) -> Result<Fitted, Error> {
+        let cal = self.cal(names.clone(), true);
+        let (c, n, pred) = cal.chi2_at(x)?;
+        Ok(Fitted {
+            bic: c + x.len() as f64 * (n as f64).ln(),
+            chi2_fit: c,
+            n_fit: n,
+            chi2_held: self.data.chi2(&pred, false).0,
+            gap_fit: self.data.gap(&pred, false),
+            gap_held: self.data.gap(&pred, true),
+            names,
+            x: x.to_vec(),
+            evaluations,
+        })
+    }
+
+    /// Fit `names` on the fitted speeds: the global calibration (when `global`) and a
+    /// Levenberg–Marquardt polish of its best point, and a polish of the `warm` start when
+    /// given; the better one is kept.
+    pub(crate) fn fit(
+        &self,
+        names: Vec<&'static str>,
+        warm: Option<Vec<f64>>,
+        global: bool,
+    ) -> Result<Fitted, Error> {
+        let cal = self.cal(names.clone(), true);
+        let mut starts = vec![];
+        let mut evaluations = 0;
+        if global {
+            let (x, e) = calibrate(self.base, self.data, names.clone(), true, self.o, self.bar)?;
+            evaluations += e;
+            starts.push(x);
+        }
+        starts.extend(warm);
+        let mut best: Option<(Vec<f64>, f64)> = None;
+        for s in starts {
+            crate::cancel::check("the discrepancy run", Some(super::calibrate::RERUN))?;
+            let p = polish(&cal, &s, POLISH)?;
+            evaluations += p.evaluations;
+            if best.as_ref().is_none_or(|b| p.chi2 < b.1) {
+                best = Some((p.x, p.chi2));
+            }
+        }
+        let x = best.map_or_else(|| vec![0.5; n_params(&names)], |b| b.0);
+        self.score(names, &x, evaluations)
+    }
+}
+
+/// One model tried at a step of the selection.
+#[derive(Debug, Clone, Serialize)]
+pub struct Tried {
+    pub effects: Vec<String>,
+    pub chi2_fit: f64,
+    pub bic: f64,
+    /// Adding: BIC of the current model minus this one's. Dropping: this model's (without the
+    /// effect) minus the current one's, the cost of removing the effect.
+    pub delta_bic: f64,
+    pub chi2_held_out: f64,
+    pub gap_held_out: f64,
+    /// Adding: it pays over the current model. Dropping: the effect still pays.
+    pub pays: bool,
+}
+
+/// One step of the selection path.
+#[derive(Debug, Clone, Serialize)]
+pub struct Step {
+    /// "add" (forward) or "drop" (backward check).
+    pub action: String,
+    /// The model the step starts from.
+    pub from: Vec<String>,
+    pub tried: Vec<Tried>,
+    /// The effect added or dropped, if any.
+    pub chosen: Option<String>,
+    pub note: String,
+}
+
+/// What the selection found.
+pub(crate) struct Selection {
+    /// The chosen effects, largest first (by the BIC cost of removing each).
+    pub(crate) chosen: Vec<&'static str>,
+    /// The chosen model (the base model when nothing was chosen), parameters in `chosen` order.
+    pub(crate) model: Fitted,
+    pub(crate) path: Vec<Step>,
+    /// Every model fitted along the way (for the BIC weights).
+    pub(crate) fitted: Vec<Fitted>,
+    /// (effect, model with it, model without it): the tests of the final decision, which the
+    /// bootstrap inclusion probabilities repeat.
+    pub(crate) tests: Vec<(&'static str, Fitted, Fitted)>,
+}
+
+fn names_of(f: &Fitted) -> Vec<String> {
+    f.names.iter().map(|s| s.to_string()).collect()
+}
+
+fn tried(f: &Fitted, delta_bic: f64, pays: bool) -> Tried {
+    Tried {
+        effects: names_of(f),
+        chi2_fit: f.chi2_fit,
+        bic: f.bic,
+        delta_bic,
+        chi2_held_out: f.chi2_held,
+        gap_held_out: f.gap_held,
+        pays,
+    }
+}
+
+/// Forward selection from the base model over the single fits `singles`, then the backward
+/// check; nothing is added when the base model is within the noise.
+pub(crate) fn select(ctx: &Ctx, base: &Fitted, singles: &[Fitted]) -> Result<Selection, Error> {
+    let mut path = vec![];
+    let mut fitted: Vec<Fitted> = singles.to_vec();
+    let mut cur = base.clone();
+    let mut last: Vec<Fitted> = singles.to_vec();
+    // Step 1: the single fits are already there.
+    if within_noise(base.chi2_fit, base.n_fit) {
+        path.push(Step {
+            action: "add".into(),
+            from: vec![],
+            tried: vec![],
+            chosen: None,
+            note: "the base model is within the noise: nothing to add".into(),
+        });
+    } else {
+        loop {
+            let best = last.iter().min_by(|a, b| a.bic.total_cmp(&b.bic)).cloned();
+            let step_tried = last
+                .iter()
+                .map(|f| tried(f, cur.bic - f.bic, pays(&cur, f)))
+                .collect();
+            let from = names_of(&cur);
+            let Some(best) = best.filter(|b| pays(&cur, b)) else {
+                path.push(Step {
+                    action: "add".into(),
+                    from,
+                    tried: step_tried,
+                    chosen: None,
+                    note: "the best candidate does not pay on BIC and on the held-out speeds"
+                        .into(),
+                });
+                break;
+            };
+            let added = *best.names.last().expect("one effect added");
+            path.push(Step {
+                action: "add".into(),
+                from,
+                tried: step_tried,
+                chosen: Some(added.to_string()),
+                note: format!(
+                    "ΔBIC {:.1}; held-out χ² {:.1} → {:.1}",
+                    cur.bic - best.bic,
+                    cur.chi2_held,
+                    best.chi2_held
+                ),
+            });
+            cur = best;
+            if within_noise(cur.chi2_fit, cur.n_fit) || cur.names.len() >= MAX_EFFECTS {
+                path.push(Step {
+                    action: "add".into(),
+                    from: names_of(&cur),
+                    tried: vec![],
+                    chosen: None,
+                    note: if cur.names.len() >= MAX_EFFECTS {
+                        format!("at most {MAX_EFFECTS} effects")
+                    } else {
+                        "the model is within the noise: nothing more to add".into()
+                    },
+                });
+                last = vec![];
+                break;
+            }
+            // Next step: the other effects that paid on their own against the base model
+            // (ΔBIC > 10), each refitted jointly with the chosen ones, from the chosen fit plus
+            // its own single fit and from a global calibration.
+            let mut next = vec![];
+            for s in singles {
+                let other = s.names[0];
+                if cur.names.contains(&other) || base.bic - s.bic <= 10.0 {
+                    continue;
+                }
+                let mut names = cur.names.clone();
+                names.push(other);
+                ctx.bar.inc_length(1);
+                let warm = [cur.x.clone(), s.x.clone()].concat();
+                next.push(ctx.fit(names, Some(warm), true)?);
+            }
+            fitted.extend(next.iter().cloned());
+            last = next;
+            if last.is_empty() {
+                break;
+            }
+        }
+    }
+    let add_tests: Vec<(&'static str, Fitted, Fitted)> = last
+        .iter()
+        .map(|f| (*f.names.last().expect("one added"), f.clone(), cur.clone()))
+        .collect();
+    if cur.names.is_empty() {
+        return Ok(Selection {
+            chosen: vec![],
+            model: cur,
+            path,
+            fitted,
+            tests: add_tests,
+        });
+    }
+    let before = cur.names.len();
+    let (cur, drops) = backward(ctx, base, cur, &mut path, &mut fitted)?;
+    // Largest first: by the BIC cost of removing each effect from the final model.
+    let cost: Vec<f64> = drops.iter().map(|f| f.bic - cur.bic).collect();
+    let mut order: Vec<usize> = (0..cur.names.len()).collect();
+    order.sort_by(|a, b| cost[*b].total_cmp(&cost[*a]));
+    let mut model = cur.clone();
+    model.names = order.iter().map(|&i| cur.names[i]).collect();
+    model.x = order
+        .iter()
+        .flat_map(|&i| slice(&cur.names, &cur.x, i))
+        .collect();
+    let mut tests: Vec<(&'static str, Fitted, Fitted)> = order
+        .iter()
+        .map(|&i| (cur.names[i], cur.clone(), drops[i].clone()))
+        .collect();
+    // The last forward step's candidates were tried against this model only if the backward
+    // check kept it whole.
+    if model.names.len() == before {
+        tests.extend(add_tests);
+    }
+    Ok(Selection {
+        chosen: model.names.clone(),
+        model,
+        path,
+        fitted,
+        tests,
+    })
+}
+
+/// The model `cur` without its effect `w`: the base model, or a warm refit of the others.
+fn without(ctx: &Ctx, base: &Fitted, cur: &Fitted, w: usize) -> Result<Fitted, Error> {
+    let names: Vec<&'static str> = (0..cur.names.len())
+        .filter(|i| *i != w)
+        .map(|i| cur.names[i])
+        .collect();
+    if names.is_empty() {
+        return Ok(base.clone());
+    }
+    let warm: Vec<f64> = (0..cur.names.len())
+        .filter(|i| *i != w)
+        .flat_map(|i| slice(&cur.names, &cur.x, i))
+        .collect();
+    ctx.fit(names, Some(warm), false)
+}
+
+/// The backward check: each chosen effect must still pay with the others in; while one does
+/// not, the one whose removal costs least goes. Returns the final model and, per effect, the
+/// model without it.
+fn backward(
+    ctx: &Ctx,
+    base: &Fitted,
+    mut cur: Fitted,
+    path: &mut Vec<Step>,
+    fitted: &mut Vec<Fitted>,
+) -> Result<(Fitted, Vec<Fitted>), Error> {
+    loop {
+        let drops: Vec<Fitted> = (0..cur.names.len())
+            .map(|w| without(ctx, base, &cur, w))
+            .collect::<Result<_, Error>>()?;
+        fitted.extend(drops.iter().filter(|f| !f.names.is_empty()).cloned());
+        let step_tried = drops
+            .iter()
+            .map(|f| tried(f, f.bic - cur.bic, pays(f, &cur)))
+            .collect();
+        let weakest = (0..drops.len())
+            .filter(|&w| !pays(&drops[w], &cur))
+            .min_by(|&a, &b| drops[a].bic.total_cmp(&drops[b].bic));
+        match weakest {
+            Some(w) if cur.names.len() > 1 => {
+                path.push(Step {
+                    action: "drop".into(),
+                    from: names_of(&cur),
+                    tried: step_tried,
+                    chosen: Some(cur.names[w].to_string()),
+                    note: "it no longer pays once the others are in".into(),
+                });
+                cur = drops[w].clone();
+            }
+            _ => {
+                path.push(Step {
+                    action: "drop".into(),
+                    from: names_of(&cur),
+                    tried: step_tried,
+                    chosen: None,
+                    note: if cur.names.len() > 1 {
+                        "every chosen effect still pays with the others in".into()
+                    } else {
+                        "one effect: it paid against the base model".into()
+                    },
+                });
+                return Ok((cur, drops));
+            }
+        }
+    }
+}
