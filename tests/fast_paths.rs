@@ -210,6 +210,19 @@ fn simulate_off_has_no_peak(t: &Truck, speed: f64) -> bool {
 /// right-hand side and switching functions of the free decay are the full ones bit for bit,
 /// over lifted, deflected and pitched states; before that instant they differ (the obstacle is
 /// in reach), so the check would catch a wrong boundary.
+/// The static state moved by a deterministic, step-dependent amount: heave, pitch and roll by
+/// up to a few cm / cm-equivalent, heave and pitch rates set, so the comparisons of the fast
+/// right-hand sides with the plain one cover lift-off, deep contact and both signs.
+fn perturbed<const N: usize>(y0: [f64; N], step: usize) -> [f64; N] {
+    let mut y = y0;
+    y[0] += 0.02 - 0.05 * ((step * 37) % 101) as f64 / 100.0;
+    y[1] += 0.01 * ((step % 7) as f64 - 3.0) / 3.0;
+    y[2] += 0.01 * ((step % 5) as f64 - 2.0) / 2.0;
+    y[3] = 0.3 * ((step % 11) as f64 - 5.0) / 5.0;
+    y[4] = 0.2 * ((step % 3) as f64 - 1.0);
+    y
+}
+
 #[test]
 fn flat_ground_evaluation_equals_the_full_one_after_the_obstacle() {
     for name in ["pneumatic", "solid", "mixed"] {
@@ -221,12 +234,7 @@ fn flat_ground_evaluation_equals_the_full_one_after_the_obstacle() {
             let (mut g, mut gf) = ([0.0; MAX_SWITCHES], [0.0; MAX_SWITCHES]);
             for step in 0..500 {
                 let time = clear + 1e-6 / (v / 3.6) + step as f64 * 7e-3;
-                let mut y = y0;
-                y[0] += 0.02 - 0.05 * ((step * 37) % 101) as f64 / 100.0;
-                y[1] += 0.01 * ((step % 7) as f64 - 3.0) / 3.0;
-                y[2] += 0.01 * ((step % 5) as f64 - 2.0) / 2.0;
-                y[3] = 0.3 * ((step % 11) as f64 - 5.0) / 5.0;
-                y[4] = 0.2 * ((step % 3) as f64 - 1.0);
+                let y = perturbed(y0, step);
                 let (a, b) = (m.rhs(time, &y), m.rhs_flat(time, &y));
                 assert_eq!(
                     a.map(f64::to_bits),
@@ -289,12 +297,7 @@ fn four_wide_right_hand_side_equals_the_plain_one() {
             let clear = m.clear_of_obstacles_s();
             for step in 0..6000 {
                 let time = t_end * step as f64 / 6000.0;
-                let mut y = y0;
-                y[0] += 0.02 - 0.05 * ((step * 37) % 101) as f64 / 100.0;
-                y[1] += 0.01 * ((step % 7) as f64 - 3.0) / 3.0;
-                y[2] += 0.01 * ((step % 5) as f64 - 2.0) / 2.0;
-                y[3] = 0.3 * ((step % 11) as f64 - 5.0) / 5.0;
-                y[4] = 0.2 * ((step % 3) as f64 - 1.0);
+                let mut y = perturbed(y0, step);
                 y[5] = 0.1 * ((step % 13) as f64 - 6.0) / 6.0;
                 let plain = m.rhs(time, &y).map(f64::to_bits);
                 let four = lanes.rhs(&m, time, &y, false).map(f64::to_bits);
