@@ -41,15 +41,22 @@ pub const GIT_REVISION: &str = match option_env!("TIRELAB_GIT_REVISION") {
 
 impl Provenance {
     /// What a result was computed with: this crate's version and revision, the truck's
-    /// vehicle, the integrator, the γRMS settings and the pool's thread count.
-    pub fn new(truck: &Truck, p: &SimParams, threads: usize, wall_time_s: f64) -> Provenance {
+    /// vehicle, the integrator, the γRMS settings the result was computed with and the pool's
+    /// thread count.
+    pub fn new(
+        truck: &Truck,
+        p: &SimParams,
+        gamma: &GammaRmsSettings,
+        threads: usize,
+        wall_time_s: f64,
+    ) -> Provenance {
         Provenance {
             tirelab_version: env!("CARGO_PKG_VERSION"),
             git_revision: GIT_REVISION,
             vehicle: truck.vehicle.name.clone(),
             method: p.method,
             sample_rate_hz: p.sample_rate_hz,
-            gamma: GammaRmsSettings::default(),
+            gamma: *gamma,
             threads,
             wall_time_s,
         }
@@ -108,7 +115,7 @@ impl SweepReport {
             ],
             sweep,
             en13059,
-            provenance: Provenance::new(truck, params, rayon::current_num_threads(), wall),
+            provenance: Provenance::new(truck, params, gamma, rayon::current_num_threads(), wall),
         })
     }
 }
@@ -148,7 +155,7 @@ impl SimulateReport {
                 truck.tires.front.damping_n_s_per_m,
                 truck.tires.rear.damping_n_s_per_m,
             ],
-            provenance: Provenance::new(truck, params, rayon::current_num_threads(), wall),
+            provenance: Provenance::new(truck, params, gamma, rayon::current_num_threads(), wall),
         };
         Ok((report, run))
     }
