@@ -5,6 +5,12 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use tirelab::discrepancy::RunSpeeds as RunSpeedsArg;
+
+/// `--run-speeds` (clap has checked it is one of [`RunSpeedsArg::NAMES`]).
+fn run_speeds_arg(s: &str) -> RunSpeedsArg {
+    RunSpeedsArg::parse(s).expect("clap checked the value")
+}
 
 use tirelab::console::{self, note};
 use tirelab::criteria::GammaRmsSettings;
@@ -218,9 +224,12 @@ struct DiscrepancyArgs {
     /// Ignore the traces (γRMS only).
     #[arg(long)]
     no_traces: bool,
-    /// Simulate each traced run at the speed estimated from its trace (reported either way).
-    #[arg(long)]
-    estimate_speeds: bool,
+    /// How each traced run's actual speed (estimated from its trace) enters the named model's
+    /// fit: re-estimated against the named model and refitted, one simulation per speed with a
+    /// first-order correction per run (corrected), each run simulated (simulated), or not at
+    /// all (nominal: estimates reported only).
+    #[arg(long, default_value = "corrected", value_parser = RunSpeedsArg::NAMES)]
+    run_speeds: String,
     /// Seed of the calibrations.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -249,9 +258,9 @@ struct BenchmarkArgs {
     /// Speed jitter of every set (fraction).
     #[arg(long, default_value_t = 0.02)]
     jitter: f64,
-    /// Run the workflow with `discrepancy --estimate-speeds`.
-    #[arg(long)]
-    estimate_speeds: bool,
+    /// The workflow's `discrepancy --run-speeds`.
+    #[arg(long, default_value = "corrected", value_parser = RunSpeedsArg::NAMES)]
+    run_speeds: String,
     /// Output folder (benchmark.json, benchmark.md).
     #[arg(long)]
     out: PathBuf,
@@ -768,7 +777,7 @@ fn discrepancy_benchmark(a: BenchmarkArgs) -> Result<(), Error> {
         bench::benchmark(
             &spec,
             &tirelab::discrepancy::Options {
-                estimate_speeds: a.estimate_speeds,
+                run_speeds: run_speeds_arg(&a.run_speeds),
                 ..Default::default()
             },
         )
@@ -801,7 +810,7 @@ fn discrepancy(a: DiscrepancyArgs) -> Result<(), Error> {
     let set = tirelab::discrepancy::measured::MeasuredSet::load(&a.dir)?;
     let opts = tirelab::discrepancy::Options {
         use_traces: !a.no_traces,
-        estimate_speeds: a.estimate_speeds,
+        run_speeds: run_speeds_arg(&a.run_speeds),
         seed: a.seed,
         progress: true,
         ..Default::default()

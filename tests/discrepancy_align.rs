@@ -55,7 +55,7 @@ fn errors(effects: &[&str], jitter: f64, seed: u64) -> (Vec<f64>, usize) {
     let s = set(effects, jitter, seed, d.path());
     let t = truth(d.path());
     let base = Truck::new(s.vehicle.clone(), s.tires.clone()).unwrap();
-    let runs = estimate_all(&base, &s.traces).unwrap();
+    let runs = estimate_all(&base, &s.traces, "base model").unwrap();
     let mut errs = vec![];
     let mut missed = 0;
     for (r, tr) in runs.iter().zip(&s.traces) {

@@ -1075,9 +1075,10 @@ fn run_study<'py>(
 /// Run the discrepancy workflow on a measurement set folder exactly as
 /// ``tirelab discrepancy DIR --out OUT`` does (default ``results/discrepancy-<folder>``) and
 /// return its parsed ``results.json`` (``named_effect``, ``verdict``, ``ranking``,
-/// ``effects``...). The augmented model file is written next to it.
+/// ``effects``...). The augmented model file is written next to it. ``run_speeds`` is
+/// ``--run-speeds``: ``"corrected"`` (default), ``"simulated"`` or ``"nominal"``.
 #[pyfunction]
-#[pyo3(signature = (path, out = None, *, no_traces = false, seed = 1, threads = None))]
+#[pyo3(signature = (path, out = None, *, no_traces = false, seed = 1, threads = None, run_speeds = "corrected"))]
 fn discrepancy<'py>(
     py: Python<'py>,
     path: PathBuf,
@@ -1085,7 +1086,18 @@ fn discrepancy<'py>(
     no_traces: bool,
     seed: u64,
     threads: Option<usize>,
+    run_speeds: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let run_speeds = tirelab::discrepancy::RunSpeeds::parse(run_speeds).ok_or_else(|| {
+        arg_err(
+            "run_speeds",
+            run_speeds,
+            format!(
+                "expected one of {}",
+                tirelab::discrepancy::RunSpeeds::NAMES.join(", ")
+            ),
+        )
+    })?;
     let name = path
         .file_name()
         .map_or("set".to_string(), |n| n.to_string_lossy().into_owned());
@@ -1096,6 +1108,7 @@ fn discrepancy<'py>(
         let opts = tirelab::discrepancy::Options {
             use_traces: !no_traces,
             seed,
+            run_speeds,
             ..Default::default()
         };
         let t0 = Instant::now();

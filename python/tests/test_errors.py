@@ -108,3 +108,9 @@ def test_bad_design_batches_raise(cubic_study):
         p.evaluate(x)
     with pytest.raises(tirelab.InputError, match="expected 8 finite"):
         p(np.zeros(7))
+
+
+def test_discrepancy_run_speeds_is_checked(tmp_path):
+    with pytest.raises(tirelab.InputError) as e:
+        tirelab.discrepancy(tmp_path / "nothing", out=tmp_path / "o", run_speeds="fast")
+    assert "run_speeds = fast" in str(e.value) and "nominal, corrected, simulated" in str(e.value)

@@ -43,12 +43,19 @@ pub struct RunSpeed {
     /// Whether `speed_kmh` is the trace's estimate (false: the estimate lay beyond
     /// ±[`SEARCH_HALF_WIDTH`] of nominal).
     pub estimated: bool,
-    /// Whether the workflow simulates this run at `speed_kmh` (with
-    /// [`super::Options::estimate_speeds`]; else at the nominal speed, the estimate reported).
+    /// Whether the workflow's final fit uses `speed_kmh` for this run (an estimate, with
+    /// [`super::Options::run_speeds`] not [`super::RunSpeeds::Nominal`]); else the nominal speed.
     pub used: bool,
-    /// Normalised peak cross-correlation of the trace with the base model's response at
+    /// The model the trace was correlated with: `"base model"`, or the fitted model of the
+    /// first pass (`"fitted: <effects>"`), whose transients are the data's when it is right.
+    pub against: String,
+    /// The estimate against the base model (the first pass; equal to `speed_kmh` there).
+    pub base_model_speed_kmh: f64,
+    /// Normalised peak cross-correlation of the trace with that model's response at
     /// `speed_kmh` (1: the same waveform up to a factor).
     pub correlation: f64,
+    /// Simulations this estimate ran (its cost).
+    pub simulations: usize,
     /// Trace time (in the trace file's own `time_s`) of the simulation's t = 0.
     pub offset_s: f64,
     /// The same offset by the onset rule the spectral windows use (first time the 10 Hz
@@ -126,7 +133,8 @@ fn xcorr_peak(xf: &(Vec<f64>, Vec<f64>), n: usize, s: &[f64], dt: f64) -> (f64, 
     (lag + frac, best / norm)
 }
 
-/// Estimate one run's speed and alignment against `base` (the set's base model).
+/// Estimate one run's speed and alignment against `base` (the set's base model, or the model
+/// fitted to it: `against` names it).
 ///
 /// The trace is cross-correlated, in the band [`BAND_HZ`], with the base model's response at
 /// speeds within ±[`SEARCH_HALF_WIDTH`] of nominal (1 % steps, then 0.2 % steps around the
@@ -134,7 +142,7 @@ fn xcorr_peak(xf: &(Vec<f64>, Vec<f64>), n: usize, s: &[f64], dt: f64) -> (f64, 
 /// impact transients, whose timing is the geometry (entry and exit of each print, the axles one
 /// wheelbase apart), so the correlation peaks where both axles' transients line up at one lag.
 /// The lag at the chosen speed aligns the record.
-pub fn estimate(base: &Truck, trace: &Trace) -> Result<RunSpeed, SimError> {
+pub fn estimate(base: &Truck, trace: &Trace, against: &str) -> Result<RunSpeed, SimError> {
     let eq = base.equilibrium()?;
     let dt = trace.dt_s;
     let p = SimParams {
@@ -207,17 +215,24 @@ pub fn estimate(base: &Truck, trace: &Trace) -> Result<RunSpeed, SimError> {
         speed_kmh: v,
         estimated,
         used: false,
+        against: against.to_string(),
+        base_model_speed_kmh: v,
         correlation: c,
+        simulations: coarse.len() + fine.len() + 1,
         offset_s,
         onset_minus_xcorr_s: onset_offset_s - offset_s,
     })
 }
 
 /// [`estimate`] for every trace, in parallel, in the traces' order.
-pub fn estimate_all(base: &Truck, traces: &[Trace]) -> Result<Vec<RunSpeed>, SimError> {
+pub fn estimate_all(
+    base: &Truck,
+    traces: &[Trace],
+    against: &str,
+) -> Result<Vec<RunSpeed>, SimError> {
     traces
         .par_iter()
         .with_max_len(1)
-        .map(|t| estimate(base, t))
+        .map(|t| estimate(base, t, against))
         .collect()
 }

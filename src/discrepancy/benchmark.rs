@@ -206,8 +206,8 @@ pub struct Row {
 #[derive(Debug, Clone, Serialize)]
 pub struct Benchmark {
     pub seeds: Vec<u64>,
-    /// Whether the workflow ran with [`Options::estimate_speeds`].
-    pub estimate_speeds: bool,
+    /// The workflow's [`Options::run_speeds`].
+    pub run_speeds: super::RunSpeeds,
     pub speed_jitter: f64,
     pub results: Vec<CaseResult>,
     pub summary: Vec<Row>,
@@ -531,7 +531,7 @@ pub fn benchmark(spec: &Spec, o: &Options) -> Result<Benchmark, Error> {
     let summary = summarise(&results);
     Ok(Benchmark {
         seeds: spec.seeds.clone(),
-        estimate_speeds: o.estimate_speeds,
+        run_speeds: o.run_speeds,
         speed_jitter: spec.speed_jitter,
         results,
         summary,
@@ -545,11 +545,7 @@ pub fn markdown(b: &Benchmark) -> String {
         "Seeds {:?}, speed jitter {} %, speeds 2–15 km/h, two runs per speed, {} speeds.\n\n| cell | traces | noise (m/s²) | cases | correct verdict | top-1 | all effects found | intervals cover the truth (95 %) |\n|---|---|---|---|---|---|---|---|\n",
         b.seeds,
         b.speed_jitter * 100.0,
-        if b.estimate_speeds {
-            "estimated"
-        } else {
-            "nominal"
-        }
+        b.run_speeds.name()
     );
     for r in &b.summary {
         let _ = writeln!(

@@ -2,19 +2,48 @@
 //! band spectra, noise levels, each run's actual speed), the model's predictions at the runs'
 //! speeds, and the scores: χ² over fitted or held-out speeds and the held-out γRMS gap.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use rayon::prelude::*;
 
 use super::align::{estimate_all, RunSpeed};
 use super::measured::MeasuredSet;
 use super::spectra::{fingerprint, fingerprint_quiet, BANDS};
-use super::Options;
+use super::{Options, RunSpeeds};
 use crate::criteria::{self, GammaRmsSettings};
 use crate::error::SimError;
 use crate::road::Course;
 use crate::sim::SimParams;
 use crate::truck::Truck;
 
+/// The speeds a model is simulated at, per nominal speed, and a count of the simulations
+/// [`predict`] ran at them (the cost of the fits that use them).
+pub(crate) struct SimSpeeds {
+    pub(crate) per_speed: Vec<Vec<f64>>,
+    simulations: AtomicUsize,
+}
+
+impl SimSpeeds {
+    pub(crate) fn new(per_speed: Vec<Vec<f64>>) -> SimSpeeds {
+        SimSpeeds {
+            per_speed,
+            simulations: AtomicUsize::new(0),
+        }
+    }
+
+    /// Simulations run at these speeds so far.
+    pub(crate) fn simulations(&self) -> usize {
+        self.simulations.load(Ordering::Relaxed)
+    }
+}
+
+/// The step of the secant that gives d ln(prediction) / d ln(speed) ([`RunSpeeds::Corrected`]):
+/// ±1 %, the size of the runs' spread around their mean (a driver's speed jitter), so the
+/// secant is the slope over the range it is used on.
+const SLOPE_STEP: f64 = 0.01;
+
 /// The measured side, reduced to what the scores use.
+#[derive(Clone)]
 pub(crate) struct Data {
     /// The distinct nominal speeds, sorted (the held-out split and the per-speed views).
     pub(crate) speeds: Vec<f64>,
@@ -26,14 +55,21 @@ pub(crate) struct Data {
     pub(crate) s_rel: f64,
     pub(crate) s_band: f64,
     pub(crate) bands_used: usize,
-    /// Per nominal speed, the speeds the model is simulated at: the runs' estimated speeds
-    /// with traces ([`super::align`]), else the nominal speed alone [issue 11 §5].
-    pub(crate) sim_speeds: Vec<Vec<f64>>,
+    /// Per nominal speed, the speeds the model is simulated at [issue 11 §5]: the nominal
+    /// speed ([`RunSpeeds::Nominal`], and the first pass), the mean of its runs' speeds
+    /// ([`RunSpeeds::Corrected`]) or each run's own ([`RunSpeeds::Simulated`]).
+    pub(crate) sim_speeds: std::sync::Arc<SimSpeeds>,
     /// Per row and per trace: which of its speed's `sim_speeds` it is compared with.
     pub(crate) row_sim: Vec<usize>,
     pub(crate) trace_sim: Vec<usize>,
+    /// Per row, and per trace and band: ln(prediction at the run's speed / prediction at the
+    /// simulated speed), to first order in ln(speed) ([`RunSpeeds::Corrected`]; else 0).
+    pub(crate) row_dlog: Vec<f64>,
+    pub(crate) trace_dlog: Vec<Vec<f64>>,
     /// Each trace's estimated speed and alignment (empty without traces or `use_traces`).
     pub(crate) run_speeds: Vec<RunSpeed>,
+    /// Simulations of the first-order speed slopes ([`RunSpeeds::Corrected`]).
+    pub(crate) slope_simulations: usize,
 }
 
 /// Which measured run a residual comes from: a γRMS row or a trace (indices into
@@ -57,15 +93,17 @@ pub(crate) struct Prediction {
 /// [`Data::sim_speeds`], or `[[v]]` per speed for the nominal speeds alone).
 pub(crate) fn predict(
     truck: &Truck,
-    speeds: &[Vec<f64>],
+    sim: &SimSpeeds,
     want_bands: bool,
 ) -> Result<Vec<Prediction>, SimError> {
+    let speeds = &sim.per_speed;
     let eq = truck.equilibrium()?;
     let p = SimParams {
         contact_stats: false,
         ..Default::default()
     };
     let flat: Vec<f64> = speeds.iter().flatten().copied().collect();
+    sim.simulations.fetch_add(flat.len(), Ordering::Relaxed);
     let mut one: Vec<(f64, Vec<f64>)> = flat
         .par_iter()
         .with_max_len(1)
@@ -101,8 +139,8 @@ pub(crate) fn predict(
 }
 
 /// The nominal speeds alone, in [`predict`]'s form.
-pub(crate) fn nominal(speeds: &[f64]) -> Vec<Vec<f64>> {
-    speeds.iter().map(|&v| vec![v]).collect()
+pub(crate) fn nominal(speeds: &[f64]) -> SimSpeeds {
+    SimSpeeds::new(speeds.iter().map(|&v| vec![v]).collect())
 }
 
 impl Data {
@@ -187,34 +225,71 @@ impl Data {
         } else {
             0.1
         };
-        // Each traced run's actual speed [issue 11 §5]. A γRMS row takes the speed of the
-        // trace of the same run: the rows of one speed pair with its traces in run order when
-        // there are as many of each (the files a set's writer makes per run), else every row
-        // of that speed takes the mean of its traces' speeds. Speeds without traces keep the
-        // nominal one.
-        let mut run_speeds = if o.use_traces && !set.traces.is_empty() {
-            estimate_all(base, &set.traces)?
+        // Each traced run's actual speed [issue 11 §5], estimated against the base model; the
+        // first pass simulates at the nominal speeds ([`Data::at_speeds`] uses the estimates).
+        let run_speeds = if o.use_traces && !set.traces.is_empty() {
+            estimate_all(base, &set.traces, "base model")?
         } else {
             vec![]
         };
-        for r in run_speeds.iter_mut() {
-            r.used = o.estimate_speeds && r.estimated;
-        }
-        let mut sim_speeds: Vec<Vec<f64>> = vec![vec![]; speeds.len()];
-        let mut slot = |i: usize, v: f64| -> usize {
-            match sim_speeds[i].iter().position(|w| *w == v) {
-                Some(k) => k,
-                None => {
-                    sim_speeds[i].push(v);
-                    sim_speeds[i].len() - 1
-                }
-            }
+        let mut d = Data {
+            speeds,
+            held,
+            rows,
+            traces,
+            s_rel,
+            s_band,
+            bands_used,
+            sim_speeds: std::sync::Arc::new(SimSpeeds::new(vec![])),
+            row_sim: vec![],
+            trace_sim: vec![],
+            row_dlog: vec![],
+            trace_dlog: vec![],
+            run_speeds,
+            slope_simulations: 0,
         };
-        let mut trace_sim = vec![0; traces.len()];
-        let mut row_sim = vec![0; rows.len()];
+        d.assign(set, RunSpeeds::Nominal, base)?;
+        Ok(d)
+    }
+
+    /// The same data with the runs' speeds `runs` (estimated against `model`), simulated as
+    /// `mode` says; the first-order speed slopes of [`RunSpeeds::Corrected`] are `model`'s.
+    pub(crate) fn at_speeds(
+        &self,
+        set: &MeasuredSet,
+        runs: Vec<RunSpeed>,
+        mode: RunSpeeds,
+        model: &Truck,
+    ) -> Result<Data, SimError> {
+        let mut d = self.clone();
+        d.run_speeds = runs;
+        d.assign(set, mode, model)?;
+        Ok(d)
+    }
+
+    /// Which speeds the model is simulated at, and which each row and trace is compared with.
+    /// A γRMS row takes the speed of the trace of the same run: the rows of one speed pair
+    /// with its traces in run order when there are as many of each (the files a set's writer
+    /// makes per run), else every row of that speed takes the mean of its traces' speeds.
+    /// Speeds without traces keep the nominal one.
+    fn assign(
+        &mut self,
+        set: &MeasuredSet,
+        mode: RunSpeeds,
+        model: &Truck,
+    ) -> Result<(), SimError> {
+        for r in self.run_speeds.iter_mut() {
+            r.used = mode != RunSpeeds::Nominal && r.estimated;
+        }
+        let speeds = &self.speeds;
+        let idx = |v: f64| speeds.iter().position(|s| *s == v).expect("speed listed");
+        // Per row and per trace: the speed of its run.
+        let mut row_v: Vec<f64> = self.rows.iter().map(|r| speeds[r.0]).collect();
+        let mut trace_v: Vec<f64> = vec![0.0; self.traces.len()];
         for i in 0..speeds.len() {
             // The traces of this speed in run order (then file order), with their speeds.
-            let mut tr: Vec<(Option<u32>, &str, usize, f64)> = run_speeds
+            let mut tr: Vec<(Option<u32>, &str, usize, f64)> = self
+                .run_speeds
                 .iter()
                 .zip(&set.traces)
                 .enumerate()
@@ -225,36 +300,112 @@ impl Data {
                 })
                 .collect();
             tr.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
-            let row_ids: Vec<usize> = (0..rows.len()).filter(|&r| rows[r].0 == i).collect();
+            let row_ids: Vec<usize> = (0..self.rows.len())
+                .filter(|&r| self.rows[r].0 == i)
+                .collect();
             for &(_, _, k, v) in &tr {
-                trace_sim[k] = slot(i, v);
+                trace_v[k] = v;
             }
-            if tr.is_empty() {
-                let k = slot(i, speeds[i]);
-                row_ids.iter().for_each(|&r| row_sim[r] = k);
-            } else if tr.len() == row_ids.len() {
+            if tr.len() == row_ids.len() {
                 for (r, t) in row_ids.iter().zip(&tr) {
-                    row_sim[*r] = slot(i, t.3);
+                    row_v[*r] = t.3;
                 }
-            } else {
+            } else if !tr.is_empty() {
                 let m = tr.iter().map(|t| t.3).sum::<f64>() / tr.len() as f64;
-                let k = slot(i, m);
-                row_ids.iter().for_each(|&r| row_sim[r] = k);
+                row_ids.iter().for_each(|&r| row_v[r] = m);
             }
         }
-        Ok(Data {
-            speeds,
-            held,
-            rows,
-            traces,
-            s_rel,
-            s_band,
-            bands_used,
-            sim_speeds,
-            row_sim,
-            trace_sim,
-            run_speeds,
-        })
+        let row_i: Vec<usize> = self.rows.iter().map(|r| r.0).collect();
+        let trace_i: Vec<usize> = self.traces.iter().map(|t| t.0).collect();
+        let mut sim: Vec<Vec<f64>> = vec![vec![]; speeds.len()];
+        let mut slot = |i: usize, v: f64| -> usize {
+            match sim[i].iter().position(|w| *w == v) {
+                Some(k) => k,
+                None => {
+                    sim[i].push(v);
+                    sim[i].len() - 1
+                }
+            }
+        };
+        let nb = self.bands_used;
+        self.row_dlog = vec![0.0; row_v.len()];
+        self.trace_dlog = vec![vec![0.0; nb]; trace_v.len()];
+        match mode {
+            RunSpeeds::Nominal | RunSpeeds::Simulated => {
+                // (Nominal: every run's speed is its nominal one, as `used` is false.)
+                self.row_sim = row_i
+                    .iter()
+                    .zip(&row_v)
+                    .map(|(&i, &v)| slot(i, v))
+                    .collect();
+                self.trace_sim = trace_i
+                    .iter()
+                    .zip(&trace_v)
+                    .map(|(&i, &v)| slot(i, v))
+                    .collect();
+            }
+            RunSpeeds::Corrected => {
+                // One simulation per nominal speed, at the mean of its runs' speeds (rows and
+                // traces), and each run's prediction to first order in ln(v / mean): the
+                // runs of one speed lie within a few per cent of each other, where γRMS and
+                // the band levels are smooth in speed. The slopes come from `model` once.
+                let mean: Vec<f64> = (0..speeds.len())
+                    .map(|i| {
+                        let vs: Vec<f64> = row_i
+                            .iter()
+                            .zip(&row_v)
+                            .chain(trace_i.iter().zip(&trace_v))
+                            .filter(|(&j, _)| j == i)
+                            .map(|(_, &v)| v)
+                            .collect();
+                        if vs.is_empty() {
+                            speeds[i]
+                        } else {
+                            vs.iter().sum::<f64>() / vs.len() as f64
+                        }
+                    })
+                    .collect();
+                let secant = SimSpeeds::new(
+                    mean.iter()
+                        .map(|&v| vec![v * (1.0 - SLOPE_STEP), v * (1.0 + SLOPE_STEP)])
+                        .collect(),
+                );
+                let pr = predict(model, &secant, nb > 0 && !self.traces.is_empty())?;
+                self.slope_simulations = secant.simulations();
+                let dl = ((1.0 + SLOPE_STEP) / (1.0 - SLOPE_STEP)).ln();
+                let slope = |a: f64, b: f64| (b.max(1e-12) / a.max(1e-12)).ln() / dl;
+                for (r, (&i, &v)) in row_i.iter().zip(&row_v).enumerate() {
+                    let (lo, hi) = (&pr[i].runs[0], &pr[i].runs[1]);
+                    self.row_dlog[r] = slope(lo.0, hi.0) * (v / mean[i]).ln();
+                }
+                for (t, (&i, &v)) in trace_i.iter().zip(&trace_v).enumerate() {
+                    let (lo, hi) = (&pr[i].runs[0], &pr[i].runs[1]);
+                    for b in 0..nb {
+                        self.trace_dlog[t][b] = slope(lo.1[b], hi.1[b]) * (v / mean[i]).ln();
+                    }
+                }
+                self.row_sim = row_i.iter().map(|&i| slot(i, mean[i])).collect();
+                self.trace_sim = trace_i.iter().map(|&i| slot(i, mean[i])).collect();
+            }
+        }
+        // A speed with neither rows nor traces is still simulated (the per-speed views).
+        for (i, s) in sim.iter_mut().enumerate() {
+            if s.is_empty() {
+                s.push(speeds[i]);
+            }
+        }
+        self.sim_speeds = std::sync::Arc::new(SimSpeeds::new(sim));
+        Ok(())
+    }
+
+    /// The model's γRMS for row `r` (at its run's speed).
+    pub(crate) fn row_model(&self, pred: &[Prediction], r: usize) -> f64 {
+        pred[self.rows[r].0].runs[self.row_sim[r]].0 * self.row_dlog[r].exp()
+    }
+
+    /// The model's RMS in band `b` for trace `t` (at its run's speed).
+    pub(crate) fn trace_model(&self, pred: &[Prediction], t: usize, b: usize) -> f64 {
+        pred[self.traces[t].0].runs[self.trace_sim[t]].1[b] * self.trace_dlog[t][b].exp()
     }
 
     /// χ² of a prediction over the fitted (`fit`) or held-out rows and traces, and the number
@@ -268,14 +419,14 @@ impl Data {
     /// traces, each with the run it comes from (the bootstrap resamples runs).
     pub(crate) fn residuals(&self, pred: &[Prediction], fit: bool) -> Vec<(Term, f64)> {
         let mut out = vec![];
-        for (r, (&(i, g), &k)) in self.rows.iter().zip(&self.row_sim).enumerate() {
+        for (r, &(i, g)) in self.rows.iter().enumerate() {
             if self.held[i] == fit {
                 continue;
             }
-            let m = pred[i].runs[k].0;
+            let m = self.row_model(pred, r);
             out.push((Term::Row(r), (g - m) / (self.s_rel * m.max(1e-6))));
         }
-        for (t, ((i, lb, noise, dt), &k)) in self.traces.iter().zip(&self.trace_sim).enumerate() {
+        for (t, (i, lb, noise, dt)) in self.traces.iter().enumerate() {
             if self.held[*i] == fit {
                 continue;
             }
@@ -283,7 +434,10 @@ impl Data {
                 // The measured spectrum carries the sensor noise: add its share of the band.
                 let (lo, hi) = BANDS[b];
                 let pn = noise * noise * (hi - lo) / (0.5 / dt);
-                let m = (pred[*i].runs[k].1[b].powi(2) + pn).sqrt().max(1e-9).ln();
+                let m = (self.trace_model(pred, t, b).powi(2) + pn)
+                    .sqrt()
+                    .max(1e-9)
+                    .ln();
                 out.push((Term::Trace(t), (lb[b] - m) / self.s_band));
             }
         }
@@ -300,10 +454,10 @@ impl Data {
                 continue;
             }
             let (mut gm, mut pm, mut c) = (0.0, 0.0, 0.0);
-            for (r, &k) in self.rows.iter().zip(&self.row_sim) {
-                if r.0 == i {
-                    gm += r.1;
-                    pm += pred[i].runs[k].0;
+            for (r, row) in self.rows.iter().enumerate() {
+                if row.0 == i {
+                    gm += row.1;
+                    pm += self.row_model(pred, r);
                     c += 1.0;
                 }
             }

@@ -91,10 +91,10 @@ pub(crate) fn fit(data: &Data, base: &[Prediction]) -> Generic {
     let gamma_rows = |deg: usize| -> Vec<(Vec<f64>, f64, f64)> {
         data.rows
             .iter()
-            .zip(&data.row_sim)
-            .filter(|((i, _), _)| !data.held[*i])
-            .map(|(&(i, g), &k)| {
-                let m = base[i].runs[k].0.max(1e-6);
+            .enumerate()
+            .filter(|(_, (i, _))| !data.held[*i])
+            .map(|(r, &(i, g))| {
+                let m = data.row_model(base, r).max(1e-6);
                 (
                     legendre(u(i), deg),
                     (g.max(1e-6) / m).ln(),
@@ -109,13 +109,13 @@ pub(crate) fn fit(data: &Data, base: &[Prediction]) -> Generic {
         let (flo, fhi) = BANDS[b];
         data.traces
             .iter()
-            .zip(&data.trace_sim)
-            .filter(|((i, ..), _)| !data.held[*i])
-            .map(|((i, lb, noise, dt), &k)| {
+            .enumerate()
+            .filter(|(_, (i, ..))| !data.held[*i])
+            .map(|(t, (i, lb, noise, dt))| {
                 let pn = noise * noise * (fhi - flo) / (0.5 / dt);
                 let meas2 = (2.0 * lb[b]).exp();
                 let signal2 = (meas2 - pn).max(0.1 * meas2);
-                let m = base[*i].runs[k].1[b].max(1e-9);
+                let m = data.trace_model(base, t, b).max(1e-9);
                 (
                     legendre(u(*i), deg),
                     0.5 * (signal2 / (m * m)).ln(),

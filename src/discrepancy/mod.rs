@@ -51,13 +51,67 @@ pub struct Options {
     pub use_traces: bool,
     /// Show a progress bar (calibrations) on standard error when it is a terminal.
     pub progress: bool,
-    /// Simulate each traced run at the speed estimated from its trace ([`align`]) instead of
-    /// the nominal one. Off by default: on the shared stiffer-tires example the estimates
-    /// err by up to 4 % at some speeds (the 8 % stiffer tires reshape the transients the
-    /// estimate correlates) and the held-out gap after grows from 1.5 % to 4.7 %, though both
-    /// fitted factors land within 0.1 % of the disclosed 1.08. The estimates are reported
-    /// either way.
-    pub estimate_speeds: bool,
+    /// How each traced run's actual speed enters the named model's fit [issue 11 §5].
+    pub run_speeds: RunSpeeds,
+}
+
+/// How the runs' actual speeds enter the fit [issue 11 §5]. The selection (first pass) runs at
+/// the nominal speeds whatever the mode: estimated against the base model, a run's speed errs
+/// by up to 4 % where a hidden effect reshapes the transients the estimate correlates (the
+/// shared stiffer-tires example at 6 km/h), more than a driver's jitter. Once a model is
+/// named, every run's speed is estimated again against it (its transients are then the
+/// data's: on that example every correlation rises from 0.77–0.99 to 0.99–1.00 above 2 km/h)
+/// and the named model is refitted at those speeds (second pass).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunSpeeds {
+    /// Every run at its nominal speed; the estimates are reported only.
+    Nominal,
+    /// One simulation per nominal speed at the mean of its runs' estimated speeds, each run's
+    /// prediction corrected to first order in ln(speed) by slopes computed once per pass:
+    /// the cost of [`RunSpeeds::Nominal`].
+    Corrected,
+    /// Each run simulated at its own estimated speed (twice the simulations with two runs per
+    /// speed): the reference [`RunSpeeds::Corrected`] approximates.
+    Simulated,
+}
+
+impl RunSpeeds {
+    pub const NAMES: [&'static str; 3] = ["nominal", "corrected", "simulated"];
+
+    /// The mode named `s` (one of [`RunSpeeds::NAMES`]).
+    pub fn parse(s: &str) -> Option<RunSpeeds> {
+        match s {
+            "nominal" => Some(RunSpeeds::Nominal),
+            "corrected" => Some(RunSpeeds::Corrected),
+            "simulated" => Some(RunSpeeds::Simulated),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            RunSpeeds::Nominal => "nominal",
+            RunSpeeds::Corrected => "corrected",
+            RunSpeeds::Simulated => "simulated",
+        }
+    }
+}
+
+/// The simulations a run cost, counted (the same whatever the thread count).
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Cost {
+    /// The fits and scores at the first pass's (nominal) speeds: comparison, calibrations,
+    /// selection, evidence.
+    pub first_pass_simulations: usize,
+    /// The second pass at the re-estimated speeds: the refit, the named model's polish and
+    /// intervals.
+    pub second_pass_simulations: usize,
+    /// The speed estimates of both passes (each trace against a grid of speeds).
+    pub speed_estimate_simulations: usize,
+    /// The first-order speed slopes ([`RunSpeeds::Corrected`]) and the augmented model's
+    /// predictions at the nominal speeds.
+    pub other_simulations: usize,
 }
 
 impl Default for Options {
@@ -68,7 +122,7 @@ impl Default for Options {
             seed: 1,
             use_traces: true,
             progress: false,
-            estimate_speeds: false,
+            run_speeds: RunSpeeds::Corrected,
         }
     }
 }
@@ -141,6 +195,11 @@ pub struct Outcome {
     pub used_traces: bool,
     /// Measured against simulated traces and spectra at a few speeds.
     pub overlays: Vec<Overlay>,
+    /// How the runs' speeds entered the final fit ([`Options::run_speeds`]), and whether the
+    /// second pass ran (a model named, with traces, not [`RunSpeeds::Nominal`]).
+    pub run_speeds: RunSpeeds,
+    pub second_pass: bool,
+    pub cost: Cost,
 }
 
 fn candidate(f: &Fitted, bic_base: f64) -> Candidate {
@@ -296,7 +355,11 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         base_consistent_with_noise: consistent,
         used_traces: with_bands,
         overlays: vec![],
+        run_speeds: o.run_speeds,
+        second_pass: false,
+        cost: Cost::default(),
     };
+    let mut data2: Option<Data> = None;
     let best_single = singles
         .iter()
         .min_by(|a, b| a.bic.total_cmp(&b.bic))
@@ -316,19 +379,57 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
             best_single.names[0],
             base_fit.bic - best_single.bic
         );
+    } else if o.run_speeds != RunSpeeds::Nominal && with_bands {
+        // The second pass [issue 11 §5]: every run's speed estimated against the model the
+        // selection named (fitted on the fitted speeds), and that model refitted at them.
+        let cal = ctx.cal(sel.chosen.clone(), true);
+        let fitted_model = base.clone().with_effects(cal.effects(&sel.model.x));
+        let against = format!("fitted: {}", sel.chosen.join(" + "));
+        let mut runs = align::estimate_all(&fitted_model, &set.traces, &against)?;
+        for (r, first) in runs.iter_mut().zip(&data.run_speeds) {
+            r.base_model_speed_kmh = first.speed_kmh;
+        }
+        data2 = Some(data.at_speeds(set, runs, o.run_speeds, &fitted_model)?);
+        let d2 = data2.as_ref().expect("just set");
+        let ctx2 = Ctx {
+            base: &base,
+            data: d2,
+            o,
+            bar: &bar,
+        };
+        let base2 = ctx2.score(vec![], &[], 0)?;
+        let refit = ctx2.fit(sel.chosen.clone(), Some(sel.model.x.clone()), false)?;
+        out.gap_before = base2.gap_held;
+        out.gap_before_fit = base2.gap_fit;
+        out.second_pass = true;
+        named(&ctx2, &sel, &refit, &singles, &base2, o, &mut out)?;
     } else {
-        named(&ctx, &sel, &singles, &base_fit, o, &mut out)?;
+        named(&ctx, &sel, &sel.model, &singles, &base_fit, o, &mut out)?;
     }
     bar.finish_and_clear();
+    let last = data2.as_ref().unwrap_or(&data);
     let augmented = base.clone().with_effects(out.effects.clone());
     // At the nominal speeds: what `sweep --model` on the written model file gives.
-    out.augmented_gamma_rms_ms2 = predict(&augmented, &nominal(&data.speeds), false)?
+    let at_nominal = nominal(&data.speeds);
+    out.augmented_gamma_rms_ms2 = predict(&augmented, &at_nominal, false)?
         .iter()
         .map(|p| p.gamma)
         .collect();
     if with_bands {
-        out.overlays = overlays(set, &base, &augmented, &data.run_speeds)?;
+        out.overlays = overlays(set, &base, &augmented, &last.run_speeds)?;
     }
+    out.compare.run_speeds = last.run_speeds.clone();
+    out.cost = Cost {
+        first_pass_simulations: data.sim_speeds.simulations(),
+        second_pass_simulations: data2.as_ref().map_or(0, |d| d.sim_speeds.simulations()),
+        speed_estimate_simulations: data.run_speeds.iter().map(|r| r.simulations).sum::<usize>()
+            + data2
+                .as_ref()
+                .map_or(0, |d| d.run_speeds.iter().map(|r| r.simulations).sum()),
+        other_simulations: at_nominal.simulations()
+            + data.slope_simulations
+            + data2.as_ref().map_or(0, |d| d.slope_simulations),
+    };
     Ok(out)
 }
 
@@ -361,10 +462,12 @@ fn unexplained_verdict(named: &Fitted, g: &Generic, loc: &Location) -> String {
     )
 }
 
-/// The named model: refit on every speed, intervals, identifiability, the verdict.
+/// The named model: refit on every speed, intervals, identifiability, the verdict. `model` is
+/// the selection's model fitted on the fitted speeds of `ctx`'s data.
 fn named(
     ctx: &Ctx,
     sel: &select::Selection,
+    model: &Fitted,
     singles: &[Fitted],
     base_fit: &Fitted,
     o: &Options,
@@ -372,12 +475,12 @@ fn named(
 ) -> Result<(), Error> {
     let chosen = sel.chosen.clone();
     let cal = ctx.cal(chosen.clone(), false);
-    let x = local::polish(&cal, &sel.model.x, 6)?.x;
+    let x = local::polish(&cal, &model.x, 6)?.x;
     let iv = uncertainty::intervals(&cal, &x, o.seed, INTERVAL_RESAMPLES)?;
     let ident = identifiability::check(&chosen, &iv.jacobian);
     out.effects = cal.effects(&x);
-    out.gap_after = sel.model.gap_held;
-    out.gap_after_fit = sel.model.gap_fit;
+    out.gap_after = model.gap_held;
+    out.gap_after_fit = model.gap_fit;
     for c in out.ranking.iter_mut() {
         if chosen.contains(&c.name.as_str()) {
             c.parameters = iv
@@ -418,7 +521,7 @@ fn named(
                 confounded.join(", ")
             )
         },
-        base_fit.bic - sel.model.bic,
+        base_fit.bic - model.bic,
         out.evidence_margin
             .filter(|_| chosen.len() == 1)
             .map_or(String::new(), |m| format!(", {m:.1} over the runner-up")),

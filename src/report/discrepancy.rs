@@ -60,6 +60,9 @@ pub fn write_discrepancy(
         "augmented_gamma_rms_ms2": out.augmented_gamma_rms_ms2,
         "base_consistent_with_noise": out.base_consistent_with_noise,
         "used_traces": out.used_traces,
+        "run_speeds": out.run_speeds,
+        "second_pass": out.second_pass,
+        "cost": out.cost,
         "timing": { "wall_time_s": wall_time_s, "threads": rayon::current_num_threads() },
     });
     write_file(
@@ -219,6 +222,23 @@ pub fn write_discrepancy(
         );
     }
     s.push_str(&run_speeds_table(&c.run_speeds));
+    if !c.run_speeds.is_empty() {
+        let k = &out.cost;
+        let _ = writeln!(
+            s,
+            "\nRun speeds: `{}`; {}. Simulations: {} at the first pass's speeds, {} at the second pass's, {} for the speed estimates, {} other (speed slopes, the augmented model at the nominal speeds).",
+            out.run_speeds.name(),
+            if out.second_pass {
+                "the named model was refitted at the speeds estimated against it (second pass)"
+            } else {
+                "no second pass (no model named, or nominal speeds): the estimates are reported only"
+            },
+            k.first_pass_simulations,
+            k.second_pass_simulations,
+            k.speed_estimate_simulations,
+            k.other_simulations
+        );
+    }
     for f in &overlay_files {
         let _ = writeln!(s, "\n![{f}]({f})");
     }
@@ -429,11 +449,11 @@ fn run_speeds_table(runs: &[crate::discrepancy::align::RunSpeed]) -> String {
     if runs.is_empty() {
         return String::new();
     }
-    let mut s = String::from("\n### Run speeds and alignment\n\nEach traced run's actual speed, estimated from its trace (front- and rear-axle impacts one wheelbase apart: cross-correlation with the base model over speeds within ±8 % of nominal); the model is simulated at them where `used` says so (`--estimate-speeds`), else at the nominal speed. Offset: the trace time of the simulation's start; check: the onset rule's offset minus it.\n\n| trace | nominal km/h | estimated km/h | ratio | used | correlation | offset (s) | check (ms) |\n|---|---|---|---|---|---|---|---|\n");
+    let mut s = String::from("\n### Run speeds and alignment\n\nEach traced run's actual speed, estimated from its trace (front- and rear-axle impacts one wheelbase apart: cross-correlation, over speeds within ±8 % of nominal, with the base model and, once a model is named, again with that model: `against`); the named model's final fit uses them where `used` says so (`--run-speeds`), else the nominal speed. Offset: the trace time of the simulation's start; check: the onset rule's offset minus it.\n\n| trace | nominal km/h | estimated km/h | ratio | against | base-model estimate km/h | used | correlation | offset (s) | check (ms) |\n|---|---|---|---|---|---|---|---|---|---|\n");
     for r in runs {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {:.4} | {} | {:.3} | {:.4} | {:+.1} |",
+            "| {} | {} | {} | {:.4} | {} | {:.3} | {} | {:.3} | {:.4} | {:+.1} |",
             r.trace,
             r.nominal_speed_kmh,
             if r.estimated {
@@ -442,6 +462,8 @@ fn run_speeds_table(runs: &[crate::discrepancy::align::RunSpeed]) -> String {
                 format!("{} (not estimated: nominal kept)", r.nominal_speed_kmh)
             },
             r.speed_kmh / r.nominal_speed_kmh,
+            r.against,
+            r.base_model_speed_kmh,
             if r.used { "yes" } else { "no" },
             r.correlation,
             r.offset_s,
