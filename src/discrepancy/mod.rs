@@ -19,9 +19,12 @@ pub mod evidence;
 pub mod generic;
 pub mod identifiability;
 mod local;
+mod passes;
 pub mod select;
 pub mod spectra;
 pub mod uncertainty;
+
+pub use passes::{Cost, RunSpeeds};
 
 use serde::Serialize;
 
@@ -53,65 +56,6 @@ pub struct Options {
     pub progress: bool,
     /// How each traced run's actual speed enters the named model's fit [issue 11 §5].
     pub run_speeds: RunSpeeds,
-}
-
-/// How the runs' actual speeds enter the fit [issue 11 §5]. The selection (first pass) runs at
-/// the nominal speeds whatever the mode: estimated against the base model, a run's speed errs
-/// by up to 4 % where a hidden effect reshapes the transients the estimate correlates (the
-/// shared stiffer-tires example at 6 km/h), more than a driver's jitter. Once a model is
-/// named, every run's speed is estimated again against it (its transients are then the
-/// data's: on that example every correlation rises from 0.77–0.99 to 0.99–1.00 above 2 km/h)
-/// and the named model is refitted at those speeds (second pass).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum RunSpeeds {
-    /// Every run at its nominal speed; the estimates are reported only.
-    Nominal,
-    /// One simulation per nominal speed at the mean of its runs' estimated speeds, each run's
-    /// prediction corrected to first order in ln(speed) by slopes computed once per pass:
-    /// the cost of [`RunSpeeds::Nominal`].
-    Corrected,
-    /// Each run simulated at its own estimated speed (twice the simulations with two runs per
-    /// speed): the reference [`RunSpeeds::Corrected`] approximates.
-    Simulated,
-}
-
-impl RunSpeeds {
-    pub const NAMES: [&'static str; 3] = ["nominal", "corrected", "simulated"];
-
-    /// The mode named `s` (one of [`RunSpeeds::NAMES`]).
-    pub fn parse(s: &str) -> Option<RunSpeeds> {
-        match s {
-            "nominal" => Some(RunSpeeds::Nominal),
-            "corrected" => Some(RunSpeeds::Corrected),
-            "simulated" => Some(RunSpeeds::Simulated),
-            _ => None,
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            RunSpeeds::Nominal => "nominal",
-            RunSpeeds::Corrected => "corrected",
-            RunSpeeds::Simulated => "simulated",
-        }
-    }
-}
-
-/// The simulations a run cost, counted (the same whatever the thread count).
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct Cost {
-    /// The fits and scores at the first pass's (nominal) speeds: comparison, calibrations,
-    /// selection, evidence.
-    pub first_pass_simulations: usize,
-    /// The second pass at the re-estimated speeds: the refit, the named model's polish and
-    /// intervals.
-    pub second_pass_simulations: usize,
-    /// The speed estimates of both passes (each trace against a grid of speeds).
-    pub speed_estimate_simulations: usize,
-    /// The first-order speed slopes ([`RunSpeeds::Corrected`]) and the augmented model's
-    /// predictions at the nominal speeds.
-    pub other_simulations: usize,
 }
 
 impl Default for Options {
@@ -267,17 +211,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         .collect::<Result<_, Error>>()?;
     let generic = generic::fit(&data, &base_pred);
     let sel = select::select(&ctx, &base_fit, &singles)?;
-    let generic_fit = Fitted {
-        names: vec![],
-        x: vec![],
-        chi2_fit: generic.chi2_fit,
-        n_fit: generic.n_fit,
-        bic: generic.bic,
-        chi2_held: generic.chi2_held_out,
-        gap_fit: generic.gap_fit,
-        gap_held: generic.gap_held_out,
-        evaluations: 0,
-    };
+    let generic_fit = as_fitted(&generic);
     // "Unexplained" [issue 11 §3], with the base model inconsistent with the noise: either the
     // generic discrepancy pays for itself (ΔBIC > 10 with every coefficient counted, and
     // clearly better on the held-out speeds) over the best the catalogue does, or no named
@@ -364,10 +298,48 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         .iter()
         .min_by(|a, b| a.bic.total_cmp(&b.bic))
         .expect("a catalogue");
+    let second_pass = o.run_speeds != RunSpeeds::Nominal && with_bands;
     if consistent {
         out.verdict =
             "no significant missing effect: the base model explains the data within the noise"
                 .into();
+    } else if second_pass && sel.chosen.is_empty() {
+        // No catalogue effect named: the base model is the model, and the speeds estimated
+        // against it are the second pass's [issue 11 §5]. The decision between "no effect"
+        // and "unexplained" is taken again at them: a run's speed off its nominal one by a
+        // driver's jitter is itself a discrepancy in speed at the nominal speeds.
+        data2 = Some(data.at_speeds(set, data.run_speeds.clone(), o.run_speeds, &base)?);
+        let d2 = data2.as_ref().expect("just set");
+        let ctx2 = Ctx {
+            base: &base,
+            data: d2,
+            o,
+            bar: &bar,
+        };
+        let base2 = ctx2.score(vec![], &[], 0)?;
+        let generic2 = generic::fit(d2, &predict(&base, &d2.sim_speeds, true)?);
+        out.second_pass = true;
+        out.gap_before = base2.gap_held;
+        out.gap_before_fit = base2.gap_fit;
+        out.gap_after = base2.gap_held;
+        out.gap_after_fit = base2.gap_fit;
+        out.generic = generic2.clone();
+        let consistent2 = within_noise(base2.chi2_fit, base2.n_fit);
+        out.base_consistent_with_noise = consistent2;
+        if consistent2 {
+            out.verdict = "no significant missing effect: at the runs' estimated speeds the base model explains the data within the noise".into();
+        } else if pays(&base2, &as_fitted(&generic2)) || base2.bic - generic2.bic > 10.0 {
+            let loc = generic::locate(d2, &out.compare);
+            out.named_effect = Some("unexplained".into());
+            out.verdict = unexplained_verdict(&base2, &generic2, &loc);
+            out.unexplained = Some(loc);
+        } else {
+            out.verdict = format!(
+                "no significant missing effect: no candidate improves the evidence enough (best: {}, ΔBIC {:.1}), and at the runs' estimated speeds no smooth discrepancy pays either",
+                best_single.names[0],
+                base_fit.bic - best_single.bic
+            );
+        }
     } else if unexplained {
         let loc = generic::locate(&data, &out.compare);
         out.named_effect = Some("unexplained".into());
@@ -379,7 +351,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
             best_single.names[0],
             base_fit.bic - best_single.bic
         );
-    } else if o.run_speeds != RunSpeeds::Nominal && with_bands {
+    } else if second_pass {
         // The second pass [issue 11 §5]: every run's speed estimated against the model the
         // selection named (fitted on the fitted speeds), and that model refitted at them.
         let cal = ctx.cal(sel.chosen.clone(), true);
@@ -431,6 +403,21 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
             + data2.as_ref().map_or(0, |d| d.slope_simulations),
     };
     Ok(out)
+}
+
+/// The generic discrepancy in the selection's terms.
+fn as_fitted(g: &Generic) -> Fitted {
+    Fitted {
+        names: vec![],
+        x: vec![],
+        chi2_fit: g.chi2_fit,
+        n_fit: g.n_fit,
+        bic: g.bic,
+        chi2_held: g.chi2_held_out,
+        gap_fit: g.gap_fit,
+        gap_held: g.gap_held_out,
+        evaluations: 0,
+    }
 }
 
 fn unexplained_verdict(named: &Fitted, g: &Generic, loc: &Location) -> String {
