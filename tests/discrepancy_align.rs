@@ -1,11 +1,15 @@
 //! Per-run speeds from the traces [issue 11 §5]: on sets made by `synth` with speed jitter
 //! (1 % and 4 %), with no hidden effect and with effects that reshape the response, each run's
-//! speed is recovered from its trace within a stated tolerance; the workflow's held-out gap and
-//! verdict do not get worse with the estimated speeds than with the nominal ones.
+//! speed is recovered from its trace within a stated tolerance, against the base model (the
+//! first pass) and against the model with the hidden effect (what the second pass correlates
+//! with once the right model is named); the workflow's verdict, held-out gap and intervals do
+//! not get worse with the estimated speeds than with the nominal ones, and the first-order
+//! correction gives the factors that simulating every run gives.
 
-use tirelab::discrepancy::align::estimate_all;
+use tirelab::discrepancy::align::{estimate_all, RunSpeed};
 use tirelab::discrepancy::measured::MeasuredSet;
 use tirelab::discrepancy::synth::{synth, SynthSpec, TRUTH_FILE};
+use tirelab::discrepancy::{run, Options, Outcome, RunSpeeds};
 use tirelab::effects::{Effect, Effects};
 use tirelab::truck::Truck;
 
@@ -49,13 +53,8 @@ fn truth(dir: &std::path::Path) -> Vec<(f64, u32, f64)> {
         .collect()
 }
 
-/// Relative speed errors of the estimated runs, and the number not estimated.
-fn errors(effects: &[&str], jitter: f64, seed: u64) -> (Vec<f64>, usize) {
-    let d = tempfile::tempdir().unwrap();
-    let s = set(effects, jitter, seed, d.path());
-    let t = truth(d.path());
-    let base = Truck::new(s.vehicle.clone(), s.tires.clone()).unwrap();
-    let runs = estimate_all(&base, &s.traces, "base model").unwrap();
+/// Relative speed errors of the estimated runs (sorted by size), and the number not estimated.
+fn run_errors(runs: &[RunSpeed], s: &MeasuredSet, t: &[(f64, u32, f64)]) -> (Vec<f64>, usize) {
     let mut errs = vec![];
     let mut missed = 0;
     for (r, tr) in runs.iter().zip(&s.traces) {
@@ -74,12 +73,46 @@ fn errors(effects: &[&str], jitter: f64, seed: u64) -> (Vec<f64>, usize) {
     (errs, missed)
 }
 
-/// Tolerances (measured on this build, stated in the README): with no hidden effect every run
-/// within 0.2 %; with an effect that reshapes the transients (stiffness, mount, damping), the
-/// median run within 0.5 % and 90 % of the runs within 2 % (a few lock on a neighbouring peak
-/// of the correlation). A 500-kg mast mode reshapes the response most: median within 1 %, and
-/// up to 6 of the 28 runs keep their nominal speed (estimate on the edge of the ±8 % search);
-/// this build measured median 0.75 %, 90th percentile 5.3 %, 5 kept nominal.
+/// (median, 90th percentile, worst) of sorted |errors|.
+fn quantiles(errs: &[f64]) -> (f64, f64, f64) {
+    let n = errs.len();
+    (
+        errs[n / 2].abs(),
+        errs[(9 * n) / 10].abs(),
+        errs[n - 1].abs(),
+    )
+}
+
+/// The speed errors against the base model and against the model with the hidden effect.
+fn errors(effects: &[&str], jitter: f64, seed: u64) -> [(Vec<f64>, usize); 2] {
+    let d = tempfile::tempdir().unwrap();
+    let s = set(effects, jitter, seed, d.path());
+    let t = truth(d.path());
+    let base = Truck::new(s.vehicle.clone(), s.tires.clone()).unwrap();
+    let hidden = base.clone().with_effects(Effects(
+        effects
+            .iter()
+            .map(|e| Effect::parse(e, "effect").unwrap())
+            .collect(),
+    ));
+    [
+        run_errors(
+            &estimate_all(&base, &s.traces, "base model").unwrap(),
+            &s,
+            &t,
+        ),
+        run_errors(&estimate_all(&hidden, &s.traces, "hidden").unwrap(), &s, &t),
+    ]
+}
+
+/// Tolerances (measured on this build, stated in the README). Against the base model: with no
+/// hidden effect every run within 0.2 %; with an effect that reshapes the transients
+/// (stiffness, mount, damping), the median run within 0.5 % and 90 % of the runs within 2 % (a
+/// few lock on a neighbouring peak of the correlation). A 500-kg mast mode reshapes the
+/// response most: median within 1 %, and up to 6 of the 28 runs keep their nominal speed
+/// (estimate on the edge of the ±8 % search). Against the model with the hidden effect (the
+/// second pass, once that model is named): every run estimated and within 0.5 %, whatever
+/// the effect.
 #[test]
 fn speeds_are_recovered_from_the_traces() {
     let mut failures = vec![];
@@ -91,14 +124,18 @@ fn speeds_are_recovered_from_the_traces() {
         (vec!["sensor-mount-resonance:freq_hz=15,damping_ratio=0.1"], 0.04, 205),
         (vec!["speed-dependent-damping:front_c10=1000,front_slope=-150,rear_c10=1000,rear_slope=-120"], 0.04, 206),
     ] {
-        let (errs, missed) = errors(&effects, jitter, seed);
-        let n = errs.len();
-        let (median, p90, worst) = (errs[n / 2].abs(), errs[(9 * n) / 10].abs(), errs[n - 1].abs());
+        let [(errs, missed), (errs_h, missed_h)] = errors(&effects, jitter, seed);
+        let (median, p90, worst) = quantiles(&errs);
+        let (median_h, p90_h, worst_h) = quantiles(&errs_h);
         eprintln!(
-            "{effects:?} jitter {jitter}: {n} runs, median |error| {:.2} %, 90th percentile {:.2} %, worst {:.2} %, {missed} not estimated",
+            "{effects:?} jitter {jitter}: {} runs; against the base model: median |error| {:.2} %, 90th percentile {:.2} %, worst {:.2} %, {missed} not estimated; against the hidden effect's model: {:.2} %, {:.2} %, {:.2} %, {missed_h} not estimated",
+            errs.len() + missed,
             median * 100.0,
             p90 * 100.0,
-            worst * 100.0
+            worst * 100.0,
+            median_h * 100.0,
+            p90_h * 100.0,
+            worst_h * 100.0
         );
         let mast = effects.iter().any(|e| e.starts_with("mast-mode"));
         let ok = if effects.is_empty() {
@@ -109,8 +146,99 @@ fn speeds_are_recovered_from_the_traces() {
             missed == 0 && median < 0.005 && p90 < 0.02
         };
         if !ok {
-            failures.push(format!("{effects:?} jitter {jitter}"));
+            failures.push(format!("{effects:?} jitter {jitter}: base model"));
+        }
+        if missed_h != 0 || worst_h >= 0.005 {
+            failures.push(format!("{effects:?} jitter {jitter}: hidden effect's model"));
         }
     }
     assert!(failures.is_empty(), "{failures:?}");
+}
+
+fn workflow(s: &MeasuredSet, mode: RunSpeeds) -> Outcome {
+    run(
+        s,
+        &Options {
+            run_speeds: mode,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
+/// The workflow on a set like the shared example (8 % stiffer tires, 2 % jitter, seed 211):
+/// the default (`corrected`) names the same effect as the nominal speeds, runs the second
+/// pass, recovers every run's speed within 0.5 % of the truth, its held-out gap after is not
+/// worse than with the nominal speeds, both 95 % intervals cover 1.08; `simulated` (every
+/// run simulated) fits the same factors within a third of their σ.
+#[test]
+fn the_second_pass_uses_the_real_speeds() {
+    let d = tempfile::tempdir().unwrap();
+    let s = set(
+        &["stiffness-error:front_factor=1.08,rear_factor=1.08"],
+        0.02,
+        211,
+        d.path(),
+    );
+    let t = truth(d.path());
+    let nominal = workflow(&s, RunSpeeds::Nominal);
+    let corrected = workflow(&s, RunSpeeds::Corrected);
+    let simulated = workflow(&s, RunSpeeds::Simulated);
+    let show = |o: &Outcome| {
+        let f: Vec<String> = o
+            .intervals
+            .iter()
+            .map(|(_, p)| format!("{} {:.4} [{:.4}, {:.4}]", p.name, p.value, p.lo, p.hi))
+            .collect();
+        format!(
+            "{:?}, gap {:.2} % -> {:.2} %, {}, second pass {}, {:?}",
+            o.named_effect,
+            o.gap_before * 100.0,
+            o.gap_after * 100.0,
+            f.join(", "),
+            o.second_pass,
+            o.cost
+        )
+    };
+    for (m, o) in [
+        ("nominal", &nominal),
+        ("corrected", &corrected),
+        ("simulated", &simulated),
+    ] {
+        eprintln!("{m}: {}", show(o));
+    }
+    let named = Some("stiffness-error".to_string());
+    assert_eq!(nominal.named_effect, named);
+    assert_eq!(corrected.named_effect, named);
+    assert!(!nominal.second_pass && corrected.second_pass && simulated.second_pass);
+    let (errs, missed) = run_errors(&corrected.compare.run_speeds, &s, &t);
+    let (median, _, worst) = quantiles(&errs);
+    eprintln!(
+        "second-pass speeds: median |error| {:.2} %, worst {:.2} %, {missed} not estimated",
+        median * 100.0,
+        worst * 100.0
+    );
+    assert!(missed == 0 && worst < 0.005, "worst {worst}");
+    assert!(corrected.compare.run_speeds.iter().all(|r| r.used));
+    assert!(
+        corrected.gap_after <= nominal.gap_after,
+        "{}",
+        show(&corrected)
+    );
+    for (_, p) in &corrected.intervals {
+        assert!(p.lo <= 1.08 && 1.08 <= p.hi, "{}", show(&corrected));
+    }
+    for ((_, c), (_, e)) in corrected.intervals.iter().zip(&simulated.intervals) {
+        assert!(
+            (c.value - e.value).abs() < c.sigma / 3.0,
+            "{}: corrected {} simulated {} σ {}",
+            c.name,
+            c.value,
+            e.value,
+            c.sigma
+        );
+    }
+    // Simulating every run costs more than one simulation per speed and its correction.
+    let sims = |o: &Outcome| o.cost.first_pass_simulations + o.cost.second_pass_simulations;
+    assert!(sims(&simulated) > sims(&corrected));
 }
