@@ -231,5 +231,7 @@ def discrepancy(
     no_traces: bool = False,
     seed: int = 1,
     threads: Optional[int] = None,
+    run_speeds: str = "corrected",
 ) -> Dict[str, Any]:
-    """Run ``tirelab discrepancy DIR --out OUT``; returns its results.json."""
+    """Run ``tirelab discrepancy DIR --out OUT [--run-speeds M]`` (``"corrected"``,
+    ``"simulated"`` or ``"nominal"``); returns its results.json."""

@@ -228,8 +228,10 @@ pub fn write_discrepancy(
             s,
             "\nRun speeds: `{}`; {}. Simulations: {} at the first pass's speeds, {} at the second pass's, {} for the speed estimates, {} other (speed slopes, the augmented model at the nominal speeds).",
             out.run_speeds.name(),
-            if out.second_pass {
+            if out.second_pass && !out.effects.0.is_empty() {
                 "the named model was refitted at the speeds estimated against it (second pass)"
+            } else if out.second_pass {
+                "no catalogue effect named: the verdict was taken again at the speeds estimated against the base model (second pass)"
             } else {
                 "no second pass (no model named, or nominal speeds): the estimates are reported only"
             },
