@@ -310,13 +310,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         // driver's jitter is itself a discrepancy in speed at the nominal speeds.
         data2 = Some(data.at_speeds(set, data.run_speeds.clone(), o.run_speeds, &base)?);
         let d2 = data2.as_ref().expect("just set");
-        let ctx2 = Ctx {
-            base: &base,
-            data: d2,
-            o,
-            bar: &bar,
-        };
-        let base2 = ctx2.score(vec![], &[], 0)?;
+        let (_, base2) = second_pass_ctx(&base, d2, o, &bar)?;
         let generic2 = generic::fit(d2, &predict(&base, &d2.sim_speeds, true)?);
         out.second_pass = true;
         out.gap_before = base2.gap_held;
@@ -363,13 +357,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         }
         data2 = Some(data.at_speeds(set, runs, o.run_speeds, &fitted_model)?);
         let d2 = data2.as_ref().expect("just set");
-        let ctx2 = Ctx {
-            base: &base,
-            data: d2,
-            o,
-            bar: &bar,
-        };
-        let base2 = ctx2.score(vec![], &[], 0)?;
+        let (ctx2, base2) = second_pass_ctx(&base, d2, o, &bar)?;
         let refit = ctx2.fit(sel.chosen.clone(), Some(sel.model.x.clone()), false)?;
         out.gap_before = base2.gap_held;
         out.gap_before_fit = base2.gap_fit;
@@ -418,6 +406,24 @@ fn as_fitted(g: &Generic) -> Fitted {
         gap_held: g.gap_held_out,
         evaluations: 0,
     }
+}
+
+/// The second pass's context at the re-estimated speeds `d2` [issue 11 §5], and the base model
+/// scored there.
+fn second_pass_ctx<'a>(
+    base: &'a Truck,
+    d2: &'a Data,
+    o: &'a Options,
+    bar: &'a indicatif::ProgressBar,
+) -> Result<(Ctx<'a>, Fitted), Error> {
+    let ctx = Ctx {
+        base,
+        data: d2,
+        o,
+        bar,
+    };
+    let base2 = ctx.score(vec![], &[], 0)?;
+    Ok((ctx, base2))
 }
 
 fn unexplained_verdict(named: &Fitted, g: &Generic, loc: &Location) -> String {
