@@ -231,14 +231,11 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         }
     }
     let mut models: Vec<ModelScore> = fitted.iter().map(model_score).collect();
+    // The generic discrepancy's coefficients are its parameters (no catalogue box).
     models.push(ModelScore {
         effects: vec!["generic".into()],
         n_params: generic.n_params,
-        chi2_fit: generic.chi2_fit,
-        bic: generic.bic,
-        chi2_held_out: generic.chi2_held_out,
-        gap_held_out: generic.gap_held_out,
-        bic_weight: f64::NAN,
+        ..model_score(&generic_fit)
     });
     let weights = evidence::bic_weights(&models.iter().map(|m| m.bic).collect::<Vec<_>>());
     models
