@@ -229,3 +229,33 @@ fn pitch_inertia_is_unexplained() {
         o.verdict
     );
 }
+
+/// A sensor 0.8 m forward of where the vehicle data put it, beyond the calibration box's
+/// ±0.6 m [issue 11 §1]: the fit stops on the box's edge, is refitted in the plausible range,
+/// reaches the truth, and says so; no second effect makes up for a fit held by its box.
+#[test]
+fn a_value_beyond_the_box_is_refitted_wide() {
+    let o = case(&["sensor-position:dx_m=0.8,dy_m=-0.4"], 43, true);
+    assert_eq!(
+        o.named_effect.as_deref(),
+        Some("sensor-position"),
+        "{}",
+        o.verdict
+    );
+    assert!(o.second_effect.is_none(), "{}", o.verdict);
+    let dx = &o
+        .intervals
+        .iter()
+        .find(|(e, p)| e == "sensor-position" && p.name == "dx_m")
+        .unwrap()
+        .1;
+    assert!(dx.widened && !dx.on_bound, "{dx:?}");
+    assert!(dx.value > 0.6 && (dx.value - 0.8).abs() < 0.1, "{dx:?}");
+    assert!(
+        o.warnings.iter().any(
+            |w| w.starts_with("sensor-position: its fit stopped on the calibration box's edge")
+        ),
+        "{:?}",
+        o.warnings
+    );
+}

@@ -5,7 +5,7 @@ use indicatif::ProgressBar;
 
 use super::data::{predict, Data, Prediction};
 use super::Options;
-use crate::effects::{params, Effect, Effects};
+use crate::effects::{params, Effect, Effects, Param};
 use crate::error::{Error, SimError};
 use crate::objective::Evaluation;
 use crate::optimise::{optimise, Objective};
@@ -21,9 +21,27 @@ pub(crate) struct Calibration<'a> {
     pub(crate) data: &'a Data,
     /// Fit on the fitted speeds only (else on all).
     pub(crate) fit_only: bool,
+    /// The box is each parameter's plausible range ([`crate::limits::effect_param`]), not the
+    /// calibration box: the refit of a fit that stopped on the calibration box's edge
+    /// [issue 11 §1]. The coordinates stay normalised on the calibration box, so a wide point
+    /// lies outside [0, 1].
+    pub(crate) wide: bool,
 }
 
 impl Calibration<'_> {
+    /// Each coordinate's limits in the normalised box: [0, 1], or the plausible range.
+    pub(crate) fn bounds(&self) -> Vec<(f64, f64)> {
+        bounds(&self.names, self.wide)
+    }
+
+    /// `x` clamped into [`Self::bounds`].
+    pub(crate) fn clamp(&self, x: &[f64]) -> Vec<f64> {
+        x.iter()
+            .zip(self.bounds())
+            .map(|(v, (lo, hi))| v.clamp(lo, hi))
+            .collect()
+    }
+
     pub(crate) fn effects(&self, x: &[f64]) -> Effects {
         let mut k = 0;
         Effects(
@@ -70,7 +88,7 @@ impl Objective for Calibration<'_> {
     }
 
     fn project(&self, x: &[f64]) -> Result<(Vec<f64>, f64), Error> {
-        let p: Vec<f64> = x.iter().map(|v| v.clamp(0.0, 1.0)).collect();
+        let p = self.clamp(x);
         let d = p
             .iter()
             .zip(x)
@@ -100,11 +118,42 @@ impl Objective for Calibration<'_> {
     }
 }
 
+/// The normalised limits of every parameter of `names`: the calibration box [0, 1], or (when
+/// `wide`) each parameter's plausible range.
+pub(crate) fn bounds(names: &[&'static str], wide: bool) -> Vec<(f64, f64)> {
+    names
+        .iter()
+        .flat_map(|n| {
+            params(n)
+                .expect("catalogue")
+                .iter()
+                .map(move |p| match wide {
+                    false => (0.0, 1.0),
+                    true => wide_bounds(n, p),
+                })
+        })
+        .collect()
+}
+
+/// A normalised coordinate within 10⁻³ of the box's span from one of its limits `(lo, hi)`.
+pub(crate) fn on_limit(x: f64, (lo, hi): (f64, f64)) -> bool {
+    x <= lo + 1e-3 || x >= hi - 1e-3
+}
+
+/// The plausible range of parameter `p` of effect `name` in `p`'s normalised calibration box.
+pub(crate) fn wide_bounds(name: &str, p: &Param) -> (f64, f64) {
+    let l =
+        crate::limits::effect_param(name, p.name).expect("every catalogue parameter has a range");
+    let span = p.hi - p.lo;
+    ((l.lo - p.lo) / span, (l.hi - p.lo) / span)
+}
+
 pub(crate) fn calibrate(
     base: &Truck,
     data: &Data,
     names: Vec<&'static str>,
     fit_only: bool,
+    seed: u64,
     o: &Options,
     bar: &ProgressBar,
 ) -> Result<(Vec<f64>, usize), Error> {
@@ -115,10 +164,11 @@ pub(crate) fn calibrate(
         names,
         data,
         fit_only,
+        wide: false,
     };
     let k = cal.dim();
     let budget = (o.evaluations_per_param * k).max(40);
-    let out = optimise(&cal, "cmaes", o.seed, budget, 4, None, false, None)?;
+    let out = optimise(&cal, "cmaes", seed, budget, 4, None, false, None)?;
     let best = out
         .best_index
         .map(|i| out.entries[i].projected.clone())

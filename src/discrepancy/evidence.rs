@@ -88,7 +88,7 @@ pub(crate) fn inclusion(
         if let Some(i) = models.iter().position(|m| m.names == f.names) {
             return Ok(i);
         }
-        let cal = ctx.cal(f.names.clone(), true);
+        let cal = ctx.cal_of(f, true);
         let r = residuals(&cal, &f.x)?;
         let j = if f.x.is_empty() {
             None

@@ -29,7 +29,8 @@ fn values(r: &[(Term, f64)]) -> DVector<f64> {
 }
 
 /// The Jacobian of the residuals at `x` (rows: terms, columns: parameters), by forward
-/// differences (backward at the upper bound): one model evaluation per parameter.
+/// differences (backward at the upper limit of the calibration's box): one model evaluation
+/// per parameter.
 pub(crate) fn jacobian(
     cal: &Calibration,
     x: &[f64],
@@ -37,9 +38,10 @@ pub(crate) fn jacobian(
 ) -> Result<DMatrix<f64>, SimError> {
     let k = x.len();
     let mut j = DMatrix::zeros(r0.len(), k);
+    let bounds = cal.bounds();
     for c in 0..k {
         let mut xp = x.to_vec();
-        let h = if x[c] + H <= 1.0 { H } else { -H };
+        let h = if x[c] + H <= bounds[c].1 { H } else { -H };
         xp[c] += h;
         let rp = residuals(cal, &xp)?;
         for (t, (a, b)) in rp.iter().zip(r0).enumerate() {
@@ -74,11 +76,10 @@ pub(crate) fn step(
     a.cholesky().map(|c| -c.solve(&g))
 }
 
-fn clamp(x: &[f64], d: &DVector<f64>) -> Vec<f64> {
-    x.iter()
-        .zip(d.iter())
-        .map(|(a, b)| (a + b).clamp(0.0, 1.0))
-        .collect()
+/// The step `x + d`, clamped into the calibration's box.
+pub(crate) fn moved(cal: &Calibration, x: &[f64], d: &DVector<f64>) -> Vec<f64> {
+    let raw: Vec<f64> = x.iter().zip(d.iter()).map(|(a, b)| a + b).collect();
+    cal.clamp(&raw)
 }
 
 /// Levenberg–Marquardt from `x0` within the box, at most `iterations` Jacobians; stops when an
@@ -104,7 +105,7 @@ pub(crate) fn polish(
                 lambda *= 10.0;
                 continue;
             };
-            let xn = clamp(&x, &d);
+            let xn = moved(cal, &x, &d);
             let rn = residuals(cal, &xn)?;
             evaluations += 1;
             let cn: f64 = rn.iter().map(|t| t.1 * t.1).sum();

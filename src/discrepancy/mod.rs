@@ -62,7 +62,7 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             held_out_every: 3,
-            evaluations_per_param: 60,
+            evaluations_per_param: 30,
             seed: 1,
             use_traces: true,
             progress: false,
@@ -96,6 +96,13 @@ pub struct Candidate {
     /// χ² on the held-out speeds (predicted, not fitted).
     pub chi2_held_out: f64,
     pub evaluations: usize,
+    /// χ² (fitted speeds) of each independent start after its polish [issue 11 §2].
+    pub starts_chi2: Vec<f64>,
+    /// The best two starts agree (Δχ² ≤ 1 + 0.1 % of χ²); `None` for the base model.
+    pub converged: Option<bool>,
+    /// The fit stopped on the calibration box's edge and was refitted in the parameters'
+    /// plausible range [issue 11 §1].
+    pub widened: bool,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -144,17 +151,27 @@ pub struct Outcome {
     pub run_speeds: RunSpeeds,
     pub second_pass: bool,
     pub cost: Cost,
+    /// What the fits could not settle [issue 11 §1–2]: a fit refitted beyond its calibration
+    /// box, a value on the limit of its plausible range (a bound, not an estimate), a
+    /// calibration whose best two starts disagree.
+    pub warnings: Vec<String>,
 }
 
 fn candidate(f: &Fitted, bic_base: f64) -> Candidate {
     let name = f.names.first().copied().unwrap_or("none");
     let ps = crate::effects::params(name).unwrap_or(&[]);
+    let bounds = calibrate::bounds(&f.names, f.wide);
     Candidate {
         name: name.into(),
         parameters: ps
             .iter()
             .zip(&f.x)
-            .map(|(p, x)| ParamValue::point(p.name, p.lo + x * (p.hi - p.lo)))
+            .zip(&bounds)
+            .map(|((p, x), b)| ParamValue {
+                on_bound: calibrate::on_limit(*x, *b),
+                widened: f.wide,
+                ..ParamValue::point(p.name, p.lo + x * (p.hi - p.lo))
+            })
             .collect(),
         n_params: f.x.len(),
         chi2_fit: f.chi2_fit,
@@ -166,6 +183,9 @@ fn candidate(f: &Fitted, bic_base: f64) -> Candidate {
         gap_held_out: f.gap_held,
         chi2_held_out: f.chi2_held,
         evaluations: f.evaluations,
+        starts_chi2: f.starts.clone(),
+        converged: f.converged(),
+        widened: f.wide,
     }
 }
 
@@ -186,7 +206,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     // One step per global calibration: the catalogue, then the joint fits of the selection,
     // added to the length when they start.
     let bar = crate::progress::bar(
-        CATALOGUE.len() as u64,
+        (CATALOGUE.len() * select::SINGLE_STARTS) as u64,
         "discrepancy",
         "calibrations",
         o.progress,
@@ -207,7 +227,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     let (gap_before, gap_before_fit) = (base_fit.gap_held, base_fit.gap_fit);
     let singles: Vec<Fitted> = CATALOGUE
         .iter()
-        .map(|n| ctx.fit(vec![n], None, true))
+        .map(|n| ctx.fit(vec![n], None, select::SINGLE_STARTS))
         .collect::<Result<_, Error>>()?;
     let generic = generic::fit(&data, &base_pred);
     let sel = select::select(&ctx, &base_fit, &singles)?;
@@ -289,6 +309,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         run_speeds: o.run_speeds,
         second_pass: false,
         cost: Cost::default(),
+        warnings: vec![],
     };
     let mut data2: Option<Data> = None;
     let best_single = singles
@@ -355,7 +376,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         data2 = Some(data.at_speeds(set, runs, o.run_speeds, &fitted_model)?);
         let d2 = data2.as_ref().expect("just set");
         let (ctx2, base2) = second_pass_ctx(&base, d2, o, &bar)?;
-        let refit = ctx2.fit(sel.chosen.clone(), Some(sel.model.x.clone()), false)?;
+        let refit = ctx2.fit(sel.chosen.clone(), Some(sel.model.x.clone()), 0)?;
         out.gap_before = base2.gap_held;
         out.gap_before_fit = base2.gap_fit;
         out.second_pass = true;
@@ -376,6 +397,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         out.overlays = overlays(set, &base, &augmented, &last.run_speeds)?;
     }
     out.compare.run_speeds = last.run_speeds.clone();
+    out.warnings = warnings(&out.ranking, &out.intervals);
     out.cost = Cost {
         first_pass_simulations: data.sim_speeds.simulations(),
         second_pass_simulations: data2.as_ref().map_or(0, |d| d.sim_speeds.simulations()),
@@ -390,6 +412,55 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     Ok(out)
 }
 
+/// The report's warnings: per candidate (its single fit) and for the named model's final fit.
+fn warnings(ranking: &[Candidate], intervals: &[(String, ParamValue)]) -> Vec<String> {
+    let mut w = vec![];
+    let limit = |e: &str, p: &ParamValue| {
+        format!(
+            "{e}.{} = {} is on the limit of {}: a bound, not an estimate",
+            p.name,
+            crate::limits::fmt_num(p.value),
+            if p.widened {
+                "its plausible range"
+            } else {
+                "the calibration box"
+            }
+        )
+    };
+    for c in ranking.iter().filter(|c| c.name != "none") {
+        let named = intervals.iter().any(|(e, _)| *e == c.name);
+        if c.widened {
+            w.push(format!(
+                "{}: its fit stopped on the calibration box's edge and was refitted in the plausible range",
+                c.name
+            ));
+        }
+        if !named {
+            w.extend(
+                c.parameters
+                    .iter()
+                    .filter(|p| p.on_bound)
+                    .map(|p| limit(&c.name, p)),
+            );
+        }
+        if c.converged == Some(false) {
+            let starts: Vec<String> = c.starts_chi2.iter().map(|v| format!("{v:.1}")).collect();
+            w.push(format!(
+                "{}: its calibration did not converge (the best two of its starts disagree; χ² {}): more search may lower its χ²",
+                c.name,
+                starts.join(" / ")
+            ));
+        }
+    }
+    w.extend(
+        intervals
+            .iter()
+            .filter(|(_, p)| p.on_bound)
+            .map(|(e, p)| limit(e, p)),
+    );
+    w
+}
+
 /// The generic discrepancy in the selection's terms.
 fn as_fitted(g: &Generic) -> Fitted {
     Fitted {
@@ -402,6 +473,8 @@ fn as_fitted(g: &Generic) -> Fitted {
         gap_fit: g.gap_fit,
         gap_held: g.gap_held_out,
         evaluations: 0,
+        wide: false,
+        starts: vec![],
     }
 }
 
@@ -464,7 +537,7 @@ fn named(
     out: &mut Outcome,
 ) -> Result<(), Error> {
     let chosen = sel.chosen.clone();
-    let cal = ctx.cal(chosen.clone(), false);
+    let cal = ctx.cal_of(model, false);
     let x = local::polish(&cal, &model.x, 6)?.x;
     let iv = uncertainty::intervals(&cal, &x, o.seed, INTERVAL_RESAMPLES)?;
     let ident = identifiability::check(&chosen, &iv.jacobian);

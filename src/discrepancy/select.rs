@@ -21,6 +21,22 @@ const MAX_EFFECTS: usize = 3;
 /// Levenberg–Marquardt iterations after each global calibration (and of a warm refit).
 const POLISH: usize = 4;
 
+/// Levenberg–Marquardt iterations of the refit in the plausible range, from a fit that stopped
+/// on the calibration box's edge: it may have far to go.
+const POLISH_WIDE: usize = 8;
+
+/// Independent global calibrations (CMA-ES with IPOP restarts, each its own seed and a budget
+/// proportional to the parameter count) of each single effect, and one more when the best two
+/// disagree [issue 11 §2].
+pub(crate) const SINGLE_STARTS: usize = 2;
+
+/// Two starts agree when their χ² differ by at most one (one standard deviation of a
+/// parameter) plus 0.1 % of the best: the simulator's time step alone moves χ² by that much at
+/// χ² in the thousands.
+pub(crate) fn agree(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1.0 + 1e-3 * a.min(b)
+}
+
 /// What the selection works with.
 pub(crate) struct Ctx<'a> {
     pub(crate) base: &'a Truck,
@@ -42,6 +58,19 @@ pub(crate) struct Fitted {
     pub(crate) gap_fit: f64,
     pub(crate) gap_held: f64,
     pub(crate) evaluations: usize,
+    /// Fitted in the plausible range: the fit had stopped on the calibration box's edge.
+    pub(crate) wide: bool,
+    /// χ² (fitted speeds) of each polished start, in the order they were tried.
+    pub(crate) starts: Vec<f64>,
+}
+
+impl Fitted {
+    /// Whether the best two starts agree ([`agree`]); `None` with fewer than two starts.
+    pub(crate) fn converged(&self) -> Option<bool> {
+        let mut c = self.starts.clone();
+        c.sort_by(f64::total_cmp);
+        (c.len() >= 2).then(|| agree(c[0], c[1]))
+    }
 }
 
 /// χ² consistent with the noise: within three standard deviations of its expectation n.
@@ -75,6 +104,15 @@ impl Ctx<'_> {
             names,
             data: self.data,
             fit_only,
+            wide: false,
+        }
+    }
+
+    /// The calibration `f` was fitted in (its box, calibration or plausible).
+    pub(crate) fn cal_of(&self, f: &Fitted, fit_only: bool) -> Calibration<'_> {
+        Calibration {
+            wide: f.wide,
+            ..self.cal(f.names.clone(), fit_only)
         }
     }
 
@@ -97,39 +135,103 @@ impl Ctx<'_> {
             names,
             x: x.to_vec(),
             evaluations,
+            wide: false,
+            starts: vec![],
         })
     }
 
-    /// Fit `names` on the fitted speeds: the global calibration (when `global`) and a
-    /// Levenberg–Marquardt polish of its best point, and a polish of the `warm` start when
-    /// given; the better one is kept.
+    /// Polish one start of `names`: in the calibration box when the start lies in it, and again
+    /// in the plausible range when the polished point stops on the box's edge (or when the
+    /// start lies outside the box) [issue 11 §1]. Returns (x, χ², in the plausible range,
+    /// evaluations).
+    fn polish_start(
+        &self,
+        names: &[&'static str],
+        s: &[f64],
+    ) -> Result<(Vec<f64>, f64, bool, usize), Error> {
+        crate::cancel::check("the discrepancy run", Some(super::calibrate::RERUN))?;
+        let narrow = self.cal(names.to_vec(), true);
+        let wide = Calibration {
+            wide: true,
+            ..self.cal(names.to_vec(), true)
+        };
+        let in_box = s.iter().all(|v| (-1e-12..=1.0 + 1e-12).contains(v));
+        if !in_box {
+            let p = polish(&wide, s, POLISH_WIDE)?;
+            return Ok((p.x, p.chi2, true, p.evaluations));
+        }
+        let p = polish(&narrow, s, POLISH)?;
+        let mut evaluations = p.evaluations;
+        // On an edge the plausible range extends beyond: the box, not the data, stopped it.
+        let stopped =
+            p.x.iter()
+                .zip(wide.bounds())
+                .any(|(v, (lo, hi))| (*v <= 1e-3 && lo < 0.0) || (*v >= 1.0 - 1e-3 && hi > 1.0));
+        if stopped {
+            let w = polish(&wide, &p.x, POLISH_WIDE)?;
+            evaluations += w.evaluations;
+            if w.chi2 < p.chi2 {
+                return Ok((w.x, w.chi2, true, evaluations));
+            }
+        }
+        Ok((p.x, p.chi2, false, evaluations))
+    }
+
+    /// Fit `names` on the fitted speeds: `global` independent global calibrations (one more
+    /// when there are at least two and the best two disagree) and the `warm` start when given,
+    /// each polished by Levenberg–Marquardt (and refitted in the plausible range when it stops
+    /// on the box's edge); the best is kept, every start's χ² recorded.
     pub(crate) fn fit(
         &self,
         names: Vec<&'static str>,
         warm: Option<Vec<f64>>,
-        global: bool,
+        global: usize,
     ) -> Result<Fitted, Error> {
-        let cal = self.cal(names.clone(), true);
-        let mut starts = vec![];
         let mut evaluations = 0;
-        if global {
-            let (x, e) = calibrate(self.base, self.data, names.clone(), true, self.o, self.bar)?;
+        let mut done: Vec<(Vec<f64>, f64, bool)> = vec![];
+        if let Some(w) = warm {
+            let (x, c, wide, e) = self.polish_start(&names, &w)?;
             evaluations += e;
-            starts.push(x);
+            done.push((x, c, wide));
         }
-        starts.extend(warm);
-        let mut best: Option<(Vec<f64>, f64)> = None;
-        for s in starts {
-            crate::cancel::check("the discrepancy run", Some(super::calibrate::RERUN))?;
-            let p = polish(&cal, &s, POLISH)?;
-            evaluations += p.evaluations;
-            if best.as_ref().is_none_or(|b| p.chi2 < b.1) {
-                best = Some((p.x, p.chi2));
+        let n_warm = done.len();
+        let mut g = 0;
+        while g < global || (g == global && global >= 2 && !best_two_agree(&done[n_warm..])) {
+            let seed = match g {
+                0 => self.o.seed,
+                _ => super::uncertainty::resample_seed(self.o.seed, 3, g),
+            };
+            if g >= global {
+                self.bar.inc_length(1);
             }
+            let (s, e) = calibrate(
+                self.base,
+                self.data,
+                names.clone(),
+                true,
+                seed,
+                self.o,
+                self.bar,
+            )?;
+            let (x, c, wide, e2) = self.polish_start(&names, &s)?;
+            evaluations += e + e2;
+            done.push((x, c, wide));
+            g += 1;
         }
-        let x = best.map_or_else(|| vec![0.5; n_params(&names)], |b| b.0);
-        self.score(names, &x, evaluations)
+        let best = done.iter().min_by(|a, b| a.1.total_cmp(&b.1)).cloned();
+        let (x, _, wide) = best.unwrap_or_else(|| (vec![0.5; n_params(&names)], f64::NAN, false));
+        let mut f = self.score(names, &x, evaluations)?;
+        f.wide = wide;
+        f.starts = done.iter().map(|d| d.1).collect();
+        Ok(f)
     }
+}
+
+/// Whether the best two of the global starts agree (true with fewer than two).
+fn best_two_agree(done: &[(Vec<f64>, f64, bool)]) -> bool {
+    let mut c: Vec<f64> = done.iter().map(|d| d.1).collect();
+    c.sort_by(f64::total_cmp);
+    c.len() < 2 || agree(c[0], c[1])
 }
 
 /// One model tried at a step of the selection.
@@ -267,7 +369,7 @@ pub(crate) fn select(ctx: &Ctx, base: &Fitted, singles: &[Fitted]) -> Result<Sel
                 names.push(other);
                 ctx.bar.inc_length(1);
                 let warm = [cur.x.clone(), s.x.clone()].concat();
-                next.push(ctx.fit(names, Some(warm), true)?);
+                next.push(ctx.fit(names, Some(warm), 1)?);
             }
             fitted.extend(next.iter().cloned());
             last = next;
@@ -332,7 +434,7 @@ fn without(ctx: &Ctx, base: &Fitted, cur: &Fitted, w: usize) -> Result<Fitted, E
         .filter(|i| *i != w)
         .flat_map(|i| slice(&cur.names, &cur.x, i))
         .collect();
-    ctx.fit(names, Some(warm), false)
+    ctx.fit(names, Some(warm), 0)
 }
 
 /// The backward check: each chosen effect must still pay with the others in; while one does
@@ -383,5 +485,41 @@ fn backward(
                 return Ok((cur, drops));
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with_starts(starts: &[f64]) -> Fitted {
+        Fitted {
+            names: vec![],
+            x: vec![],
+            chi2_fit: 0.0,
+            n_fit: 0,
+            bic: 0.0,
+            chi2_held: 0.0,
+            gap_fit: 0.0,
+            gap_held: 0.0,
+            evaluations: 0,
+            wide: false,
+            starts: starts.to_vec(),
+        }
+    }
+
+    /// Convergence is judged on the best two starts, whatever order they came in; a start far
+    /// above them does not count against it, one lone lower minimum does.
+    #[test]
+    fn converged_compares_the_best_two_starts() {
+        assert_eq!(with_starts(&[221.5]).converged(), None);
+        assert_eq!(with_starts(&[1725.0, 221.8, 221.5]).converged(), Some(true));
+        assert_eq!(
+            with_starts(&[1375.1, 1023.2, 1084.7]).converged(),
+            Some(false)
+        );
+        // 1 + 0.1 % of 2000 = 3: 2002.9 agrees with 2000, 2003.1 does not.
+        assert_eq!(with_starts(&[2000.0, 2002.9]).converged(), Some(true));
+        assert_eq!(with_starts(&[2000.0, 2003.1]).converged(), Some(false));
     }
 }

@@ -10,9 +10,9 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::calibrate::Calibration;
+use super::calibrate::{on_limit, Calibration};
 use super::data::{Data, Term};
-use super::local::{jacobian, residuals, step};
+use super::local::{jacobian, moved, residuals, step};
 use crate::effects::params;
 use crate::error::SimError;
 
@@ -24,8 +24,13 @@ pub struct ParamValue {
     pub sigma: f64,
     pub lo: f64,
     pub hi: f64,
-    /// The fitted value sits on its calibration bound: the interval is one-sided at best.
+    /// The fitted value sits on a limit of the box it was fitted in: the calibration box, or
+    /// (when `widened`) the parameter's plausible range. The value is then a bound, not an
+    /// estimate, and the interval is one-sided at best.
     pub on_bound: bool,
+    /// The fit stopped on the calibration box's edge and was refitted in the plausible range
+    /// [issue 11 §1].
+    pub widened: bool,
 }
 
 impl ParamValue {
@@ -37,6 +42,7 @@ impl ParamValue {
             lo: f64::NAN,
             hi: f64::NAN,
             on_bound: false,
+            widened: false,
         }
     }
 }
@@ -104,12 +110,6 @@ pub(crate) fn intervals(
     let rv = DVector::from_iterator(n, r0.iter().map(|t| t.1));
     // The Fisher-information σ of the noise model: (JᵀJ)⁻¹ (pseudo-inverse if singular).
     let fisher = (j.transpose() * &j).pseudo_inverse(1e-12).ok();
-    let clamp = |x: &[f64], d: &DVector<f64>| -> Vec<f64> {
-        x.iter()
-            .zip(d.iter())
-            .map(|(a, b)| (a + b).clamp(0.0, 1.0))
-            .collect()
-    };
     let draws: Vec<Vec<f64>> = (0..resamples)
         .into_par_iter()
         .with_max_len(1)
@@ -118,11 +118,11 @@ pub(crate) fn intervals(
             let Some(d1) = step(&j, &rv, &w, 0.0) else {
                 return Ok(x.to_vec());
             };
-            let x1 = clamp(x, &d1);
+            let x1 = moved(cal, x, &d1);
             let r1 = residuals(cal, &x1)?;
             let r1v = DVector::from_iterator(n, r1.iter().map(|t| t.1));
             Ok(match step(&j, &r1v, &w, 0.0) {
-                Some(d2) => clamp(&x1, &d2),
+                Some(d2) => moved(cal, &x1, &d2),
                 None => x1,
             })
         })
@@ -134,6 +134,7 @@ pub(crate) fn intervals(
     } else {
         1.0
     };
+    let bounds = cal.bounds();
     let mut out = vec![];
     let mut c = 0;
     for name in &cal.names {
@@ -157,7 +158,8 @@ pub(crate) fn intervals(
                     sigma,
                     lo: value - 1.96 * sigma,
                     hi: value + 1.96 * sigma,
-                    on_bound: !(1e-3..=1.0 - 1e-3).contains(&x[c]),
+                    on_bound: on_limit(x[c], bounds[c]),
+                    widened: cal.wide,
                 },
             ));
             c += 1;

@@ -46,8 +46,9 @@ pub fn write_discrepancy(
         "inclusion": out.inclusion,
         "intervals": out.intervals.iter().map(|(e, p)| serde_json::json!({
             "effect": e, "name": p.name, "value": p.value, "sigma": p.sigma,
-            "lo": p.lo, "hi": p.hi, "on_bound": p.on_bound
+            "lo": p.lo, "hi": p.hi, "on_bound": p.on_bound, "widened": p.widened
         })).collect::<Vec<_>>(),
+        "warnings": out.warnings,
         "interval_inflation": out.interval_inflation,
         "identifiability": out.identifiability,
         "gap_before": out.gap_before,
@@ -170,6 +171,13 @@ pub fn write_discrepancy(
         set.dir.display(),
         out.verdict
     );
+    if !out.warnings.is_empty() {
+        s.push_str("**Warnings** (what the fits could not settle):\n\n");
+        for w in &out.warnings {
+            let _ = writeln!(s, "- {w}");
+        }
+        s.push('\n');
+    }
     let _ = writeln!(
         s,
         "Measurement set: tire `{}`, {} rows at {} speeds, {} traces ({}); {}. Noise: relative γRMS scatter {:.2} % and log band-RMS scatter {:.3} (from repeated runs, or defaults).\n",
@@ -244,12 +252,12 @@ pub fn write_discrepancy(
     for f in &overlay_files {
         let _ = writeln!(s, "\n![{f}]({f})");
     }
-    s.push_str("\n## Explain: the candidates, ranked\n\nEach effect alone, fitted on the fitted speeds; χ² over them (γRMS and, with traces, band spectra); BIC = χ² + k ln n; ΔBIC against the base model; BIC weight among every model fitted (below). The named effects show their values refitted jointly on every speed, with 95 % intervals.\n\n| rank | effect | parameters | χ² (n) | BIC | ΔBIC | BIC weight | held-out gap | evaluations |\n|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("\n## Explain: the candidates, ranked\n\nEach effect alone, fitted on the fitted speeds; χ² over them (γRMS and, with traces, band spectra); BIC = χ² + k ln n; ΔBIC against the base model; BIC weight among every model fitted (below). The named effects show their values refitted jointly on every speed, with 95 % intervals. Each effect is calibrated from independent starts (CMA-ES, each polished by Levenberg–Marquardt; one more start when the best two disagree); it has converged when the best two agree within Δχ² ≤ 1 + 0.1 % of χ². A fit that stops on the calibration box's edge is refitted in the parameters' plausible range (the range `--effect` accepts).\n\n| rank | effect | parameters | χ² (n) | BIC | ΔBIC | BIC weight | held-out gap | starts χ² | converged | evaluations |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (i, r) in out.ranking.iter().enumerate() {
         let p: Vec<String> = r.parameters.iter().map(param_text).collect();
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {:.1} ({}) | {:.1} | {:+.1} | {:.3} | {:.2} % | {} |",
+            "| {} | {} | {} | {:.1} ({}) | {:.1} | {:+.1} | {:.3} | {:.2} % | {} | {} | {} |",
             i + 1,
             r.name,
             p.join(", "),
@@ -259,6 +267,16 @@ pub fn write_discrepancy(
             r.delta_bic,
             r.bic_weight,
             r.gap_held_out * 100.0,
+            r.starts_chi2
+                .iter()
+                .map(|v| format!("{v:.1}"))
+                .collect::<Vec<_>>()
+                .join(" / "),
+            match r.converged {
+                Some(true) => "yes",
+                Some(false) => "**no**",
+                None => "–",
+            },
             r.evaluations
         );
     }
@@ -278,7 +296,12 @@ pub fn write_discrepancy(
 }
 
 fn param_text(p: &crate::discrepancy::uncertainty::ParamValue) -> String {
-    let bound = if p.on_bound { " (on its bound)" } else { "" };
+    let bound = match (p.on_bound, p.widened) {
+        (true, true) => " (on its plausible limit)",
+        (true, false) => " (on the box's edge)",
+        (false, true) => " (beyond the calibration box)",
+        (false, false) => "",
+    };
     if p.sigma.is_finite() {
         format!(
             "{} = {:.4} ± {:.4} [{:.4}, {:.4}]{bound}",
@@ -407,19 +430,28 @@ fn uncertainty_text(out: &crate::discrepancy::Outcome) -> String {
     if !out.intervals.is_empty() {
         let _ = writeln!(
             s,
-            "\n## Uncertainty of the named model\n\nRefitted on every speed. σ: the cluster bootstrap over runs per speed (refitted from the best point), never below the Fisher-information σ, times √(χ²/ν) = {:.2} (1 when the fit is within the noise); interval: value ± 1.96 σ.\n\n| effect | parameter | value | σ | 95 % interval | on bound |\n|---|---|---|---|---|---|",
+            "\n## Uncertainty of the named model\n\nRefitted on every speed. σ: the cluster bootstrap over runs per speed (refitted from the best point), never below the Fisher-information σ, times √(χ²/ν) = {:.2} (1 when the fit is within the noise); interval: value ± 1.96 σ.\n\n| effect | parameter | value | σ | 95 % interval | box | on its limit |\n|---|---|---|---|---|---|---|",
             out.interval_inflation.unwrap_or(1.0)
         );
         for (e, p) in &out.intervals {
             let _ = writeln!(
                 s,
-                "| {e} | {} | {:.4} | {:.4} | [{:.4}, {:.4}] | {} |",
+                "| {e} | {} | {:.4} | {:.4} | [{:.4}, {:.4}] | {} | {} |",
                 p.name,
                 p.value,
                 p.sigma,
                 p.lo,
                 p.hi,
-                if p.on_bound { "yes" } else { "" }
+                if p.widened {
+                    "plausible range"
+                } else {
+                    "calibration"
+                },
+                if p.on_bound {
+                    "**yes**: a bound, not an estimate"
+                } else {
+                    ""
+                }
             );
         }
     }
