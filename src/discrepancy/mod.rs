@@ -26,6 +26,8 @@ pub mod uncertainty;
 
 pub use passes::{Cost, RunSpeeds};
 
+use std::fmt::Write as _;
+
 use serde::Serialize;
 
 use crate::effects::{Effects, CATALOGUE};
@@ -47,7 +49,9 @@ use uncertainty::ParamValue;
 pub struct Options {
     /// Hold out every `held_out_every`-th distinct speed (from the second).
     pub held_out_every: usize,
-    /// Calibration evaluations per parameter (at least 40 per candidate).
+    /// Calibration evaluations per parameter of each independent start (at least 40 per
+    /// start); a single effect has [`select::SINGLE_STARTS`] starts, a joint refit one plus its
+    /// warm start.
     pub evaluations_per_param: usize,
     pub seed: u64,
     /// Use the traces' spectra when the set has traces.
@@ -591,6 +595,22 @@ fn named(
         out.gap_before * 100.0,
         out.gap_after * 100.0
     );
+    // A value the fit could not leave is a bound, not an estimate [issue 11 §1]: the verdict
+    // says so, it does not report it silently.
+    let stuck: Vec<String> = iv
+        .params
+        .iter()
+        .filter(|(_, p)| p.on_bound)
+        .map(|(e, p)| format!("{e}.{}", p.name))
+        .collect();
+    if !stuck.is_empty() {
+        let _ = write!(
+            out.verdict,
+            "; {} stopped on the limit of {} range: a bound, not an estimate",
+            stuck.join(", "),
+            if stuck.len() == 1 { "its" } else { "their" }
+        );
+    }
     out.named_effect = Some(chosen[0].to_string());
     out.second_effect = chosen.get(1).map(|s| s.to_string());
     out.intervals = iv.params;
