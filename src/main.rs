@@ -466,6 +466,11 @@ fn main() -> ExitCode {
     // clap's own printing (help, version, usage errors) must not panic or lie either.
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
+        // A usage error is one line, like every other bad input [issue #8 §4].
+        Err(e) if e.use_stderr() => {
+            note(&usage_error(&e));
+            return ExitCode::from(e.exit_code() as u8);
+        }
         Err(e) => {
             return match e.print() {
                 Err(w) if !e.use_stderr() && w.kind() != std::io::ErrorKind::BrokenPipe => {
@@ -486,6 +491,34 @@ fn main() -> ExitCode {
             ExitCode::from(e.exit_code() as u8)
         }
     }
+}
+
+/// clap's usage error as one line: its first line (what is wrong, with the flag and the value),
+/// the values a flag accepts when there is a fixed list, and clap's suggestion when it has one.
+fn usage_error(e: &clap::Error) -> String {
+    use clap::error::{ContextKind, ContextValue};
+    let rendered = e.render().to_string();
+    let mut line = rendered
+        .lines()
+        .next()
+        .unwrap_or("error: bad usage")
+        .trim_end()
+        .to_string();
+    let strings = |k| match e.get(k) {
+        Some(ContextValue::Strings(v)) if !v.is_empty() => Some(v.join(", ")),
+        Some(ContextValue::String(v)) => Some(v.clone()),
+        _ => None,
+    };
+    if let Some(valid) = strings(ContextKind::ValidValue) {
+        line += &format!(": expected one of {valid}");
+    }
+    if let Some(similar) = strings(ContextKind::SuggestedArg)
+        .or_else(|| strings(ContextKind::SuggestedValue))
+        .or_else(|| strings(ContextKind::SuggestedSubcommand))
+    {
+        line += &format!(" (did you mean {similar}?)");
+    }
+    line
 }
 
 impl Cmd {

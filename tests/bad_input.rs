@@ -501,6 +501,32 @@ const CASES: &[Case] = &[
         &["problem.speeds_kmh[1]", "duplicate speed"],
     ),
     // ---- §4 messages that name the real problem ------------------------------------------------
+    // clap's usage errors, one line like the rest: the flag, the value and what it accepts.
+    case(
+        "enumerated flag, unknown value",
+        &["discrepancy", "set", "--run-speeds", "fast"],
+        &[
+            "--run-speeds",
+            "'fast'",
+            "expected one of nominal, corrected, simulated",
+        ],
+    ),
+    case(
+        "output format, unknown value",
+        &["sweep", "--format", "xml"],
+        &["--format", "'xml'", "expected one of"],
+    ),
+    case(
+        "unknown flag",
+        &["sweep", "--speed", "3"],
+        &["'--speed'", "did you mean"],
+    ),
+    case("unknown command", &["swep"], &["'swep'", "did you mean"]),
+    case(
+        "flag without its value",
+        &["simulate", "--speed"],
+        &["--speed", "value is required"],
+    ),
     case(
         "missing tire file",
         &["simulate", "--tire", "missing.toml"],
