@@ -4,7 +4,6 @@
 use indicatif::ProgressBar;
 
 use super::data::{predict, Data, Prediction};
-use super::Options;
 use crate::effects::{params, Effect, Effects, Param};
 use crate::error::{Error, SimError};
 use crate::objective::Evaluation;
@@ -154,7 +153,7 @@ pub(crate) fn calibrate(
     names: Vec<&'static str>,
     fit_only: bool,
     seed: u64,
-    o: &Options,
+    evaluations_per_param: usize,
     bar: &ProgressBar,
 ) -> Result<(Vec<f64>, usize), Error> {
     // Between calibrations: a Ctrl-C stops here, before any output is written [issue #8 §5].
@@ -167,7 +166,7 @@ pub(crate) fn calibrate(
         wide: false,
     };
     let k = cal.dim();
-    let budget = (o.evaluations_per_param * k).max(40);
+    let budget = (evaluations_per_param * k).max(40);
     let out = optimise(&cal, "cmaes", seed, budget, 4, None, false, None)?;
     let best = out
         .best_index

@@ -49,9 +49,9 @@ use uncertainty::ParamValue;
 pub struct Options {
     /// Hold out every `held_out_every`-th distinct speed (from the second).
     pub held_out_every: usize,
-    /// Calibration evaluations per parameter of each independent start (at least 40 per
-    /// start); a single effect has [`select::SINGLE_STARTS`] starts, a joint refit one plus its
-    /// warm start.
+    /// Calibration evaluations per parameter of the first global start (at least 40); a single
+    /// effect's further starts ([`select::SINGLE_STARTS`]) have half of it each, a joint refit
+    /// one start plus its warm start.
     pub evaluations_per_param: usize,
     pub seed: u64,
     /// Use the traces' spectra when the set has traces.
@@ -66,7 +66,7 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             held_out_every: 3,
-            evaluations_per_param: 30,
+            evaluations_per_param: 60,
             seed: 1,
             use_traces: true,
             progress: false,

@@ -19,14 +19,15 @@ use crate::truck::Truck;
 const MAX_EFFECTS: usize = 3;
 
 /// Levenberg–Marquardt iterations after each global calibration (and of a warm refit).
-const POLISH: usize = 4;
+const POLISH: usize = 12;
 
 /// Levenberg–Marquardt iterations of the refit in the plausible range, from a fit that stopped
 /// on the calibration box's edge: it may have far to go.
 const POLISH_WIDE: usize = 8;
 
 /// Independent global calibrations (CMA-ES with IPOP restarts, each its own seed and a budget
-/// proportional to the parameter count) of each single effect, and one more when the best two
+/// proportional to the parameter count: the first [`Options::evaluations_per_param`] per
+/// parameter, the others half of it) of each single effect, and one more when the best two
 /// disagree [issue 11 §2].
 pub(crate) const SINGLE_STARTS: usize = 2;
 
@@ -197,9 +198,13 @@ impl Ctx<'_> {
         let n_warm = done.len();
         let mut g = 0;
         while g < global || (g == global && global >= 2 && !best_two_agree(&done[n_warm..])) {
-            let seed = match g {
-                0 => self.o.seed,
-                _ => super::uncertainty::resample_seed(self.o.seed, 3, g),
+            // The first start is the full calibration; the others, at half its budget, check it.
+            let (seed, per_param) = match g {
+                0 => (self.o.seed, self.o.evaluations_per_param),
+                _ => (
+                    super::uncertainty::resample_seed(self.o.seed, 3, g),
+                    self.o.evaluations_per_param.div_ceil(2),
+                ),
             };
             if g >= global {
                 self.bar.inc_length(1);
@@ -210,7 +215,7 @@ impl Ctx<'_> {
                 names.clone(),
                 true,
                 seed,
-                self.o,
+                per_param,
                 self.bar,
             )?;
             let (x, c, wide, e2) = self.polish_start(&names, &s)?;
