@@ -7,11 +7,6 @@ use std::time::Instant;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use tirelab::discrepancy::RunSpeeds as RunSpeedsArg;
 
-/// `--run-speeds` (clap has checked it is one of [`RunSpeedsArg::NAMES`]).
-fn run_speeds_arg(s: &str) -> RunSpeedsArg {
-    RunSpeedsArg::parse(s).expect("clap checked the value")
-}
-
 use tirelab::console::{self, note};
 use tirelab::criteria::GammaRmsSettings;
 use tirelab::error::{Error, InputError};
@@ -491,6 +486,11 @@ fn main() -> ExitCode {
             ExitCode::from(e.exit_code() as u8)
         }
     }
+}
+
+/// `--run-speeds` (clap has checked it is one of [`RunSpeedsArg::NAMES`]).
+fn run_speeds_arg(s: &str) -> RunSpeedsArg {
+    RunSpeedsArg::parse(s).expect("clap checked the value")
 }
 
 /// clap's usage error as one line: its first line (what is wrong, with the flag and the value),

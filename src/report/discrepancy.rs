@@ -254,7 +254,11 @@ pub fn write_discrepancy(
     }
     s.push_str("\n## Explain: the candidates, ranked\n\nEach effect alone, fitted on the fitted speeds; χ² over them (γRMS and, with traces, band spectra); BIC = χ² + k ln n; ΔBIC against the base model; BIC weight among every model fitted (below). The named effects show their values refitted jointly on every speed, with 95 % intervals. Each effect is calibrated from independent starts (CMA-ES, each polished by Levenberg–Marquardt; one more start when the best two disagree); it has converged when the best two agree within Δχ² ≤ 1 + 0.1 % of χ². A fit that stops on the calibration box's edge is refitted in the parameters' plausible range (the range `--effect` accepts).\n\n| rank | effect | parameters | χ² (n) | BIC | ΔBIC | BIC weight | held-out gap | starts χ² | converged | evaluations |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (i, r) in out.ranking.iter().enumerate() {
-        let p: Vec<String> = r.parameters.iter().map(param_text).collect();
+        let p: Vec<String> = r
+            .parameters
+            .iter()
+            .map(|p| param_text(&r.name, p))
+            .collect();
         let _ = writeln!(
             s,
             "| {} | {} | {} | {:.1} ({}) | {:.1} | {:+.1} | {:.3} | {:.2} % | {} | {} | {} |",
@@ -295,12 +299,16 @@ pub fn write_discrepancy(
     Ok(files)
 }
 
-fn param_text(p: &crate::discrepancy::uncertainty::ParamValue) -> String {
-    let bound = match (p.on_bound, p.widened) {
-        (true, true) => " (on its plausible limit)",
-        (true, false) => " (on the box's edge)",
-        (false, true) => " (beyond the calibration box)",
-        (false, false) => "",
+/// One parameter of effect `effect`, marked when it sits on a limit or beyond the calibration box.
+fn param_text(effect: &str, p: &crate::discrepancy::uncertainty::ParamValue) -> String {
+    let outside = crate::effects::params(effect)
+        .and_then(|ps| ps.iter().find(|q| q.name == p.name))
+        .is_some_and(|q| !(q.lo..=q.hi).contains(&p.value));
+    let bound = match (p.on_bound, p.widened, outside) {
+        (true, true, _) => " (on its plausible limit)",
+        (true, false, _) => " (on the box's edge)",
+        (false, _, true) => " (beyond the calibration box)",
+        _ => "",
     };
     if p.sigma.is_finite() {
         format!(
