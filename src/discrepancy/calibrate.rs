@@ -140,7 +140,7 @@ pub(crate) fn on_limit(x: f64, (lo, hi): (f64, f64)) -> bool {
 }
 
 /// The plausible range of parameter `p` of effect `name` in `p`'s normalised calibration box.
-pub(crate) fn wide_bounds(name: &str, p: &Param) -> (f64, f64) {
+fn wide_bounds(name: &str, p: &Param) -> (f64, f64) {
     let l =
         crate::limits::effect_param(name, p.name).expect("every catalogue parameter has a range");
     let span = p.hi - p.lo;

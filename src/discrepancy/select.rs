@@ -68,10 +68,15 @@ pub(crate) struct Fitted {
 impl Fitted {
     /// Whether the best two starts agree ([`agree`]); `None` with fewer than two starts.
     pub(crate) fn converged(&self) -> Option<bool> {
-        let mut c = self.starts.clone();
-        c.sort_by(f64::total_cmp);
-        (c.len() >= 2).then(|| agree(c[0], c[1]))
+        best_two_agree(&self.starts)
     }
+}
+
+/// Whether the best two of the χ² values `starts` agree ([`agree`]); `None` with fewer than two.
+fn best_two_agree(starts: &[f64]) -> Option<bool> {
+    let mut c = starts.to_vec();
+    c.sort_by(f64::total_cmp);
+    (c.len() >= 2).then(|| agree(c[0], c[1]))
 }
 
 /// χ² consistent with the noise: within three standard deviations of its expectation n.
@@ -197,7 +202,11 @@ impl Ctx<'_> {
         }
         let n_warm = done.len();
         let mut g = 0;
-        while g < global || (g == global && global >= 2 && !best_two_agree(&done[n_warm..])) {
+        let disagree = |done: &[(Vec<f64>, f64, bool)]| {
+            let c: Vec<f64> = done[n_warm..].iter().map(|d| d.1).collect();
+            best_two_agree(&c) == Some(false)
+        };
+        while g < global || (g == global && global >= 2 && disagree(&done)) {
             // The first start is the full calibration; the others, at half its budget, check it.
             let (seed, per_param) = match g {
                 0 => (self.o.seed, self.o.evaluations_per_param),
@@ -230,13 +239,6 @@ impl Ctx<'_> {
         f.starts = done.iter().map(|d| d.1).collect();
         Ok(f)
     }
-}
-
-/// Whether the best two of the global starts agree (true with fewer than two).
-fn best_two_agree(done: &[(Vec<f64>, f64, bool)]) -> bool {
-    let mut c: Vec<f64> = done.iter().map(|d| d.1).collect();
-    c.sort_by(f64::total_cmp);
-    c.len() < 2 || agree(c[0], c[1])
 }
 
 /// One model tried at a step of the selection.
