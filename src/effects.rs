@@ -29,7 +29,7 @@ pub const CATALOGUE: [&str; 6] = [
 
 /// Parameters of each catalogue effect.
 pub fn params(name: &str) -> Option<&'static [Param]> {
-    const SDD: [Param; 4] = [
+    const SDD: [Param; 6] = [
         Param {
             name: "front_c10",
             unit: "N s/m",
@@ -56,6 +56,22 @@ pub fn params(name: &str) -> Option<&'static [Param]> {
             unit: "N s/m per km/h",
             lo: -300.0,
             hi: 300.0,
+            neutral: 0.0,
+        },
+        // The quadratic terms let the law bend like Table II-8 (steeper at high speed) [issue
+        // 11 §1]: a quadratic through its three speeds has -11 (front) and +5 (rear).
+        Param {
+            name: "front_curv",
+            unit: "N s/m per (km/h)²",
+            lo: -30.0,
+            hi: 30.0,
+            neutral: 0.0,
+        },
+        Param {
+            name: "rear_curv",
+            unit: "N s/m per (km/h)²",
+            lo: -30.0,
+            hi: 30.0,
             neutral: 0.0,
         },
     ];

@@ -847,6 +847,12 @@ pub fn effect_param(effect: &str, param: &str) -> Option<Limit> {
             "N s/m per km/h",
             "the report's damping changes by under 100 N s/m per km/h [R Table II-8]",
         ),
+        ("speed-dependent-damping", "front_curv" | "rear_curv") => l(
+            -200.0,
+            200.0,
+            "N s/m per (km/h)²",
+            "a bend that turns the slope by its whole plausible range over 5 km/h; Table II-8's is about 11 [R Table II-8]",
+        ),
         ("mast-mode", "mass_kg") => l(
             1.0,
             3000.0,

@@ -509,6 +509,12 @@ fn usage_error(e: &clap::Error) -> String {
         Some(ContextValue::String(v)) => Some(v.clone()),
         _ => None,
     };
+    // "the following required arguments were not provided:" lists them on the next lines.
+    if e.kind() == clap::error::ErrorKind::MissingRequiredArgument {
+        if let Some(missing) = strings(ContextKind::InvalidArg) {
+            line += &format!(" {missing}");
+        }
+    }
     if let Some(valid) = strings(ContextKind::ValidValue) {
         line += &format!(": expected one of {valid}");
     }

@@ -110,7 +110,7 @@ impl Truck {
 
     /// The model of one run, with every effect that acts on the equations of motion applied:
     /// stiffness error (laws scaled), sensor position (seat offsets), speed-dependent damping
-    /// (per-axle C(v) = C10 + slope (v − 10 km/h), ≥ 0), obstacle height, and the mast's weight
+    /// (per-axle C(v) = C10 + slope (v − 10 km/h) + curv (v − 10 km/h)², ≥ 0), obstacle height, and the mast's weight
     /// as a static load (its dynamics are added by [`Truck::simulate`]).
     pub fn model(&self, course: &Course, speed_kmh: f64) -> TruckModel {
         // The equations of motion see the truck and its payload as one rigid body [conv §9].
@@ -134,12 +134,16 @@ impl Truck {
         if let Some(e) = self.effects.find("speed-dependent-damping") {
             let dv = speed_kmh - 10.0;
             for st in m.stations.iter_mut() {
-                let (c10, slope) = if st.wheel.is_front() {
-                    (e.get("front_c10"), e.get("front_slope"))
+                let (c10, slope, curv) = if st.wheel.is_front() {
+                    (
+                        e.get("front_c10"),
+                        e.get("front_slope"),
+                        e.get("front_curv"),
+                    )
                 } else {
-                    (e.get("rear_c10"), e.get("rear_slope"))
+                    (e.get("rear_c10"), e.get("rear_slope"), e.get("rear_curv"))
                 };
-                st.damping_n_s_per_m = (c10 + slope * dv).max(0.0);
+                st.damping_n_s_per_m = (c10 + slope * dv + curv * dv * dv).max(0.0);
             }
         }
         if let Some(e) = self.effects.find("mast-mode") {

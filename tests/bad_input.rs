@@ -523,6 +523,11 @@ const CASES: &[Case] = &[
     ),
     case("unknown command", &["swep"], &["'swep'", "did you mean"]),
     case(
+        "required flag missing",
+        &["synth", "--form", "damping-table", "--out", "s"],
+        &["required arguments were not provided", "--effect <EFFECT>"],
+    ),
+    case(
         "flag without its value",
         &["simulate", "--speed"],
         &["--speed", "value is required"],

@@ -50,7 +50,7 @@ fn case_with_forms(
     .unwrap()
 }
 
-fn named(hidden: &str, seed: u64) {
+fn named(hidden: &str, seed: u64) -> tirelab::discrepancy::Outcome {
     let o = case(&[hidden], seed, true);
     let name = hidden.split(':').next().unwrap();
     assert_eq!(
@@ -70,18 +70,62 @@ fn named(hidden: &str, seed: u64) {
         o.gap_before,
         o.gap_after
     );
+    o
 }
 
+/// Whether the damping law's quadratic form was tried and adopted.
+fn quadratic_adopted(o: &tirelab::discrepancy::Outcome) -> bool {
+    let c = o
+        .ranking
+        .iter()
+        .find(|c| c.name == "speed-dependent-damping")
+        .expect("the damping is a candidate");
+    c.form
+        .as_ref()
+        .expect("its flexible form was tried")
+        .adopted
+}
+
+/// A straight damping line keeps its straight form: the quadratic terms do not pay on the
+/// held-out speeds [issue 11 §1].
 #[test]
 fn speed_dependent_damping() {
-    named(
-        "speed-dependent-damping:front_c10=1300,front_slope=-80,rear_c10=1250,rear_slope=-40",
-        21,
+    for (hidden, seed) in [
+        (
+            "speed-dependent-damping:front_c10=1300,front_slope=-80,rear_c10=1250,rear_slope=-40",
+            21,
+        ),
+        (
+            "speed-dependent-damping:front_c10=1000,front_slope=-150,rear_c10=1000,rear_slope=-120",
+            22,
+        ),
+    ] {
+        let o = named(hidden, seed);
+        assert!(!quadratic_adopted(&o), "{hidden}: bent: {:?}", o.effects);
+    }
+}
+
+/// A damping law bent like Table II-8 (steeper at high speed in front) is named first and
+/// fitted in its quadratic form, with both bends of the right sign, and the held-out gap
+/// shrinks by at least 70 % [issue 11 §1]. Not asserted: that it is named alone. On this
+/// first seed tried a 4-cm sensor offset is named beside it (ΔBIC 67.8), and the rear bend
+/// ends on its box (30 for 10): the front/rear split of the law is the least identifiable
+/// part of it (see the README).
+#[test]
+fn speed_dependent_damping_bent() {
+    let hidden = "speed-dependent-damping:front_c10=1300,front_slope=-80,rear_c10=1250,rear_slope=-40,front_curv=-15,rear_curv=10";
+    let o = case(&[hidden], 44, true);
+    assert_eq!(
+        o.named_effect.as_deref(),
+        Some("speed-dependent-damping"),
+        "{}",
+        o.verdict
     );
-    named(
-        "speed-dependent-damping:front_c10=1000,front_slope=-150,rear_c10=1000,rear_slope=-120",
-        22,
-    );
+    assert!(o.gap_after <= 0.3 * o.gap_before, "{}", o.verdict);
+    assert!(quadratic_adopted(&o), "{}", o.verdict);
+    let e = o.effects.find("speed-dependent-damping").unwrap();
+    assert!(e.get("front_curv") < -5.0, "{:?}", o.effects);
+    assert!(e.get("rear_curv") > 0.0, "{:?}", o.effects);
 }
 
 #[test]

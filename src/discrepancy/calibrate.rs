@@ -25,12 +25,15 @@ pub(crate) struct Calibration<'a> {
     /// [issue 11 §1]. The coordinates stay normalised on the calibration box, so a wide point
     /// lies outside [0, 1].
     pub(crate) wide: bool,
+    /// Effects with a flexible form fit it ([`fitted_params`]): the damping law's quadratic
+    /// terms are free, else held at 0.
+    pub(crate) flexible: bool,
 }
 
 impl Calibration<'_> {
     /// Each coordinate's limits in the normalised box: [0, 1], or the plausible range.
     pub(crate) fn bounds(&self) -> Vec<(f64, f64)> {
-        bounds(&self.names, self.wide)
+        bounds(&self.names, self.wide, self.flexible)
     }
 
     /// `x` clamped into [`Self::bounds`].
@@ -47,10 +50,16 @@ impl Calibration<'_> {
             self.names
                 .iter()
                 .map(|n| {
-                    let ps = params(n).expect("catalogue");
-                    let values = ps
+                    let free = fitted_params(n, self.flexible).len();
+                    // The parameters held fixed (the last of the list) keep their neutral value.
+                    let values = params(n)
+                        .expect("catalogue")
                         .iter()
-                        .map(|p| {
+                        .enumerate()
+                        .map(|(i, p)| {
+                            if i >= free {
+                                return p.neutral;
+                            }
                             let v = p.lo + x[k] * (p.hi - p.lo);
                             k += 1;
                             v
@@ -82,7 +91,7 @@ impl Objective for Calibration<'_> {
     fn dim(&self) -> usize {
         self.names
             .iter()
-            .map(|n| params(n).map_or(0, |p| p.len()))
+            .map(|n| fitted_params(n, self.flexible).len())
             .sum()
     }
 
@@ -117,19 +126,35 @@ impl Objective for Calibration<'_> {
     }
 }
 
-/// The normalised limits of every parameter of `names`: the calibration box [0, 1], or (when
-/// `wide`) each parameter's plausible range.
-pub(crate) fn bounds(names: &[&'static str], wide: bool) -> Vec<(f64, f64)> {
+/// Effects whose shape is not known in advance and so have a flexible form [issue 11 §1]: the
+/// speed-dependent damping, whose quadratic terms (`front_curv`, `rear_curv`, the last two of its
+/// parameters) bend the per-axle law like Table II-8 [R §II-3].
+pub(crate) fn has_flexible_form(name: &str) -> bool {
+    name == "speed-dependent-damping"
+}
+
+/// The parameters of `name` a calibration fits, in order: the catalogue's, without the damping
+/// law's quadratic terms unless `flexible` (they then stay at their neutral 0: the straight
+/// line C10 + slope (v − 10 km/h) per axle).
+pub(crate) fn fitted_params(name: &str, flexible: bool) -> &'static [Param] {
+    let ps = params(name).expect("catalogue");
+    if has_flexible_form(name) && !flexible {
+        &ps[..ps.len() - 2]
+    } else {
+        ps
+    }
+}
+
+/// The normalised limits of every fitted parameter of `names`: the calibration box [0, 1], or
+/// (when `wide`) each parameter's plausible range.
+pub(crate) fn bounds(names: &[&'static str], wide: bool, flexible: bool) -> Vec<(f64, f64)> {
     names
         .iter()
         .flat_map(|n| {
-            params(n)
-                .expect("catalogue")
-                .iter()
-                .map(move |p| match wide {
-                    false => (0.0, 1.0),
-                    true => wide_bounds(n, p),
-                })
+            fitted_params(n, flexible).iter().map(move |p| match wide {
+                false => (0.0, 1.0),
+                true => wide_bounds(n, p),
+            })
         })
         .collect()
 }
@@ -147,27 +172,19 @@ fn wide_bounds(name: &str, p: &Param) -> (f64, f64) {
     ((l.lo - p.lo) / span, (l.hi - p.lo) / span)
 }
 
+/// One global calibration of `cal` (CMA-ES with IPOP restarts, `evaluations_per_param` per
+/// fitted parameter, at least 40): the best point and the evaluations spent.
 pub(crate) fn calibrate(
-    base: &Truck,
-    data: &Data,
-    names: Vec<&'static str>,
-    fit_only: bool,
+    cal: &Calibration,
     seed: u64,
     evaluations_per_param: usize,
     bar: &ProgressBar,
 ) -> Result<(Vec<f64>, usize), Error> {
     // Between calibrations: a Ctrl-C stops here, before any output is written [issue #8 §5].
     crate::cancel::check("the discrepancy run", Some(RERUN))?;
-    let cal = Calibration {
-        base,
-        names,
-        data,
-        fit_only,
-        wide: false,
-    };
     let k = cal.dim();
     let budget = (evaluations_per_param * k).max(40);
-    let out = optimise(&cal, "cmaes", seed, budget, 4, None, false, None)?;
+    let out = optimise(cal, "cmaes", seed, budget, 4, None, false, None)?;
     let best = out
         .best_index
         .map(|i| out.entries[i].projected.clone())

@@ -109,7 +109,7 @@ pub(crate) fn inclusion(
         pairs.push((*e, index(with, &mut models)?, index(without, &mut models)?));
     }
     // The fitted terms are the same for every model: one resample weighs them all.
-    let terms = residuals(&ctx.cal(vec![], true), &[])?;
+    let terms = residuals(&ctx.cal(vec![], true, false), &[])?;
     let wins: Vec<Vec<bool>> = (0..resamples)
         .into_par_iter()
         .map(|b| {

@@ -310,13 +310,15 @@ impl Form {
                 front_n_s_per_m,
                 rear_n_s_per_m,
             } => {
-                // The catalogue effect at zero slope carries the table's value at this speed.
+                // The catalogue effect at zero slope and curvature carries the table's value at this speed.
                 let e = Effect {
                     name: "speed-dependent-damping".into(),
                     values: vec![
                         table(speeds_kmh, front_n_s_per_m, speed_kmh),
                         0.0,
                         table(speeds_kmh, rear_n_s_per_m, speed_kmh),
+                        0.0,
+                        0.0,
                         0.0,
                     ],
                 };

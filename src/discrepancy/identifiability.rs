@@ -7,7 +7,7 @@
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-use crate::effects::params;
+use super::calibrate::fitted_params;
 
 /// Correlation beyond which two parameters are reported as confounded.
 pub const CONFOUNDED: f64 = 0.95;
@@ -29,7 +29,7 @@ pub struct Identifiability {
     pub confounded_effects: Vec<(String, String)>,
 }
 
-pub(crate) fn check(names: &[&'static str], j: &DMatrix<f64>) -> Identifiability {
+pub(crate) fn check(names: &[&'static str], flexible: bool, j: &DMatrix<f64>) -> Identifiability {
     let f = j.transpose() * j;
     let eig = f.clone().symmetric_eigen().eigenvalues;
     let (lo, hi) = eig
@@ -43,8 +43,7 @@ pub(crate) fn check(names: &[&'static str], j: &DMatrix<f64>) -> Identifiability
     let labels: Vec<(String, String)> = names
         .iter()
         .flat_map(|n| {
-            params(n)
-                .expect("catalogue")
+            fitted_params(n, flexible)
                 .iter()
                 .map(move |p| (n.to_string(), format!("{n}.{}", p.name)))
         })
@@ -91,7 +90,7 @@ mod tests {
             3,
             &[1.0, 2.0, 0.0, 2.0, 4.01, 1.0, 3.0, 6.0, 0.0, 1.0, 2.0, -1.0],
         );
-        let id = check(&["obstacle-height", "stiffness-error"], &j);
+        let id = check(&["obstacle-height", "stiffness-error"], false, &j);
         assert!(id.condition_number > 1e3, "{}", id.condition_number);
         assert!(id
             .confounded

@@ -33,6 +33,7 @@ use serde::Serialize;
 use crate::effects::{Effects, CATALOGUE};
 use crate::error::Error;
 use crate::truck::Truck;
+use calibrate::Calibration;
 use compare::{overlays, phase_residuals};
 pub use compare::{Compare, Overlay, PhaseResidual};
 use data::{nominal, predict, Data};
@@ -107,6 +108,9 @@ pub struct Candidate {
     /// The fit stopped on the calibration box's edge and was refitted in the parameters'
     /// plausible range [issue 11 §1].
     pub widened: bool,
+    /// For an effect with a flexible form (the damping law's quadratic terms): the test of it
+    /// against the plain form, and whether it was adopted [issue 11 §1].
+    pub form: Option<select::FormTest>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -163,8 +167,11 @@ pub struct Outcome {
 
 fn candidate(f: &Fitted, bic_base: f64) -> Candidate {
     let name = f.names.first().copied().unwrap_or("none");
-    let ps = crate::effects::params(name).unwrap_or(&[]);
-    let bounds = calibrate::bounds(&f.names, f.wide);
+    let ps = match name {
+        "none" => &[],
+        n => calibrate::fitted_params(n, f.flexible),
+    };
+    let bounds = calibrate::bounds(&f.names, f.wide, f.flexible);
     Candidate {
         name: name.into(),
         parameters: ps
@@ -190,6 +197,7 @@ fn candidate(f: &Fitted, bic_base: f64) -> Candidate {
         starts_chi2: f.starts.clone(),
         converged: f.converged(),
         widened: f.wide,
+        form: f.form.clone(),
     }
 }
 
@@ -226,13 +234,17 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         o,
         bar: &bar,
     };
-    let base_fit = ctx.score(vec![], &[], 0)?;
+    let base_fit = ctx.score(vec![], false, &[], 0)?;
     let consistent = within_noise(base_fit.chi2_fit, base_fit.n_fit);
     let (gap_before, gap_before_fit) = (base_fit.gap_held, base_fit.gap_fit);
     let singles: Vec<Fitted> = CATALOGUE
         .iter()
-        .map(|n| ctx.fit(vec![n], None, select::SINGLE_STARTS))
+        .map(|n| {
+            let plain = ctx.fit(vec![n], false, None, select::SINGLE_STARTS)?;
+            ctx.flexible_form(plain)
+        })
         .collect::<Result<_, Error>>()?;
+    let (singles, unsettled) = ctx.settle(singles)?;
     let generic = generic::fit(&data, &base_pred);
     let sel = select::select(&ctx, &base_fit, &singles)?;
     let generic_fit = as_fitted(&generic);
@@ -370,7 +382,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     } else if second_pass {
         // The second pass [issue 11 §5]: every run's speed estimated against the model the
         // selection named (fitted on the fitted speeds), and that model refitted at them.
-        let cal = ctx.cal(sel.chosen.clone(), true);
+        let cal = ctx.cal_of(&sel.model, true);
         let fitted_model = base.clone().with_effects(cal.effects(&sel.model.x));
         let against = format!("fitted: {}", sel.chosen.join(" + "));
         let mut runs = align::estimate_all(&fitted_model, &set.traces, &against)?;
@@ -380,7 +392,12 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         data2 = Some(data.at_speeds(set, runs, o.run_speeds, &fitted_model)?);
         let d2 = data2.as_ref().expect("just set");
         let (ctx2, base2) = second_pass_ctx(&base, d2, o, &bar)?;
-        let refit = ctx2.fit(sel.chosen.clone(), Some(sel.model.x.clone()), 0)?;
+        let refit = ctx2.fit(
+            sel.chosen.clone(),
+            sel.model.flexible,
+            Some(sel.model.x.clone()),
+            0,
+        )?;
         out.gap_before = base2.gap_held;
         out.gap_before_fit = base2.gap_fit;
         out.second_pass = true;
@@ -402,6 +419,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     }
     out.compare.run_speeds = last.run_speeds.clone();
     out.warnings = warnings(&out.ranking, &out.intervals);
+    out.warnings.extend(unsettled);
     out.cost = Cost {
         first_pass_simulations: data.sim_speeds.simulations(),
         second_pass_simulations: data2.as_ref().map_or(0, |d| d.sim_speeds.simulations()),
@@ -479,6 +497,8 @@ fn as_fitted(g: &Generic) -> Fitted {
         evaluations: 0,
         wide: false,
         starts: vec![],
+        flexible: false,
+        form: None,
     }
 }
 
@@ -496,7 +516,7 @@ fn second_pass_ctx<'a>(
         o,
         bar,
     };
-    let base2 = ctx.score(vec![], &[], 0)?;
+    let base2 = ctx.score(vec![], false, &[], 0)?;
     Ok((ctx, base2))
 }
 
@@ -541,10 +561,23 @@ fn named(
     out: &mut Outcome,
 ) -> Result<(), Error> {
     let chosen = sel.chosen.clone();
-    let cal = ctx.cal_of(model, false);
-    let x = local::polish(&cal, &model.x, 6)?.x;
+    // On every speed the optimum may lie beyond the calibration box even when the fit on the
+    // fitted speeds did not: the same refit in the plausible range then [issue 11 §1].
+    let (x, wide) = if model.wide {
+        (
+            local::polish(&ctx.cal_of(model, false), &model.x, 6)?.x,
+            true,
+        )
+    } else {
+        let (x, _, wide, _) = ctx.polish_start(&chosen, model.flexible, false, &model.x, 6)?;
+        (x, wide)
+    };
+    let cal = Calibration {
+        wide,
+        ..ctx.cal_of(model, false)
+    };
     let iv = uncertainty::intervals(&cal, &x, o.seed, INTERVAL_RESAMPLES)?;
-    let ident = identifiability::check(&chosen, &iv.jacobian);
+    let ident = identifiability::check(&chosen, model.flexible, &iv.jacobian);
     out.effects = cal.effects(&x);
     out.gap_after = model.gap_held;
     out.gap_after_fit = model.gap_fit;

@@ -6,11 +6,10 @@
 use indicatif::ProgressBar;
 use serde::Serialize;
 
-use super::calibrate::{calibrate, Calibration};
+use super::calibrate::{calibrate, fitted_params, has_flexible_form, Calibration};
 use super::data::Data;
 use super::local::polish;
 use super::Options;
-use crate::effects::params;
 use crate::error::Error;
 use crate::truck::Truck;
 
@@ -30,6 +29,12 @@ const POLISH_WIDE: usize = 8;
 /// parameter, the others half of it) of each single effect, and one more when the best two
 /// disagree [issue 11 §2].
 pub(crate) const SINGLE_STARTS: usize = 2;
+
+/// Further full-budget starts for a single fit whose calibration did not converge while its
+/// starts' disagreement is larger than its BIC distance from the best single fit: a better
+/// minimum of that size would change the ranking, so the failed fit must not decide it
+/// [issue 11 §2].
+pub(crate) const SETTLE_STARTS: usize = 2;
 
 /// Two starts agree when their χ² differ by at most one (one standard deviation of a
 /// parameter) plus 0.1 % of the best: the simulator's time step alone moves χ² by that much at
@@ -63,6 +68,12 @@ pub(crate) struct Fitted {
     pub(crate) wide: bool,
     /// χ² (fitted speeds) of each polished start, in the order they were tried.
     pub(crate) starts: Vec<f64>,
+    /// The effects' flexible forms are fitted ([`fitted_params`]): the damping law's quadratic
+    /// terms are free.
+    pub(crate) flexible: bool,
+    /// The test of the flexible form against the plain one (single fits of an effect that has
+    /// one).
+    pub(crate) form: Option<FormTest>,
 }
 
 impl Fitted {
@@ -72,11 +83,26 @@ impl Fitted {
     }
 }
 
-/// Whether the best two of the χ² values `starts` agree ([`agree`]); `None` with fewer than two.
-fn best_two_agree(starts: &[f64]) -> Option<bool> {
+/// The lowest two of the χ² values `starts`, lowest first.
+fn best_two(starts: &[f64]) -> Vec<f64> {
     let mut c = starts.to_vec();
     c.sort_by(f64::total_cmp);
-    (c.len() >= 2).then(|| agree(c[0], c[1]))
+    c.truncate(2);
+    c
+}
+
+/// Whether the best two of the χ² values `starts` agree ([`agree`]); `None` with fewer than two.
+fn best_two_agree(starts: &[f64]) -> Option<bool> {
+    let c = best_two(starts);
+    (c.len() == 2).then(|| agree(c[0], c[1]))
+}
+
+/// How far the second-best start ended above the best (0 with fewer than two).
+fn disagreement(starts: &[f64]) -> f64 {
+    match best_two(starts)[..] {
+        [a, b] => b - a,
+        _ => 0.0,
+    }
 }
 
 /// χ² consistent with the noise: within three standard deviations of its expectation n.
@@ -93,32 +119,63 @@ pub(crate) fn pays(cur: &Fitted, new: &Fitted) -> bool {
         && cur.chi2_held - new.chi2_held > 10.0
 }
 
-fn n_params(names: &[&'static str]) -> usize {
-    names.iter().map(|n| params(n).map_or(0, |p| p.len())).sum()
+/// The flexible form `flex` of an effect already in question is worth its extra terms over the
+/// plain form `plain`: positive evidence on the fitted speeds (ΔBIC > 2, Kass & Raftery's
+/// "positive"; a new effect needs the strong evidence of [`pays`]), and on the held-out speeds
+/// the same test as a new effect's (χ² lower by 30 % and by more than 10). The second test is
+/// what stops six damping parameters from bending to the fitted speeds' noise: such fits gained
+/// ΔBIC 30–40 there while predicting the held-out speeds no better.
+pub(crate) fn form_pays(plain: &Fitted, flex: &Fitted) -> bool {
+    plain.bic - flex.bic > 2.0
+        && flex.chi2_held < 0.7 * plain.chi2_held
+        && plain.chi2_held - flex.chi2_held > 10.0
+}
+
+fn n_params(names: &[&'static str], flexible: bool) -> usize {
+    names.iter().map(|n| fitted_params(n, flexible).len()).sum()
 }
 
 /// The slice of `x` that belongs to effect `which` of `names`.
-fn slice(names: &[&'static str], x: &[f64], which: usize) -> Vec<f64> {
-    let a = n_params(&names[..which]);
-    x[a..a + n_params(&names[which..=which])].to_vec()
+fn slice(names: &[&'static str], flexible: bool, x: &[f64], which: usize) -> Vec<f64> {
+    let a = n_params(&names[..which], flexible);
+    x[a..a + n_params(&names[which..=which], flexible)].to_vec()
+}
+
+/// The outcome of trying an effect's flexible form against its plain one [issue 11 §1].
+#[derive(Debug, Clone, Serialize)]
+pub struct FormTest {
+    /// "quadratic": the damping law's per-axle (v − 10 km/h)² terms.
+    pub form: String,
+    /// The flexible form paid ([`form_pays`]) and is the one fitted.
+    pub adopted: bool,
+    /// BIC of the plain form minus the flexible one's.
+    pub delta_bic: f64,
+    pub chi2_held_out_plain: f64,
+    pub chi2_held_out_flexible: f64,
 }
 
 impl Ctx<'_> {
-    pub(crate) fn cal(&self, names: Vec<&'static str>, fit_only: bool) -> Calibration<'_> {
+    pub(crate) fn cal(
+        &self,
+        names: Vec<&'static str>,
+        fit_only: bool,
+        flexible: bool,
+    ) -> Calibration<'_> {
         Calibration {
             base: self.base,
             names,
             data: self.data,
             fit_only,
             wide: false,
+            flexible,
         }
     }
 
-    /// The calibration `f` was fitted in (its box, calibration or plausible).
+    /// The calibration `f` was fitted in (its box, calibration or plausible; its forms).
     pub(crate) fn cal_of(&self, f: &Fitted, fit_only: bool) -> Calibration<'_> {
         Calibration {
             wide: f.wide,
-            ..self.cal(f.names.clone(), fit_only)
+            ..self.cal(f.names.clone(), fit_only, f.flexible)
         }
     }
 
@@ -126,10 +183,11 @@ impl Ctx<'_> {
     pub(crate) fn score(
         &self,
         names: Vec<&'static str>,
+        flexible: bool,
         x: &[f64],
         evaluations: usize,
     ) -> Result<Fitted, Error> {
-        let cal = self.cal(names.clone(), true);
+        let cal = self.cal(names.clone(), true, flexible);
         let (c, n, pred) = cal.chi2_at(x)?;
         Ok(Fitted {
             bic: c + x.len() as f64 * (n as f64).ln(),
@@ -143,30 +201,156 @@ impl Ctx<'_> {
             evaluations,
             wide: false,
             starts: vec![],
+            flexible,
+            form: None,
         })
     }
 
-    /// Polish one start of `names`: in the calibration box when the start lies in it, and again
-    /// in the plausible range when the polished point stops on the box's edge (or when the
-    /// start lies outside the box) [issue 11 §1]. Returns (x, χ², in the plausible range,
-    /// evaluations).
-    fn polish_start(
+    /// The single fits with [`SETTLE_STARTS`] more starts for each that could decide the
+    /// ranking by not having converged: its best two starts disagree by more than its BIC lies
+    /// above the best single fit's. Returns the fits and, for each that still could, the
+    /// warning (the ranking then rests on it).
+    pub(crate) fn settle(
+        &self,
+        mut singles: Vec<Fitted>,
+    ) -> Result<(Vec<Fitted>, Vec<String>), Error> {
+        let mut warnings = vec![];
+        let best = |s: &[Fitted]| s.iter().map(|f| f.bic).fold(f64::INFINITY, f64::min);
+        for i in 0..singles.len() {
+            // The best too: a failed fit of it may be why it does not pay against the base model.
+            let at_stake = |f: &Fitted, best: f64| {
+                f.converged() == Some(false) && f.bic - best < disagreement(&f.starts)
+            };
+            if !at_stake(&singles[i], best(&singles)) {
+                continue;
+            }
+            singles[i] = self.more_starts(
+                singles[i].clone(),
+                SETTLE_STARTS,
+                self.o.evaluations_per_param,
+            )?;
+            let f = &singles[i];
+            let b = best(&singles);
+            if at_stake(f, b) {
+                let two = best_two(&f.starts)
+                    .iter()
+                    .map(|v| format!("{v:.1}"))
+                    .collect::<Vec<_>>()
+                    .join(" / ");
+                warnings.push(if f.bic <= b {
+                    format!(
+                        "{}'s calibration did not converge after {} starts (best two χ² {two}), and it is the best candidate: the verdict rests on a fit that may not be its optimum",
+                        f.names.join(" + "),
+                        f.starts.len(),
+                    )
+                } else {
+                    format!(
+                        "{}'s calibration did not converge after {} starts (best two χ² {two}) and lies within their disagreement of the best candidate (ΔBIC {:.1}): the ranking rests on it",
+                        f.names.join(" + "),
+                        f.starts.len(),
+                        f.bic - b
+                    )
+                });
+            }
+        }
+        Ok((singles, warnings))
+    }
+
+    /// `f` with `n` more independent global calibrations (`per_param` evaluations per
+    /// parameter, each polished); the lowest is kept.
+    fn more_starts(&self, mut f: Fitted, n: usize, per_param: usize) -> Result<Fitted, Error> {
+        let mut best: Option<(Vec<f64>, f64, bool)> = None;
+        for g in 0..n {
+            self.bar.inc_length(1);
+            let (s, e) = calibrate(
+                &self.cal(f.names.clone(), true, f.flexible),
+                super::uncertainty::resample_seed(self.o.seed, 4, f.starts.len() + g),
+                per_param,
+                self.bar,
+            )?;
+            let (x, c, wide, e2) = self.polish_start(&f.names, f.flexible, true, &s, POLISH)?;
+            f.evaluations += e + e2;
+            f.starts.push(c);
+            if c < best.as_ref().map_or(f.chi2_fit, |b| b.1) {
+                best = Some((x, c, wide));
+            }
+        }
+        if let Some((x, _, wide)) = best {
+            let mut g = self.score(f.names.clone(), f.flexible, &x, f.evaluations)?;
+            g.wide = wide;
+            g.starts = f.starts;
+            g.form = f.form;
+            return Ok(g);
+        }
+        Ok(f)
+    }
+
+    /// Try the flexible form of the single fit `plain` [issue 11 §1]: polished from `plain`
+    /// with the extra terms at their neutral value, and one global calibration at half the
+    /// budget (a straight line fitted to a bent law can sit in the wrong valley, and the bend's
+    /// optimum with it); it replaces
+    /// `plain` only when it pays over it ([`form_pays`]), so a straight damping line is not
+    /// bent to follow the noise of the fitted speeds.
+    pub(crate) fn flexible_form(&self, plain: Fitted) -> Result<Fitted, Error> {
+        if plain.flexible || !plain.names.iter().any(|n| has_flexible_form(n)) {
+            return Ok(plain);
+        }
+        let mut warm = vec![];
+        for (i, n) in plain.names.iter().enumerate() {
+            warm.extend(slice(&plain.names, false, &plain.x, i));
+            let all = crate::effects::params(n).expect("catalogue");
+            for p in &all[fitted_params(n, false).len()..] {
+                warm.push((p.neutral - p.lo) / (p.hi - p.lo));
+            }
+        }
+        let flex = self.fit(plain.names.clone(), true, Some(warm), 0)?;
+        let mut flex = self.more_starts(flex, 1, self.o.evaluations_per_param.div_ceil(2))?;
+        let adopted = form_pays(&plain, &flex);
+        let test = FormTest {
+            form: "quadratic".into(),
+            adopted,
+            delta_bic: plain.bic - flex.bic,
+            chi2_held_out_plain: plain.chi2_held,
+            chi2_held_out_flexible: flex.chi2_held,
+        };
+        if adopted {
+            // Its own starts only: the straight line's minimum is another model's.
+            flex.evaluations += plain.evaluations;
+            flex.form = Some(test);
+            Ok(flex)
+        } else {
+            let mut plain = plain;
+            plain.evaluations += flex.evaluations;
+            plain.form = Some(test);
+            Ok(plain)
+        }
+    }
+
+    /// Polish one start of `names` (`iterations` Levenberg–Marquardt steps; on the fitted
+    /// speeds, or on all when not `fit_only`): in the calibration box when the start lies in
+    /// it, and again in the plausible range when the polished point stops on the box's edge
+    /// (or when the start lies outside the box) [issue 11 §1]. Returns (x, χ², in the
+    /// plausible range, evaluations).
+    pub(crate) fn polish_start(
         &self,
         names: &[&'static str],
+        flexible: bool,
+        fit_only: bool,
         s: &[f64],
+        iterations: usize,
     ) -> Result<(Vec<f64>, f64, bool, usize), Error> {
         crate::cancel::check("the discrepancy run", Some(super::calibrate::RERUN))?;
-        let narrow = self.cal(names.to_vec(), true);
+        let narrow = self.cal(names.to_vec(), fit_only, flexible);
         let wide = Calibration {
             wide: true,
-            ..self.cal(names.to_vec(), true)
+            ..self.cal(names.to_vec(), fit_only, flexible)
         };
         let in_box = s.iter().all(|v| (-1e-12..=1.0 + 1e-12).contains(v));
         if !in_box {
             let p = polish(&wide, s, POLISH_WIDE)?;
             return Ok((p.x, p.chi2, true, p.evaluations));
         }
-        let p = polish(&narrow, s, POLISH)?;
+        let p = polish(&narrow, s, iterations)?;
         let mut evaluations = p.evaluations;
         // On an edge the plausible range extends beyond: the box, not the data, stopped it.
         let stopped =
@@ -190,13 +374,14 @@ impl Ctx<'_> {
     pub(crate) fn fit(
         &self,
         names: Vec<&'static str>,
+        flexible: bool,
         warm: Option<Vec<f64>>,
         global: usize,
     ) -> Result<Fitted, Error> {
         let mut evaluations = 0;
         let mut done: Vec<(Vec<f64>, f64, bool)> = vec![];
         if let Some(w) = warm {
-            let (x, c, wide, e) = self.polish_start(&names, &w)?;
+            let (x, c, wide, e) = self.polish_start(&names, flexible, true, &w, POLISH)?;
             evaluations += e;
             done.push((x, c, wide));
         }
@@ -219,22 +404,20 @@ impl Ctx<'_> {
                 self.bar.inc_length(1);
             }
             let (s, e) = calibrate(
-                self.base,
-                self.data,
-                names.clone(),
-                true,
+                &self.cal(names.clone(), true, flexible),
                 seed,
                 per_param,
                 self.bar,
             )?;
-            let (x, c, wide, e2) = self.polish_start(&names, &s)?;
+            let (x, c, wide, e2) = self.polish_start(&names, flexible, true, &s, POLISH)?;
             evaluations += e + e2;
             done.push((x, c, wide));
             g += 1;
         }
         let best = done.iter().min_by(|a, b| a.1.total_cmp(&b.1)).cloned();
-        let (x, _, wide) = best.unwrap_or_else(|| (vec![0.5; n_params(&names)], f64::NAN, false));
-        let mut f = self.score(names, &x, evaluations)?;
+        let (x, _, wide) =
+            best.unwrap_or_else(|| (vec![0.5; n_params(&names, flexible)], f64::NAN, false));
+        let mut f = self.score(names, flexible, &x, evaluations)?;
         f.wide = wide;
         f.starts = done.iter().map(|d| d.1).collect();
         Ok(f)
@@ -376,7 +559,7 @@ pub(crate) fn select(ctx: &Ctx, base: &Fitted, singles: &[Fitted]) -> Result<Sel
                 names.push(other);
                 ctx.bar.inc_length(1);
                 let warm = [cur.x.clone(), s.x.clone()].concat();
-                next.push(ctx.fit(names, Some(warm), 1)?);
+                next.push(ctx.fit(names, cur.flexible || s.flexible, Some(warm), 1)?);
             }
             fitted.extend(next.iter().cloned());
             last = next;
@@ -408,7 +591,7 @@ pub(crate) fn select(ctx: &Ctx, base: &Fitted, singles: &[Fitted]) -> Result<Sel
     model.names = order.iter().map(|&i| cur.names[i]).collect();
     model.x = order
         .iter()
-        .flat_map(|&i| slice(&cur.names, &cur.x, i))
+        .flat_map(|&i| slice(&cur.names, cur.flexible, &cur.x, i))
         .collect();
     let mut tests: Vec<(&'static str, Fitted, Fitted)> = order
         .iter()
@@ -439,9 +622,11 @@ fn without(ctx: &Ctx, base: &Fitted, cur: &Fitted, w: usize) -> Result<Fitted, E
     }
     let warm: Vec<f64> = (0..cur.names.len())
         .filter(|i| *i != w)
-        .flat_map(|i| slice(&cur.names, &cur.x, i))
+        .flat_map(|i| slice(&cur.names, cur.flexible, &cur.x, i))
         .collect();
-    ctx.fit(names, Some(warm), 0)
+    // The form is kept only while the effect that has it is in.
+    let flexible = cur.flexible && names.iter().any(|n| has_flexible_form(n));
+    ctx.fit(names, flexible, Some(warm), 0)
 }
 
 /// The backward check: each chosen effect must still pay with the others in; while one does
@@ -512,7 +697,31 @@ mod tests {
             evaluations: 0,
             wide: false,
             starts: starts.to_vec(),
+            flexible: false,
+            form: None,
         }
+    }
+
+    fn fitted(bic: f64, chi2_held: f64) -> Fitted {
+        Fitted {
+            bic,
+            chi2_held,
+            ..with_starts(&[])
+        }
+    }
+
+    /// The flexible form needs ΔBIC > 2 *and* a held-out χ² lower by 30 % and by more than 10.
+    #[test]
+    fn the_flexible_form_must_predict_the_held_out_speeds() {
+        let plain = fitted(300.0, 100.0);
+        assert!(form_pays(&plain, &fitted(297.9, 69.0)));
+        // Better on the fitted speeds alone (the q32 overfit: ΔBIC 41, held-out 250 → 246).
+        assert!(!form_pays(&plain, &fitted(259.0, 98.0)));
+        assert!(!form_pays(&plain, &fitted(298.1, 50.0)));
+        assert!(!form_pays(&fitted(300.0, 20.0), &fitted(250.0, 11.0)));
+        // The second-best start, wherever it came, against the best.
+        assert!((disagreement(&[304.7, 212.3, 289.2]) - 76.9).abs() < 1e-9);
+        assert_eq!(disagreement(&[221.5]), 0.0);
     }
 
     /// Convergence is judged on the best two starts, whatever order they came in; a start far

@@ -10,10 +10,9 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::calibrate::{on_limit, Calibration};
+use super::calibrate::{fitted_params, on_limit, Calibration};
 use super::data::{Data, Term};
 use super::local::{jacobian, moved, residuals, step};
-use crate::effects::params;
 use crate::error::SimError;
 
 /// One reported parameter: value, σ and the 95 % interval value ± 1.96 σ.
@@ -138,7 +137,7 @@ pub(crate) fn intervals(
     let mut out = vec![];
     let mut c = 0;
     for name in &cal.names {
-        for p in params(name).expect("catalogue") {
+        for p in fitted_params(name, cal.flexible) {
             let m = draws.iter().map(|d| d[c]).sum::<f64>() / draws.len().max(1) as f64;
             let var = draws.iter().map(|d| (d[c] - m).powi(2)).sum::<f64>()
                 / (draws.len().max(2) - 1) as f64;

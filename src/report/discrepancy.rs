@@ -284,6 +284,24 @@ pub fn write_discrepancy(
             r.evaluations
         );
     }
+    for r in &out.ranking {
+        if let Some(t) = &r.form {
+            let _ = writeln!(
+                s,
+                "\n{}'s {} form (per-axle (v − 10 km/h)² terms) against its straight line: ΔBIC {:.1}, held-out χ² {:.1} → {:.1}: {}.",
+                r.name,
+                t.form,
+                t.delta_bic,
+                t.chi2_held_out_plain,
+                t.chi2_held_out_flexible,
+                if t.adopted {
+                    "it pays and is the form fitted"
+                } else {
+                    "it does not pay (ΔBIC > 2 and a held-out χ² 30 % lower are needed), the straight line is kept"
+                }
+            );
+        }
+    }
     if !out.indistinguishable.is_empty() {
         let _ = writeln!(
             s,
