@@ -114,9 +114,13 @@ pub(crate) fn within_noise(chi2: f64, n: usize) -> bool {
 /// (predicted, not fitted) χ² lower by 30 % and by more than 10. An effect that merely absorbs
 /// noise or a calibration's misfit on the fitted speeds fails the second test.
 pub(crate) fn pays(cur: &Fitted, new: &Fitted) -> bool {
-    cur.bic - new.bic > 10.0
-        && new.chi2_held < 0.7 * cur.chi2_held
-        && cur.chi2_held - new.chi2_held > 10.0
+    cur.bic - new.bic > 10.0 && predicts_better(cur, new)
+}
+
+/// On the held-out speeds `new` predicts clearly better than `cur`: χ² lower by 30 % and by
+/// more than 10 (the test of [`pays`] and [`form_pays`]).
+fn predicts_better(cur: &Fitted, new: &Fitted) -> bool {
+    new.chi2_held < 0.7 * cur.chi2_held && cur.chi2_held - new.chi2_held > 10.0
 }
 
 /// The flexible form `flex` of an effect already in question is worth its extra terms over the
@@ -126,9 +130,7 @@ pub(crate) fn pays(cur: &Fitted, new: &Fitted) -> bool {
 /// what stops six damping parameters from bending to the fitted speeds' noise: such fits gained
 /// ΔBIC 30–40 there while predicting the held-out speeds no better.
 pub(crate) fn form_pays(plain: &Fitted, flex: &Fitted) -> bool {
-    plain.bic - flex.bic > 2.0
-        && flex.chi2_held < 0.7 * plain.chi2_held
-        && plain.chi2_held - flex.chi2_held > 10.0
+    plain.bic - flex.bic > 2.0 && predicts_better(plain, flex)
 }
 
 fn n_params(names: &[&'static str], flexible: bool) -> usize {
@@ -237,17 +239,16 @@ impl Ctx<'_> {
                     .map(|v| format!("{v:.1}"))
                     .collect::<Vec<_>>()
                     .join(" / ");
+                let head = format!(
+                    "{}'s calibration did not converge after {} starts (best two χ² {two})",
+                    f.names.join(" + "),
+                    f.starts.len(),
+                );
                 warnings.push(if f.bic <= b {
-                    format!(
-                        "{}'s calibration did not converge after {} starts (best two χ² {two}), and it is the best candidate: the verdict rests on a fit that may not be its optimum",
-                        f.names.join(" + "),
-                        f.starts.len(),
-                    )
+                    format!("{head}, and it is the best candidate: the verdict rests on a fit that may not be its optimum")
                 } else {
                     format!(
-                        "{}'s calibration did not converge after {} starts (best two χ² {two}) and lies within their disagreement of the best candidate (ΔBIC {:.1}): the ranking rests on it",
-                        f.names.join(" + "),
-                        f.starts.len(),
+                        "{head} and lies within their disagreement of the best candidate (ΔBIC {:.1}): the ranking rests on it",
                         f.bic - b
                     )
                 });
