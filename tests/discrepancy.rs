@@ -405,6 +405,10 @@ fn bad_synth_arguments() {
             vec!["--effect", "obstacle-height:height_m=2"],
             "--effect.height_m = 2: must be in [0.001, 0.05] m",
         ),
+        (
+            vec!["--effect", "speed-dependent-damping:front_curv=500"],
+            "--effect.front_curv = 500: must be in [-200, 200] N s/m per (km/h)²",
+        ),
     ] {
         let mut a = vec!["synth", "--out", out.to_str().unwrap()];
         a.extend(args.iter());
