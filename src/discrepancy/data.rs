@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use super::align::{estimate_all, RunSpeed};
 use super::measured::MeasuredSet;
-use super::spectra::{fingerprint, fingerprint_quiet, BANDS};
+use super::spectra::{fingerprint_lowpassed, fingerprint_quiet, BANDS};
 use super::{Options, RunSpeeds};
 use crate::criteria::{self, GammaRmsSettings};
 use crate::error::SimError;
@@ -109,9 +109,10 @@ pub(crate) fn predict(
         .with_max_len(1)
         .map(|&v| {
             let r = truck.simulate(&Course::single_obstacle(), v, &eq, &p)?;
-            let g = criteria::gamma_rms(&r.seat_accel_ms2, r.dt_s, &GammaRmsSettings::default()).0;
+            let (g, lp) =
+                criteria::gamma_rms(&r.seat_accel_ms2, r.dt_s, &GammaRmsSettings::default());
             let bands = if want_bands {
-                fingerprint(&r.seat_accel_ms2, r.dt_s).0
+                fingerprint_lowpassed(&r.seat_accel_ms2, &lp, r.dt_s).0
             } else {
                 vec![]
             };

@@ -14,38 +14,38 @@ pub const BANDS: [(f64, f64); 6] = [
     (40.0, 80.0),
 ];
 
-/// In-place radix-2 FFT (length a power of two).
+/// Forward DFT in place, X_k = Σ_j x_j e^(−2πi jk/n), of the signal `re + i·im`.
+///
+/// By rustfft: the workflow transforms one trace per simulation (tens of thousands of
+/// 4096-point transforms in a run), and the radix-2 loop this replaced spent most of its time in
+/// the `sin_cos` of its twiddle factors (half of a shared-example run). Plans and scratch are
+/// kept per thread, so the result does not depend on the thread that computes it.
 pub(crate) fn fft(re: &mut [f64], im: &mut [f64]) {
+    use rustfft::{num_complex::Complex, FftPlanner};
+    use std::cell::RefCell;
+    /// The signal and the plan's scratch.
+    type Buffers = (Vec<Complex<f64>>, Vec<Complex<f64>>);
+    thread_local! {
+        static PLANNER: RefCell<FftPlanner<f64>> = RefCell::new(FftPlanner::new());
+        static BUFFERS: RefCell<Buffers> = const { RefCell::new((Vec::new(), Vec::new())) };
+    }
+    debug_assert_eq!(re.len(), im.len());
     let n = re.len();
-    let mut j = 0;
-    for i in 1..n {
-        let mut bit = n >> 1;
-        while j & bit != 0 {
-            j ^= bit;
-            bit >>= 1;
-        }
-        j |= bit;
-        if i < j {
-            re.swap(i, j);
-            im.swap(i, j);
-        }
+    if n < 2 {
+        return;
     }
-    let mut len = 2;
-    while len <= n {
-        let ang = -2.0 * std::f64::consts::PI / len as f64;
-        for start in (0..n).step_by(len) {
-            for k in 0..len / 2 {
-                let (s, c) = (ang * k as f64).sin_cos();
-                let (a, b) = (start + k, start + k + len / 2);
-                let (xr, xi) = (re[b] * c - im[b] * s, re[b] * s + im[b] * c);
-                re[b] = re[a] - xr;
-                im[b] = im[a] - xi;
-                re[a] += xr;
-                im[a] += xi;
-            }
+    let plan = PLANNER.with(|p| p.borrow_mut().plan_fft_forward(n));
+    BUFFERS.with(|b| {
+        let (buf, scratch) = &mut *b.borrow_mut();
+        buf.clear();
+        buf.extend(re.iter().zip(im.iter()).map(|(&r, &i)| Complex::new(r, i)));
+        scratch.resize(plan.get_inplace_scratch_len(), Complex::default());
+        plan.process_with_scratch(buf, scratch);
+        for ((r, i), c) in re.iter_mut().zip(im.iter_mut()).zip(buf.iter()) {
+            *r = c.re;
+            *i = c.im;
         }
-        len <<= 1;
-    }
+    });
 }
 
 /// Spectral fingerprint of a trace: band RMS (m/s²) over a window aligned on the first impact
@@ -59,6 +59,14 @@ pub fn fingerprint(a: &[f64], dt: f64) -> (Vec<f64>, f64) {
 /// [`fingerprint`], with the number of quiet samples the noise estimate rests on.
 pub fn fingerprint_quiet(a: &[f64], dt: f64) -> (Vec<f64>, f64, usize) {
     let lp = criteria::gamma_rms::lowpass(a, dt, &GammaRmsSettings::default());
+    fingerprint_lowpassed(a, &lp, dt)
+}
+
+/// [`fingerprint_quiet`] of `a` whose 10 Hz low-passed signal `lp` (the γRMS criterion's,
+/// [`criteria::gamma_rms::lowpass`] with the default settings) is already at hand: each
+/// simulated run has it from its γRMS, and the filter is a tenth of a run's cost.
+pub(crate) fn fingerprint_lowpassed(a: &[f64], lp: &[f64], dt: f64) -> (Vec<f64>, f64, usize) {
+    debug_assert_eq!(a.len(), lp.len());
     let peak = lp.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let onset = lp.iter().position(|v| v.abs() > 0.2 * peak).unwrap_or(0);
     let k0 = onset.saturating_sub((0.3 / dt) as usize);
@@ -112,4 +120,44 @@ pub(crate) fn at(lp: &[f64], onset: usize, dt: f64, t: f64) -> f64 {
     let i = x.floor() as usize;
     let f = x - i as f64;
     lp[i] * (1.0 - f) + lp[i + 1] * f
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fft;
+
+    /// The transform against the DFT's definition, summed directly, on an irregular complex
+    /// signal of a power-of-two length and of another length.
+    #[test]
+    fn fft_is_the_discrete_fourier_transform() {
+        for n in [16usize, 4096, 12] {
+            let x: Vec<(f64, f64)> = (0..n)
+                .map(|j| {
+                    let t = j as f64;
+                    (
+                        (0.7 * t).sin() + 0.1 * t,
+                        (1.3 * t).cos() - 0.05 * t * t / n as f64,
+                    )
+                })
+                .collect();
+            let (mut re, mut im): (Vec<f64>, Vec<f64>) = x.iter().copied().unzip();
+            fft(&mut re, &mut im);
+            let scale = x.iter().map(|(a, b)| a.abs() + b.abs()).sum::<f64>();
+            for k in [0, 1, n / 3, n / 2, n - 1] {
+                let (mut sr, mut si) = (0.0, 0.0);
+                for (j, &(a, b)) in x.iter().enumerate() {
+                    let ang = -2.0 * std::f64::consts::PI * ((j * k) % n) as f64 / n as f64;
+                    let (s, c) = ang.sin_cos();
+                    sr += a * c - b * s;
+                    si += a * s + b * c;
+                }
+                assert!(
+                    (re[k] - sr).abs() < 1e-12 * scale && (im[k] - si).abs() < 1e-12 * scale,
+                    "n = {n}, k = {k}: ({}, {}) against ({sr}, {si})",
+                    re[k],
+                    im[k]
+                );
+            }
+        }
+    }
 }
