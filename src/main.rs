@@ -220,10 +220,11 @@ struct DiscrepancyArgs {
     #[arg(long)]
     no_traces: bool,
     /// How each traced run's actual speed (estimated from its trace) enters the named model's
-    /// fit: re-estimated against the named model and refitted, one simulation per speed with a
-    /// first-order correction per run (corrected), each run simulated (simulated), or not at
-    /// all (nominal: estimates reported only).
-    #[arg(long, default_value = "corrected", value_parser = RunSpeedsArg::NAMES)]
+    /// fit: re-estimated against the named model and refitted, each run simulated at its own
+    /// speed (simulated), one simulation per speed with a first-order correction per run
+    /// (corrected: cheaper, but it biased the sensor offsets in the benchmark matrix), or not
+    /// at all (nominal: estimates reported only).
+    #[arg(long, default_value = "simulated", value_parser = RunSpeedsArg::NAMES)]
     run_speeds: String,
     /// Seed of the calibrations.
     #[arg(long, default_value_t = 1)]
@@ -254,7 +255,7 @@ struct BenchmarkArgs {
     #[arg(long, default_value_t = 0.02)]
     jitter: f64,
     /// The workflow's `discrepancy --run-speeds`.
-    #[arg(long, default_value = "corrected", value_parser = RunSpeedsArg::NAMES)]
+    #[arg(long, default_value = "simulated", value_parser = RunSpeedsArg::NAMES)]
     run_speeds: String,
     /// Output folder (benchmark.json, benchmark.md).
     #[arg(long)]

@@ -167,10 +167,11 @@ fn workflow(s: &MeasuredSet, mode: RunSpeeds) -> Outcome {
 }
 
 /// The workflow on a set like the shared example (8 % stiffer tires, 2 % jitter, seed 211):
-/// the default (`corrected`) names the same effect as the nominal speeds, runs the second
-/// pass, recovers every run's speed within 0.5 % of the truth, its held-out gap after is not
-/// worse than with the nominal speeds, both 95 % intervals cover 1.08; `simulated` (every
-/// run simulated) fits the same factors within a third of their σ.
+/// the default (`simulated`: every run simulated at its speed) names the same effect as the
+/// nominal speeds, runs the second pass, recovers every run's speed within 0.5 % of the
+/// truth, its held-out gap after is not worse than with the nominal speeds, both 95 %
+/// intervals cover 1.08; `corrected` (one simulation per speed, first-order correction per
+/// run) fits the same factors within a third of their σ.
 #[test]
 fn the_second_pass_uses_the_real_speeds() {
     let d = tempfile::tempdir().unwrap();
@@ -209,9 +210,10 @@ fn the_second_pass_uses_the_real_speeds() {
     }
     let named = Some("stiffness-error".to_string());
     assert_eq!(nominal.named_effect, named);
+    assert_eq!(simulated.named_effect, named);
     assert_eq!(corrected.named_effect, named);
     assert!(!nominal.second_pass && corrected.second_pass && simulated.second_pass);
-    let (errs, missed) = run_errors(&corrected.compare.run_speeds, &s, &t);
+    let (errs, missed) = run_errors(&simulated.compare.run_speeds, &s, &t);
     let (median, _, worst) = quantiles(&errs);
     eprintln!(
         "second-pass speeds: median |error| {:.2} %, worst {:.2} %, {missed} not estimated",
@@ -219,18 +221,18 @@ fn the_second_pass_uses_the_real_speeds() {
         worst * 100.0
     );
     assert!(missed == 0 && worst < 0.005, "worst {worst}");
-    assert!(corrected.compare.run_speeds.iter().all(|r| r.used));
+    assert!(simulated.compare.run_speeds.iter().all(|r| r.used));
     assert!(
-        corrected.gap_after <= nominal.gap_after,
+        simulated.gap_after <= nominal.gap_after,
         "{}",
-        show(&corrected)
+        show(&simulated)
     );
-    for (_, p) in &corrected.intervals {
-        assert!(p.lo <= 1.08 && 1.08 <= p.hi, "{}", show(&corrected));
+    for (_, p) in &simulated.intervals {
+        assert!(p.lo <= 1.08 && 1.08 <= p.hi, "{}", show(&simulated));
     }
     for ((_, c), (_, e)) in corrected.intervals.iter().zip(&simulated.intervals) {
         assert!(
-            (c.value - e.value).abs() < c.sigma / 3.0,
+            (c.value - e.value).abs() < e.sigma / 3.0,
             "{}: corrected {} simulated {} σ {}",
             c.name,
             c.value,
@@ -241,4 +243,44 @@ fn the_second_pass_uses_the_real_speeds() {
     // Simulating every run costs more than one simulation per speed and its correction.
     let sims = |o: &Outcome| o.cost.first_pass_simulations + o.cost.second_pass_simulations;
     assert!(sims(&simulated) > sims(&corrected));
+}
+
+/// The sensor offsets at the default run speeds (`simulated`), on the benchmark matrix's two
+/// exact sensor-position sets (noise 0.05 m/s², 2 % jitter; generator seeds 11000494 and
+/// 12000497): named, and both 95 % intervals cover the truth (dx 0.3, dy −0.3 m). With the
+/// first-order correction (`corrected`, the default before) the same sets gave dx 0.338 and
+/// 0.342 [0.31, 0.37] and dy −0.18 and −0.13, none of the four covering: the correction's
+/// remainder, not the noise, moved them (at 0 % jitter the corrected fit was unbiased).
+#[test]
+fn the_sensor_offsets_are_covered_at_the_runs_speeds() {
+    assert_eq!(Options::default().run_speeds, RunSpeeds::Simulated);
+    for seed in [11000494, 12000497] {
+        let d = tempfile::tempdir().unwrap();
+        let s = set(
+            &["sensor-position:dx_m=0.3,dy_m=-0.3"],
+            0.02,
+            seed,
+            d.path(),
+        );
+        let o = run(&s, &Options::default()).unwrap();
+        assert_eq!(
+            o.named_effect.as_deref(),
+            Some("sensor-position"),
+            "seed {seed}"
+        );
+        for ((_, p), truth) in o.intervals.iter().zip([0.3, -0.3]) {
+            eprintln!(
+                "seed {seed}: {} {:.4} [{:.4}, {:.4}]",
+                p.name, p.value, p.lo, p.hi
+            );
+            assert!(
+                p.lo <= truth && truth <= p.hi,
+                "seed {seed}: {} {} [{}, {}] against {truth}",
+                p.name,
+                p.value,
+                p.lo,
+                p.hi
+            );
+        }
+    }
 }

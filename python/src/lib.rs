@@ -1076,9 +1076,9 @@ fn run_study<'py>(
 /// ``tirelab discrepancy DIR --out OUT`` does (default ``results/discrepancy-<folder>``) and
 /// return its parsed ``results.json`` (``named_effect``, ``verdict``, ``ranking``,
 /// ``effects``...). The augmented model file is written next to it. ``run_speeds`` is
-/// ``--run-speeds``: ``"corrected"`` (default), ``"simulated"`` or ``"nominal"``.
+/// ``--run-speeds``: ``"simulated"`` (default), ``"corrected"`` or ``"nominal"``.
 #[pyfunction]
-#[pyo3(signature = (path, out = None, *, no_traces = false, seed = 1, threads = None, run_speeds = "corrected"))]
+#[pyo3(signature = (path, out = None, *, no_traces = false, seed = 1, threads = None, run_speeds = "simulated"))]
 fn discrepancy<'py>(
     py: Python<'py>,
     path: PathBuf,

@@ -231,7 +231,7 @@ def discrepancy(
     no_traces: bool = False,
     seed: int = 1,
     threads: Optional[int] = None,
-    run_speeds: str = "corrected",
+    run_speeds: str = "simulated",
 ) -> Dict[str, Any]:
-    """Run ``tirelab discrepancy DIR --out OUT [--run-speeds M]`` (``"corrected"``,
-    ``"simulated"`` or ``"nominal"``); returns its results.json."""
+    """Run ``tirelab discrepancy DIR --out OUT [--run-speeds M]`` (``"simulated"``,
+    the default, ``"corrected"`` or ``"nominal"``); returns its results.json."""

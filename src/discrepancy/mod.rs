@@ -71,7 +71,7 @@ impl Default for Options {
             seed: 1,
             use_traces: true,
             progress: false,
-            run_speeds: RunSpeeds::Corrected,
+            run_speeds: RunSpeeds::Simulated,
         }
     }
 }

@@ -17,10 +17,14 @@ pub enum RunSpeeds {
     Nominal,
     /// One simulation per nominal speed at the mean of its runs' estimated speeds, each run's
     /// prediction corrected to first order in ln(speed) by slopes computed once per pass:
-    /// the cost of [`RunSpeeds::Nominal`].
+    /// the cost of [`RunSpeeds::Nominal`]. Not the default: on the benchmark matrix (noise
+    /// 0.05 m/s², 2 % jitter, seeds 11 and 12) its remainder biased the sensor offsets (dx
+    /// 0.34 for 0.3, dy −0.07 to −0.25 for −0.3), and 92 of 102 intervals covered the truth
+    /// against 101 with [`RunSpeeds::Simulated`].
     Corrected,
-    /// Each run simulated at its own estimated speed (twice the simulations with two runs per
-    /// speed): the reference [`RunSpeeds::Corrected`] approximates.
+    /// Each run simulated at its own estimated speed (twice the second pass's simulations with
+    /// two runs per speed, about 6 % of a run's in all): the default, and the reference
+    /// [`RunSpeeds::Corrected`] approximates.
     Simulated,
 }
 
