@@ -23,8 +23,8 @@ pub enum RunSpeeds {
     /// against 101 with [`RunSpeeds::Simulated`].
     Corrected,
     /// Each run simulated at its own estimated speed (twice the second pass's simulations with
-    /// two runs per speed, about 6 % of a run's in all): the default, and the reference
-    /// [`RunSpeeds::Corrected`] approximates.
+    /// two runs per speed: on the shared example 1 904 against 952, of about 61 000 in the
+    /// run): the default, and the reference [`RunSpeeds::Corrected`] approximates.
     Simulated,
 }
 

@@ -64,7 +64,8 @@ pub fn fingerprint_quiet(a: &[f64], dt: f64) -> (Vec<f64>, f64, usize) {
 
 /// [`fingerprint_quiet`] of `a` whose 10 Hz low-passed signal `lp` (the γRMS criterion's,
 /// [`criteria::gamma_rms::lowpass`] with the default settings) is already at hand: each
-/// simulated run has it from its γRMS, and the filter is a tenth of a run's cost.
+/// simulated run has it from its γRMS, and filtering it a second time was 6 % of a
+/// discrepancy run (`perf record` on the shared example).
 pub(crate) fn fingerprint_lowpassed(a: &[f64], lp: &[f64], dt: f64) -> (Vec<f64>, f64, usize) {
     debug_assert_eq!(a.len(), lp.len());
     let peak = lp.iter().fold(0.0f64, |m, v| m.max(v.abs()));
