@@ -68,8 +68,7 @@ pub fn fingerprint_quiet(a: &[f64], dt: f64) -> (Vec<f64>, f64, usize) {
 /// discrepancy run (`perf record` on the shared example).
 pub(crate) fn fingerprint_lowpassed(a: &[f64], lp: &[f64], dt: f64) -> (Vec<f64>, f64, usize) {
     debug_assert_eq!(a.len(), lp.len());
-    let peak = lp.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let onset = lp.iter().position(|v| v.abs() > 0.2 * peak).unwrap_or(0);
+    let onset = onset(lp);
     let k0 = onset.saturating_sub((0.3 / dt) as usize);
     let nq = onset.saturating_sub((0.3 / dt) as usize).max(1);
     let quiet = &a[..nq];
@@ -103,11 +102,17 @@ pub(crate) fn fingerprint_lowpassed(a: &[f64], lp: &[f64], dt: f64) -> (Vec<f64>
     (bands, noise, nq)
 }
 
+/// The onset of a 10 Hz low-passed signal: its first sample above 20 % of its peak in absolute
+/// value (0 if none). The fingerprint's window and the overlays' alignment share this rule.
+fn onset(lp: &[f64]) -> usize {
+    let peak = lp.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    lp.iter().position(|v| v.abs() > 0.2 * peak).unwrap_or(0)
+}
+
 /// 10 Hz low-pass and the onset index (first |a| > 20 % of the peak).
 pub(crate) fn lowpassed_with_onset(a: &[f64], dt: f64) -> (Vec<f64>, usize) {
     let lp = criteria::gamma_rms::lowpass(a, dt, &GammaRmsSettings::default());
-    let peak = lp.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let onset = lp.iter().position(|v| v.abs() > 0.2 * peak).unwrap_or(0);
+    let onset = onset(&lp);
     (lp, onset)
 }
 
