@@ -1,4 +1,4 @@
-//! What a user waits on (issue #13): each capability through the library path the CLI takes,
+//! What a user waits on: each capability through the library path the CLI takes,
 //! outputs written to a fresh temporary folder per iteration (so an optimisation never resumes a
 //! journal). The chapter-5 study, 300-evaluation optimisations of
 //! `studies/optimise-cubic-split.toml` (its surrogate run, and CMA-ES on the same problem for

@@ -1,4 +1,5 @@
-//! The integrator choice, measured (issue #2: "your choice, justified by measurement").
+//! The integrator choice, measured: the choice is justified by measurement
+//! (docs/model.md#integrator).
 //!
 //! For each built-in tire set, the 14-speed γRMS sweep with fixed-step RK4 and with event-aware
 //! DOPRI5 at several settings, against a converged reference (DOPRI5, tolerance 1e-11): the

@@ -1,4 +1,4 @@
-//! Cost of a Sobol analysis (issue #10 item 4): the estimator and bootstrap alone on the
+//! Cost of a Sobol analysis: the estimator and bootstrap alone on the
 //! Ishigami function (N = 1024, 1000 replicates), and a small analysis of the 8-variable study
 //! `studies/optimise-cubic-split.toml` (N = 4: 40 projected designs, each a 14-speed sweep).
 //! Run with `cargo bench --bench sensitivity`.

@@ -1,4 +1,4 @@
-//! Performance targets of issues #2 and #13: one speed, the 14-speed sweep on one and two threads,
+//! Performance targets: one speed, the 14-speed sweep on one and two threads,
 //! a batch of sweeps (`sweep_batch`, longest run first) on one and two threads, the chapter-5
 //! study and the cost of one right-hand-side call. Run with `cargo bench --bench simulate`.
 

@@ -1,4 +1,5 @@
-//! The command line's standard output and standard error, never panicking [issue #8 §2].
+//! The command line's standard output and standard error, never panicking: a full or closed pipe
+//! must not crash a run.
 //!
 //! `print!` panics when standard output is full or closed, and `eprintln!` when standard error
 //! is. Every line the CLI prints goes through [`out`], which returns [`Error::BrokenPipe`] for a

@@ -58,8 +58,9 @@ pub fn params(name: &str) -> Option<&'static [Param]> {
             hi: 300.0,
             neutral: 0.0,
         },
-        // The quadratic terms let the law bend like Table II-8 (steeper at high speed) [issue
-        // 11 §1]: a quadratic through its three speeds has -11 (front) and +5 (rear).
+        // The quadratic terms let the law bend like Table II-8 (steeper at high speed,
+        // docs/model.md#effects): a quadratic through its three speeds has -11 (front) and +5
+        // (rear).
         Param {
             name: "front_curv",
             unit: "N s/m per (km/h)²",

@@ -1,4 +1,5 @@
-//! Output files that survive faults and each other [issue #8 §5].
+//! Output files that survive faults and each other: a killed run or two runs at once never
+//! leave a half-written or mixed file.
 //!
 //! * Every file tirelab writes goes through [`write_atomic`] (or [`write_atomic_with`] for a
 //!   writer that needs a path, such as the PNG encoder): the bytes go to a temporary file in the

@@ -8,10 +8,10 @@
 //! Data flows one way: vehicle + tire set ([`vehicle`], [`tire`]) → model and static
 //! equilibrium ([`sim`]) → time integration → seat acceleration → criteria ([`criteria`]) →
 //! sweeps ([`truck`]) → output ([`output`], [`plot`]). Beside it, vehicle + tire set →
-//! tilt-table statics and stability ([`statics`], [conv §9]). Optimisation studies: design
-//! space ([`design`]) → projection ([`constraints`]) → evaluation ([`objective`]) → one driver
-//! and its methods ([`optimise`]) → Pareto selection of multi-objective studies ([`pareto`]).
-//! Beside the optimisers, the global sensitivity of a design problem's objective
+//! tilt-table statics and stability ([`statics`], docs/model.md#stability). Optimisation studies:
+//! design space ([`design`]) → projection ([`constraints`]) → evaluation ([`objective`]) → one
+//! driver and its methods ([`optimise`]) → Pareto selection of multi-objective studies
+//! ([`pareto`]). Beside the optimisers, the global sensitivity of a design problem's objective
 //! ([`sensitivity`]: Sobol, Morris); beside the study runner, its shards ([`shard`]).
 //!
 //! ```
@@ -22,7 +22,8 @@
 //! let sweep = truck
 //!     .sweep(&truck::default_speeds(), &SimParams::default(), &GammaRmsSettings::default())
 //!     .unwrap();
-//! // Mean γRMS over the 14 speeds: 3.099 m/s² in the independent reference (conventions §8).
+//! // Mean γRMS over the 14 speeds: 3.099 m/s² in the independent reference
+//! // (docs/model.md#reference-figures).
 //! assert!((sweep.mean_gamma_rms_ms2 - 3.099).abs() < 0.01 * 3.099);
 //! assert_eq!(sweep.critical_speed_kmh, 10.0);
 //! ```
@@ -31,6 +32,7 @@
 // the index form is the clearer one there.
 #![allow(clippy::needless_range_loop)]
 
+pub mod app;
 pub mod cancel;
 pub mod console;
 pub mod constraints;

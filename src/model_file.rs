@@ -4,7 +4,7 @@
 //!
 //! A written model file is self-contained: the vehicle and the tire set are embedded inline
 //! (`[vehicle]`, `[tires]`, the tire laws in SI keys so every coefficient reads back to the same
-//! bits), so it reproduces the fitted model exactly wherever it is copied [issue #8 §5]. A
+//! bits), so it reproduces the fitted model exactly wherever it is copied. A
 //! hand-written one may instead name a built-in set (`tire = "pneumatic"`) or files
 //! (`tire_file`, `vehicle_file`), resolved relative to the model file's own folder.
 

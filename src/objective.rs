@@ -1,6 +1,6 @@
 //! The objective of a tire design: one speed sweep (speeds in parallel) per load case reduced
-//! to one number, the load cases weighted [issue 9], and every constraint of the envelope
-//! assessed at the design's own equilibria and sweeps.
+//! to one number, the load cases weighted (unladen and laden, docs/model.md#payload), and every
+//! constraint of the envelope assessed at the design's own equilibria and sweeps.
 //! Pure: no budget, journal or threads here (the optimisation driver owns those).
 
 use serde::{Deserialize, Serialize};
@@ -15,8 +15,8 @@ use crate::tire::TireSet;
 use crate::truck::Truck;
 use crate::vehicle::{Payload, Vehicle};
 
-/// One load case of a design problem: a payload in the travel position [conv §9] and its
-/// weight in the objective.
+/// One load case of a design problem: a payload in the travel position (docs/model.md#payload) and
+/// its weight in the objective.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LoadCase {
@@ -99,7 +99,8 @@ impl ObjectiveKind {
     }
 }
 
-/// What a named objective of a multi-objective problem measures [issue 10 §1].
+/// What a named objective of a multi-objective problem measures (comfort or stability, traded
+/// against each other on a Pareto front).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Measure {
@@ -109,9 +110,9 @@ pub enum Measure {
     MaxGammaRms,
     /// EN 13059 a_w at 10 km/h of one load case [R §V-3] (m/s²).
     En13059Aw,
-    /// Lateral tip angle laden raised (rated load at 3.0 m) [conv §9] (degrees).
+    /// Lateral tip angle laden raised (rated load at 3.0 m, docs/model.md#stability) (degrees).
     LateralTipDeg,
-    /// Forward tip angle laden raised (rated load at 3.0 m) [conv §9] (degrees).
+    /// Forward tip angle laden raised (rated load at 3.0 m, docs/model.md#stability) (degrees).
     ForwardTipDeg,
 }
 
@@ -198,12 +199,11 @@ pub struct Problem {
     pub gamma: GammaRmsSettings,
     /// Model extensions of the truck the design is optimised for (a model file's effects).
     pub effects: crate::effects::Effects,
-    /// The objectives of a multi-objective problem (empty: the single weighted `objective`)
-    /// [issue 10 §1].
+    /// The objectives of a multi-objective problem (empty: the single weighted `objective`).
     pub objectives: Vec<NamedObjective>,
-    /// Uncertain conditions with their fixed sample [issue 10 §3]; with `robust_objective` the
-    /// objective is their statistic, otherwise they only feed the report (how a nominal optimum
-    /// fares under them).
+    /// Uncertain conditions with their fixed sample (the same for every design); with
+    /// `robust_objective` the objective is their statistic, otherwise they only feed the report
+    /// (how a nominal optimum fares under them).
     pub robust: Option<crate::robust::Robust>,
     pub robust_objective: bool,
 }
@@ -558,8 +558,8 @@ impl Problem {
         Ok(out)
     }
 
-    /// The stability table of a design [conv §9]: unladen, and the rated load in travel and
-    /// raised by [`crate::statics::DEFAULT_LIFT_M`].
+    /// The stability table of a design (docs/model.md#stability): unladen, and the rated load in
+    /// travel and raised by [`crate::statics::DEFAULT_LIFT_M`].
     pub fn stability(&self, design: &Design) -> Result<crate::statics::Stability, crate::Error> {
         let tires = crate::statics::static_tires(&self.tires(design), &self.effects)?;
         crate::statics::stability(
@@ -644,7 +644,7 @@ impl Problem {
             }
         }
         for p in missing {
-            // No static equilibrium at this payload: the tire bottoms out [conv §9].
+            // No static equilibrium at this payload: the tire bottoms out (docs/model.md#payload).
             out.push(ConstraintValue::upper(
                 format!("static_equilibrium_{p}_kg"),
                 f64::INFINITY,

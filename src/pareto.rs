@@ -1,5 +1,5 @@
 //! Pareto selection: non-dominated sorting, crowding distance, hypervolume and the knee point
-//! of a set of objective vectors [issue 10 §1].
+//! of a set of objective vectors.
 //!
 //! Every function here works on *minimisation* vectors (an objective to maximise is negated by
 //! the caller) and knows nothing of tires, journals or optimisers: NSGA-II ranks its population

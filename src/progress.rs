@@ -1,5 +1,6 @@
 //! Progress bars on standard error, only when it is a terminal (never in pipes, logs or CI), so
-//! that every command that can take more than a second shows where it is [issue #8 §6].
+//! that every command that can take more than a second shows where it is (a silent minute looks
+//! like a hang).
 
 use std::io::IsTerminal;
 use std::time::Duration;
@@ -69,7 +70,7 @@ mod tests {
 
     #[test]
     fn the_eta_is_the_mean_step_time_times_the_steps_left() {
-        // The optimisation case of issue #8: 4 of 40 evaluations in 1 s leave 9 s.
+        // An optimisation: 4 of 40 evaluations in 1 s leave 9 s.
         assert_eq!(eta_text(Duration::from_secs(1), 4, 36), "ETA 9 s");
         assert_eq!(eta_text(Duration::from_secs(10), 1, 9), "ETA 1:30");
         assert_eq!(eta_text(Duration::from_secs(3), 0, 9), "ETA ?");

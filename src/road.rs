@@ -1,4 +1,4 @@
-//! The test track: obstacles and the extent of a run [R §III-1], [conv §2].
+//! The test track: obstacles and the extent of a run [R §III-1] (docs/model.md#obstacle).
 
 use serde::{Deserialize, Serialize};
 
@@ -15,7 +15,8 @@ pub const EN13059_SPACING_M: f64 = 10.0;
 ///
 /// The front wheel centres start `run_in_m` before the first obstacle's leading edge [A6 elan];
 /// the record ends `settle_s` after the rear wheel centres are `run_out_m` past the last
-/// obstacle's trailing edge [conv §2]. Track coordinates: x = 0 at the first leading edge.
+/// obstacle's trailing edge (docs/model.md#obstacle). Track coordinates: x = 0 at the first leading
+/// edge.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Course {
@@ -26,7 +27,7 @@ pub struct Course {
 }
 
 impl Course {
-    /// One 1 × 15 cm obstacle: the γRMS run [conv §2].
+    /// One 1 × 15 cm obstacle: the γRMS run (docs/model.md#obstacle).
     pub fn single_obstacle() -> Self {
         Course {
             obstacles: vec![Obstacle {
@@ -40,7 +41,7 @@ impl Course {
         }
     }
 
-    /// Two obstacles 10 m apart: the EN 13059 run [conv §6].
+    /// Two obstacles 10 m apart: the EN 13059 run (docs/model.md#en13059).
     pub fn en13059() -> Self {
         let mut c = Self::single_obstacle();
         c.obstacles.push(Obstacle {

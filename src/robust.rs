@@ -1,4 +1,4 @@
-//! Robust designs [issue 10 §3]: a design's objective as an expectation (or a high quantile)
+//! Robust designs: a design's objective as an expectation (or a high quantile)
 //! over uncertain conditions, drawn once from a seed — common random numbers, so that every
 //! design of a run is scored on the same sample and every optimiser stays deterministic.
 //!

@@ -113,7 +113,8 @@ impl Truck {
     /// (per-axle C(v) = C10 + slope (v − 10 km/h) + curv (v − 10 km/h)², ≥ 0), obstacle height, and the mast's weight
     /// as a static load (its dynamics are added by [`Truck::simulate`]).
     pub fn model(&self, course: &Course, speed_kmh: f64) -> TruckModel {
-        // The equations of motion see the truck and its payload as one rigid body [conv §9].
+        // The equations of motion see the truck and its payload as one rigid body
+        // (docs/model.md#payload).
         let mut vehicle = self.vehicle.combined();
         let mut tires = self.tires.clone();
         let mut course = course.clone();
@@ -207,10 +208,11 @@ impl Truck {
 
     /// The linear tire set with the same tangent stiffness as this truck's laws at its own
     /// static point: per axle, the law's F'(z) at the static deflection of the axle's most
-    /// loaded wheel (the wheel the static-deflection constraints hold [conv §9]). The gain of a
-    /// non-linear law over a linear one then splits into its static stiffness (this set
+    /// loaded wheel (the wheel the static-deflection constraints hold, docs/model.md#vehicle). The
+    /// gain of a non-linear law over a linear one then splits into its static stiffness (this set
     /// against the linear reference) and its curvature (the law against this set)
-    /// [issue 10 §2]. Returns the set and the two static deflections (m).
+    /// (the softening-vs-hardening question of report §V-1-3). Returns the set and the two static
+    /// deflections (m).
     pub fn tangent_linear_tires(&self) -> Result<(TireSet, [f64; 2]), SimError> {
         let eq = self.equilibrium()?;
         let heaviest = |a: usize, b: usize| {
@@ -376,7 +378,7 @@ impl Truck {
         Ok((g, response))
     }
 
-    /// EN 13059: Wk-weighted RMS at 10 km/h over two obstacles 10 m apart [conv §6].
+    /// EN 13059: Wk-weighted RMS at 10 km/h over two obstacles 10 m apart (docs/model.md#en13059).
     pub fn en13059(
         &self,
         eq: &Equilibrium,

@@ -1,5 +1,5 @@
 //! The truck: a rigid chassis with three DOF (heave Z, pitch θ, roll φ) on four wheels attached
-//! by spherical joints, no suspension [R §I, §IV-1], [conv §1].
+//! by spherical joints, no suspension [R §I, §IV-1] (docs/model.md#vehicle).
 //!
 //! Axes: x forward, y left, z up. Pitch is positive nose up, roll positive left side up. The
 //! vertical position of wheel i is `w_i = Z + a_i θ + b_i φ`, (a_i, b_i) its position forward /
@@ -38,7 +38,7 @@ impl Wheel {
     }
 }
 
-/// The KOMATSU FD20 data [conv §1] (or a user's truck).
+/// The KOMATSU FD20 data (docs/model.md#vehicle), or a user's truck.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Vehicle {
@@ -55,55 +55,58 @@ pub struct Vehicle {
     pub cog_behind_front_axle_m: f64,
     /// Lateral CoG offset, positive to the left of the centre line (m) [R §I-2-4].
     pub cog_left_of_centre_m: f64,
-    /// Full front track between tire centres (m) [A6 empatt_av, conv].
+    /// Full front track between tire centres (m) [A6 empatt_av]; a full track, not a half-track
+    /// (docs/model.md#vehicle).
     pub front_track_m: f64,
-    /// Full rear track between tire centres (m) [A6 empatt_ar, conv].
+    /// Full rear track between tire centres (m) [A6 empatt_ar]; a full track
+    /// (docs/model.md#vehicle).
     pub rear_track_m: f64,
     /// Seat-base accelerometer position forward of the CoG (m); -0.13 = 13 cm behind [R §III-1].
     pub seat_forward_of_cog_m: f64,
     /// Seat-base accelerometer position left of the CoG (m) [R §III-1].
     pub seat_left_of_cog_m: f64,
-    /// Gravity (m/s²). 9.81: the report's free-fall value, and it makes the conventions' wheel
-    /// loads sum to m g.
+    /// Gravity (m/s²). 9.81: the report's free-fall value, and it makes the reference wheel
+    /// loads (docs/model.md#reference-figures) sum to m g.
     pub gravity_m_per_s2: f64,
     /// Height of the truck's own CoG above the ground (m) [R §I-2-3]: 0.64 for the FD20. Only
-    /// the tilt-table statics use it [conv §9]; a vehicle file without it has no stability
-    /// figures (the vibration model has vertical forces only).
+    /// the tilt-table statics use it (docs/model.md#stability); a vehicle file without it has no
+    /// stability figures (the vibration model has vertical forces only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cog_height_m: Option<f64>,
-    /// A payload on the forks [conv §9], fixed to the chassis; `None`: unladen.
+    /// A payload on the forks (docs/model.md#payload), fixed to the chassis; `None`: unladen.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub payload: Option<Payload>,
 }
 
-/// A payload [conv §9]: a rigid uniform cube fixed to the chassis (the mast is rigid in the base
-/// model). The seat and the accelerometer stay on the chassis.
+/// A payload (docs/model.md#payload): a rigid uniform cube fixed to the chassis (the mast is rigid
+/// in the base model). The seat and the accelerometer stay on the chassis.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Payload {
     /// Mass (kg); the FD20's rated capacity is 2000 kg.
     pub mass_kg: f64,
     /// Its CoG ahead of the front axle (m): 0.95 = fork face 0.45 m ahead of the axle + the
-    /// standard 0.5 m load centre [conv §9].
+    /// standard 0.5 m load centre (docs/model.md#payload).
     #[serde(default = "Payload::default_ahead_m")]
     pub ahead_of_front_axle_m: f64,
-    /// Its CoG left of the centre line (m): 0, on the centre line [conv §9].
+    /// Its CoG left of the centre line (m): 0, on the centre line (docs/model.md#payload).
     #[serde(default)]
     pub left_of_centre_m: f64,
-    /// Height of its CoG above the ground (m): 0.6 in travel, lift height + 0.5 raised [conv §9].
+    /// Height of its CoG above the ground (m): 0.6 in travel, lift height + 0.5 raised
+    /// (docs/model.md#payload).
     #[serde(default = "Payload::default_height_m")]
     pub height_m: f64,
-    /// Side of the uniform cube (m): 1.0; it adds m s²/6 about each axis [conv §9].
+    /// Side of the uniform cube (m): 1.0; it adds m s²/6 about each axis (docs/model.md#payload).
     #[serde(default = "Payload::default_side_m")]
     pub cube_side_m: f64,
 }
 
 impl Payload {
-    /// The FD20's rated load (kg) [conv §9].
+    /// The FD20's rated load (kg) (docs/model.md#payload).
     pub const RATED_KG: f64 = 2000.0;
-    /// Payload CoG height in travel (m) [conv §9].
+    /// Payload CoG height in travel (m) (docs/model.md#payload).
     pub const TRAVEL_HEIGHT_M: f64 = 0.6;
-    /// Load CoG above the fork lift height (m) [conv §9]: h_L = lift + 0.5.
+    /// Load CoG above the fork lift height (m) (docs/model.md#payload): h_L = lift + 0.5.
     pub const ABOVE_LIFT_M: f64 = 0.5;
 
     fn default_ahead_m() -> f64 {
@@ -116,7 +119,7 @@ impl Payload {
         1.0
     }
 
-    /// A load of `mass_kg` in the travel position [conv §9].
+    /// A load of `mass_kg` in the travel position (docs/model.md#payload).
     pub fn travel(mass_kg: f64) -> Self {
         Payload {
             mass_kg,
@@ -127,7 +130,8 @@ impl Payload {
         }
     }
 
-    /// The same load raised to a fork lift height of `lift_m` (h_L = lift + 0.5 m) [conv §9].
+    /// The same load raised to a fork lift height of `lift_m` (h_L = lift + 0.5 m,
+    /// docs/model.md#payload).
     pub fn raised(self, lift_m: f64) -> Self {
         Payload {
             height_m: lift_m + Self::ABOVE_LIFT_M,
@@ -174,10 +178,10 @@ impl Vehicle {
         self
     }
 
-    /// The rigid body the equations of motion see [conv §9]: the truck and its payload combined
-    /// (mass, CoG by moments, Iyy/Ixx by the parallel-axis theorem over the horizontal offsets,
-    /// the cube adding m s²/6 about each axis), with the seat where it is on the chassis and so
-    /// at a new offset from the combined CoG. Unladen, the vehicle itself.
+    /// The rigid body the equations of motion see (docs/model.md#payload): the truck and its
+    /// payload combined (mass, CoG by moments, Iyy/Ixx by the parallel-axis theorem over the
+    /// horizontal offsets, the cube adding m s²/6 about each axis), with the seat where it is on
+    /// the chassis and so at a new offset from the combined CoG. Unladen, the vehicle itself.
     pub fn combined(&self) -> Vehicle {
         let Some(p) = self.payload.filter(|p| p.mass_kg > 0.0) else {
             let mut v = self.clone();
@@ -366,9 +370,9 @@ mod tests {
 
     #[test]
     fn rated_payload_gives_the_combined_body_of_conv_9() {
-        // [conv §9] reference table: 5420 kg, CoG 0.19841 m behind the front axle, 0.02051 m
-        // left, 0.6252 m high (1.6954 m raised to 3.0 m), Iyy 7613.6, Ixx 1784.7 kg m², seat
-        // (-0.8016, +0.3320) from the combined CoG.
+        // The reference figures of docs/model.md#payload: 5420 kg, CoG 0.19841 m behind the front
+        // axle, 0.02051 m left, 0.6252 m high (1.6954 m raised to 3.0 m), Iyy 7613.6, Ixx 1784.7 kg
+        // m², seat (-0.8016, +0.3320) from the combined CoG.
         let v = Vehicle::fd20().with_payload(Some(Payload::travel(Payload::RATED_KG)));
         let c = v.combined();
         let close = |a: f64, b: f64, tol: f64| (a - b).abs() <= tol;

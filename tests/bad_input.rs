@@ -1,4 +1,4 @@
-//! The bad-input corpus of issue #8 (§2 unbounded numbers, §3 silent acceptance, §4 messages):
+//! The bad-input corpus (three classes: unbounded numbers, silent acceptance, messages):
 //! one table row per case (arguments, environment, files → expected exit code and needles).
 //! Every case must end with exit 2, no panic, exactly one stderr line starting with "error:"
 //! (warnings about unusual values may precede it), every needle in that line, and no new file
@@ -68,7 +68,7 @@ const SOFT_FRONT: Fixture = Tire("c1_n_per_cm = 5788.0", "c1_n_per_cm = 150.0", 
 const LIGHT_STIFF: Fixture = Vehicle("mass_kg = 3420.0", "mass_kg = 500.0");
 
 const CASES: &[Case] = &[
-    // ---- §2 unbounded numbers ----------------------------------------------------------------
+    // ---- unbounded numbers -------------------------------------------------------------------
     case(
         "speed too low",
         &["simulate", "--speed", "0.00001"],
@@ -207,7 +207,7 @@ const CASES: &[Case] = &[
         ],
         &["--step-ms", "too long for this truck", "dopri5"],
     ),
-    // ---- §3 no silent acceptance ---------------------------------------------------------------
+    // ---- no silent acceptance ------------------------------------------------------------------
     case(
         "damping 1e12",
         &["simulate", "--damping", "1e12"],
@@ -500,7 +500,7 @@ const CASES: &[Case] = &[
         &["study", "--check", "o.toml"],
         &["problem.speeds_kmh[1]", "duplicate speed"],
     ),
-    // ---- §4 messages that name the real problem ------------------------------------------------
+    // ---- messages that name the real problem ---------------------------------------------------
     // clap's usage errors, one line like the rest: the flag, the value and what it accepts.
     case(
         "enumerated flag, unknown value",
@@ -803,7 +803,7 @@ fn unusual_values_warn_once_and_run() {
     assert!(warnings[0].contains("usual range"), "{err}");
 }
 
-/// The corpus covers every class of issue #8 §2-4 handled here; its size is reported.
+/// The corpus covers every class of bad input handled here; its size is reported.
 #[test]
 fn corpus_size() {
     assert!(CASES.len() >= 60, "{} cases", CASES.len());

@@ -1,5 +1,6 @@
-//! Step convergence: halving the step changes each γRMS by less than 0.1 % (issue #2), for the
-//! fixed-step reference method and for the production adaptive method.
+//! Step convergence: halving the step changes each γRMS by less than 0.1 %
+//! (docs/model.md#integrator), for the fixed-step reference method and for the production adaptive
+//! method.
 
 use tirelab::criteria::GammaRmsSettings;
 use tirelab::sim::{Method, SimParams};

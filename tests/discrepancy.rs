@@ -38,7 +38,7 @@ fn the_independent_example_names_the_stiffness_error_and_the_model_file_works() 
     );
     assert!(after < 0.3 * before, "held-out gap {before} -> {after}");
     // The fitted factors are near the disclosed 1.08: within 3 % (this build finds the front
-    // factor within 0.2 % and the rear one about 2 % low, see the issue #5 notes).
+    // factor within 0.2 % and the rear one about 2 % low).
     let eff = &v["effects"][0];
     assert_eq!(eff["name"], "stiffness-error");
     for f in eff["values"].as_array().unwrap() {

@@ -1,4 +1,4 @@
-//! Per-run speeds from the traces [issue 11 §5]: on sets made by `synth` with speed jitter
+//! Per-run speeds from the traces: on sets made by `synth` with speed jitter
 //! (1 % and 4 %), with no hidden effect and with effects that reshape the response, each run's
 //! speed is recovered from its trace within a stated tolerance, against the base model (the
 //! first pass) and against the model with the hidden effect (what the second pass correlates

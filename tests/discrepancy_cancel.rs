@@ -1,5 +1,5 @@
 //! Ctrl-C during a discrepancy run: the workflow stops at the next calibration with
-//! `Error::Interrupted` (exit code 130) and a message saying nothing was written [issue #8 §5].
+//! `Error::Interrupted` (exit code 130) and a message saying nothing was written.
 //! Its own test binary: the stop request is process-wide.
 
 use tirelab::discrepancy::measured::MeasuredSet;

@@ -87,7 +87,7 @@ fn quadratic_adopted(o: &tirelab::discrepancy::Outcome) -> bool {
 }
 
 /// A straight damping line keeps its straight form: the quadratic terms do not pay on the
-/// held-out speeds [issue 11 §1].
+/// held-out speeds.
 #[test]
 fn speed_dependent_damping() {
     for (hidden, seed) in [
@@ -107,7 +107,7 @@ fn speed_dependent_damping() {
 
 /// A damping law bent like Table II-8 (steeper at high speed in front) is named first and
 /// fitted in its quadratic form, with both bends of the right sign, and the held-out gap
-/// shrinks by at least 70 % [issue 11 §1]. Not asserted: that it is named alone. On this
+/// shrinks by at least 70 %. Not asserted: that it is named alone. On this
 /// first seed tried a 4-cm sensor offset is named beside it (ΔBIC 67.8), and the rear bend
 /// ends on its box (30 for 10): the front/rear split of the law is the least identifiable
 /// part of it (see the README).
@@ -275,8 +275,8 @@ fn pitch_inertia_is_unexplained() {
 }
 
 /// A sensor 0.8 m forward of where the vehicle data put it, beyond the calibration box's
-/// ±0.6 m [issue 11 §1]: the fit stops on the box's edge, is refitted in the plausible range,
-/// reaches the truth, and says so; no second effect makes up for a fit held by its box.
+/// ±0.6 m (docs/model.md#effects): the fit stops on the box's edge, is refitted in the plausible
+/// range, reaches the truth, and says so; no second effect makes up for a fit held by its box.
 #[test]
 fn a_value_beyond_the_box_is_refitted_wide() {
     let o = case(&["sensor-position:dx_m=0.8,dy_m=-0.4"], 43, true);

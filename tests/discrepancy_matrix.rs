@@ -1,4 +1,4 @@
-//! The discrepancy benchmark matrix [issue 11 §7]: a fast subset in CI (one seed, traces, the
+//! The discrepancy benchmark matrix: a fast subset in CI (one seed, traces, the
 //! low noise level: stiffness error exact and alternative, and no effect), and the full matrix
 //! behind `--ignored` (`cargo test --release --test discrepancy_matrix -- --ignored`, about an
 //! hour on two idle cores; the README's table comes from `tirelab discrepancy-benchmark`).

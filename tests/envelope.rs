@@ -1,4 +1,4 @@
-//! The operating envelope of optimisation studies [issue 9]: every exported tire file of every
+//! The operating envelope of optimisation studies: every exported tire file of every
 //! optimisation study, re-simulated from the file alone, satisfies its study's constraints at
 //! its own equilibria (unladen and laden) and stays inside its certified range; bad envelope
 //! keys are one-line errors naming the key; `sweep` warns when a run leaves a tire's certified

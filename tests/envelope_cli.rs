@@ -145,7 +145,8 @@ fn payload_and_lift_flags_are_validated() {
             &["--lift-m", "lift height must be in [0, 10] m"],
         );
     }
-    // Vibration runs carry the load in travel only [conv §9]: --lift-m is a static flag.
+    // Vibration runs carry the load in travel only (docs/model.md#payload): --lift-m is a static
+    // flag.
     for cmd in [
         vec!["sweep", "--tire", "pneumatic"],
         vec!["simulate"],
@@ -165,7 +166,7 @@ fn a_vehicle_file_payload_gives_the_laden_loads() {
     let dir = tempfile::tempdir().unwrap();
     let path = laden_vehicle_file(dir.path());
     let p = path.to_str().unwrap();
-    // The vibration model's laden static loads [conv §9 table, §1 statics].
+    // The vibration model's laden static loads (docs/model.md#reference-figures).
     let m = json(&tirelab(&["modes", "--vehicle", p, "--format", "json"]));
     let loads = m["modal"]["equilibrium"]["wheel_loads_n"]
         .as_array()
@@ -234,7 +235,8 @@ fn laden_sweep_json_keeps_the_sweep_fields() {
     ] {
         assert!(r.get(key).is_some(), "missing {key}");
     }
-    // Laden: the front wheels carry the load [conv §9]; laden max 3.143 m/s² at 13 km/h.
+    // Laden: the front wheels carry the load (docs/model.md#payload); laden max 3.143 m/s² at 13
+    // km/h.
     let fl = r["equilibrium"]["wheel_loads_n"][0].as_f64().unwrap();
     assert!(close(fl, 24134.0, 0.005), "{fl}");
     let g = r["gamma_rms_ms2"][0].as_f64().unwrap();
@@ -320,7 +322,8 @@ fn study_variants_can_carry_a_payload() {
     for (g, w) in loads(2).iter().zip([24302.0, 22570.0, 3421.0, 2878.0]) {
         assert!(close(*g, w, 0.005), "{:?}", loads(2));
     }
-    // The whole study runs, and the laden variant's γRMS at 13 km/h is conv §9's 3.143.
+    // The whole study runs, and the laden variant's γRMS at 13 km/h is the reference's 3.143
+    // (docs/model.md#reference-figures).
     let res = tirelab::study::run::run(&study, &Default::default()).unwrap();
     let laden = &res.configurations[1];
     assert!(

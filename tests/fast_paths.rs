@@ -1,6 +1,6 @@
-//! The shortcuts of the sweep's fast path (issue #13) give the answers of the plain paths:
-//! the single switching function, the batch scheduler, the per-step deflection bounds and the
-//! coarser tolerance of the free decay.
+//! The shortcuts of the sweep's fast path (docs/model.md#integrator) give the answers of the plain
+//! paths: the single switching function, the batch scheduler, the per-step deflection bounds and
+//! the coarser tolerance of the free decay.
 
 use tirelab::criteria::GammaRmsSettings;
 use tirelab::road::Course;

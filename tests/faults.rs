@@ -1,4 +1,4 @@
-//! Outputs that survive faults and each other [issue #8 §2, §5]: standard output full or closed,
+//! Outputs that survive faults and each other: standard output full or closed,
 //! a write that fails half-way (atomic outputs), two runs into one folder (the lock), a resume
 //! after an input changed (the fingerprint), a killed resume (the journal appends), Ctrl-C, and
 //! the optimisation studies' integrator flags.
@@ -184,7 +184,7 @@ fn a_full_standard_output_is_one_line_exit_1_for_every_command() {
 
 #[test]
 fn a_closed_pipe_ends_quietly() {
-    // The issue's case: more output than a pipe holds, the reader leaves after one line.
+    // The case that once failed: more output than a pipe holds, the reader leaves after one line.
     let mut child = bin()
         .args([
             "sweep",

@@ -8,7 +8,8 @@ use tirelab::criteria::iso2631::{evaluate, wk_filter, WK_TABLE};
 const FS: f64 = 1000.0;
 
 /// Checks the digital gain at each 1/3-octave band of `table` between 0.5 and 80 Hz against the
-/// tolerance of issue #2: 1 % from 0.5 to 40 Hz, 2 % up to 80 Hz. Returns the failing bands.
+/// tolerance: 1 % from 0.5 to 40 Hz, 2 % up to 80 Hz (docs/model.md#en13059). Returns the failing
+/// bands.
 fn failures(table: &[(f64, f64)]) -> Vec<(f64, f64, f64)> {
     let wk = wk_filter(FS);
     table

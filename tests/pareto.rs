@@ -1,4 +1,4 @@
-//! Multi-objective optimisation [issue 10 §1]: NSGA-II and ParEGO on the driver reach the
+//! Multi-objective optimisation: NSGA-II and ParEGO on the driver reach the
 //! known front of ZDT1; every Pareto design a study exports re-simulates, from its tire file
 //! alone, to its reported objectives and satisfies every constraint at its own equilibria; a
 //! resumed NSGA-II study gives the same results as an uninterrupted one; bad objective keys are

@@ -1,5 +1,5 @@
-//! Property tests on every reader [issue #8 §7]: tire, vehicle, model and study TOML, the
-//! optimisation journal, `gamma_rms.csv` and trace CSVs. Each starts from a valid file and
+//! Property tests on every reader (no input may panic one): tire, vehicle, model and study TOML,
+//! the optimisation journal, `gamma_rms.csv` and trace CSVs. Each starts from a valid file and
 //! mutates it (lines deleted, duplicated, swapped; characters flipped; numbers replaced by
 //! extreme, NaN, huge or negative values; truncation), or feeds random text. A reader must not
 //! panic (proptest fails the case if it does), and must return either a value that validates or

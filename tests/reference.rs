@@ -1,5 +1,5 @@
-//! Layered checks against the independent reference implementation of the model conventions
-//! ([conv §1, §8]) and against the report's own statements.
+//! Layered checks against the independent reference implementation of the model
+//! (docs/model.md#reference-figures) and against the report's own statements.
 
 use tirelab::criteria::GammaRmsSettings;
 use tirelab::road::Course;
@@ -21,8 +21,8 @@ fn sweep(t: &Truck) -> tirelab::SweepResult {
     .unwrap()
 }
 
-/// [conv §1]: pneumatic wheel loads FL 8673, FR 7452, RL 9246, RR 8180 N (tolerance 0.5 %),
-/// the loads sum to m g (1e-9 relative), and the pose of [conv §8].
+/// docs/model.md#vehicle: pneumatic wheel loads FL 8673, FR 7452, RL 9246, RR 8180 N (tolerance 0.5
+/// %), the loads sum to m g (1e-9 relative), and the pose of docs/model.md#reference-figures.
 #[test]
 fn static_equilibrium_matches_the_conventions() {
     let eq = truck("pneumatic").equilibrium().unwrap();
@@ -33,7 +33,7 @@ fn static_equilibrium_matches_the_conventions() {
     let w = Vehicle::fd20().weight_n();
     let sum: f64 = eq.wheel_loads_n.iter().sum();
     assert!((sum / w - 1.0).abs() < 1e-9, "sum {sum} vs m g {w}");
-    // Pose, to the digits the conventions print.
+    // Pose, to the digits the reference prints.
     assert!(
         (eq.heave_m * 1e3 + 12.83).abs() < 0.01,
         "heave {}",
@@ -59,7 +59,8 @@ fn static_equilibrium_matches_the_conventions() {
     }
 }
 
-/// [conv §8] per-speed γRMS of the pneumatic set, each within 3 %.
+/// The reference per-speed γRMS of the pneumatic set (docs/model.md#reference-figures), each within
+/// 3 %.
 #[test]
 fn pneumatic_sweep_matches_the_reference_table() {
     let reference = [
@@ -73,7 +74,8 @@ fn pneumatic_sweep_matches_the_reference_table() {
     assert_eq!(s.critical_speed_kmh, 10.0);
 }
 
-/// [conv §8] mean γRMS of the three built-in sets within 1 %, and their critical speeds.
+/// The reference mean γRMS of the three built-in sets (docs/model.md#reference-figures) within 1 %,
+/// and their critical speeds.
 #[test]
 fn mean_gamma_rms_of_the_three_sets() {
     for (name, mean, critical) in [
@@ -101,7 +103,8 @@ fn mixed_has_the_lowest_mean() {
 }
 
 /// [R §V-2]: damping "has a real effect on the vibration reduction for each value of the
-/// velocity": 1000 > 1600 > 3000 > 5000 N s/m at every speed; the means of [conv §8] within 1 %.
+/// velocity": 1000 > 1600 > 3000 > 5000 N s/m at every speed; the reference means
+/// (docs/model.md#reference-figures) within 1 %.
 #[test]
 fn more_damping_lowers_gamma_rms_at_every_speed() {
     let base = TireSet::builtin("pneumatic").unwrap();
@@ -177,7 +180,8 @@ fn skipping_the_rest_phase_changes_nothing() {
     }
 }
 
-/// [conv §9]: the vibration model's laden static loads (rated 2000 kg in travel, §1 statics)
+/// docs/model.md#payload: the vibration model's laden static loads (rated 2000 kg in travel, the
+/// level statics of docs/model.md#vehicle)
 /// within 0.5 %, and the laden mean γRMS (max, critical speed) of the three built-in sets
 /// within 1 %.
 #[test]

@@ -1,4 +1,4 @@
-//! Robust designs [issue 10 §3]: a study with `[problem.robust]` runs from the CLI, every
+//! Robust designs: a study with `[problem.robust]` runs from the CLI, every
 //! recommended design's robust figures re-simulate from its exported tire file alone under the
 //! sample drawn from the study's seed, the sample does not depend on the thread count, and bad
 //! robust settings are one-line errors naming the key.

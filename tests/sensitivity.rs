@@ -1,6 +1,6 @@
-//! Global sensitivity (issue #10 item 4): Sobol indices of the Ishigami function against their
-//! closed forms, Morris on a linear function, the CLI on a real optimisation study, the same
-//! bytes on one and two threads, and bad input.
+//! Global sensitivity (which design variables matter for comfort): Sobol indices of the Ishigami
+//! function against their closed forms, Morris on a linear function, the CLI on a real optimisation
+//! study, the same bytes on one and two threads, and bad input.
 
 use std::path::Path;
 use std::process::{Command, Output};

@@ -1,4 +1,4 @@
-//! Sharded studies [issue 12 §2]: a study run as 3 and as 7 shards (separate processes of the
+//! Sharded studies: a study run as 3 and as 7 shards (separate processes of the
 //! built binary) and merged gives the unsharded outputs, `results.json` apart from its wall
 //! times; a merge refuses a missing, duplicated or foreign shard; a shard is picked up from a
 //! Slurm array task's or a Kubernetes Indexed Job pod's environment; bad shard input is exit 2;
@@ -420,6 +420,8 @@ fn bad_shard_flags_are_exit_2_naming_the_flag() {
         ("x/3", "\"x\" is not a whole number"),
         ("0/0", "N: must be in [1, 10000] shards"),
         ("0/10001", "N: must be in [1, 10000] shards"),
+        // A negative index is a value, not an unknown flag.
+        ("-1/3", "\"-1\" is not a whole number"),
     ] {
         let e = fails(&tirelab(
             &["study", &study, "--shard", v, "--out", s(&out)],

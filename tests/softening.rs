@@ -1,13 +1,13 @@
-//! Softening vs hardening [issue 10 §2, R §V-1-3]: the report's two framings as the report
+//! Softening vs hardening [R §V-1-3]: the report's two framings as the report
 //! states them, and the split of a law's gain into static stiffness and curvature.
 //!
 //! * §V-1-3-2 (`studies/same-tangent-stiffness.toml`): F(z_s) = 8500 N, F'(z_s) = 6000 N/cm,
 //!   z_s free. The study file's laws are the closed form, and its mean γRMS reproduces the five
-//!   figures of issue 10 (2.015 at 1.1 cm, 2.233 at 1.2, 2.376 at 1.5, 2.290 at 1.9, 2.259 at
-//!   2.0), which are given to 4 digits: tolerance 0.05 %.
+//!   figures computed when this comparison was specified (2.015 at 1.1 cm, 2.233 at 1.2, 2.376 at
+//!   1.5, 2.290 at 1.9, 2.259 at 2.0), which are given to 4 digits: tolerance 0.05 %.
 //! * §V-1-3-1: the softening optimum through (1.5 cm, 8500 N) with k ≥ 1000 N/cm over 0–4 cm is
-//!   the corner 6743.6 z − 717.9 z² (1.4874 m/s², issue 10), and the linear law with its
-//!   tangent stiffness at the static point (4533 N/cm in the issue) gives 1.4899.
+//!   the corner 6743.6 z − 717.9 z² (1.4874 m/s², the specified figure), and the linear law with
+//!   its tangent stiffness at the static point (4533 N/cm as specified) gives 1.4899.
 //! * The tangent-linear set of `tirelab tire linearise` / `Truck::tangent_linear_tires`.
 
 use std::path::Path;
@@ -137,7 +137,8 @@ fn the_same_tangent_stiffness_curve_reproduces_issue_10() {
     ] {
         close(mean_of(zs), want, 5e-4, zs);
     }
-    // The linear boundary (z_s = 1.4167 cm) is chapter 5's lin 6000 [conv §8: 2.373].
+    // The linear boundary (z_s = 1.4167 cm) is chapter 5's lin 6000 (2.373,
+    // docs/model.md#reference-figures).
     close(mean_of("lin 6000"), 2.373, 5e-4, "lin 6000");
     // Both sides of the boundary gain: the curve peaks near z_s = 1.5 cm, and the hardening
     // end (2.0 cm) is within 1.1 % of the floor-limited softening law (1.2017 cm).
@@ -218,7 +219,8 @@ fn linearise_prints_the_tangent_linear_set_and_rejects_bad_input() {
     let f = d.path().join("lin.toml");
     std::fs::write(&f, &o.stdout).unwrap();
     let set = TireSet::from_file(&f).unwrap();
-    // G1 (FL, most loaded front wheel, 1.256 cm [conv §8]) and G2 (RL, 1.448 cm).
+    // G1 (FL, most loaded front wheel, 1.256 cm, docs/model.md#reference-figures) and G2 (RL, 1.448
+    // cm).
     let pn = TireSet::builtin("pneumatic").unwrap();
     let (want, _) = truck(pn).tangent_linear_tires().unwrap();
     assert_eq!(set.front.law, want.front.law);

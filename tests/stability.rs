@@ -1,8 +1,10 @@
-//! Tilt-table statics and stability [conv §9]: every reference figure of §9 for the three
+//! Tilt-table statics and stability (docs/model.md#stability): every reference figure for the
+//! three
 //! built-in sets and the linear laws, the equations checked by hand on the solver's poses, and
 //! the rigid-body limit.
 //!
-//! Tolerances are §9's: 0.5 % on loads, 0.05° on angles. Three of §9's tip figures are lower
+//! Tolerances are the reference's: 0.5 % on loads, 0.05° on angles. Three of its earlier tip
+//! figures (corrected since, see docs/model.md#stability) are lower
 //! than this implementation's by 0.09–0.16°; for those the test shows, by an independent path
 //! (continuation in the tilt itself, then the standing check: three loaded wheels, no tire
 //! bottomed out, a stable pose), that the truck still stands 0.05° beyond the reference value,
@@ -58,7 +60,8 @@ fn zero_tilt_loads_of_the_pneumatic_truck_match_conv_9() {
 #[test]
 fn stability_angles_of_the_built_in_sets_match_conv_9() {
     // (set, lateral lift / tip unladen, lateral lift / tip laden raised, forward tip laden
-    // travel / raised) [conv §9]; `None` where the reference is shown too low below.
+    // travel / raised) (docs/model.md#stability); `None` where the reference is shown too low
+    // below.
     type Row = (&'static str, [f64; 2], [f64; 2], [f64; 2]);
     let rows: [Row; 3] = [
         ("pneumatic", [31.28, 33.73], [3.09, 12.19], [16.59, 5.53]),
@@ -111,7 +114,7 @@ fn stability_angles_of_the_built_in_sets_match_conv_9() {
     }
 }
 
-/// The three equations of [conv §9] evaluated by hand on a pose (not by the solver).
+/// The three equations of docs/model.md#stability evaluated by hand on a pose (not by the solver).
 fn assert_equations_hold(v: &Vehicle, p: &TiltPose) {
     let body = v.combined();
     let (w, h) = (body.weight_n(), body.cog_height_m.unwrap());
@@ -119,7 +122,7 @@ fn assert_equations_hold(v: &Vehicle, p: &TiltPose) {
     let (mut sf, mut saf, mut sbf) = (0.0, 0.0, 0.0);
     for (i, wheel) in tirelab::vehicle::Wheel::ALL.iter().enumerate() {
         let (ai, bi) = body.wheel_position_m(*wheel);
-        // Kinematics [conv §1]: the deflection follows from the pose.
+        // Kinematics (docs/model.md#vehicle): the deflection follows from the pose.
         let d = -(p.heave_m + ai * p.pitch_rad + bi * p.roll_rad);
         assert!((d - p.deflections_m[i]).abs() < 1e-12);
         sf += p.wheel_loads_n[i];
@@ -140,7 +143,7 @@ fn assert_equations_hold(v: &Vehicle, p: &TiltPose) {
 
 #[test]
 fn disputed_tip_figures_the_truck_still_stands_beyond_the_reference() {
-    // (set, vehicle, direction of the smaller tip, §9's figure)
+    // (set, vehicle, direction of the smaller tip, the reference's earlier figure)
     let cases = [
         ("pneumatic", Vehicle::fd20(), Direction::RightUp, 33.73),
         ("solid", Vehicle::fd20(), Direction::RightUp, 33.89),
@@ -233,8 +236,8 @@ fn at_1500_n_per_cm_the_raised_load_has_no_equilibrium_and_the_error_is_clean() 
     assert_eq!(err.exit_code(), 2);
     let msg = err.to_string();
     assert!(msg.starts_with("no static equilibrium"), "{msg}");
-    // No tire bottoms out: the truck carries its weight but falls over (conv §9 says "the tire
-    // bottoms out"; the front deflection is 17 cm of a 34 cm radius).
+    // No tire bottoms out: the truck carries its weight but falls over (the reference says "the
+    // tire bottoms out", docs/model.md#stability; the front deflection is 17 cm of a 34 cm radius).
     assert!(msg.contains("falls over"), "{msg}");
     // In travel the same truck stands, 16.8 cm deep on its front tires.
     let travel = Vehicle::fd20().with_payload(Some(Payload::travel(2000.0)));

@@ -151,7 +151,8 @@ fn chapter5() -> (Study, tirelab::study::run::StudyResults) {
     (s, r)
 }
 
-/// Every chapter-5 configuration against the independent reference means (conv §8), 1 %.
+/// Every chapter-5 configuration against the independent reference means
+/// (docs/model.md#reference-figures), 1 %.
 #[test]
 fn chapter5_means_match_the_reference() {
     let reference = [
@@ -231,7 +232,8 @@ fn chapter5_statements_the_model_reproduces() {
     assert!(m("q1") < 0.95 * m("q2").min(m("q3")).min(m("q4")));
     // p1..p4 deflection ranges (§V-1-3-1 remark), ±0.3 cm. Seven of the eight bounds agree; the
     // upper end of the front minimum (the report: 1.2 cm) does not: the model's front tires
-    // always unload to below 0.9 cm, see the study report and the closing note of issue #3.
+    // always unload to below 0.9 cm, see the study report: the reference gives
+    // no deflections, so this cannot be settled against it.
     let (mut fmax, mut rmax, mut fmin, mut rmin) = (
         [f64::MAX, f64::MIN],
         [f64::MAX, f64::MIN],

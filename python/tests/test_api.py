@@ -2,6 +2,8 @@
 drives a Problem directly."""
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -56,3 +58,12 @@ def test_scipy_optimize_drives_a_problem(cubic_study):
         updating="deferred", maxiter=2, popsize=3, seed=1, polish=False,
     )
     assert np.isfinite(de.fun) and de.fun < p(x0)
+
+
+def test_stubtest_finds_no_difference_between_the_stubs_and_the_module(tmp_path):
+    # Run from an empty folder, so that the installed package is the one checked.
+    p = subprocess.run(
+        [sys.executable, "-m", "mypy.stubtest", "tirelab"],
+        capture_output=True, text=True, cwd=tmp_path,
+    )
+    assert p.returncode == 0, p.stdout + p.stderr

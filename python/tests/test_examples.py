@@ -4,6 +4,7 @@ import importlib.util
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -15,21 +16,33 @@ def load(name):
     return mod
 
 
-def test_optuna_improves_on_the_pneumatic_truck():
+def driver_feasible(problem, x):
+    """Whether `tirelab study`'s rule calls the designs x feasible: each certified by the
+    convex constraints at its own loads, simulated, and no black-box constraint violated."""
+    r = problem.evaluate(np.atleast_2d(x), project=False)
+    return r["feasible"].all() and (r["violation"] == 0).all(), r
+
+
+def test_optuna_reports_only_a_design_tirelab_calls_feasible():
     out = load("optuna_study").main(trials=48, batch=8)
     assert out["trials"] == 48
-    assert out["best_mean_gamma_rms_ms2"] < out["reference_mean_gamma_rms_ms2"], out
-    # The returned truck is the design found, scored again: the same number.
-    s = out["truck"].sweep("2:15:1")
-    assert s["mean_gamma_rms_ms2"] == out["best_mean_gamma_rms_ms2"]
+    assert out["x"] is not None, "no feasible design in 48 trials"
+    ok, r = driver_feasible(out["problem"], out["x"])
+    assert ok, r["failed_constraints"]
+    # Re-simulated, the design gives the objective reported.
+    assert r["objective"][0] == out["best_objective"]
 
 
-def test_pymoo_nsga2_gives_a_feasible_front():
-    out = load("pymoo_nsga2").main(generations=4, pop_size=12)
+@pytest.mark.parametrize("seed", [1, 2])
+def test_pymoo_nsga2_front_holds_only_feasible_designs(seed):
+    out = load("pymoo_nsga2").main(generations=12, pop_size=16, seed=seed)
+    assert out["F"] is not None, "no feasible design in 12 generations"
     f = np.atleast_2d(out["F"])
     assert f.shape[1] == 2 and len(f) >= 1 and np.isfinite(f).all()
-    # Laden and unladen are different objectives (the payload reaches the model).
-    assert not np.array_equal(f[:, 0], f[:, 1])
+    ok, r = driver_feasible(out["problem"], out["X"])
+    assert ok, r["failed_constraints"]
+    # The front's objectives are the re-simulated designs' load-case means.
+    assert np.array_equal(np.atleast_2d(r["case_mean_gamma_rms_ms2"]), f)
     # No front member is dominated by another.
     for a in f:
         assert not any((b <= a).all() and (b < a).any() for b in f)

@@ -1,10 +1,26 @@
 """Type stubs of tirelab (the Rust extension ``tirelab._native``, re-exported here)."""
 
 from os import PathLike
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = [
+    "BUILTIN_TIRE_SETS",
+    "FAILED_COST",
+    "INFEASIBLE_COST",
+    "PROJECTION_PENALTY",
+    "InputError",
+    "Problem",
+    "SimulationError",
+    "Truck",
+    "__version__",
+    "discrepancy",
+    "merge",
+    "run_study",
+    "sensitivity",
+]
 
 __version__: str
 BUILTIN_TIRE_SETS: List[str]
@@ -12,6 +28,8 @@ BUILTIN_TIRE_SETS: List[str]
 PROJECTION_PENALTY: float
 #: Cost of a design whose simulation failed.
 FAILED_COST: float
+#: Base of the cost of a design that violates a black-box constraint (its violation is added).
+INFEASIBLE_COST: float
 
 _Path = Union[str, "PathLike[str]"]
 _Speeds = Union[str, Sequence[float], npt.NDArray[np.float64]]
@@ -22,6 +40,7 @@ class InputError(ValueError):
 class SimulationError(RuntimeError):
     """A simulation that could not be carried out: the CLI's exit code 1, its one-line message."""
 
+@final
 class Truck:
     """Vehicle (with its payload) + tire set + model extensions, validated by the library.
 
@@ -95,17 +114,19 @@ class Truck:
     def modes(self) -> Dict[str, Any]:
         """Static equilibrium and modes, as ``tirelab modes --format json``."""
     def stability(
-        self, payload_kg: Optional[float] = None, lift_m: float = 3.0
+        self, payload_kg: Optional[float] = None, lift_m: float = ...
     ) -> Dict[str, Any]:
         """Tilt-table stability table [conv §9]: cases unladen / laden-travel / laden-raised
         with loads_n, lateral_lift_deg, lateral_tip_deg, forward_tip_deg."""
     def __reduce__(self) -> Tuple[Any, Tuple[str, str, str]]: ...
 
+@final
 class Problem:
     """The design problem of one run of an optimisation study, as ``tirelab study`` scores it.
 
-    Design vectors are normalised to [0, 1]^dim; points outside the feasible set are projected
-    onto it (Clarabel) before they are simulated. Pickles by its study file (absolute path).
+    Design vectors are normalised to [0, 1]^dim; each row is projected onto the convex feasible
+    set at its own loads (Clarabel) before it is simulated, and ranked by the driver's cost.
+    Pickles by its study file (absolute path) and the content hash of every input.
     """
 
     @staticmethod
@@ -151,17 +172,26 @@ class Problem:
     @property
     def objective(self) -> str:
         """mean, max, weighted or en13059."""
+    @property
+    def load_cases(self) -> List[Tuple[str, float, float]]:
+        """The load cases the objective weights: (name, payload_kg, weight) each."""
+    @property
+    def constraint_names(self) -> List[str]:
+        """Names of the columns of ``evaluate(x)["constraints"]``."""
     def evaluate(
-        self, x: npt.ArrayLike, *, threads: Optional[int] = None
+        self, x: npt.ArrayLike, *, project: bool = True, threads: Optional[int] = None
     ) -> Dict[str, Any]:
         """Score a batch (n x dim), in parallel with the interpreter lock released.
 
-        Returns numpy arrays ``objective`` (n), ``cost`` (n), ``projection_distance`` (n),
-        ``feasible`` (n, bool), ``projected`` (n x dim), ``gamma_rms_ms2`` (n x speeds),
-        ``mean_gamma_rms_ms2`` (n), and ``failed`` (list of Optional[str]).
+        Returns numpy arrays ``cost`` (n, the driver's), ``objective`` (n), ``feasible`` (n,
+        bool), ``violation`` (n), ``constraints`` (n x m, ``G <= 0`` when feasible),
+        ``projection_distance`` (n), ``projected`` (n x dim), ``gamma_rms_ms2``
+        (n x speeds), ``mean_gamma_rms_ms2`` (n), and the lists ``failed`` (Optional[str])
+        and ``failed_constraints`` (List[str]); ``objectives`` for a multi-objective study.
+        ``project=False`` simulates the rows as they are.
         """
     def cost(
-        self, x: npt.ArrayLike, *, threads: Optional[int] = None
+        self, x: npt.ArrayLike, *, project: bool = True, threads: Optional[int] = None
     ) -> npt.NDArray[np.float64]:
         """``evaluate(x)["cost"]``."""
     def __call__(self, x: npt.ArrayLike) -> float:
@@ -179,6 +209,7 @@ def run_study(
     out: Optional[_Path] = None,
     *,
     shard: Optional[Tuple[int, int]] = None,
+    shard_count: Optional[int] = None,
     resume: bool = False,
     progress: bool = False,
     method: str = "dopri5",
@@ -208,6 +239,7 @@ def sensitivity(
     radius: Optional[float] = None,
     run: Optional[str] = None,
     shard: Optional[Tuple[int, int]] = None,
+    shard_count: Optional[int] = None,
     progress: bool = False,
     threads: Optional[int] = None,
 ) -> Dict[str, Any]:

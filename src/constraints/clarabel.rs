@@ -107,7 +107,8 @@ fn build(space: &DesignSpace, c: &Constraints, x0: &[f64], skip: Option<Group>) 
         floors.push((ks, dm, Group::StabilityFloor));
     }
     if let Some(cap) = &c.capacity {
-        // Monotone up to the capacity load: k ≥ k_min on [0, capacity deflection] [issue 9].
+        // Monotone up to the capacity load: k ≥ k_min on [0, capacity deflection]: a tire must
+        // not soften before it carries its rated load.
         floors.push((c.min_stiffness_n_per_cm, cap.deflection_cm, Group::Capacity));
     }
     let floors: Vec<_> = floors.into_iter().filter(|f| Some(f.2) != skip).collect();

@@ -1,5 +1,5 @@
 //! Every constraint of a design, assessed where it holds: at the design's own equilibria
-//! (unladen, laden, rated load) and over the deflections its own sweeps reach [issue 9].
+//! (unladen, laden, rated load) and over the deflections its own sweeps reach.
 //!
 //! The convex rows (static deflection, stiffness floors, monotonicity, capacity) are enforced
 //! by the projection and re-checked here at the design's own loads; the black-box ones need a

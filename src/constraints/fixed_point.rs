@@ -1,11 +1,11 @@
-//! Projection at the design's own equilibrium loads [issue 9].
+//! Projection at the design's own equilibrium loads.
 //!
 //! The static-deflection and capacity rows are linear in the law's coefficients for given wheel
 //! loads, but the loads themselves depend on the laws (the left/right and, laden, the
-//! front/rear split move with the tires' compliance [conv §9]). So the projection is iterated:
-//! project with loads W_k, compute the projected design's own equilibrium loads W_{k+1}, and
-//! repeat until the loads change by less than `tol` (relative), or stop at `max_iterations` with
-//! a status saying so. The map is a strong contraction in practice (the loads move by well
+//! front/rear split move with the tires' compliance, docs/model.md#vehicle). So the projection is
+//! iterated: project with loads W_k, compute the projected design's own equilibrium loads W_{k+1},
+//! and repeat until the loads change by less than `tol` (relative), or stop at `max_iterations`
+//! with a status saying so. The map is a strong contraction in practice (the loads move by well
 //! under 1 % when the laws change by tens of percent), so two to four iterations suffice.
 
 use super::clarabel::{project, Projection};

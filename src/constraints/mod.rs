@@ -86,8 +86,8 @@ pub struct RawConstraints {
     /// (its design load); a black-box constraint.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_peak_force_factor: Option<f64>,
-    /// Stability floors [conv §9], rated load raised 3.0 m: lateral and forward tip angles
-    /// (degrees), absolute...
+    /// Stability floors (docs/model.md#stability), rated load raised 3.0 m: lateral and forward tip
+    /// angles (degrees), absolute...
     #[serde(skip_serializing_if = "Option::is_none")]
     pub min_lateral_tip_deg: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -264,7 +264,8 @@ impl RawConstraints {
                 ))
             }
         };
-        // Always on: a design that leaves its certified range is infeasible [issue 9].
+        // Always on: a design that leaves its certified range is infeasible (its
+        // stiffness floor is not certified there).
         let margin = Some(crate::error::require_nonnegative(
             "constraints.working_range_margin_cm",
             self.working_range_margin_cm.unwrap_or(0.0),
@@ -407,7 +408,7 @@ pub struct StaticCase {
     pub wheel_load_n: [f64; 2],
 }
 
-/// Load capacity [issue 9]: `P_b(1) F(capacity_deflection) ≥ factor × W_rated` and
+/// Load capacity: `P_b(1) F(capacity_deflection) ≥ factor × W_rated` and
 /// `k ≥ k_min` on `[0, capacity_deflection]`. The exact condition (k > 0 up to the deflection
 /// z_cap where the law carries factor × W) is not convex in the coefficients, since z_cap
 /// depends on them; fixing the deflection bound at `capacity_deflection_cm` ≥ z_cap makes both
@@ -432,7 +433,8 @@ pub struct Constraints {
     pub laden_max_air_time_s: Option<f64>,
     /// Peak contact force per wheel ≤ this × the wheel's largest static load in the load cases.
     pub max_peak_force_factor: Option<f64>,
-    /// Floors of the laden-raised lateral and forward tip angles (degrees) [conv §9].
+    /// Floors of the laden-raised lateral and forward tip angles (degrees)
+    /// (docs/model.md#stability).
     pub tip_floor_deg: Option<[f64; 2]>,
     /// The unladen design load is the study's `design_load_n` (not the equilibrium's).
     pub design_load_fixed: bool,

@@ -1,16 +1,16 @@
-//! The report's shock criterion [R §III-3, eq. 7], [conv §5]:
+//! The report's shock criterion [R §III-3, eq. 7] (docs/model.md#gamma-rms):
 //! `γRMS = max_t √(∫_t^{t+1 s} a² dt)`, the maximum 1-s moving RMS of the 10 Hz low-passed seat
 //! acceleration, with a trapezoidal integral on the sample grid.
 
 use super::filter::Cascade;
 
-/// Settings of the γRMS processing (defaults: [conv §5]).
+/// Settings of the γRMS processing (defaults: docs/model.md#gamma-rms).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GammaRmsSettings {
     /// Low-pass cut-off (Hz) [R §III-3 footnote]: 10.
     pub lowpass_hz: f64,
-    /// Butterworth order, applied forward and backward [conv]: 4.
+    /// Butterworth order, applied forward and backward (zero phase, docs/model.md#gamma-rms): 4.
     pub lowpass_order: usize,
     /// Moving window (s) [R eq. 7]: 1.
     pub window_s: f64,
@@ -74,7 +74,7 @@ pub fn max_moving_rms(a: &[f64], dt_s: f64, window_s: f64) -> WindowMax {
     }
 }
 
-/// Low-pass filter the raw seat acceleration as [conv §5] prescribes.
+/// Low-pass filter the raw seat acceleration as docs/model.md#gamma-rms prescribes.
 pub fn lowpass(raw: &[f64], dt_s: f64, s: &GammaRmsSettings) -> Vec<f64> {
     Cascade::butterworth_lowpass(s.lowpass_order, s.lowpass_hz, 1.0 / dt_s).filtfilt(raw)
 }

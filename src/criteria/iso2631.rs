@@ -1,5 +1,5 @@
 //! ISO 2631-1:1997 whole-body vibration evaluation with the Wk weighting (vertical, seated),
-//! as used by EN 13059 [R §V-3], [conv §6].
+//! as used by EN 13059 [R §V-3] (docs/model.md#en13059).
 //!
 //! Wk is the product of four analog sections (ISO 2631-1 Annex A, ISO 8041):
 //! band limiting high-pass (f1 = 0.4 Hz) and low-pass (f2 = 100 Hz), both Butterworth
@@ -193,7 +193,7 @@ mod tests {
 
     #[test]
     fn conventions_spot_values() {
-        // [conv §6]
+        // The gains docs/model.md#en13059 quotes.
         for (f, g) in [
             (1.0, 0.482),
             (2.0, 0.531),

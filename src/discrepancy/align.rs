@@ -1,15 +1,16 @@
-//! Per-run speeds and time alignment from the traces [issue 11 §5].
+//! Per-run speeds and time alignment from the traces: the driver holds the speed
+//! only "as much as possible" (report §III-1), so a run's speed is not its nominal one.
 //!
 //! A run's front and rear axles cross the obstacle one wheelbase apart in distance
-//! ([`crate::vehicle::Vehicle::wheelbase_m`], 1.675 m [conv §1]; one obstacle per γRMS run
-//! [conv §2], [`crate::road::Course::single_obstacle`]), so the two impacts of a trace lie
-//! `wheelbase / v` apart in time and the actual speed `v` is in the trace. It is found by
+//! ([`crate::vehicle::Vehicle::wheelbase_m`], 1.675 m, docs/model.md#vehicle; one obstacle per γRMS
+//! run (docs/model.md#obstacle), [`crate::road::Course::single_obstacle`]), so the two impacts of a
+//! trace lie `wheelbase / v` apart in time and the actual speed `v` is in the trace. It is found by
 //! cross-correlating the trace with the base model's simulated response over a grid of speeds
 //! around the nominal one, in a band ([`BAND_HZ`]) above the body modes: there the response
 //! is the prints' entry and exit transients, whose times are the track geometry, and only at
 //! the right speed do both axles' transients line up at one lag. The lag at that speed aligns
 //! the trace's arbitrary time origin on the simulation's (t = 0: front wheel centres
-//! `run_in_m` before the obstacle [conv §1]).
+//! `run_in_m` before the obstacle, docs/model.md#obstacle).
 //!
 //! The correlation still sees the base model's waveform: a hidden effect that reshapes the
 //! transients (a mount resonance, a stiffness error) can bias a run's speed by a few tenths of

@@ -1,4 +1,4 @@
-//! The discrepancy benchmark matrix [issue 11 §7]: for each catalogue effect, sets generated
+//! The discrepancy benchmark matrix: for each catalogue effect, sets generated
 //! with its exact form, an alternative form of the same physics ([`super::forms`]), paired with
 //! a second effect, plus sets with no effect and with a discrepancy no catalogue effect makes;
 //! at several noise levels, with and without traces, over several seeds. Each set goes through

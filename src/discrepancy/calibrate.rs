@@ -22,8 +22,8 @@ pub(crate) struct Calibration<'a> {
     pub(crate) fit_only: bool,
     /// The box is each parameter's plausible range ([`crate::limits::effect_param`]), not the
     /// calibration box: the refit of a fit that stopped on the calibration box's edge
-    /// [issue 11 §1]. The coordinates stay normalised on the calibration box, so a wide point
-    /// lies outside [0, 1].
+    /// (docs/model.md#effects). The coordinates stay normalised on the calibration box, so a wide
+    /// point lies outside [0, 1].
     pub(crate) wide: bool,
     /// Effects with a flexible form fit it ([`fitted_params`]): the damping law's quadratic
     /// terms are free, else held at 0.
@@ -126,7 +126,7 @@ impl Objective for Calibration<'_> {
     }
 }
 
-/// Effects whose shape is not known in advance and so have a flexible form [issue 11 §1]: the
+/// Effects whose shape is not known in advance and so have a flexible form: the
 /// speed-dependent damping, whose quadratic terms (`front_curv`, `rear_curv`, the last two of its
 /// parameters) bend the per-axle law like Table II-8 [R §II-3].
 pub(crate) fn has_flexible_form(name: &str) -> bool {
@@ -180,7 +180,8 @@ pub(crate) fn calibrate(
     evaluations_per_param: usize,
     bar: &ProgressBar,
 ) -> Result<(Vec<f64>, usize), Error> {
-    // Between calibrations: a Ctrl-C stops here, before any output is written [issue #8 §5].
+    // Between calibrations: a Ctrl-C stops here, before any output is written, so nothing
+    // half-written is left behind.
     crate::cancel::check("the discrepancy run", Some(RERUN))?;
     let k = cal.dim();
     let budget = (evaluations_per_param * k).max(40);

@@ -30,7 +30,7 @@ pub struct Compare {
     /// estimated speed), mean over traces, per part of the crossing: front-axle impact,
     /// rear-axle impact, free decay.
     pub phase_residual: Option<PhaseResidual>,
-    /// Each traced run's estimated speed and alignment [issue 11 §5] (empty without traces).
+    /// Each traced run's estimated speed and alignment (empty without traces).
     pub run_speeds: Vec<RunSpeed>,
 }
 

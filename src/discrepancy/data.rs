@@ -55,7 +55,7 @@ pub(crate) struct Data {
     pub(crate) s_rel: f64,
     pub(crate) s_band: f64,
     pub(crate) bands_used: usize,
-    /// Per nominal speed, the speeds the model is simulated at [issue 11 §5]: the nominal
+    /// Per nominal speed, the speeds the model is simulated at: the nominal
     /// speed ([`RunSpeeds::Nominal`], and the first pass), the mean of its runs' speeds
     /// ([`RunSpeeds::Corrected`]) or each run's own ([`RunSpeeds::Simulated`]).
     pub(crate) sim_speeds: std::sync::Arc<SimSpeeds>,
@@ -226,7 +226,7 @@ impl Data {
         } else {
             0.1
         };
-        // Each traced run's actual speed [issue 11 §5], estimated against the base model; the
+        // Each traced run's actual speed, estimated against the base model; the
         // first pass simulates at the nominal speeds ([`Data::at_speeds`] uses the estimates).
         let run_speeds = if o.use_traces && !set.traces.is_empty() {
             estimate_all(base, &set.traces, "base model")?

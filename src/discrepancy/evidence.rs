@@ -1,4 +1,4 @@
-//! Evidence for the models and the effects [issue 11 §6]: BIC weights, exp(−BIC/2) normalised
+//! Evidence for the models and the effects: BIC weights, exp(−BIC/2) normalised
 //! over every model fitted (the base model, each effect alone, the joint fits of the selection
 //! and the generic discrepancy), and bootstrap inclusion probabilities: how often, over seeded
 //! resamples of the runs, each decision of the selection (an effect's ΔBIC > 10 against the

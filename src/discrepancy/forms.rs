@@ -1,5 +1,5 @@
-//! Alternative forms of the catalogue's effects, for generated data only [issue 11 §7]: the
-//! same physics as a catalogue effect, in a shape the catalogue's formula does not have, so
+//! Alternative forms of the catalogue's effects, for generated data only (the benchmark matrix):
+//! the same physics as a catalogue effect, in a shape the catalogue's formula does not have, so
 //! that the workflow is tested on data it was not built around. Plus one discrepancy no
 //! catalogue effect makes (a pitch-inertia error), where the right answer is "unexplained".
 //!
@@ -9,7 +9,7 @@
 //! | `progressive-stiffness` | stiffness-error | the error grows with deflection: F'(z) = F(z)(1 + g z), z in cm, per axle |
 //! | `hysteretic-mount` | sensor-mount-resonance | structural (hysteretic) damping, a loss factor η constant with frequency, not a viscous ζ |
 //! | `obstacle-heights` | obstacle-height | each run crosses one of several obstacles of different heights |
-//! | `pitch-inertia` | none | the chassis' pitch inertia Iyy differs from the vehicle data [conv §1] |
+//! | `pitch-inertia` | none | the chassis' pitch inertia Iyy differs from the vehicle data (docs/model.md#vehicle) |
 //!
 //! The mast mode and the sensor position take their alternative through the catalogue effect
 //! itself with values outside the calibration box of [`crate::effects::params`] (a mast mode

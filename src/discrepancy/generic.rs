@@ -1,4 +1,4 @@
-//! The generic discrepancy hypothesis [issue 11 §3], in the spirit of Kennedy and O'Hagan
+//! The generic discrepancy hypothesis, in the spirit of Kennedy and O'Hagan
 //! (2001): the measurements are the base model times a smooth function of speed that no
 //! physics names, ln(measured γRMS / model γRMS) = Σ a_j P_j(u) with P_j the Legendre
 //! polynomials of the speed mapped onto [−1, 1], and with traces, per band, ln(measured band

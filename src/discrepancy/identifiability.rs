@@ -1,4 +1,4 @@
-//! Identifiability of the named model [issue 11 §6]: the Fisher information F = JᵀJ of the
+//! Identifiability of the named model: the Fisher information F = JᵀJ of the
 //! residuals in the normalised parameter box (J at the fit on every speed), its condition
 //! number, and the parameter pairs whose estimates are correlated beyond 0.95 (from F⁻¹):
 //! those the data cannot separate. A confounded pair across two effects means the data cannot

@@ -59,7 +59,7 @@ pub struct Options {
     pub use_traces: bool,
     /// Show a progress bar (calibrations) on standard error when it is a terminal.
     pub progress: bool,
-    /// How each traced run's actual speed enters the named model's fit [issue 11 §5].
+    /// How each traced run's actual speed enters the named model's fit.
     pub run_speeds: RunSpeeds,
 }
 
@@ -101,15 +101,16 @@ pub struct Candidate {
     /// χ² on the held-out speeds (predicted, not fitted).
     pub chi2_held_out: f64,
     pub evaluations: usize,
-    /// χ² (fitted speeds) of each independent start after its polish [issue 11 §2].
+    /// χ² (fitted speeds) of each independent start after its polish (their spread says whether the
+    /// calibration converged).
     pub starts_chi2: Vec<f64>,
     /// The best two starts agree (Δχ² ≤ 1 + 0.1 % of χ²); `None` for the base model.
     pub converged: Option<bool>,
     /// The fit stopped on the calibration box's edge and was refitted in the parameters'
-    /// plausible range [issue 11 §1].
+    /// plausible range (docs/model.md#effects).
     pub widened: bool,
     /// For an effect with a flexible form (the damping law's quadratic terms): the test of it
-    /// against the plain form, and whether it was adopted [issue 11 §1].
+    /// against the plain form, and whether it was adopted.
     pub form: Option<select::FormTest>,
 }
 
@@ -159,7 +160,7 @@ pub struct Outcome {
     pub run_speeds: RunSpeeds,
     pub second_pass: bool,
     pub cost: Cost,
-    /// What the fits could not settle [issue 11 §1–2]: a fit refitted beyond its calibration
+    /// What the fits could not settle: a fit refitted beyond its calibration
     /// box, a value on the limit of its plausible range (a bound, not an estimate), a
     /// calibration whose best two starts disagree.
     pub warnings: Vec<String>,
@@ -248,7 +249,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     let generic = generic::fit(&data, &base_pred);
     let sel = select::select(&ctx, &base_fit, &singles)?;
     let generic_fit = as_fitted(&generic);
-    // "Unexplained" [issue 11 §3], with the base model inconsistent with the noise: either the
+    // "Unexplained", with the base model inconsistent with the noise: either the
     // generic discrepancy pays for itself (ΔBIC > 10 with every coefficient counted, and
     // clearly better on the held-out speeds) over the best the catalogue does, or no named
     // effect pays at all and the residual has structure in speed that the noise does not
@@ -339,7 +340,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
                 .into();
     } else if second_pass && sel.chosen.is_empty() {
         // No catalogue effect named: the base model is the model, and the speeds estimated
-        // against it are the second pass's [issue 11 §5]. The decision between "no effect"
+        // against it are the second pass's. The decision between "no effect"
         // and "unexplained" is taken again at them: a run's speed off its nominal one by a
         // driver's jitter is itself a discrepancy in speed at the nominal speeds.
         data2 = Some(data.at_speeds(set, data.run_speeds.clone(), o.run_speeds, &base)?);
@@ -380,7 +381,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
             base_fit.bic - best_single.bic
         );
     } else if second_pass {
-        // The second pass [issue 11 §5]: every run's speed estimated against the model the
+        // The second pass: every run's speed estimated against the model the
         // selection named (fitted on the fitted speeds), and that model refitted at them.
         let cal = ctx.cal_of(&sel.model, true);
         let fitted_model = base.clone().with_effects(cal.effects(&sel.model.x));
@@ -502,7 +503,7 @@ fn as_fitted(g: &Generic) -> Fitted {
     }
 }
 
-/// The second pass's context at the re-estimated speeds `d2` [issue 11 §5], and the base model
+/// The second pass's context at the re-estimated speeds `d2`, and the base model
 /// scored there.
 fn second_pass_ctx<'a>(
     base: &'a Truck,
@@ -562,7 +563,7 @@ fn named(
 ) -> Result<(), Error> {
     let chosen = sel.chosen.clone();
     // On every speed the optimum may lie beyond the calibration box even when the fit on the
-    // fitted speeds did not: the same refit in the plausible range then [issue 11 §1].
+    // fitted speeds did not: the same refit in the plausible range then.
     let (x, wide) = if model.wide {
         (
             local::polish(&ctx.cal_of(model, false), &model.x, 6)?.x,
@@ -628,7 +629,7 @@ fn named(
         out.gap_before * 100.0,
         out.gap_after * 100.0
     );
-    // A value the fit could not leave is a bound, not an estimate [issue 11 §1]: the verdict
+    // A value the fit could not leave is a bound, not an estimate: the verdict
     // says so, it does not report it silently.
     let stuck: Vec<String> = iv
         .params

@@ -1,9 +1,9 @@
-//! The two passes over the runs' speeds [issue 11 §5]: how the speeds estimated from the
+//! The two passes over the runs' speeds: how the speeds estimated from the
 //! traces ([`super::align`]) enter the final fit, and what the passes cost in simulations.
 
 use serde::Serialize;
 
-/// How the runs' actual speeds enter the fit [issue 11 §5]. The selection (first pass) runs at
+/// How the runs' actual speeds enter the fit. The selection (first pass) runs at
 /// the nominal speeds whatever the mode: estimated against the base model, a run's speed errs
 /// by up to 4 % where a hidden effect reshapes the transients the estimate correlates (the
 /// shared stiffer-tires example at 6 km/h), more than a driver's jitter. Once a model is

@@ -1,4 +1,4 @@
-//! Candidate scoring and model selection [issue 11 §4]: each catalogue effect calibrated alone
+//! Candidate scoring and model selection: each catalogue effect calibrated alone
 //! on the fitted speeds, then forward selection with a joint refit of every chosen effect (an
 //! effect is added only if it pays on BIC, ΔBIC > 10, *and* on the held-out speeds it never
 //! saw) and a backward check that each chosen effect still pays once the others are in.
@@ -27,13 +27,12 @@ const POLISH_WIDE: usize = 8;
 /// Independent global calibrations (CMA-ES with IPOP restarts, each its own seed and a budget
 /// proportional to the parameter count: the first [`Options::evaluations_per_param`] per
 /// parameter, the others half of it) of each single effect, and one more when the best two
-/// disagree [issue 11 §2].
+/// disagree (a single start can stop in a poorer minimum).
 pub(crate) const SINGLE_STARTS: usize = 2;
 
 /// Further full-budget starts for a single fit whose calibration did not converge while its
 /// starts' disagreement is larger than its BIC distance from the best single fit: a better
-/// minimum of that size would change the ranking, so the failed fit must not decide it
-/// [issue 11 §2].
+/// minimum of that size would change the ranking, so the failed fit must not decide it.
 pub(crate) const SETTLE_STARTS: usize = 2;
 
 /// Two starts agree when their χ² differ by at most one (one standard deviation of a
@@ -143,7 +142,7 @@ fn slice(names: &[&'static str], flexible: bool, x: &[f64], which: usize) -> Vec
     x[a..a + n_params(&names[which..=which], flexible)].to_vec()
 }
 
-/// The outcome of trying an effect's flexible form against its plain one [issue 11 §1].
+/// The outcome of trying an effect's flexible form against its plain one.
 #[derive(Debug, Clone, Serialize)]
 pub struct FormTest {
     /// "quadratic": the damping law's per-axle (v − 10 km/h)² terms.
@@ -286,7 +285,7 @@ impl Ctx<'_> {
         Ok(f)
     }
 
-    /// Try the flexible form of the single fit `plain` [issue 11 §1]: polished from `plain`
+    /// Try the flexible form of the single fit `plain`: polished from `plain`
     /// with the extra terms at their neutral value, and one global calibration at half the
     /// budget (a straight line fitted to a bent law can sit in the wrong valley, and the bend's
     /// optimum with it); it replaces
@@ -330,7 +329,7 @@ impl Ctx<'_> {
     /// Polish one start of `names` (`iterations` Levenberg–Marquardt steps; on the fitted
     /// speeds, or on all when not `fit_only`): in the calibration box when the start lies in
     /// it, and again in the plausible range when the polished point stops on the box's edge
-    /// (or when the start lies outside the box) [issue 11 §1]. Returns (x, χ², in the
+    /// (or when the start lies outside the box). Returns (x, χ², in the
     /// plausible range, evaluations).
     pub(crate) fn polish_start(
         &self,

@@ -34,7 +34,8 @@ pub struct SynthSpec {
     pub speed_jitter: f64,
     pub traces: bool,
     pub sample_rate_hz: f64,
-    /// Alternative forms hidden with (or instead of) the catalogue effects [issue 11 §7].
+    /// Alternative forms hidden with (or instead of) the catalogue effects (so that the workflow is
+    /// tested on shapes it was not built around).
     pub forms: Vec<Form>,
 }
 

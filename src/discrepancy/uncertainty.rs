@@ -1,4 +1,4 @@
-//! Parameter intervals of the named model [issue 11 §6]: a cluster bootstrap (each speed's runs
+//! Parameter intervals of the named model: a cluster bootstrap (each speed's runs
 //! resampled with replacement, γRMS rows and traces alike) refitted from the best point by two
 //! Gauss–Newton steps on the Jacobian there (one model evaluation per resample), inflated by
 //! √(χ²/ν) where the fit is worse than the noise; never narrower than the Fisher-information
@@ -27,8 +27,7 @@ pub struct ParamValue {
     /// (when `widened`) the parameter's plausible range. The value is then a bound, not an
     /// estimate, and the interval is one-sided at best.
     pub on_bound: bool,
-    /// The fit stopped on the calibration box's edge and was refitted in the plausible range
-    /// [issue 11 §1].
+    /// The fit stopped on the calibration box's edge and was refitted in the plausible range.
     pub widened: bool,
 }
 

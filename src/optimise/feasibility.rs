@@ -1,4 +1,5 @@
-//! Feasibility-first ranking (Deb's rules) for black-box constraints [issue 9].
+//! Feasibility-first ranking (Deb's rules) for black-box constraints (a simulated constraint has no
+//! projection).
 //!
 //! A feasible evaluation beats an infeasible one; two feasible ones are ranked by objective; two
 //! infeasible ones by total violation (the sum of their constraints' relative shortfalls). The

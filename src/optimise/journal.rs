@@ -4,7 +4,7 @@
 //!
 //! A resume appends: the file is cut after its last complete entry (a line half-written by a
 //! killed run is dropped) and new entries follow, so killing a resume at any point loses nothing
-//! that was journaled [issue #8 §5]. The header names every input that changes a result, each
+//! that was journaled. The header names every input that changes a result, each
 //! with a hash of its content, so that a resume after any of them changed is refused with the
 //! name of what changed.
 
@@ -64,7 +64,7 @@ pub struct JournalEntry {
     pub failed: Option<String>,
     pub time_s: f64,
     /// Total constraint violation of the simulated design (absent: feasible, or a journal
-    /// written before black-box constraints) [issue 9].
+    /// written before black-box constraints).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub violation: Option<f64>,
     /// The constraints that failed (absent when none did).
@@ -74,8 +74,7 @@ pub struct JournalEntry {
     /// constraint models; absent for problems without constraints.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub constraints: Option<Vec<crate::constraints::envelope::ConstraintValue>>,
-    /// The named objectives of a multi-objective problem, as measured (absent otherwise)
-    /// [issue 10 §1].
+    /// The named objectives of a multi-objective problem, as measured (absent otherwise).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub objectives: Option<Vec<f64>>,
 }

@@ -69,7 +69,7 @@ impl Optimiser for NelderMead {
         "nelder-mead"
     }
 
-    /// The first simplex is drawn from the seed [issue 10]: its centre uniform in [0.2, 0.8]ⁿ
+    /// The first simplex is drawn from the seed: its centre uniform in [0.2, 0.8]ⁿ
     /// and each edge along one axis with a random sign, so that seeds are independent runs (a
     /// fixed centre made every seed the same run). Restarts shrink the simplex around the best
     /// point, with fresh signs.

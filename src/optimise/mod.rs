@@ -357,7 +357,7 @@ impl<'a> Driver<'a> {
         }
         self.bar.set_position(self.entries.len() as u64);
         // The ETA from the fresh evaluations alone: replayed ones take no time, and indicatif's
-        // own estimate, fed whole batches at once, said 1 s with 9 s left [issue #8 §6].
+        // own estimate, fed whole batches at once, said 1 s with 9 s left.
         let done = (self.entries.len() - self.replayed) as u64;
         let eta = crate::progress::eta_text(self.t0.elapsed(), done, self.remaining() as u64);
         self.bar.set_message(match self.best {

@@ -1,4 +1,4 @@
-//! NSGA-II (Deb, Pratap, Agarwal & Meyarivan 2002) on the driver [issue 10 §1]: a population
+//! NSGA-II (Deb, Pratap, Agarwal & Meyarivan 2002) on the driver: a population
 //! ranked by non-dominated sorting and crowding distance ([`crate::pareto`]), binary
 //! tournaments, simulated binary crossover (SBX) and polynomial mutation within [0, 1]^n, and
 //! (μ + λ) survival. Black-box constraints by constrained domination (Deb 2000): a feasible

@@ -1,4 +1,4 @@
-//! ParEGO (Knowles 2006) on the driver [issue 10 §1]: each iteration draws a weight vector λ
+//! ParEGO (Knowles 2006) on the driver: each iteration draws a weight vector λ
 //! uniformly from the simplex, scalarises every observation by the augmented Tchebycheff
 //! function f_λ = max_j λ_j f̂_j + ρ Σ_j λ_j f̂_j (objectives normalised to [0, 1] by the range
 //! observed so far, ρ = 0.05), and proposes a batch by expected improvement on a Gaussian

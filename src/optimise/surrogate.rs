@@ -2,7 +2,7 @@
 //! improvement, batch proposals by the kriging believer (each proposal is added to the model at
 //! its predicted mean before the next is chosen), so a batch keeps both cores busy.
 //!
-//! Black-box constraints [issue 9]: one GP per constraint on its relative margin (≥ 0 is
+//! Black-box constraints: one GP per constraint on its relative margin (≥ 0 is
 //! feasible), and the acquisition is EI × the probability of feasibility Π Φ(μ_i/σ_i), with EI
 //! measured from the best *feasible* objective; before any feasible point, the probability of
 //! feasibility alone. Only constraints that some evaluation violated are modelled: the others
@@ -15,7 +15,7 @@
 //! (coordinate search in log space), a Cholesky solve, and EI maximised over random and local
 //! candidates.
 //!
-//! Why it lost to Nelder–Mead and CMA-ES before [issue 10], measured on
+//! Why it lost to Nelder–Mead and CMA-ES before, measured on
 //! `studies/optimiser-benchmark.toml` (5 seeds, median best after 50 / 100 evaluations):
 //! 1. the model lived on the *projected* points while EI was maximised over *proposals*: the
 //!    chosen proposals lay 0.3–0.4 (normalised) outside the feasible set, so the point that was
@@ -45,7 +45,7 @@
 //! 1.194 / 0.902) and the projected designs of the 10 best evaluations as observations at their
 //! exact cost (1.441 / 1.126, 1.440 / 1.184).
 //!
-//! Its own time [issue 10 §5], in instructions (callgrind) on the benchmark's 100-evaluation
+//! Its own time, in instructions (callgrind) on the benchmark's 100-evaluation
 //! run `surrogate-1`: 99 M per batch of two at first, 45 M now (1.86 G over 41 batches), 23 M
 //! per proposal, against 43 M per simulation with its projection (85 M per batch of two). The
 //! length scales are searched every [`REFIT`] batches only, and the EI search skips candidates
@@ -138,7 +138,7 @@ pub(super) fn site(e: &super::JournalEntry) -> Vec<f64> {
 /// objective here is a positive acceleration) evens out the scale between the 3–4 m/s² of the
 /// box's corners and the ~0.9 near the optimum, where the search has to resolve 1 %.
 ///
-/// No projection penalty (the λ d(x) of [`super::feasibility::cost`]) [issue 10 §5]: an
+/// No projection penalty (the λ d(x) of [`super::feasibility::cost`]): an
 /// optimum at a vertex of the feasible set (the benchmark's: two box faces and two active
 /// constraints per axle) is the projection of a whole cone of proposals beyond it, where
 /// f(P(x)) is flat at the optimum's value; the penalty turns that cone into a slope up from the

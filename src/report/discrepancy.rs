@@ -503,7 +503,7 @@ fn uncertainty_text(out: &crate::discrepancy::Outcome) -> String {
     s
 }
 
-/// The traced runs' estimated speeds and alignments [issue 11 §5], a Markdown section (empty
+/// The traced runs' estimated speeds and alignments, a Markdown section (empty
 /// without traces).
 fn run_speeds_table(runs: &[crate::discrepancy::align::RunSpeed]) -> String {
     if runs.is_empty() {

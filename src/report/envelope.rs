@@ -1,8 +1,9 @@
-//! The operating envelope section of an optimisation report [issue 9].
+//! The operating envelope section of an optimisation report (docs/model.md#payload,
+//! docs/model.md#stability).
 
 use std::fmt::Write as _;
 
-/// The operating envelope of each recommended law [issue 9]: unladen and laden comfort, the
+/// The operating envelope of each recommended law: unladen and laden comfort, the
 /// certified range, and every constraint with its margin and whether it is active.
 pub(super) fn envelope_md(s: &mut String, res: &crate::study::optimise::OptimiseResults) {
     let rf = &res.reference;

@@ -210,7 +210,7 @@ fn optimise_md(res: &crate::study::optimise::OptimiseResults) -> String {
 }
 
 /// The robust figures of each recommended design under the study's `[problem.robust]`
-/// conditions [issue 10 §3]: nominal, mean and quantile of the objective, and what the design
+/// conditions: nominal, mean and quantile of the objective, and what the design
 /// loses from nominal to the quantile.
 fn robust_md(s: &mut String, res: &crate::study::optimise::OptimiseResults) {
     use std::fmt::Write;

@@ -1,4 +1,4 @@
-//! The Pareto front section of a multi-objective optimisation report [issue 10 §1]: the front
+//! The Pareto front section of a multi-objective optimisation report: the front
 //! table, the objectives and the hypervolume's reference point, the knee, a scatter plot of
 //! every pair of objectives and the hypervolume against evaluations.
 

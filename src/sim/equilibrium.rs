@@ -1,4 +1,5 @@
-//! Static equilibrium on flat ground, solved directly by Newton's method [conv §1].
+//! Static equilibrium on flat ground, solved directly by Newton's method
+//! (docs/model.md#vehicle: exact, where the report's source lets the truck settle for 2 s).
 //!
 //! The static problem is statically indeterminate (four tires, three DOF): the wheel loads
 //! depend on the tire laws. Unknowns `q = [Z, θ, φ]`; on flat ground each tire carries

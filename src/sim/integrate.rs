@@ -1,4 +1,4 @@
-//! Time integrators: fixed-step classical RK4 (the reference method of the conventions file) and
+//! Time integrators: fixed-step classical RK4 (the reference method, docs/model.md#integrator) and
 //! Dormand–Prince 5(4) with step-size control and its C¹ 4th-order dense output (Hairer, Nørsett
 //! & Wanner, *Solving ODEs I*, §II.5–6). Both produce uniformly spaced output samples through a
 //! callback; neither allocates per step.

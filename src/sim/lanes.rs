@@ -1,7 +1,8 @@
-//! The right-hand side with the four wheels as lanes (issue #13): the same contact model as
-//! [`TruckModel::rhs`] [conv §3], laid out as a structure of arrays (`[f64; 4]` per quantity,
-//! FL, FR, RL, RR) and written without per-wheel branches, so that each line is one 4-wide
-//! operation the compiler vectorises.
+//! The right-hand side with the four wheels as lanes (for speed: four wheels, one
+//! vector operation): the same contact model as
+//! [`TruckModel::rhs`] (docs/model.md#contact), laid out as a structure of arrays (`[f64; 4]` per
+//! quantity, FL, FR, RL, RR) and written without per-wheel branches, so that each line is one
+//! 4-wide operation the compiler vectorises.
 //!
 //! Every value is the plain form's bit for bit (`tests/fast_paths.rs` pins it): the same
 //! expressions in the same order, each `if` of the plain form turned into a select between

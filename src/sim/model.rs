@@ -1,5 +1,5 @@
-//! The equations of motion [R §IV-1], [conv §1, §3]: a rigid chassis (heave Z, pitch θ, roll φ)
-//! on four INRS tires, forward motion imposed at constant speed.
+//! The equations of motion [R §IV-1] (docs/model.md#vehicle, docs/model.md#contact): a rigid
+//! chassis (heave Z, pitch θ, roll φ) on four INRS tires, forward motion imposed at constant speed.
 //!
 //! State `y = [Z, θ, φ, Ż, θ̇, φ̇]`, measured from the undeflected level pose (wheel centres at
 //! their radius above the ground). Generalised forces `ΣF_i − m g`, `Σa_i F_i`, `Σb_i F_i`.
@@ -199,7 +199,8 @@ impl TruckModel {
         ]
     }
 
-    /// Seat-base vertical acceleration `Z̈ + a_s θ̈ + b_s φ̈` [conv §5] from a state derivative.
+    /// Seat-base vertical acceleration `Z̈ + a_s θ̈ + b_s φ̈` (docs/model.md#vehicle) from a state
+    /// derivative.
     #[inline(always)]
     pub fn seat_acceleration(&self, ydot: &State) -> f64 {
         ydot[3] + self.seat_a_m * ydot[4] + self.seat_b_m * ydot[5]
@@ -310,10 +311,10 @@ impl OdeSystem<N_STATE> for TruckModel {
         [y[3], y[4], y[5], acc[0], acc[1], acc[2]]
     }
 
-    /// The kinks of the contact force [conv §3]: ground contact (δ = 0) anywhere, and near an
-    /// obstacle the obstacle-top contact (δ_o = 0), the four print-edge / virtual-obstacle-edge
-    /// coincidences of the ground print, the four print-edge / obstacle-edge coincidences of the
-    /// upper print, and the ratios where the shape factors reach their clamps.
+    /// The kinks of the contact force (docs/model.md#integrator): ground contact (δ = 0) anywhere,
+    /// and near an obstacle the obstacle-top contact (δ_o = 0), the four print-edge /
+    /// virtual-obstacle-edge coincidences of the ground print, the four print-edge / obstacle-edge
+    /// coincidences of the upper print, and the ratios where the shape factors reach their clamps.
     fn switches(&self, t: f64, y: &State, g: &mut [f64; MAX_SWITCHES]) -> usize {
         for i in 0..4 {
             let o = &mut g[i * SWITCHES_PER_WHEEL..(i + 1) * SWITCHES_PER_WHEEL];

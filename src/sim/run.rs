@@ -17,7 +17,7 @@ use crate::tire::ContactTire;
 pub struct SimParams {
     /// Integration method; default [`Method::DEFAULT`] (DOPRI5, tolerance 1e-6).
     pub method: Method,
-    /// Output sample rate of the seat acceleration (Hz) [conv §5]: 1000.
+    /// Output sample rate of the seat acceleration (Hz) (docs/model.md#gamma-rms): 1000.
     pub sample_rate_hz: f64,
     /// Skip the integration while the truck provably sits still at its static pose (before any
     /// print reaches an obstacle): exact, since the equilibrium is solved to 1e-11 m g.
@@ -138,8 +138,9 @@ pub struct Response {
     /// [`SimParams::contact_stats`] is off.
     pub air_time_s: Option<[f64; 4]>,
     /// Largest total contact force of each wheel over the run (N), at the samples: the
-    /// elastic force with its damping, clipped at zero [conv §3]; `None` when
-    /// [`SimParams::contact_stats`] is off. Feeds the peak-force constraint [issue 9].
+    /// elastic force with its damping, clipped at zero (docs/model.md#contact); `None` when
+    /// [`SimParams::contact_stats`] is off. Feeds the peak-force constraint of optimisation
+    /// studies.
     pub peak_force_n: Option<[f64; 4]>,
     pub stats: IntegrationStats,
     /// Integration started here (s); before it the truck sat at its static pose.
@@ -327,7 +328,8 @@ fn run(
                 let mut air = [0usize; 4];
                 // With contact statistics, the wheel velocity (the derivative of the same
                 // quartic) gives the damped force at each sample; far from obstacles the
-                // force is the flat-ground law P_b(1) F(δ) − C ẇ, clipped at zero [conv §3].
+                // force is the flat-ground law P_b(1) F(δ) − C ẇ, clipped at zero
+                // (docs/model.md#contact).
                 let pv: [[f64; 4]; 4] = if contact_stats {
                     let pv = wheel_c.each_ref().map(|c| d.rate_poly(c));
                     [0, 1, 2, 3].map(|j| [pv[0][j], pv[1][j], pv[2][j], pv[3][j]])

@@ -1,8 +1,8 @@
-//! Statics of the operating envelope [conv §9]: the truck (and its payload) on a tilt table,
-//! and the stability figures a safety engineer reads off it: the lift angle (the largest tilt
-//! with every wheel loaded) and the tip angle (the largest tilt with an equilibrium on at least
-//! three loaded wheels), laterally (the smaller of left side up and right side up) and forward
-//! (front down, laden).
+//! Statics of the operating envelope (docs/model.md#stability): the truck (and its payload) on a
+//! tilt table, and the stability figures a safety engineer reads off it: the lift angle (the
+//! largest tilt with every wheel loaded) and the tip angle (the largest tilt with an equilibrium on
+//! at least three loaded wheels), laterally (the smaller of left side up and right side up) and
+//! forward (front down, laden).
 //!
 //! Pure functions of a vehicle and a tire set: nothing here runs a simulation.
 
@@ -21,7 +21,7 @@ use crate::vehicle::{Payload, Vehicle};
 pub const MAX_PAYLOAD_KG: f64 = 10_000.0;
 /// A fork lift height above this is not a forklift mast (m).
 pub const MAX_LIFT_M: f64 = 10.0;
-/// The raised case of [conv §9]: a 3.0 m lift.
+/// The raised case of docs/model.md#stability: a 3.0 m lift.
 pub const DEFAULT_LIFT_M: f64 = 3.0;
 
 /// Check a payload mass (kg) given under `field`: finite, >= 0, at most [`MAX_PAYLOAD_KG`].
@@ -54,8 +54,8 @@ pub fn check_lift_m(field: &str, m: f64) -> Result<f64, InputError> {
 }
 
 /// The payload `vehicle` carries with `mass_kg`: the vehicle's own payload geometry (a vehicle
-/// file's `[payload]`) if it has one, else the rated-load cube of [conv §9] in travel. `None`
-/// for a zero mass.
+/// file's `[payload]`) if it has one, else the rated-load cube of docs/model.md#payload in travel.
+/// `None` for a zero mass.
 pub fn payload_of(vehicle: &Vehicle, mass_kg: f64) -> Option<Payload> {
     (mass_kg > 0.0).then(|| {
         let template = vehicle.payload.unwrap_or_else(|| Payload::travel(mass_kg));
@@ -66,7 +66,7 @@ pub fn payload_of(vehicle: &Vehicle, mass_kg: f64) -> Option<Payload> {
     })
 }
 
-/// One load case of the stability table [conv §9].
+/// One load case of the stability table (docs/model.md#stability).
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct StabilityCase {
     /// `unladen`, `laden-travel` or `laden-raised`.
@@ -153,7 +153,8 @@ impl Stability {
     }
 }
 
-/// Lateral lift and tip angles (rad): the smaller of left-up and right-up [conv §9].
+/// Lateral lift and tip angles (rad): the smaller of left-up and right-up
+/// (docs/model.md#stability).
 pub fn lateral(support: &Support) -> Result<(f64, f64), Error> {
     let l = support.envelope(Direction::LeftUp)?;
     let r = support.envelope(Direction::RightUp)?;
@@ -184,10 +185,10 @@ pub fn case(
     })
 }
 
-/// The stability table [conv §9] of `vehicle` (the unladen truck: a payload it carries only
-/// lends its geometry, see [`payload_of`]) on `tires`: `unladen`, and with `payload_kg > 0`
-/// also `laden-travel` (the load at its travel height) and `laden-raised` (lifted to `lift_m`,
-/// its CoG at lift + 0.5 m).
+/// The stability table (docs/model.md#stability) of `vehicle` (the unladen truck: a payload it
+/// carries only lends its geometry, see [`payload_of`]) on `tires`: `unladen`, and with
+/// `payload_kg > 0` also `laden-travel` (the load at its travel height) and `laden-raised`
+/// (lifted to `lift_m`, its CoG at lift + 0.5 m).
 pub fn stability(
     vehicle: &Vehicle,
     tires: &TireSet,

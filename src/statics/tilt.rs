@@ -1,8 +1,8 @@
-//! The tilt-table static pose [conv §9]: the truck standing on a platform tilted by β about x
-//! (left side up positive) or by α about y (front down positive), on its tires with the full
-//! ground print (`P_b(1) F(δ)`), unilateral (a lifted tire carries nothing, never pulls), the
-//! body in the small-angle pose (Z, θ, φ) of [conv §1] relative to the platform, the tires'
-//! in-plane forces rigid (no slip). With the CoG at height h above the platform:
+//! The tilt-table static pose (docs/model.md#stability): the truck standing on a platform tilted by
+//! β about x (left side up positive) or by α about y (front down positive), on its tires with the
+//! full ground print (`P_b(1) F(δ)`), unilateral (a lifted tire carries nothing, never pulls), the
+//! body in the small-angle pose (Z, θ, φ) of docs/model.md#vehicle relative to the platform, the
+//! tires' in-plane forces rigid (no slip). With the CoG at height h above the platform:
 //!
 //! ```text
 //! Σ F_i     = M g cos β cos α
@@ -36,7 +36,7 @@ pub struct SupportWheel {
     /// Position forward / left of the CoG (m).
     pub a_m: f64,
     pub b_m: f64,
-    /// Ground shape factor on flat ground, P_b(1) [conv §3].
+    /// Ground shape factor on flat ground, P_b(1) (docs/model.md#contact).
     pub flat_factor: f64,
     pub law: LoadLaw,
     pub radius_m: f64,
@@ -44,7 +44,7 @@ pub struct SupportWheel {
 
 impl SupportWheel {
     /// Tire load (N) and tangent stiffness (N/m) at ground deflection `deflection_m`: unilateral,
-    /// a tire whose law has turned negative carries nothing [conv §3].
+    /// a tire whose law has turned negative carries nothing (docs/model.md#contact).
     fn load(&self, deflection_m: f64) -> (f64, f64) {
         if deflection_m <= 0.0 {
             return (0.0, 0.0);
@@ -61,7 +61,7 @@ impl SupportWheel {
 }
 
 /// A rigid body on four tires, as the tilt table sees it: the truck (or the truck and its
-/// payload combined [conv §9]) with the CoG height the vibration model does not need.
+/// payload combined, docs/model.md#payload) with the CoG height the vibration model does not need.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Support {
     pub wheels: [SupportWheel; 4],
@@ -114,7 +114,7 @@ impl Support {
 }
 
 /// A platform tilt (rad): `about_x_rad` = β, left side up positive; `about_y_rad` = α, front
-/// down positive [conv §9].
+/// down positive (docs/model.md#stability).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct Tilt {
     pub about_x_rad: f64,
@@ -398,7 +398,8 @@ impl Support {
     }
 
     /// The pose on the level platform: the tilt-table statics at zero tilt (they differ from
-    /// the vibration model's level equilibrium [conv §1] by the pendulum term [conv §9]).
+    /// the vibration model's level equilibrium, docs/model.md#vehicle, by the pendulum term of
+    /// docs/model.md#stability).
     pub fn level(&self) -> Result<TiltPose, SimError> {
         // Linear start: the initial slopes with the pendulum term.
         let w = self.weight_n;
@@ -423,9 +424,9 @@ impl Support {
     }
 
     /// Diagnose a failed level solve. Without the pendulum term (a CoG on the platform) the
-    /// problem is the vibration model's level statics [conv §1]: if that has a pose, the tires
-    /// carry the weight and it is the CoG height that throws the truck over; if not, the laws
-    /// cannot carry the weight before a tire bottoms out.
+    /// problem is the vibration model's level statics (docs/model.md#vehicle): if that has a pose,
+    /// the tires carry the weight and it is the CoG height that throws the truck over; if not, the
+    /// laws cannot carry the weight before a tire bottoms out.
     fn why_no_level(&self, start: &Vector3<f64>) -> SimError {
         let low = Support {
             cog_height_m: 0.0,
@@ -495,7 +496,7 @@ pub enum TipCause {
     NoSolution,
 }
 
-/// The lift and tip angles of one tilt direction [conv §9].
+/// The lift and tip angles of one tilt direction (docs/model.md#stability).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Envelope {
     pub direction: &'static str,

@@ -371,7 +371,7 @@ fn resolve_config(
         (None, Some(x)) => parse_speed_value(x, "base.speeds_kmh")?,
         (None, None) => default_speeds(),
     };
-    // The payload: the variant's, else the base's, else the vehicle's own [conv §9].
+    // The payload: the variant's, else the base's, else the vehicle's own (docs/model.md#payload).
     let payload = match (v.payload_kg, base.payload_kg) {
         (Some(kg), _) => Some((kg, format!("{field}.payload_kg"))),
         (None, Some(kg)) => Some((kg, "base.payload_kg".to_string())),

@@ -46,8 +46,8 @@ pub struct RawConfig {
     /// `start:stop:step` or a list of speeds (km/h).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub speeds_kmh: Option<toml::Value>,
-    /// Payload on the forks (kg), carried in travel [conv §9]: the vehicle file's `[payload]`
-    /// geometry, else the 1 m cube 0.95 m ahead of the front axle; 0 unloads the truck.
+    /// Payload on the forks (kg), carried in travel (docs/model.md#payload): the vehicle file's
+    /// `[payload]` geometry, else the 1 m cube 0.95 m ahead of the front axle; 0 unloads the truck.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub payload_kg: Option<f64>,
     /// Load law of both axles: a named law (`"p1"`..`"q4"`) or a coefficient table with unit

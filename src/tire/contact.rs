@@ -1,4 +1,4 @@
-//! The INRS tire contact model [R §II-1, App. 4], [A6], as fixed by [conv §3].
+//! The INRS tire contact model [R §II-1, App. 4], [A6], as fixed in docs/model.md#contact.
 //!
 //! A tire with wheel-centre height `z` above the ground and centre at `x` relative to an
 //! obstacle's leading edge carries
@@ -19,8 +19,8 @@ use crate::error::InputError;
 pub const MAX_SHAPE_COEFFICIENTS: usize = 6;
 
 /// A shape-factor polynomial in ascending powers (a0 + a1 r + ... + a5 r⁵), clamped to [0, 1]
-/// when evaluated [conv §3]. Stored zero-padded in a fixed array: it is evaluated eight times
-/// per right-hand side.
+/// when evaluated (docs/model.md#contact). Stored zero-padded in a fixed array: it is evaluated
+/// eight times per right-hand side.
 #[derive(Debug, Clone, Copy)]
 pub struct ShapeFactor {
     c: [f64; MAX_SHAPE_COEFFICIENTS],
@@ -156,7 +156,7 @@ pub fn upper_ratio(x_m: f64, print_m: f64, length_m: f64) -> f64 {
 
 /// Lower ratio r_b: fraction of the ground print `[x − L/2, x + L/2]` lying outside the virtual
 /// obstacle `[−Δ, l + Δ]`. Where the print spans the whole virtual obstacle this is the
-/// continuous `1 − (l + 2Δ)/L` [conv §3]. A zero-length print is a point.
+/// continuous `1 − (l + 2Δ)/L` (docs/model.md#contact). A zero-length print is a point.
 #[inline(always)]
 pub fn lower_ratio(x_m: f64, print_m: f64, length_m: f64, shock_advance_m: f64) -> f64 {
     let (v0, v1) = (-shock_advance_m, length_m + shock_advance_m);
@@ -270,7 +270,8 @@ impl ContactTire {
     }
 
     /// Total vertical force (N): `max(F_e − C ẇ, 0)` while `F_e > 0`, zero in the air
-    /// (unilateral contact [conv §3]). `damping` overrides the tire's own constant (N s/m).
+    /// (unilateral contact, docs/model.md#contact). `damping` overrides the tire's own constant (N
+    /// s/m).
     #[inline(always)]
     pub fn total_force_n(elastic_n: f64, damping_n_s_per_m: f64, wheel_velocity_m_s: f64) -> f64 {
         if elastic_n > 0.0 {
@@ -321,7 +322,7 @@ mod tests {
                     if x - d < l - lg / 2.0 {
                         0.5 - (x + d) / lg
                     } else {
-                        1.0 - (l + 2.0 * d) / lg // [conv] continuous form
+                        1.0 - (l + 2.0 * d) / lg // the continuous form (docs/model.md#contact)
                     }
                 } else if x - d < l - lg / 2.0 {
                     0.0

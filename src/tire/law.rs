@@ -1,8 +1,8 @@
 //! Load/deflection law of a tire on a flat plane [R §II-2]: `F(z) = c1 z + c2 z² + c3 z³`.
 //!
 //! The report writes the coefficients for z in cm and F in N; internally everything is SI
-//! (z in m): c1 in N/m, c2 in N/m², c3 in N/m³ ([conv §4]: multiply the cm coefficients by
-//! 1e2, 1e4, 1e6).
+//! (z in m): c1 in N/m, c2 in N/m², c3 in N/m³ (docs/model.md#tire-data: multiply the cm
+//! coefficients by 1e2, 1e4, 1e6).
 
 use serde::{Deserialize, Serialize};
 

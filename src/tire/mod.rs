@@ -1,6 +1,6 @@
 //! Tires: load/deflection law, shape factors, shock advance, damping [R ch. II], and the tire
 //! sets of the report (pneumatic G1/G2, solid P1/P2, mixed H1/H2) with the values fixed by
-//! [conv §4].
+//! docs/model.md#tire-data.
 
 pub mod contact;
 pub mod law;
@@ -32,8 +32,8 @@ pub struct Tire {
     /// Lower shape factor P_b (ground print), ascending powers.
     pub lower_shape: ShapeFactor,
     /// Deflection range (cm, as the laws) over which the law's stiffness is certified
-    /// (k ≥ the optimisation's floor on [0, range]); `sweep`/`simulate` warn beyond it
-    /// [issue 9]. `None` for measured tires.
+    /// (k ≥ the optimisation's floor on [0, range]); `sweep`/`simulate` warn beyond it.
+    /// `None` for measured tires.
     pub certified_range_cm: Option<f64>,
 }
 
@@ -101,7 +101,7 @@ fn tire(
 }
 
 impl TireSet {
-    /// A built-in set by name ([conv §4] table).
+    /// A built-in set by name (the table of docs/model.md#tire-data).
     pub fn builtin(name: &str) -> Option<TireSet> {
         let (front, rear, desc) = match name {
             "pneumatic" => (
@@ -248,7 +248,7 @@ impl TireSet {
     }
 
     /// Warnings for the wheels (FL, FR, RL, RR) whose largest deflection (m) leaves their
-    /// tire's certified range [issue 9].
+    /// tire's certified range.
     pub fn range_warnings(&self, max_deflection_m: [f64; 4]) -> Vec<String> {
         let front = max_deflection_m[0].max(max_deflection_m[1]);
         let rear = max_deflection_m[2].max(max_deflection_m[3]);
@@ -265,7 +265,7 @@ impl TireSet {
     /// `F = F'_front(z_front) z`, rear likewise (z in m), every other property (shape factors,
     /// damping, radius) unchanged. With the static point at the truck's own equilibrium, this
     /// separates a law's gain into its static stiffness (this set) and its curvature (the
-    /// rest) [issue 10 §2].
+    /// rest).
     pub fn tangent_linear(&self, static_deflection_m: [f64; 2]) -> TireSet {
         let lin = |t: &Tire, z: f64| Tire {
             name: format!("{} tangent", t.name),
@@ -299,7 +299,7 @@ impl TireSet {
 }
 
 /// A law whose tangent stiffness reaches zero or below inside the deflection a run reached
-/// [issue: the operating envelope]: past that point the tire stops carrying more load.
+/// (docs/model.md#tire-data): past that point the tire stops carrying more load.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StiffnessWarning {
     /// FL, FR, RL or RR.
@@ -366,7 +366,7 @@ pub struct TireSpec {
     /// Lower shape factor P_b, ascending powers a0..a5.
     pub lower_shape: Vec<f64>,
     pub law: LoadLawSpec,
-    /// Certified stiffness range (cm), written by optimisation studies [issue 9].
+    /// Certified stiffness range (cm), written by optimisation studies.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub certified_range_cm: Option<f64>,
 }
@@ -483,7 +483,7 @@ mod tests {
 
     #[test]
     fn g1_cubic_is_negative_as_in_the_report() {
-        // [R §II-2] prints -86; the source's +86 is not followed [conv §4].
+        // [R §II-2] prints -86; the source's +86 is not followed (docs/model.md#tire-data).
         let g = TireSet::builtin("pneumatic").unwrap();
         assert!((g.front.law.c3_n_per_m3 + 86e6).abs() < 1e-3);
     }

@@ -1,5 +1,5 @@
-//! The named load/deflection laws of the report's chapter 5 [R §V-1-3], [conv §7], all in the
-//! report's units (z in cm, F in N).
+//! The named load/deflection laws of the report's chapter 5 [R §V-1-3] (docs/model.md#chapter5),
+//! all in the report's units (z in cm, F in N).
 //!
 //! * p1..p4 keep the static point (1.5 cm, 8500 N) and change the curvature
 //!   (p1, p2 softening; p3, p4 hardening) [R §V-1-3-1];

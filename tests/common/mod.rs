@@ -1,10 +1,37 @@
 //! Helpers shared by the integration tests that drive the CLI (`mod common;` in each).
 
+// Each test binary uses some of these helpers.
+#![allow(dead_code)]
+
 use std::process::{Command, Output};
 
-/// Run the built `tirelab` binary (no backtraces, so a panic shows as one "panicked" line).
+/// The variables of a batch scheduler or a thread pool that change what a run does: inside a
+/// Slurm array task or a Kubernetes Indexed Job pod every study would run as a shard.
+pub const SCHEDULER_VARIABLES: [&str; 9] = [
+    "SLURM_ARRAY_TASK_ID",
+    "SLURM_ARRAY_TASK_MIN",
+    "SLURM_ARRAY_TASK_MAX",
+    "SLURM_ARRAY_TASK_STEP",
+    "SLURM_ARRAY_TASK_COUNT",
+    "SLURM_ARRAY_JOB_ID",
+    "SLURM_JOB_ID",
+    "JOB_COMPLETION_INDEX",
+    "RAYON_NUM_THREADS",
+];
+
+/// `c` without the scheduler's variables, so that a test runs the same inside a batch task.
+pub fn hermetic(c: &mut Command) -> &mut Command {
+    for v in SCHEDULER_VARIABLES {
+        c.env_remove(v);
+    }
+    c
+}
+
+/// Run the built `tirelab` binary (no backtraces, so a panic shows as one "panicked" line),
+/// hermetically.
 pub fn tirelab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tirelab"))
+    let mut c = Command::new(env!("CARGO_BIN_EXE_tirelab"));
+    hermetic(&mut c)
         .args(args)
         .env("RUST_BACKTRACE", "0")
         .output()

@@ -1,0 +1,267 @@
+//! The model-discrepancy workflows: a measurement set against the model
+//! (`tirelab discrepancy`, `tirelab.discrepancy`), synthetic sets with a hidden effect
+//! (`tirelab synth`) and the benchmark matrix that scores the workflow
+//! (`tirelab discrepancy-benchmark`). The effects are described in docs/model.md#effects.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use crate::discrepancy::benchmark::{self as bench, Kind};
+use crate::discrepancy::forms::Form;
+use crate::discrepancy::measured::MeasuredSet;
+use crate::discrepancy::synth::SynthSpec;
+use crate::discrepancy::{Options, Outcome, RunSpeeds};
+use crate::effects::{Effect, Effects};
+use crate::error::Error;
+use crate::fsutil;
+
+use super::simulate::Speeds;
+use super::{Front, Numerics};
+
+/// Parse a `--run-speeds` / `run_speeds=` name.
+pub fn run_speeds(front: Front, name: &str) -> Result<RunSpeeds, Error> {
+    RunSpeeds::parse(name).ok_or_else(|| {
+        front.bad(
+            "run_speeds",
+            name,
+            format!("expected one of {}", RunSpeeds::NAMES.join(", ")),
+        )
+    })
+}
+
+/// `tirelab discrepancy DIR`.
+#[derive(Debug, Clone)]
+pub struct DiscrepancyRequest {
+    pub front: Front,
+    /// The measurement set folder (measured.toml, gamma_rms.csv, optional traces/).
+    pub dir: PathBuf,
+    /// Output folder (default `results/discrepancy-<folder name>/`).
+    pub out: Option<PathBuf>,
+    /// Use the traces when the set has them.
+    pub use_traces: bool,
+    /// How each traced run's estimated speed enters the named model's fit.
+    pub run_speeds: RunSpeeds,
+    /// Seed of the calibrations.
+    pub seed: u64,
+    /// Only `threads` is used.
+    pub numerics: Numerics,
+    pub progress: bool,
+}
+
+impl DiscrepancyRequest {
+    /// The default workflow on the set in `dir`.
+    pub fn new(front: Front, dir: impl Into<PathBuf>) -> Self {
+        let d = Options::default();
+        DiscrepancyRequest {
+            front,
+            dir: dir.into(),
+            out: None,
+            use_traces: d.use_traces,
+            run_speeds: d.run_speeds,
+            seed: d.seed,
+            numerics: Numerics::default(),
+            progress: false,
+        }
+    }
+}
+
+/// What the workflow found, and where its files are.
+#[derive(Debug)]
+pub struct DiscrepancyOutcome {
+    pub outcome: Outcome,
+    pub files: Vec<PathBuf>,
+    pub dir: PathBuf,
+    pub wall_time_s: f64,
+}
+
+/// Run the workflow on the request's set and write its report, results and model file.
+pub fn discrepancy(req: &DiscrepancyRequest) -> Result<DiscrepancyOutcome, Error> {
+    let set = MeasuredSet::load(&req.dir)?;
+    req.numerics.threads(req.front)?;
+    let opts = Options {
+        use_traces: req.use_traces,
+        run_speeds: req.run_speeds,
+        seed: req.seed,
+        progress: req.progress,
+        ..Default::default()
+    };
+    let name = req
+        .dir
+        .file_name()
+        .map_or("set".to_string(), |n| n.to_string_lossy().into_owned());
+    let dir = super::out_dir(req.out.as_deref(), format!("discrepancy-{name}"));
+    let _lock = fsutil::lock_dir(&dir)?;
+    let t0 = Instant::now();
+    let (out, _) = req
+        .numerics
+        .with_pool(req.front, || crate::discrepancy::run(&set, &opts))?;
+    let out = out?;
+    let wall = t0.elapsed().as_secs_f64();
+    let files = crate::report::write_discrepancy(&set, &out, &dir, wall)?;
+    Ok(DiscrepancyOutcome {
+        outcome: out,
+        files,
+        dir,
+        wall_time_s: wall,
+    })
+}
+
+/// `tirelab synth`: a measurement set from the model with effects hidden in it.
+#[derive(Debug, Clone)]
+pub struct SynthRequest {
+    pub front: Front,
+    /// Hidden effects, each `NAME:param=value,...`; `none` alone hides nothing (with `forms`:
+    /// the forms alone).
+    pub effects: Vec<String>,
+    /// Alternative forms of effects (`damping-table:...`, `pitch-inertia:factor=K`...).
+    pub forms: Vec<String>,
+    /// A built-in tire set or a tire-set TOML file.
+    pub tire: String,
+    /// White noise on the raw trace (m/s² RMS).
+    pub noise_ms2: f64,
+    pub seed: u64,
+    pub speeds: Speeds,
+    pub runs_per_speed: usize,
+    /// Speed jitter (fraction): actual = nominal × (1 ± jitter).
+    pub speed_jitter: f64,
+    /// Write traces beside the γRMS table.
+    pub traces: bool,
+    /// Output folder.
+    pub out: PathBuf,
+    pub progress: bool,
+}
+
+/// Generate the request's set into its folder.
+pub fn synth(req: &SynthRequest) -> Result<(), Error> {
+    let front = req.front;
+    let mut effects = vec![];
+    for e in &req.effects {
+        let e = Effect::parse(e, &front.arg("effect")).map_err(|e| front.named(e))?;
+        if !e.is_none() {
+            effects.push(e);
+        }
+    }
+    let forms = req
+        .forms
+        .iter()
+        .map(|f| Form::parse(f, &front.arg("form")).map_err(|e| front.named(e)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let spec = SynthSpec {
+        tire: req.tire.clone(),
+        effects: Effects(effects),
+        noise_ms2: req.noise_ms2,
+        seed: req.seed,
+        speeds_kmh: req.speeds.resolve(front, "speeds")?,
+        runs_per_speed: req.runs_per_speed,
+        speed_jitter: req.speed_jitter,
+        traces: req.traces,
+        sample_rate_hz: 1000.0,
+        forms,
+    };
+    let _lock = fsutil::lock_dir(&req.out)?;
+    crate::discrepancy::synth::synth_with_progress(&spec, &req.out, req.progress)
+}
+
+/// Which trace settings the benchmark runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Traces {
+    /// With traces and γRMS only.
+    Both,
+    /// With traces only.
+    With,
+    /// γRMS only.
+    Without,
+}
+
+/// `tirelab discrepancy-benchmark`.
+#[derive(Debug, Clone)]
+pub struct BenchmarkRequest {
+    pub front: Front,
+    pub seeds: Vec<u64>,
+    /// Sensor noise levels (m/s²).
+    pub noise_ms2: Vec<f64>,
+    pub traces: Traces,
+    /// Catalogue effects of the exact/alternative/paired cells (empty: all).
+    pub effects: Vec<String>,
+    /// Cells (empty: all).
+    pub kinds: Vec<Kind>,
+    /// Speed jitter of every set (fraction).
+    pub speed_jitter: f64,
+    /// The workflow's run-speed mode.
+    pub run_speeds: RunSpeeds,
+    /// Output folder (benchmark.json, benchmark.md).
+    pub out: PathBuf,
+    /// Only `threads` is used.
+    pub numerics: Numerics,
+    pub progress: bool,
+}
+
+/// What the benchmark wrote.
+#[derive(Debug)]
+pub struct BenchmarkOutcome {
+    pub cases: usize,
+    pub wall_time_s: f64,
+}
+
+/// Run the benchmark matrix and write `benchmark.json` and `benchmark.md`.
+pub fn benchmark(req: &BenchmarkRequest) -> Result<BenchmarkOutcome, Error> {
+    let spec = bench::Spec {
+        seeds: req.seeds.clone(),
+        noise_ms2: req.noise_ms2.clone(),
+        traces: match req.traces {
+            Traces::With => vec![true],
+            Traces::Without => vec![false],
+            Traces::Both => vec![true, false],
+        },
+        effects: if req.effects.is_empty() {
+            bench::Spec::default().effects
+        } else {
+            req.effects.clone()
+        },
+        kinds: if req.kinds.is_empty() {
+            Kind::ALL.to_vec()
+        } else {
+            Kind::ALL
+                .iter()
+                .copied()
+                .filter(|k| req.kinds.contains(k))
+                .collect()
+        },
+        speed_jitter: req.speed_jitter,
+        progress: req.progress,
+    };
+    // Every argument is checked before the first (slow) case runs.
+    bench::cases(&spec)?;
+    req.numerics.threads(req.front)?;
+    let _lock = fsutil::lock_dir(&req.out)?;
+    let t0 = Instant::now();
+    let (b, threads) = req.numerics.with_pool(req.front, || {
+        bench::benchmark(
+            &spec,
+            &Options {
+                run_speeds: req.run_speeds,
+                ..Default::default()
+            },
+        )
+    })?;
+    let b = b?;
+    let wall = t0.elapsed().as_secs_f64();
+    fsutil::ensure_dir(&req.out)?;
+    let mut json = serde_json::to_value(&b).expect("serialisable");
+    json["timing"] = serde_json::json!({ "wall_time_s": wall, "threads": threads });
+    fsutil::write_atomic(
+        &req.out.join("benchmark.json"),
+        (serde_json::to_string_pretty(&json).expect("serialisable") + "\n").as_bytes(),
+    )?;
+    let md = format!(
+        "# Discrepancy benchmark\n\n{}\nWall time {:.0} s on {} threads.\n",
+        bench::markdown(&b),
+        wall,
+        threads
+    );
+    fsutil::write_atomic(&req.out.join("benchmark.md"), md.as_bytes())?;
+    Ok(BenchmarkOutcome {
+        cases: b.results.len(),
+        wall_time_s: wall,
+    })
+}

@@ -1,0 +1,78 @@
+//! `discrepancy`, `synth` and `discrepancy-benchmark`: requests and printing.
+
+use tirelab::app::discrepancy::{
+    self as app_d, BenchmarkRequest, DiscrepancyRequest, SynthRequest,
+};
+use tirelab::app::simulate::Speeds;
+use tirelab::console;
+use tirelab::discrepancy::benchmark::Kind;
+use tirelab::error::Error;
+
+use super::args::{threads_only, BenchmarkArgs, DiscrepancyArgs, SynthArgs, FRONT};
+
+pub fn discrepancy(a: DiscrepancyArgs) -> Result<(), Error> {
+    let req = DiscrepancyRequest {
+        front: FRONT,
+        dir: a.dir.clone(),
+        out: a.out.clone(),
+        use_traces: !a.no_traces,
+        run_speeds: app_d::run_speeds(FRONT, &a.run_speeds)?,
+        seed: a.seed,
+        numerics: threads_only(a.threads),
+        progress: true,
+    };
+    let out = app_d::discrepancy(&req)?;
+    console::out(&format!(
+        "{}\n  {} files in {} ({:.1} s)\n",
+        out.outcome.verdict,
+        out.files.len(),
+        out.dir.display(),
+        out.wall_time_s
+    ))
+}
+
+pub fn synth(a: SynthArgs) -> Result<(), Error> {
+    let req = SynthRequest {
+        front: FRONT,
+        effects: a.effect.clone(),
+        forms: a.form.clone(),
+        tire: a.tire.clone(),
+        noise_ms2: a.noise,
+        seed: a.seed,
+        speeds: Speeds::Text(a.speeds.clone()),
+        runs_per_speed: a.runs,
+        speed_jitter: a.jitter,
+        traces: !a.no_traces,
+        out: a.out.clone(),
+        progress: true,
+    };
+    app_d::synth(&req)?;
+    console::out(&format!("measurement set written to {}\n", a.out.display()))
+}
+
+pub fn benchmark(a: BenchmarkArgs) -> Result<(), Error> {
+    let req = BenchmarkRequest {
+        front: FRONT,
+        seeds: a.seeds.clone(),
+        noise_ms2: a.noise.clone(),
+        traces: a.traces,
+        effects: a.effects.clone(),
+        kinds: Kind::ALL
+            .iter()
+            .copied()
+            .filter(|k| a.kinds.iter().any(|n| n == k.name()))
+            .collect(),
+        speed_jitter: a.jitter,
+        run_speeds: app_d::run_speeds(FRONT, &a.run_speeds)?,
+        out: a.out.clone(),
+        numerics: threads_only(a.threads),
+        progress: true,
+    };
+    let out = app_d::benchmark(&req)?;
+    console::out(&format!(
+        "{} cases; benchmark.json and benchmark.md in {} ({:.0} s)\n",
+        out.cases,
+        a.out.display(),
+        out.wall_time_s
+    ))
+}
