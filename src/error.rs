@@ -5,6 +5,8 @@
 //!   always naming where the bad value came from, the field and the value.
 //! * [`SimError`]: a simulation that could not be carried out (no static equilibrium, divergence).
 //!   It carries the physics: speed, time and wheel where known.
+//!
+//! Beside them, [`SensitivityError`]: a sensitivity analysis that could not give indices.
 
 use std::fmt;
 use std::path::PathBuf;
@@ -105,6 +107,25 @@ fn wheel_suffix(w: &Option<&'static str>) -> String {
     }
 }
 
+/// A sensitivity analysis that could not give indices ([`crate::sensitivity`]; re-exported
+/// there as `sensitivity::SensitivityError`). It lives here, beside the other error families,
+/// so that this module depends on no analysis.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SensitivityError {
+    #[error("{failed} of {evaluations} evaluations failed, leaving {kept} {unit} (at least {needed} needed); first failure at u = {point:?}: {reason}")]
+    TooManyFailures {
+        failed: usize,
+        evaluations: usize,
+        kept: usize,
+        needed: usize,
+        unit: &'static str,
+        point: Vec<f64>,
+        reason: String,
+    },
+    #[error("the objective does not vary over the region ({evaluations} evaluations, mean {mean}): no sensitivity index is defined")]
+    NoVariance { evaluations: usize, mean: f64 },
+}
+
 /// The crate error.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
@@ -147,7 +168,7 @@ pub enum Error {
     /// A sensitivity analysis that could not give indices (too many failed simulations, an
     /// objective that does not vary).
     #[error("sensitivity: {0}")]
-    Sensitivity(#[from] crate::sensitivity::SensitivityError),
+    Sensitivity(#[from] SensitivityError),
     /// The user asked the run to stop (Ctrl-C); see [`crate::cancel`].
     #[error("interrupted: {what} stopped{}", resume_suffix(.resume))]
     Interrupted {

@@ -31,6 +31,8 @@ pub mod sobol;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+// The analysis error lives with the crate errors (so that `error` depends on no analysis).
+pub use crate::error::SensitivityError;
 use crate::error::{Error, InputError};
 use crate::limits::{
     MORRIS_LEVELS, MORRIS_TRAJECTORIES, SENSITIVITY_BOOTSTRAP, SENSITIVITY_SAMPLES,
@@ -205,23 +207,6 @@ pub struct Analysis {
     pub confidence: f64,
     pub sobol: Option<SobolIndices>,
     pub morris: Option<MorrisIndices>,
-}
-
-/// An analysis that could not give indices.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum SensitivityError {
-    #[error("{failed} of {evaluations} evaluations failed, leaving {kept} {unit} (at least {needed} needed); first failure at u = {point:?}: {reason}")]
-    TooManyFailures {
-        failed: usize,
-        evaluations: usize,
-        kept: usize,
-        needed: usize,
-        unit: &'static str,
-        point: Vec<f64>,
-        reason: String,
-    },
-    #[error("the objective does not vary over the region ({evaluations} evaluations, mean {mean}): no sensitivity index is defined")]
-    NoVariance { evaluations: usize, mean: f64 },
 }
 
 /// Seeds of the sub-streams, from the one seed (the Sobol scramble takes it as is).
