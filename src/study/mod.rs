@@ -7,6 +7,7 @@
 
 pub mod front;
 pub mod optimise;
+pub mod results;
 pub mod run;
 pub mod schema;
 pub mod statements;

@@ -1,22 +1,10 @@
 //! The report's statements, checked against a study's results: each says what tirelab finds
 //! and whether it agrees.
 
-use serde::Serialize;
-
-use super::run::ConfigResult;
+use super::results::ConfigResult;
+pub use super::results::StatementResult;
 use super::schema::{CheckSpec, RawStatement};
 use crate::error::{require_finite, require_nonnegative, InputError};
-
-/// A checked statement.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct StatementResult {
-    pub text: String,
-    pub source: String,
-    pub check: String,
-    /// What tirelab finds, in numbers.
-    pub finding: String,
-    pub agrees: bool,
-}
 
 /// (min, max) of a list.
 fn range(v: &[f64]) -> (f64, f64) {
