@@ -5,7 +5,6 @@
 //! Errors name the file, the key and the value, e.g.
 //! `studies/x.toml: variants[3].law.c1_n_per_cm = -5: stiffness must be > 0`.
 
-pub mod front;
 pub mod optimise;
 pub mod results;
 pub mod run;
@@ -14,6 +13,8 @@ pub mod statements;
 
 use std::path::{Path, PathBuf};
 
+// The Pareto front is an optimisation study's (it reads the validated study, its results hold it).
+pub use optimise::front;
 pub use schema::{CheckSpec, RawConfig, RawFigure, RawStatement, RawStudy, SCHEMA_VERSION};
 
 use crate::error::{Error, InputError};

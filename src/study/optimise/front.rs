@@ -1,4 +1,4 @@
-//! The Pareto front of a multi-objective optimisation study [issue 10 §1]: every feasible
+//! The Pareto front of a multi-objective optimisation study: every feasible
 //! evaluation of every run (feasible = every constraint holds at the design's own equilibria
 //! and sweeps), their non-dominated set, its hypervolume after each evaluation of each run
 //! against a stated reference point, the knee, and the tire file of every Pareto design.
@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use super::optimise::{OptimiseStudy, Run};
+use super::study::{OptimiseStudy, Run};
 use crate::constraints::envelope::{certified_range_cm, ConstraintValue};
 use crate::design::Design;
 use crate::error::{Error, InputError};
@@ -95,7 +95,7 @@ pub struct Domination {
     pub of: usize,
 }
 
-/// The front of one group of runs [issue 10 §2]: the non-dominated set of the feasible
+/// The front of one group of runs (a design family, say): the non-dominated set of the feasible
 /// evaluations of its runs, with the study's reference point.
 #[derive(Debug, Clone, Serialize)]
 pub struct GroupFront {
