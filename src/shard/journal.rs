@@ -1,0 +1,317 @@
+//! The shard journal (`DIR/shard.jsonl`): a header naming the study, the shard, the
+//! simulation settings and every input by content ([`ShardHeader`]), then one line per
+//! finished item ([`ShardEntry`]); how a header is built from a target, how two headers differ,
+//! and how a journal is read back (a line cut short by a kill is dropped).
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::plan::{items, Shard, Target};
+use crate::error::{Error, InputError};
+use crate::optimise::InputHash;
+use crate::sensitivity::problem::{Evaluated, Options as SensitivityOptions};
+use crate::sim::SimParams;
+use crate::study::optimise::{fnv, ReferenceResult, RunItem};
+use crate::study::run::{JobOut, RunOptions};
+use crate::study::AnyStudy;
+
+/// The journal file of a shard folder.
+pub const SHARD_FILE: &str = "shard.jsonl";
+
+/// The shard journal format this tirelab reads and writes.
+pub const SHARD_FORMAT: u32 = 1;
+
+/// What an item computed, as journaled.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ItemOut {
+    Job(JobOut),
+    Reference(ReferenceResult),
+    Run(Box<RunItem>),
+    /// A sensitivity block: the value of each of its points, in order.
+    Block(Evaluated),
+}
+
+/// One line of a shard journal after its header.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShardEntry {
+    pub key: String,
+    /// Wall time of the item (s).
+    pub time_s: f64,
+    pub out: ItemOut,
+}
+
+/// What a shard journal belongs to.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShardHeader {
+    pub tirelab_shard: u32,
+    pub study: String,
+    /// `parametric`, `optimise` or `sensitivity` ([`Target::kind`]).
+    pub kind: String,
+    /// The study file as the shard was given it (the merge reads it from there, else from
+    /// `study_file_absolute`), and as `results.json` names it.
+    pub study_file: String,
+    pub study_file_absolute: String,
+    pub shard: Shard,
+    /// Items of the whole study.
+    pub items: usize,
+    /// The simulation settings of every item (`--method`, `--tolerance`, `--step-ms`).
+    pub sim: SimParams,
+    /// A sensitivity analysis's options (`--method`, `--samples`, `--seed`...): the merge
+    /// draws the same design from them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensitivity: Option<SensitivityOptions>,
+    /// FNV-1a 64 of every input hash below: equal for the shards of one study.
+    pub fingerprint: String,
+    /// Every input that changes a result, by content: the study file, each file it names,
+    /// the resolved configurations or runs, the simulation settings and the tirelab version.
+    pub inputs: Vec<InputHash>,
+}
+
+fn hash_input(input: &str, source: &str, bytes: &[u8]) -> InputHash {
+    InputHash {
+        input: input.into(),
+        source: source.into(),
+        hash: fnv(bytes),
+    }
+}
+
+/// The inputs of a target, by content (see [`ShardHeader::inputs`]).
+pub fn inputs(target: &Target) -> Result<Vec<InputHash>, Error> {
+    let sim = &target.sim();
+    let study = match target {
+        Target::Study { study, .. } => study,
+        Target::Sensitivity(p) => {
+            // The study's inputs (its file, the files it names, the simulation settings, the
+            // version), the analysed run's resolved problem, the options and the region they
+            // resolve to (an --around tire file by its values).
+            let run = p.run();
+            let mut v = p.study.journal_header(run).inputs;
+            v.push(hash_input("run", &run.name, run.fingerprint.as_bytes()));
+            let options = serde_json::to_string(&p.options).expect("serialisable");
+            v.push(hash_input(
+                "sensitivity settings",
+                "(--method, --samples, --seed, --bootstrap, --trajectories, --levels, --around, --radius, --run)",
+                options.as_bytes(),
+            ));
+            v.push(hash_input(
+                "region",
+                &p.region.around,
+                format!("{:?}", p.region).as_bytes(),
+            ));
+            return Ok(v);
+        }
+    };
+    Ok(match study {
+        AnyStudy::Parametric(s) => {
+            let mut v = vec![];
+            if let Some(p) = &s.path {
+                let text = std::fs::read(p).map_err(|e| Error::io(p, e))?;
+                v.push(hash_input("study file", &p.display().to_string(), &text));
+            }
+            let mut files = BTreeSet::new();
+            for c in &s.configurations {
+                for src in [&c.vehicle_source, &c.tire_source] {
+                    let p = Path::new(src);
+                    if p.is_file() && files.insert(src.clone()) {
+                        let bytes = std::fs::read(p).map_err(|e| Error::io(p, e))?;
+                        v.push(hash_input("input file", src, &bytes));
+                    }
+                }
+            }
+            let resolved: String = s
+                .configurations
+                .iter()
+                .map(|c| format!("{}{:?}{:?}", c.name, c.truck, c.speeds_kmh))
+                .collect();
+            v.push(hash_input("configurations", "", resolved.as_bytes()));
+            let gamma = RunOptions::default().gamma;
+            v.push(hash_input(
+                "simulation settings",
+                "(--method, --tolerance, --step-ms)",
+                format!("{sim:?}{gamma:?}").as_bytes(),
+            ));
+            let version = env!("CARGO_PKG_VERSION");
+            v.push(hash_input("tirelab version", version, version.as_bytes()));
+            v
+        }
+        AnyStudy::Optimise(s) => {
+            let mut s = s.as_ref().clone();
+            s.set_sim(*sim);
+            let mut v = s.journal_header(&s.runs[0]).inputs;
+            let runs: String = s
+                .runs
+                .iter()
+                .map(|r| format!("{}|{}|{}|{}|", r.name, r.optimiser, r.seed, r.fingerprint))
+                .collect();
+            v.push(hash_input("runs", "", runs.as_bytes()));
+            v
+        }
+    })
+}
+
+fn fingerprint(inputs: &[InputHash]) -> String {
+    let all: String = inputs
+        .iter()
+        .map(|i| format!("{}={};", i.input, i.hash))
+        .collect();
+    fnv(all.as_bytes())
+}
+
+/// The header of `shard` of `target`.
+pub fn header(target: &Target, shard: Shard) -> Result<ShardHeader, Error> {
+    let path = target
+        .path()
+        .ok_or_else(|| InputError::new("study", target.name(), "a sharded study needs its file"))?;
+    let inputs = inputs(target)?;
+    Ok(ShardHeader {
+        tirelab_shard: SHARD_FORMAT,
+        study: target.name().into(),
+        kind: target.kind().into(),
+        study_file: path.display().to_string(),
+        study_file_absolute: std::fs::canonicalize(&path)
+            .unwrap_or(path.clone())
+            .display()
+            .to_string(),
+        shard,
+        items: items(target).len(),
+        sim: target.sim(),
+        sensitivity: match target {
+            Target::Study { .. } => None,
+            Target::Sensitivity(p) => Some(p.options.clone()),
+        },
+        fingerprint: fingerprint(&inputs),
+        inputs,
+    })
+}
+
+/// Why `found` is not `want`'s journal, naming the first input that differs.
+pub(super) fn differs(found: &ShardHeader, want: &ShardHeader) -> Option<String> {
+    if found.fingerprint == want.fingerprint && found.study == want.study {
+        return None;
+    }
+    if found.kind != want.kind {
+        return Some(format!(
+            "its kind is {} (study {}), not {}",
+            found.kind, found.study, want.kind
+        ));
+    }
+    // A sensitivity option that differs is named with both values (`--seed 2, not 1`).
+    let flags = |h: &ShardHeader| -> BTreeMap<String, serde_json::Value> {
+        let v = serde_json::to_value(&h.sensitivity).expect("serialisable");
+        let mut m = BTreeMap::new();
+        let mut flat = |obj: &serde_json::Value| {
+            if let Some(o) = obj.as_object() {
+                for (k, v) in o {
+                    if k != "settings" {
+                        m.insert(format!("--{k}"), v.clone());
+                    }
+                }
+            }
+        };
+        flat(&v);
+        flat(&v["settings"]);
+        m
+    };
+    let (f, w) = (flags(found), flags(want));
+    if let Some((k, a)) = f.iter().find(|(k, a)| w.get(*k) != Some(a)) {
+        let b = w.get(k).cloned().unwrap_or_default();
+        return Some(format!(
+            "fingerprint {} is not {}: the sensitivity settings differ: {k} {a}, not {b}",
+            found.fingerprint, want.fingerprint
+        ));
+    }
+    let what = want
+        .inputs
+        .iter()
+        .zip(&found.inputs)
+        .find(|(a, b)| a.input != b.input || a.hash != b.hash)
+        .map(|(a, _)| {
+            if a.source.is_empty() {
+                format!("the {} differ", a.input)
+            } else {
+                format!("the {} {} differs", a.input, a.source)
+            }
+        })
+        .unwrap_or_else(|| "the inputs differ".into());
+    Some(format!(
+        "fingerprint {} (study {}) is not {} (study {}): {what}",
+        found.fingerprint, found.study, want.fingerprint, want.study
+    ))
+}
+
+/// A shard journal read back: its header, its entries and where its last complete line ends.
+pub struct ShardJournal {
+    pub header: ShardHeader,
+    pub entries: Vec<ShardEntry>,
+    pub(super) end: u64,
+}
+
+/// Read `dir`'s shard journal (`None` if there is none, or only a header cut short by a kill).
+pub fn read_journal(dir: &Path) -> Result<Option<ShardJournal>, Error> {
+    let path = dir.join(SHARD_FILE);
+    let src = path.display().to_string();
+    let raw = match std::fs::read(&path) {
+        Ok(r) => r,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(Error::io(&path, e)),
+    };
+    let bad = |line: usize, why: String| -> Error {
+        InputError::new(format!("line {line}"), "", why)
+            .in_source(&src)
+            .into()
+    };
+    let mut lines = vec![];
+    let mut start = 0;
+    while start < raw.len() {
+        let end = raw[start..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(raw.len(), |p| start + p + 1);
+        if raw[end - 1] != b'\n' {
+            // A line without its newline: what a killed shard leaves; dropped and cut off.
+            crate::console::note(&format!(
+                "warning: {src}: line {}: truncated last line dropped",
+                lines.len() + 1
+            ));
+            break;
+        }
+        lines.push((&raw[start..end], end as u64));
+        start = end;
+    }
+    let Some(&(first, header_end)) = lines.first() else {
+        return Ok(None);
+    };
+    let text = |b: &[u8]| String::from_utf8_lossy(b).trim_end().to_string();
+    let value: serde_json::Value = serde_json::from_str(&text(first))
+        .map_err(|e| bad(1, format!("not a tirelab shard journal header: {e}")))?;
+    let version = value.get("tirelab_shard").and_then(|v| v.as_u64());
+    if version != Some(u64::from(SHARD_FORMAT)) {
+        return Err(InputError::new(
+            "tirelab_shard",
+            version.map_or("none".into(), |v| v.to_string()),
+            format!("this tirelab reads shard journal format {SHARD_FORMAT} only"),
+        )
+        .in_source(&src)
+        .into());
+    }
+    let header: ShardHeader = serde_json::from_value(value)
+        .map_err(|e| bad(1, format!("not a tirelab shard journal header: {e}")))?;
+    let mut entries = vec![];
+    let mut end = header_end;
+    for (i, &(bytes, e)) in lines.iter().enumerate().skip(1) {
+        let entry: ShardEntry = serde_json::from_str(&text(bytes))
+            .map_err(|err| bad(i + 1, format!("bad shard journal entry: {err}")))?;
+        entries.push(entry);
+        end = e;
+    }
+    Ok(Some(ShardJournal {
+        header,
+        entries,
+        end,
+    }))
+}

@@ -1,0 +1,377 @@
+//! Merging shard folders into the outputs of an unsharded run: the shards must be one study's
+//! (the same fingerprint), each given once, each item journaled once by the shard it was dealt
+//! to, and the study file unchanged since; then the same assembly as a whole run.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::journal::{differs, header, read_journal, ItemOut, ShardJournal, SHARD_FILE};
+use super::plan::{deal, items, Target};
+use crate::error::{Error, InputError};
+use crate::fsutil;
+use crate::sensitivity::problem::{Evaluated, Prepared};
+use crate::study::optimise::OptimiseStudy;
+use crate::study::run::{JobOut, RunOptions, Timing};
+use crate::study::AnyStudy;
+
+/// What a merge wrote.
+#[derive(Debug, Clone)]
+pub struct Merged {
+    pub study: String,
+    /// `parametric`, `optimise` or `sensitivity`.
+    pub kind: &'static str,
+    pub shards: usize,
+    pub items: usize,
+    pub files: Vec<PathBuf>,
+    /// A sensitivity analysis's report (what `sensitivity.json` holds).
+    pub sensitivity: Option<Box<crate::sensitivity::problem::Report>>,
+    pub wall_time_s: f64,
+}
+
+/// A few keys, for an error line.
+fn some_keys<'a>(keys: impl Iterator<Item = &'a String>) -> String {
+    let keys: Vec<&String> = keys.collect();
+    let mut s = keys
+        .iter()
+        .take(4)
+        .map(|k| format!("'{k}'"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    if keys.len() > 4 {
+        s += &format!(" and {} more", keys.len() - 4);
+    }
+    s
+}
+
+/// Merge the shard folders `dirs` into `out`: one study's shards (the same fingerprint), every
+/// shard once, every item once; then the outputs of an unsharded run. Holds the lock of `out`
+/// and of every shard folder (a shard still running is refused) for its whole length.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
+    let t0 = Instant::now();
+    if dirs.is_empty() {
+        return Err(InputError::new("DIR", "", "give the shard folders to merge").into());
+    }
+    let same = |a: &Path, b: &Path| {
+        a == b
+            || std::fs::canonicalize(a)
+                .ok()
+                .zip(std::fs::canonicalize(b).ok())
+                .is_some_and(|(x, y)| x == y)
+    };
+    if let Some(d) = dirs.iter().find(|d| same(d, out)) {
+        return Err(InputError::new(
+            "--out",
+            out.display(),
+            format!(
+                "is the shard folder {}: merge into another folder",
+                d.display()
+            ),
+        )
+        .into());
+    }
+    let mut locks = vec![];
+    let mut journals: Vec<(PathBuf, ShardJournal)> = vec![];
+    for d in dirs {
+        if let Some((other, _)) = journals.iter().find(|(o, _)| same(o, d)) {
+            return Err(InputError::new(
+                "DIR",
+                d.display(),
+                format!("given twice (as {})", other.display()),
+            )
+            .into());
+        }
+        if !d.is_dir() {
+            return Err(InputError::new("DIR", d.display(), "no such folder").into());
+        }
+        let not_shard = || {
+            InputError::new(
+                "DIR",
+                d.display(),
+                format!(
+                    "no {SHARD_FILE}: not a shard folder (tirelab study|sensitivity FILE --shard I/N --out DIR)"
+                ),
+            )
+        };
+        // Checked before the lock, which would leave its file in a folder that is not a shard's.
+        if !d.join(SHARD_FILE).is_file() {
+            return Err(not_shard().into());
+        }
+        locks.push(fsutil::lock_dir(d)?);
+        let j = read_journal(d)?.ok_or_else(not_shard)?;
+        journals.push((d.clone(), j));
+    }
+    let (d0, first) = (&journals[0].0, journals[0].1.header.clone());
+    let src = |d: &Path| d.join(SHARD_FILE).display().to_string();
+    for (d, j) in &journals[1..] {
+        if let Some(why) = differs(&j.header, &first) {
+            return Err(InputError::new(
+                "header",
+                "",
+                format!("not a shard of the same study as {}: {why}", src(d0)),
+            )
+            .in_source(src(d))
+            .into());
+        }
+        if j.header.shard.count != first.shard.count || j.header.sim != first.sim {
+            return Err(InputError::new(
+                "header",
+                "",
+                format!(
+                    "shard {} is not of the same split as {}'s shard {} ({})",
+                    j.header.shard,
+                    src(d0),
+                    first.shard,
+                    if j.header.sim != first.sim {
+                        "other simulation settings"
+                    } else {
+                        "another shard count"
+                    }
+                ),
+            )
+            .in_source(src(d))
+            .into());
+        }
+    }
+    let mut by_index: BTreeMap<usize, &Path> = BTreeMap::new();
+    for (d, j) in &journals {
+        if let Some(o) = by_index.insert(j.header.shard.index, d) {
+            return Err(InputError::new(
+                "header",
+                "",
+                format!(
+                    "shard {} is given twice: {} holds it too",
+                    j.header.shard,
+                    o.display()
+                ),
+            )
+            .in_source(src(d))
+            .into());
+        }
+    }
+    // The study itself, as the shards read it: it must not have changed since.
+    let path = [&first.study_file, &first.study_file_absolute]
+        .into_iter()
+        .map(PathBuf::from)
+        .find(|p| p.is_file())
+        .ok_or_else(|| {
+            InputError::new(
+                "study_file",
+                &first.study_file,
+                format!(
+                    "the shards' study file is gone (nor at {})",
+                    first.study_file_absolute
+                ),
+            )
+            .in_source(src(d0))
+        })?;
+    let study = AnyStudy::load(&path)?;
+    let mut target = match (&first.sensitivity, study) {
+        (None, study) => Target::Study {
+            study,
+            sim: first.sim,
+        },
+        (Some(o), AnyStudy::Optimise(s)) => Target::Sensitivity(Box::new(Prepared::new(&s, o)?)),
+        (Some(_), AnyStudy::Parametric(_)) => {
+            return Err(InputError::new(
+                "header",
+                "",
+                format!(
+                    "a sensitivity shard, but its study file {} is now a parametric study; rerun the shards",
+                    path.display()
+                ),
+            )
+            .in_source(src(d0))
+            .into())
+        }
+    };
+    let now = header(&target, first.shard)?;
+    if let Some(why) = differs(&first, &now) {
+        return Err(InputError::new(
+            "header",
+            "",
+            format!("the study changed since the shards ran ({why}); rerun the shards"),
+        )
+        .in_source(src(d0))
+        .into());
+    }
+    // Named as the shards were given it (`study_file` of results.json).
+    let given = PathBuf::from(&first.study_file);
+    let text = || std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e));
+    match &mut target {
+        Target::Study {
+            study: AnyStudy::Parametric(s),
+            ..
+        } => s.path = Some(given),
+        Target::Study {
+            study: AnyStudy::Optimise(s),
+            ..
+        } => s.set_source(&given, &text()?),
+        Target::Sensitivity(p) => p.study.set_source(&given, &text()?),
+    }
+    // Every item exactly once, each in the shard it was dealt to.
+    let all = items(&target);
+    let keys: Vec<String> = all.iter().map(|(k, _)| k.clone()).collect();
+    let dealt = deal(&keys, first.shard.count);
+    let shard_of: BTreeMap<&String, usize> = keys.iter().zip(dealt.iter().copied()).collect();
+    let mut outs: BTreeMap<String, ItemOut> = BTreeMap::new();
+    for (d, j) in &journals {
+        for e in &j.entries {
+            if shard_of.get(&e.key) != Some(&j.header.shard.index) {
+                return Err(InputError::new(
+                    "key",
+                    &e.key,
+                    format!("not an item of shard {}", j.header.shard),
+                )
+                .in_source(src(d))
+                .into());
+            }
+            if outs.insert(e.key.clone(), e.out.clone()).is_some() {
+                return Err(InputError::new("key", &e.key, "journaled twice")
+                    .in_source(src(d))
+                    .into());
+            }
+        }
+    }
+    let missing: Vec<&String> = keys.iter().filter(|k| !outs.contains_key(*k)).collect();
+    if !missing.is_empty() {
+        let absent: Vec<usize> = (0..first.shard.count)
+            .filter(|i| !by_index.contains_key(i))
+            .collect();
+        let mut why = vec![];
+        if !absent.is_empty() {
+            why.push(format!(
+                "shard{} {} of {} not given",
+                if absent.len() > 1 { "s" } else { "" },
+                absent
+                    .iter()
+                    .map(|i| i.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                first.shard.count
+            ));
+        }
+        for (d, j) in &journals {
+            let n = missing
+                .iter()
+                .filter(|k| shard_of[*k] == j.header.shard.index)
+                .count();
+            if n > 0 {
+                why.push(format!(
+                    "shard {} in {} unfinished ({n} items to go: rerun it)",
+                    j.header.shard,
+                    d.display()
+                ));
+            }
+        }
+        return Err(InputError::new(
+            "items",
+            format!("{} of {} missing", missing.len(), keys.len()),
+            format!("{}: {}", why.join("; "), some_keys(missing.into_iter())),
+        )
+        .in_source(format!("merge of {}", target.name()))
+        .into());
+    }
+    let _out_lock = fsutil::lock_dir(out)?;
+    let mut take = |k: &String| outs.remove(k).expect("every item checked present");
+    let timing = |t0: Instant| Timing {
+        wall_time_s: t0.elapsed().as_secs_f64(),
+        threads: rayon::current_num_threads(),
+    };
+    let mut sensitivity = None;
+    let files = match &target {
+        Target::Sensitivity(p) => {
+            let blocks = p.design.blocks();
+            let mut parts = vec![];
+            for (k, b) in keys.iter().zip(&blocks) {
+                let ItemOut::Block(ev) = take(k) else {
+                    return Err(kind_error(k, &src(d0)));
+                };
+                if ev.values.len() != b.points.len() {
+                    return Err(InputError::new(
+                        "key",
+                        k,
+                        format!(
+                            "journaled with {} values, not the block's {}",
+                            ev.values.len(),
+                            b.points.len()
+                        ),
+                    )
+                    .in_source(src(by_index[&shard_of[k]]))
+                    .into());
+                }
+                parts.push(ev);
+            }
+            let report = p.report(&Evaluated::join(parts))?;
+            let files = crate::sensitivity::output::write(&report, out)?;
+            sensitivity = Some(Box::new(report));
+            files
+        }
+        Target::Study {
+            study: AnyStudy::Parametric(s),
+            ..
+        } => {
+            let opts = RunOptions {
+                sim: first.sim,
+                ..Default::default()
+            };
+            let jobs: Vec<JobOut> = keys
+                .iter()
+                .map(|k| match take(k) {
+                    ItemOut::Job(o) => Ok(o),
+                    _ => Err(kind_error(k, &src(d0))),
+                })
+                .collect::<Result<_, Error>>()?;
+            let res = crate::study::run::assemble(s, &opts, jobs, timing(t0))?;
+            crate::report::write_study(s, &res, out)?
+        }
+        Target::Study {
+            study: AnyStudy::Optimise(s),
+            ..
+        } => {
+            let mut s: OptimiseStudy = s.as_ref().clone();
+            s.set_sim(first.sim);
+            let reference = match take(&keys[0]) {
+                ItemOut::Reference(r) => r,
+                _ => return Err(kind_error(&keys[0], &src(d0))),
+            };
+            let mut runs = vec![];
+            let mut files = vec![];
+            for k in &keys[1..] {
+                let ItemOut::Run(r) = take(k) else {
+                    return Err(kind_error(k, &src(d0)));
+                };
+                // The run's evaluations, as an unsharded run leaves them.
+                let rel = Path::new("journals").join(format!("{}.jsonl", r.name));
+                let from = by_index[&shard_of[k]].join(&rel);
+                let bytes = std::fs::read(&from).map_err(|e| Error::io(&from, e))?;
+                fsutil::write_atomic(&out.join(&rel), &bytes)?;
+                files.push(out.join(&rel));
+                runs.push(*r);
+            }
+            let (res, tires) =
+                crate::study::optimise::assemble(&s, reference, runs, timing(t0), out)?;
+            files.extend(crate::report::write_optimise(&res, &tires, out)?);
+            files
+        }
+    };
+    Ok(Merged {
+        study: target.name().into(),
+        kind: target.kind(),
+        shards: first.shard.count,
+        items: keys.len(),
+        files,
+        sensitivity,
+        wall_time_s: t0.elapsed().as_secs_f64(),
+    })
+}
+
+fn kind_error(key: &str, src: &str) -> Error {
+    InputError::new(
+        "key",
+        key,
+        "journaled with the output of another kind of item",
+    )
+    .in_source(src)
+    .into()
+}
