@@ -15,7 +15,7 @@ use crate::tire::ContactTire;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimParams {
-    /// Integration method; default [`Method::DEFAULT`] (DOPRI5, tolerance 1e-6).
+    /// Integration method; default [`Method::DEFAULT`] (DOPRI5, tolerance 1e-5).
     pub method: Method,
     /// Output sample rate of the seat acceleration (Hz) [conv §5]: 1000.
     pub sample_rate_hz: f64,
