@@ -161,6 +161,15 @@ const CASES: &[Case] = &[
         &["runs[0].budget", "= 0"],
     ),
     with_files(
+        "robust objective without a robust table",
+        &[(
+            "o.toml",
+            Optimise("", "", "", "budget = 10\nrobust_objective = true"),
+        )],
+        &["study", "--check", "o.toml"],
+        &["runs[0].robust_objective", "no [problem.robust] table"],
+    ),
+    with_files(
         "batch huge",
         &[(
             "o.toml",

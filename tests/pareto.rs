@@ -653,7 +653,26 @@ budget = 10
     let rv = p.objective_values(&study.reference).unwrap();
     assert!(
         (rv[3] - 12.19).abs() < 0.05,
-        "pneumatic lateral tip [conv §9]: {}",
+        "pneumatic lateral tip (docs/model.md#stability): {}",
         rv[3]
+    );
+}
+
+#[test]
+fn a_population_larger_than_the_budget_is_refused() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/studies/pareto.toml"))
+        .unwrap();
+    assert!(text.contains("budget = 480\npopulation = 24"));
+    let text = text.replace(
+        "budget = 480\npopulation = 24",
+        "budget = 20\npopulation = 24",
+    );
+    check_fails(
+        &text,
+        &[
+            "runs[0].population",
+            "24",
+            "larger than the run's budget (20)",
+        ],
     );
 }

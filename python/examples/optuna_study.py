@@ -1,8 +1,9 @@
 """Optuna over a tirelab design problem under the operating envelope: the first run of
 studies/envelope.toml (independent cubic front/rear laws and dampings, mean γRMS of the
 unladen and the rated-load truck, every envelope constraint). Trials are asked in batches and
-scored in parallel by one ``Problem.evaluate`` call; each trial's constraints go to Optuna's
-``constraints_func`` in its ``G <= 0`` convention, so the sampler learns the feasible region.
+scored in parallel by one ``Problem.evaluate`` call; each trial's constraints go to Optuna
+(``Trial.set_constraint``, Optuna 5; the older ``constraints_func`` takes the same values) in its
+``G <= 0`` convention, so the sampler learns the feasible region.
 
 The design reported is the best one that ``tirelab study`` calls feasible: a design the
 projection put inside the convex set that violates no black-box constraint.
@@ -24,9 +25,7 @@ STUDY = Path(__file__).resolve().parents[2] / "studies" / "envelope.toml"
 def main(trials: int = 120, batch: int = 8, seed: int = 1) -> dict:
     problem = tirelab.Problem.from_study(STUDY)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    sampler = optuna.samplers.TPESampler(
-        seed=seed, constraints_func=lambda t: t.user_attrs["constraints"]
-    )
+    sampler = optuna.samplers.TPESampler(seed=seed)
     study = optuna.create_study(direction="minimize", sampler=sampler)
     best = {"objective": np.inf, "x": None}
     while len(study.trials) < trials:
@@ -34,7 +33,8 @@ def main(trials: int = 120, batch: int = 8, seed: int = 1) -> dict:
         x = np.array([[t.suggest_float(n, 0.0, 1.0) for n in problem.names] for t in asked])
         r = problem.evaluate(x)
         for i, t in enumerate(asked):
-            t.set_user_attr("constraints", [float(g) for g in r["constraints"][i]])
+            for name, g in zip(problem.constraint_names, r["constraints"][i]):
+                t.set_constraint(name, float(g))
             study.tell(t, float(r["cost"][i]))
             # The simulated (projected) design is what the driver would record.
             driver_feasible = r["violation"][i] == 0.0 and not r["failed"][i]
@@ -43,7 +43,7 @@ def main(trials: int = 120, batch: int = 8, seed: int = 1) -> dict:
     return {
         "trials": len(study.trials),
         "feasible_trials": sum(
-            all(g <= 0 for g in t.user_attrs["constraints"]) for t in study.trials
+            all(g <= 0 for g in t.constraints.values()) for t in study.trials
         ),
         "best_objective": best["objective"],
         "x": best["x"],

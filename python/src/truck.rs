@@ -50,7 +50,7 @@ pub(crate) struct PyTruck {
 #[pymethods]
 impl PyTruck {
     /// The KOMATSU FD20 on a built-in tire set (``"pneumatic"``, ``"solid"`` or ``"mixed"``),
-    /// optionally carrying ``payload_kg`` on the forks in the travel position [conv §9].
+    /// optionally carrying ``payload_kg`` on the forks in the travel position (docs/model.md#payload).
     #[staticmethod]
     #[pyo3(signature = (name = "pneumatic", *, payload_kg = None))]
     fn builtin(name: &str, payload_kg: Option<f64>) -> PyResult<Self> {
@@ -64,7 +64,7 @@ impl PyTruck {
     /// A truck as the CLI's ``--tire``, ``--vehicle``, ``--model`` and ``--damping*`` flags
     /// build it: ``tire`` is a built-in name or a tire-set TOML path, ``vehicle`` is ``"fd20"``
     /// or a vehicle TOML path, ``model`` a model file (it replaces both). ``payload_kg`` puts a
-    /// load on the forks in the travel position [conv §9], as ``--payload-kg``: with the vehicle
+    /// load on the forks in the travel position (docs/model.md#payload), as ``--payload-kg``: with the vehicle
     /// file's ``[payload]`` geometry if it has one, else the rated-load cube; 0 unladen.
     #[staticmethod]
     #[pyo3(signature = (*, tire = "pneumatic", vehicle = "fd20", model = None, payload_kg = None,
@@ -244,7 +244,7 @@ impl PyTruck {
         )
     }
 
-    /// The tilt-table stability table [conv §9] (``tirelab::statics::stability``): the
+    /// The tilt-table stability table (docs/model.md#stability) (``tirelab::statics::stability``): the
     /// ``unladen`` case and, with a payload, ``laden-travel`` and ``laden-raised`` (lifted to
     /// ``lift_m``), each with its zero-tilt wheel loads ``loads_n``, ``lateral_lift_deg``,
     /// ``lateral_tip_deg`` and (laden) ``forward_tip_deg``. ``payload_kg`` defaults to the

@@ -191,7 +191,7 @@ def test_stability_matches_the_cli(cli, tire, kg, lift):
 
 
 def test_stability_is_the_librarys_table_with_the_conv_9_figures():
-    # Checked against conv §9's figures too (pneumatic, rated load, 3.0 m lift; tolerance 0.05°
+    # Checked against the reference figures of docs/model.md#stability too (pneumatic, rated load, 3.0 m lift; tolerance 0.05°
     # as tests/stability.rs).
     t = tirelab.Truck.builtin("pneumatic")
     s = t.stability(2000.0, 3.0)

@@ -116,7 +116,7 @@ class Truck:
     def stability(
         self, payload_kg: Optional[float] = None, lift_m: float = ...
     ) -> Dict[str, Any]:
-        """Tilt-table stability table [conv §9]: cases unladen / laden-travel / laden-raised
+        """Tilt-table stability table (docs/model.md#stability): cases unladen / laden-travel / laden-raised
         with loads_n, lateral_lift_deg, lateral_tip_deg, forward_tip_deg."""
     def __reduce__(self) -> Tuple[Any, Tuple[str, str, str]]: ...
 

@@ -149,7 +149,7 @@ pub fn effect_param(effect: &str, param: &str) -> Option<Limit> {
             0.001,
             0.05,
             "m",
-            "a low step: 1 mm to 5 cm, well below the rear wheel radius (0.27 m) [conv §2: 0.01 m]",
+            "a low step: 1 mm to 5 cm, well below the rear wheel radius (0.27 m); the EN 13059 obstacle is 0.01 m (docs/model.md#obstacle)",
         ),
         _ => return None,
     })

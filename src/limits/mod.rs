@@ -5,7 +5,7 @@
 //! later as "integrator step size underflow" or "diverged". Where a value is legal but
 //! suspicious, the caller warns on standard error (see [`Limit::warn_outside`], [`warn_once`]).
 //!
-//! The README's "Bad input" table is generated from [`ALL`] ([`markdown_table`]) and a unit test
+//! The table of docs/reference/limits.md is generated from [`ALL`] ([`markdown_table`]) and a unit test
 //! keeps the two equal, so the documented ranges cannot drift from the checked ones.
 //!
 //! The ranges are declared by what they limit: runs and numerics (speeds, threads, shards, the
@@ -133,7 +133,7 @@ pub fn warn_once(line: String) {
     }
 }
 
-/// Every limit above, by name, with the inputs it applies to: the README table is generated
+/// Every limit above, by name, with the inputs it applies to: the reference table is generated
 /// from this list ([`markdown_table`]).
 pub const ALL: &[(&str, &str, Limit)] = &[
     ("SPEED_KMH", "`--speed`, `--speeds`, `speeds_kmh`, statement speeds", SPEED_KMH),
@@ -193,7 +193,7 @@ pub const ALL: &[(&str, &str, Limit)] = &[
     ("SPEED_JITTER", "`synth --jitter`", SPEED_JITTER),
 ];
 
-/// The README's table of ranges (one row per entry of [`ALL`]).
+/// The reference's table of ranges (one row per entry of [`ALL`]).
 pub fn markdown_table() -> String {
     let mut s = String::from(
         "| limit | applies to | min | max | unit | usual (warns outside) | why |\n|---|---|---|---|---|---|---|\n",
@@ -217,11 +217,11 @@ pub fn markdown_table() -> String {
 mod tests {
     use super::*;
 
-    /// Every `pub const NAME: Limit` of this folder is in [`ALL`] (so in the README table), and
-    /// the README carries the table generated from [`ALL`]: documented and checked ranges
-    /// cannot drift apart.
+    /// Every `pub const NAME: Limit` of this folder is in [`ALL`] (so in the reference table),
+    /// and docs/reference/limits.md carries the table generated from [`ALL`]: documented and
+    /// checked ranges cannot drift apart.
     #[test]
-    fn every_limit_is_in_the_readme_table() {
+    fn every_limit_is_in_the_reference_table() {
         let sources = [
             include_str!("simulation.rs"),
             include_str!("tire_vehicle.rs"),
@@ -239,14 +239,14 @@ mod tests {
         for name in &declared {
             assert!(
                 ALL.iter().any(|(n, ..)| n == name),
-                "{name} is declared but missing from limits::ALL (and so from the README table)"
+                "{name} is declared but missing from limits::ALL (and so from the reference table)"
             );
         }
-        let readme = include_str!("../../README.md");
+        let reference = include_str!("../../docs/reference/limits.md");
         let table = markdown_table();
         assert!(
-            readme.contains(&table),
-            "README.md's \"Bad input\" table differs from limits::markdown_table(); replace it with:\n{table}"
+            reference.contains(&table),
+            "docs/reference/limits.md's table differs from limits::markdown_table(); replace it with:\n{table}"
         );
     }
 

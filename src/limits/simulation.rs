@@ -54,7 +54,7 @@ pub const RK4_STEP_MS: Limit = Limit {
     lo: 0.01,
     hi: 10.0,
     unit: "ms",
-    reason: "conv §8: 10 ms is within 1 % of the converged answer; below 0.01 ms a run takes millions of steps",
+    reason: "docs/model.md#integrator: 10 ms is within 1 % of the converged answer; below 0.01 ms a run takes millions of steps",
     usual: None,
 };
 
@@ -87,7 +87,7 @@ pub const SAMPLE_RATE_HZ: Limit = Limit {
     lo: 200.0,
     hi: 100_000.0,
     unit: "Hz",
-    reason: "conv §5 samples at 1 kHz; the Wk band reaches 100 Hz (Nyquist 200 Hz)",
+    reason: "docs/model.md#gamma-rms samples at 1 kHz; the Wk band reaches 100 Hz (Nyquist 200 Hz)",
     usual: None,
 };
 

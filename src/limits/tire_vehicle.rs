@@ -13,7 +13,7 @@ pub const TIRE_RADIUS_M: Limit = Limit {
     lo: 0.05,
     hi: 1.0,
     unit: "m",
-    reason: "forklift wheels: 0.27 / 0.34 m on the FD20 (conv §1)",
+    reason: "forklift wheels: 0.27 / 0.34 m on the FD20 (docs/model.md#vehicle)",
     usual: Some((0.1, 0.6)),
 };
 
@@ -23,7 +23,7 @@ pub const SHOCK_ADVANCE_M: Limit = Limit {
     lo: 0.0,
     hi: 0.3,
     unit: "m",
-    reason: "the half-extension of the virtual obstacle: 0.045-0.07 m in conv §4",
+    reason: "the half-extension of the virtual obstacle: 0.045-0.07 m in docs/model.md#tire-data",
     usual: Some((0.0, 0.15)),
 };
 
@@ -35,7 +35,8 @@ pub const DAMPING_N_S_PER_M: Limit = Limit {
     lo: 0.0,
     hi: 1e5,
     unit: "N s/m",
-    reason: "conv §4: 1600-3000; twice the critical damping of a wheel station is 1e5",
+    reason:
+        "docs/model.md#tire-data: 1600-3000; twice the critical damping of a wheel station is 1e5",
     usual: Some((100.0, 20_000.0)),
 };
 
@@ -46,7 +47,7 @@ pub const LAW_C1_N_PER_CM: Limit = Limit {
     lo: 100.0,
     hi: 1e5,
     unit: "N/cm",
-    reason: "R §II-2: 2947-9454 N/cm; 1e5 is the near-rigid tire of conv §9",
+    reason: "R §II-2: 2947-9454 N/cm; 1e5 is the near-rigid tire of docs/model.md#stability",
     usual: Some((1000.0, 20_000.0)),
 };
 
@@ -75,7 +76,7 @@ pub const SHAPE_COEFFICIENT: Limit = Limit {
     lo: -100.0,
     hi: 100.0,
     unit: "",
-    reason: "conv §4: the measured coefficients are within ±28.1",
+    reason: "docs/model.md#tire-data: the measured coefficients are within ±28.1",
     usual: None,
 };
 
@@ -129,7 +130,7 @@ pub const TRACK_M: Limit = Limit {
     lo: 0.3,
     hi: 3.0,
     unit: "m",
-    reason: "conv §1: 0.965 / 0.94 m for the FD20",
+    reason: "docs/model.md#vehicle: 0.965 / 0.94 m for the FD20",
     usual: None,
 };
 
@@ -169,7 +170,7 @@ pub const PAYLOAD_MASS_KG: Limit = Limit {
     lo: 0.0,
     hi: 20_000.0,
     unit: "kg",
-    reason: "conv §9: the FD20 is rated 2000 kg",
+    reason: "docs/model.md#payload: the FD20 is rated 2000 kg",
     usual: Some((0.0, 5000.0)),
 };
 
@@ -179,7 +180,7 @@ pub const PAYLOAD_AHEAD_M: Limit = Limit {
     lo: -1.0,
     hi: 3.0,
     unit: "m",
-    reason: "conv §9: 0.95 m (fork face 0.45 m + 0.5 m load centre)",
+    reason: "docs/model.md#payload: 0.95 m (fork face 0.45 m + 0.5 m load centre)",
     usual: Some((0.0, 1.5)),
 };
 
@@ -188,7 +189,7 @@ pub const PAYLOAD_LEFT_M: Limit = Limit {
     lo: -1.0,
     hi: 1.0,
     unit: "m",
-    reason: "conv §9: 0 (on the centre line); the forks are about 1 m wide",
+    reason: "docs/model.md#payload: 0 (on the centre line); the forks are about 1 m wide",
     usual: None,
 };
 
@@ -198,7 +199,7 @@ pub const PAYLOAD_HEIGHT_M: Limit = Limit {
     lo: 0.05,
     hi: 8.0,
     unit: "m",
-    reason: "conv §9: 0.6 m in travel, 3.5 m raised; masts lift to about 7.5 m",
+    reason: "docs/model.md#payload: 0.6 m in travel, 3.5 m raised; masts lift to about 7.5 m",
     usual: None,
 };
 
@@ -207,6 +208,6 @@ pub const PAYLOAD_CUBE_SIDE_M: Limit = Limit {
     lo: 0.1,
     hi: 3.0,
     unit: "m",
-    reason: "conv §9: a 1 m cube (a pallet load)",
+    reason: "docs/model.md#payload: a 1 m cube (a pallet load)",
     usual: None,
 };

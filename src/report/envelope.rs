@@ -12,7 +12,7 @@ pub(super) fn envelope_md(s: &mut String, res: &crate::study::optimise::Optimise
         .map_or("–".into(), |v| format!("{v:.4}"));
     let _ = writeln!(
         s,
-        "\n## Operating envelope\n\nLaden: {} kg in the travel position [conv §9]. Reference `{}`: mean γRMS {:.4} m/s² unladen, {} laden.\n",
+        "\n## Operating envelope\n\nLaden: {} kg in the travel position (docs/model.md#payload). Reference `{}`: mean γRMS {:.4} m/s² unladen, {} laden.\n",
         rf.laden_payload_kg, rf.name, rf.mean_gamma_rms_ms2, laden_ref
     );
     let tips = |cases: &[crate::statics::StabilityCase]| -> String {
@@ -31,7 +31,7 @@ pub(super) fn envelope_md(s: &mut String, res: &crate::study::optimise::Optimise
     };
     let _ = writeln!(
         s,
-        "Stability [conv §9] (rated load, raised 3.0 m) of the reference: lateral tip unladen / laden raised / lateral lift laden raised {} forward tip laden travel / raised (°).\n",
+        "Stability (docs/model.md#stability) (rated load, raised 3.0 m) of the reference: lateral tip unladen / laden raised / lateral lift laden raised {} forward tip laden travel / raised (°).\n",
         tips(&rf.stability).replace(" | ", "; ")
     );
     s.push_str("| run | feasible | mean γRMS unladen (vs reference) | mean γRMS laden (vs reference) | lateral tip unladen / laden raised, lateral lift laden raised (°) | forward tip laden travel / raised (°) | certified range front / rear (cm) | active constraints |\n|---|---|---|---|---|---|---|---|\n");

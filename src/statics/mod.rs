@@ -46,7 +46,7 @@ pub fn check_lift_m(field: &str, m: f64) -> Result<f64, InputError> {
             field,
             m,
             format!(
-                "lift height must be in [0, {MAX_LIFT_M}] m (the raised case of conv §9 is 3.0 m)"
+                "lift height must be in [0, {MAX_LIFT_M}] m (the raised case of docs/model.md#stability is 3.0 m)"
             ),
         ));
     }
@@ -99,7 +99,7 @@ impl Stability {
     pub fn to_table(&self) -> String {
         use std::fmt::Write;
         let mut s = format!(
-            "{}: tilt-table stability [conv §9] (loads at zero tilt; lateral = the smaller of left-up and right-up; forward = front down)\n",
+            "{}: tilt-table stability (docs/model.md#stability) (loads at zero tilt; lateral = the smaller of left-up and right-up; forward = front down)\n",
             self.tire
         );
         let _ = writeln!(

@@ -166,7 +166,7 @@ impl TireSet {
                     3000.0,
                 ),
                 "mixed tires (pneumatic with an inner elastomer ring), H1 front / H2 rear [R §II]; \
-                 shock advances are [conv] means of the pneumatic and solid values",
+                 shock advances are (docs/model.md#tire-data) means of the pneumatic and solid values",
             ),
             _ => return None,
         };

@@ -101,7 +101,7 @@ pub fn validate_objectives(
                     format!("{f}.load_case"),
                     c,
                     format!(
-                        "{} is the laden-raised case (rated load at 3.0 m) [conv §9]: no load case",
+                        "{} is the laden-raised case (rated load at 3.0 m, docs/model.md#stability): no load case",
                         o.measure
                     ),
                 ))
@@ -421,6 +421,14 @@ impl OptimiseStudy {
                 ));
             }
             crate::limits::BUDGET.check_count(&format!("{f}.budget"), r.budget as u64)?;
+            // A setting without the table that gives it meaning would be ignored: refuse it.
+            if let (Some(v), None) = (r.robust_objective, &robust) {
+                return Err(InputError::new(
+                    format!("{f}.robust_objective"),
+                    v,
+                    "there is no [problem.robust] table: add one, or leave robust_objective out",
+                ));
+            }
             let batch = r.batch.unwrap_or(2);
             crate::limits::BATCH.check_count(&format!("{f}.batch"), batch as u64)?;
             let multi = crate::optimise::MULTI_OBJECTIVE.contains(&r.optimiser.as_str());
@@ -460,6 +468,16 @@ impl OptimiseStudy {
                     ));
                 }
                 crate::limits::POPULATION.check_count(&format!("{f}.population"), n as u64)?;
+                if n > r.budget {
+                    return Err(InputError::new(
+                        format!("{f}.population"),
+                        n,
+                        format!(
+                            "larger than the run's budget ({}): not even the first generation would be evaluated",
+                            r.budget
+                        ),
+                    ));
+                }
             }
             let design = p.design.merged(&r.design);
             let space = design.resolve().map_err(|e| e.under(&f))?;
