@@ -59,6 +59,43 @@ fn arg_err(field: &str, value: impl std::fmt::Display, reason: impl Into<String>
     py_err(LibInputError::new(field, value, reason))
 }
 
+/// Run `work` with the interpreter lock released, and stop it on Ctrl-C. The work runs on its
+/// own thread while this one waits, checking Python's signals every 50 ms (a signal handler runs
+/// only on the main thread, holding the lock): on `KeyboardInterrupt` it asks the library to
+/// stop (`tirelab::cancel`, checked between work items, so journals stay consistent and a study
+/// can be resumed), waits for the work to stop and raises the library's message (what was
+/// interrupted, how to resume it). The request is process-wide: a Ctrl-C stops every
+/// cooperative call running in the process.
+fn interruptible<T: Send, E: Into<Error> + Send>(
+    py: Python<'_>,
+    work: impl FnOnce() -> Result<T, E> + Send,
+) -> PyResult<T> {
+    std::thread::scope(|s| {
+        let handle = s.spawn(work);
+        let joined = loop {
+            if handle.is_finished() {
+                break py.detach(|| handle.join());
+            }
+            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(50)));
+            if let Err(signal) = py.check_signals() {
+                tirelab::cancel::request();
+                let joined = py.detach(|| handle.join());
+                tirelab::cancel::reset();
+                return match joined {
+                    Ok(Err(e)) => Err(py_err(e)),
+                    // Finished before it saw the request: the interrupt still stands.
+                    Ok(Ok(_)) => Err(signal),
+                    Err(panic) => std::panic::resume_unwind(panic),
+                };
+            }
+        };
+        match joined {
+            Ok(r) => r.map_err(py_err),
+            Err(panic) => std::panic::resume_unwind(panic),
+        }
+    })
+}
+
 /// The front end every request of this binding names: messages spell keyword arguments.
 const FRONT: Front = Front::Python;
 

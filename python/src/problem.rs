@@ -16,7 +16,7 @@ use tirelab::optimise::Objective;
 use tirelab::output;
 
 use crate::truck::PyTruck;
-use crate::{arg_err, float_list, json_to_py, py_err, FRONT};
+use crate::{arg_err, float_list, interruptible, json_to_py, py_err, FRONT};
 
 /// The design problem of one run of an optimisation study (``kind = "optimise"``): its design
 /// space (normalised to [0, 1]^dim), constraints and objective, scored exactly as ``tirelab
@@ -89,16 +89,18 @@ impl PyProblem {
         threads: Option<i64>,
     ) -> PyResult<Vec<Score>> {
         let problem = self.problem();
-        py.detach(|| -> Result<Vec<Score>, Error> {
+        interruptible(py, || -> Result<Vec<Score>, Error> {
             let (r, _) = app::numerics::with_pool(FRONT, threads, || {
                 rows.par_iter()
                     .with_max_len(1)
-                    .map(|row| app::problem::score(problem, row, project))
+                    .map(|row| {
+                        tirelab::cancel::check("Problem.evaluate", None)?;
+                        app::problem::score(problem, row, project)
+                    })
                     .collect()
             })?;
             r
         })
-        .map_err(py_err)
     }
 }
 

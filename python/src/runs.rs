@@ -11,7 +11,7 @@ use tirelab::app::study::{ShardArg, ShardRequest, StudyOutcome, StudyRequest};
 use tirelab::app::{self, Numerics};
 use tirelab::error::Error;
 
-use crate::{json_to_py, numerics, py_err, warn, FRONT};
+use crate::{interruptible, json_to_py, numerics, py_err, warn, FRONT};
 
 fn read_results<'py>(py: Python<'py>, dir: &Path) -> PyResult<Bound<'py, PyAny>> {
     let p = dir.join("results.json");
@@ -85,9 +85,9 @@ pub(crate) fn run_study<'py>(
         progress,
     };
     let mut warnings = vec![];
-    let res = py.detach(|| app::study::study(&req, &mut warnings));
+    let res = interruptible(py, || app::study::study(&req, &mut warnings));
     warn(py, &warnings)?;
-    match res.map_err(py_err)? {
+    match res? {
         s @ StudyOutcome::Shard { .. } => shard_dict(py, &s),
         StudyOutcome::Parametric { dir, .. } | StudyOutcome::Optimise { dir, .. } => {
             read_results(py, &dir)
@@ -125,9 +125,7 @@ pub(crate) fn discrepancy<'py>(
         },
         progress: false,
     };
-    let out = py
-        .detach(|| app::discrepancy::discrepancy(&req))
-        .map_err(py_err)?;
+    let out = interruptible(py, || app::discrepancy::discrepancy(&req))?;
     read_results(py, &out.dir)
 }
 
@@ -185,9 +183,9 @@ pub(crate) fn sensitivity<'py>(
         progress,
     };
     let mut warnings = vec![];
-    let res = py.detach(|| app::sensitivity::sensitivity(&req, &mut warnings));
+    let res = interruptible(py, || app::sensitivity::sensitivity(&req, &mut warnings));
     warn(py, &warnings)?;
-    match res.map_err(py_err)? {
+    match res? {
         SensitivityOutcome::Shard(s) => shard_dict(py, &s),
         SensitivityOutcome::Report { report, .. } => {
             json_to_py(py, &tirelab::sensitivity::output::to_json(&report))

@@ -4,13 +4,17 @@ types a user reaches for work."""
 
 import pickle
 import shutil
+import signal
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
 
 import tirelab
 
-from conftest import STUDIES, run_cli
+from conftest import SMALL_OPTIMISE, STUDIES, run_cli
 
 
 def test_a_duplicate_speed_is_refused_as_on_the_command_line(cli):
@@ -102,3 +106,54 @@ def test_resume_on_a_parametric_study_warns(tmp_path):
 def test_a_shard_with_resume_is_refused(tmp_path):
     with pytest.raises(tirelab.InputError, match="resume"):
         tirelab.run_study(STUDIES / "chapter5.toml", out=tmp_path / "o", shard=(0, 2), resume=True)
+
+
+CTRL_C_CHILD = """
+import sys, time, tirelab
+try:
+    tirelab.run_study(sys.argv[1], out=sys.argv[2], threads=1)
+except KeyboardInterrupt as e:
+    print(f"stopped_at={time.time()!r}", "interrupted:", e, flush=True)
+    # The stop request was cleared: the same process runs the next study to its end.
+    tirelab.run_study(sys.argv[3], out=sys.argv[4], threads=1)
+    print("then ran", sys.argv[3], flush=True)
+    sys.exit(130)
+print("finished", flush=True)
+"""
+
+
+def test_ctrl_c_stops_run_study(tmp_path):
+    """Ctrl-C during ``run_study`` stops it within moments (not when the study ends), with
+    the library's message naming how to resume, and the process can run studies again."""
+    study = tmp_path / "long.toml"
+    # Budgets far beyond what the test waits for: several minutes of work on one thread.
+    study.write_text(
+        SMALL_OPTIMISE.replace("budget = 12", "budget = 10000")
+    )
+    out = tmp_path / "out"
+    small = tmp_path / "small.toml"
+    small.write_text(SMALL_OPTIMISE)
+    child = subprocess.Popen(
+        [sys.executable, "-c", CTRL_C_CHILD, str(study), str(out), str(small), str(tmp_path / "o2")],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    journal = out / "journals" / "random.jsonl"
+    deadline = time.monotonic() + 120
+    while not (journal.exists() and journal.read_text().count("\n") >= 3):
+        assert child.poll() is None, child.communicate()
+        assert time.monotonic() < deadline, "the study never started journaling"
+        time.sleep(0.05)
+    sent = time.time()
+    child.send_signal(signal.SIGINT)
+    stdout, stderr = child.communicate(timeout=120)
+    assert child.returncode == 130, (stdout, stderr)
+    assert "interrupted" in stdout and "resume" in stdout, stdout
+    assert "then ran" in stdout, (stdout, stderr)
+    stopped_s = float(stdout.split("stopped_at=")[1].split()[0]) - sent
+    # The run stops after the evaluation in progress: one evaluation of this problem is four
+    # speeds on one thread, well under 10 s even on a loaded machine, against minutes for the
+    # whole budget.
+    assert 0 <= stopped_s < 10, stopped_s
+    assert journal.read_text().count("\n") < 10000

@@ -1,0 +1,110 @@
+//! The dense output of an accepted step, shared by both integrators.
+
+/// The dense output of one accepted step on `[t0, t0 + h]`:
+/// `y(θ) = y0 + θ (r2 + (1 − θ)(r3 + θ (r4 + (1 − θ) r5)))`, θ = (t − t0)/h.
+/// For DOPRI5 this is Hairer's 4th-order C¹ continuous extension; for RK4 it is the cubic
+/// Hermite interpolant (r5 = 0). Both match y and y' at both ends of the step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dense<const N: usize> {
+    pub t0: f64,
+    pub h: f64,
+    pub y0: [f64; N],
+    pub r2: [f64; N],
+    pub r3: [f64; N],
+    pub r4: [f64; N],
+    pub r5: [f64; N],
+}
+
+impl<const N: usize> Dense<N> {
+    pub fn t1(&self) -> f64 {
+        self.t0 + self.h
+    }
+
+    /// Interpolated state at θ ∈ [0, 1].
+    #[inline(always)]
+    pub fn state(&self, th: f64) -> [f64; N] {
+        let th1 = 1.0 - th;
+        let mut y = [0.0; N];
+        for i in 0..N {
+            let g = self.r3[i] + th * (self.r4[i] + th1 * self.r5[i]);
+            y[i] = self.y0[i] + th * (self.r2[i] + th1 * g);
+        }
+        y
+    }
+
+    /// Time derivative of the interpolant at θ.
+    #[inline(always)]
+    pub fn derivative(&self, th: f64) -> [f64; N] {
+        let th1 = 1.0 - th;
+        let mut d = [0.0; N];
+        for i in 0..N {
+            let g = self.r3[i] + th * (self.r4[i] + th1 * self.r5[i]);
+            let gp = self.r4[i] + (th1 - th) * self.r5[i];
+            d[i] = (self.r2[i] + (th1 - th) * g + th * th1 * gp) / self.h;
+        }
+        d
+    }
+
+    fn combine(&self, c: &[f64; N]) -> [f64; 5] {
+        let mut s = [0.0; 5];
+        for i in 0..N {
+            if c[i] != 0.0 {
+                s[0] += c[i] * self.y0[i];
+                s[1] += c[i] * self.r2[i];
+                s[2] += c[i] * self.r3[i];
+                s[3] += c[i] * self.r4[i];
+                s[4] += c[i] * self.r5[i];
+            }
+        }
+        s
+    }
+
+    /// Power-basis coefficients (ascending in θ, degree 4) of `Σ c_i y_i(θ)`.
+    pub fn value_poly(&self, c: &[f64; N]) -> [f64; 5] {
+        let [s1, s2, s3, s4, s5] = self.combine(c);
+        [s1, s2 + s3, -s3 + s4 + s5, -s4 - 2.0 * s5, s5]
+    }
+
+    /// [`Self::value_poly`] of the four combinations `y_0 + a_i y_1 + b_i y_2` (the wheel
+    /// displacements `Z + a θ + b φ`), coefficient-major (`[j][i]`: θ^j of combination i) so
+    /// that each line is one 4-wide operation. With every `a_i`, `b_i` nonzero these are the
+    /// sums of [`Self::combine`] in the same order (`0 + 1·x = x`), so the same values.
+    #[inline(always)]
+    pub fn value_polys4(&self, a: &[f64; 4], b: &[f64; 4]) -> [[f64; 4]; 5] {
+        let comb = |r: &[f64; N]| {
+            let mut o = [0.0; 4];
+            for i in 0..4 {
+                o[i] = r[0] + a[i] * r[1] + b[i] * r[2];
+            }
+            o
+        };
+        let (s1, s2, s3, s4, s5) = (
+            comb(&self.y0),
+            comb(&self.r2),
+            comb(&self.r3),
+            comb(&self.r4),
+            comb(&self.r5),
+        );
+        let mut p = [[0.0; 4]; 5];
+        for i in 0..4 {
+            p[0][i] = s1[i];
+            p[1][i] = s2[i] + s3[i];
+            p[2][i] = -s3[i] + s4[i] + s5[i];
+            p[3][i] = -s4[i] - 2.0 * s5[i];
+            p[4][i] = s5[i];
+        }
+        p
+    }
+
+    /// Power-basis coefficients (ascending in θ, degree 3) of `d/dt Σ c_i y_i` (per second).
+    pub fn rate_poly(&self, c: &[f64; N]) -> [f64; 4] {
+        let [_, s2, s3, s4, s5] = self.combine(c);
+        let ih = 1.0 / self.h;
+        [
+            (s2 + s3) * ih,
+            (-2.0 * s3 + 2.0 * s4 + 2.0 * s5) * ih,
+            (-3.0 * s4 - 6.0 * s5) * ih,
+            4.0 * s5 * ih,
+        ]
+    }
+}
