@@ -5,6 +5,7 @@
 //! Errors name the file, the key and the value, e.g.
 //! `studies/x.toml: variants[3].law.c1_n_per_cm = -5: stiffness must be > 0`.
 
+pub mod keys;
 pub mod optimise;
 pub mod results;
 pub mod run;
