@@ -182,7 +182,42 @@ struct CaseStats {
     aw: Option<f64>,
 }
 
-/// A design problem: everything needed to score a normalised design.
+/// A design problem: everything needed to score a normalised design (the problem of one run
+/// of an optimisation study; the Python `Problem` wraps it, [`crate::app::problem`]).
+///
+/// ```
+/// use tirelab::app::{problem, Front};
+///
+/// # let dir = tempfile::tempdir().unwrap();
+/// # let study = dir.path().join("lin.toml");
+/// // One design variable: the linear stiffness of both axles, 5000..7000 N/cm, on the
+/// // pneumatic set's shapes and damping (1600 N s/m).
+/// std::fs::write(&study, r#"
+/// schema_version = 1
+/// name = "lin"
+/// kind = "optimise"
+/// [problem]
+/// tire = "pneumatic"
+/// [problem.design]
+/// family = "linear"
+/// c1_n_per_cm = [5000, 7000]
+/// [problem.constraints]
+/// min_stiffness_n_per_cm = 1000
+/// [[runs]]
+/// name = "r"
+/// optimiser = "random"
+/// seed = 1
+/// budget = 10
+/// "#).unwrap();
+/// let p = problem::load(&problem::ProblemRequest::new(Front::Cli, &study)).unwrap().problem;
+/// assert_eq!(p.space.variables.len(), 1);
+/// // x = 0.5 is c1 = 6000 N/cm front and rear: mean γRMS 2.373 m/s² in the independent
+/// // reference (docs/model.md#reference-figures).
+/// let ev = p.evaluate(&[0.5]);
+/// let mean = ev.mean_gamma_rms_ms2.unwrap();
+/// assert!((mean - 2.373).abs() < 0.01 * 2.373, "{mean}");
+/// assert_eq!(ev.violation, 0.0);
+/// ```
 #[derive(Debug, Clone)]
 pub struct Problem {
     pub vehicle: Vehicle,

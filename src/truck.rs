@@ -51,7 +51,20 @@ pub fn validate_speeds(
     Ok(())
 }
 
-/// Vehicle + tires, validated.
+/// Vehicle + tires, validated: the truck every run, sweep and study simulates.
+///
+/// ```
+/// use tirelab::{criteria::GammaRmsSettings, sim::SimParams, tire::TireSet, vehicle::Vehicle, Truck};
+///
+/// // The report's FD20 on its pneumatic tires, one crossing of the obstacle at 10 km/h.
+/// let truck = Truck::new(Vehicle::fd20(), TireSet::builtin("pneumatic").unwrap()).unwrap();
+/// let eq = truck.equilibrium().unwrap();
+/// let (gamma_rms, _response) = truck
+///     .gamma_rms(&eq, 10.0, &SimParams::default(), &GammaRmsSettings::default())
+///     .unwrap();
+/// // 4.549 m/s² in the independent reference (docs/model.md#reference-figures).
+/// assert!((gamma_rms - 4.549).abs() < 0.01 * 4.549, "{gamma_rms}");
+/// ```
 #[derive(Debug, Clone)]
 pub struct Truck {
     pub vehicle: Vehicle,

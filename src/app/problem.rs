@@ -64,6 +64,41 @@ pub struct LoadedProblem {
 }
 
 /// Load the request's problem with the simulation settings `tirelab study` would use.
+///
+/// ```
+/// use tirelab::app::{problem, Front};
+///
+/// # let dir = tempfile::tempdir().unwrap();
+/// # let study = dir.path().join("lin.toml");
+/// // One design variable: the linear stiffness of both axles, 5000..7000 N/cm, on the
+/// // pneumatic set's shapes and damping (1600 N s/m).
+/// std::fs::write(&study, r#"
+/// schema_version = 1
+/// name = "lin"
+/// kind = "optimise"
+/// [problem]
+/// tire = "pneumatic"
+/// [problem.design]
+/// family = "linear"
+/// c1_n_per_cm = [5000, 7000]
+/// [problem.constraints]
+/// min_stiffness_n_per_cm = 1000
+/// [[runs]]
+/// name = "r"
+/// optimiser = "random"
+/// seed = 1
+/// budget = 10
+/// "#).unwrap();
+/// let loaded = problem::load(&problem::ProblemRequest::new(Front::Python, &study)).unwrap();
+/// assert_eq!(loaded.run, "r");
+/// // The middle of the range, 6000 N/cm, as the driver scores it: the mean γRMS over
+/// // 2..15 km/h, 2.373 m/s² for "lin 6000" in the independent reference
+/// // (docs/model.md#reference-figures).
+/// let s = problem::score(&loaded.problem, &[0.5], true).unwrap();
+/// let mean = s.evaluation.objective.unwrap();
+/// assert!((mean - 2.373).abs() < 0.01 * 2.373, "{mean}");
+/// assert!(s.feasible && s.cost >= mean);
+/// ```
 pub fn load(req: &ProblemRequest) -> Result<LoadedProblem, Error> {
     let front = req.front;
     let mut study = optimise_study(&req.study)?;

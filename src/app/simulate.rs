@@ -80,6 +80,16 @@ pub struct SimulateOutcome {
 }
 
 /// One run of the request's truck; writes the trace and the plot the request asks for.
+///
+/// ```
+/// use tirelab::app::{simulate, Front};
+///
+/// // `tirelab simulate --tire pneumatic --speed 10`.
+/// let out = simulate::simulate(&simulate::SimulateRequest::new(Front::Cli, "pneumatic", 10.0)).unwrap();
+/// let g = out.report.criteria.gamma_rms_ms2;
+/// // 4.549 m/s² in the independent reference (docs/model.md#reference-figures).
+/// assert!((g - 4.549).abs() < 0.01 * 4.549, "{g}");
+/// ```
 pub fn simulate(req: &SimulateRequest) -> Result<SimulateOutcome, Error> {
     let front = req.front;
     let speed =
