@@ -51,7 +51,7 @@ pub struct Options {
     /// Hold out every `held_out_every`-th distinct speed (from the second).
     pub held_out_every: usize,
     /// Calibration evaluations per parameter of the first global start (at least 40); a single
-    /// effect's further starts ([`select::SINGLE_STARTS`]) have half of it each, a joint refit
+    /// effect's further starts (`select::SINGLE_STARTS`) have half of it each, a joint refit
     /// one start plus its warm start.
     pub evaluations_per_param: usize,
     pub seed: u64,

@@ -147,7 +147,7 @@ fn slice(names: &[&'static str], flexible: bool, x: &[f64], which: usize) -> Vec
 pub struct FormTest {
     /// "quadratic": the damping law's per-axle (v − 10 km/h)² terms.
     pub form: String,
-    /// The flexible form paid ([`form_pays`]) and is the one fitted.
+    /// The flexible form paid (`form_pays`) and is the one fitted.
     pub adopted: bool,
     /// BIC of the plain form minus the flexible one's.
     pub delta_bic: f64,

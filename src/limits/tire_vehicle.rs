@@ -115,7 +115,7 @@ pub const GYRATION_RADIUS_M: Limit = Limit {
     usual: None,
 };
 
-/// Wheelbase (m): 1.675 for the FD20 [A6].
+/// Wheelbase (m): 1.675 for the FD20 \[A6\].
 pub const WHEELBASE_M: Limit = Limit {
     lo: 0.5,
     hi: 5.0,
@@ -124,7 +124,7 @@ pub const WHEELBASE_M: Limit = Limit {
     usual: None,
 };
 
-/// Front / rear track between tire centres (m): 0.965 / 0.94 for the FD20 [A6]
+/// Front / rear track between tire centres (m): 0.965 / 0.94 for the FD20 \[A6\]
 /// (docs/model.md#vehicle).
 pub const TRACK_M: Limit = Limit {
     lo: 0.3,

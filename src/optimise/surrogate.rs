@@ -48,7 +48,7 @@
 //! Its own time, in instructions (callgrind) on the benchmark's 100-evaluation
 //! run `surrogate-1`: 99 M per batch of two at first, 45 M now (1.86 G over 41 batches), 23 M
 //! per proposal, against 43 M per simulation with its projection (85 M per batch of two). The
-//! length scales are searched every [`REFIT`] batches only, and the EI search skips candidates
+//! length scales are searched every `REFIT` batches only, and the EI search skips candidates
 //! whose O(n) bound on EI is below the best so far ([`Gp::expected_improvement_above`]).
 
 use rand::Rng;

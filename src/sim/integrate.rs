@@ -251,7 +251,7 @@ impl<const N: usize> Dense<N> {
     /// [`Self::value_poly`] of the four combinations `y_0 + a_i y_1 + b_i y_2` (the wheel
     /// displacements `Z + a θ + b φ`), coefficient-major (`[j][i]`: θ^j of combination i) so
     /// that each line is one 4-wide operation. With every `a_i`, `b_i` nonzero these are the
-    /// sums of [`Self::combine`] in the same order (`0 + 1·x = x`), so the same values.
+    /// sums of `Self::combine` in the same order (`0 + 1·x = x`), so the same values.
     #[inline(always)]
     pub fn value_polys4(&self, a: &[f64; 4], b: &[f64; 4]) -> [[f64; 4]; 5] {
         let comb = |r: &[f64; N]| {

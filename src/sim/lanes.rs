@@ -1,6 +1,6 @@
 //! The right-hand side with the four wheels as lanes (for speed: four wheels, one
 //! vector operation): the same contact model as
-//! [`TruckModel::rhs`] (docs/model.md#contact), laid out as a structure of arrays (`[f64; 4]` per
+//! `TruckModel::rhs` (docs/model.md#contact), laid out as a structure of arrays (`[f64; 4]` per
 //! quantity, FL, FR, RL, RR) and written without per-wheel branches, so that each line is one
 //! 4-wide operation the compiler vectorises.
 //!
@@ -130,7 +130,7 @@ impl WheelLanes {
 
     /// The right-hand side of `model` (built from it by [`Self::new`]); with `flat` the caller
     /// guarantees that no print is in reach of an obstacle, as for [`TruckModel::rhs_flat`].
-    /// Equal to [`TruckModel::rhs`] (and to `rhs_flat` where that is valid) bit for bit.
+    /// Equal to `TruckModel::rhs` (and to `rhs_flat` where that is valid) bit for bit.
     #[inline(always)]
     pub fn rhs(&self, model: &TruckModel, t: f64, y: &State, flat: bool) -> State {
         let mut w = [0.0; 4];

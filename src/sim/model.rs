@@ -283,7 +283,7 @@ impl TruckModel {
 
     /// Time (s) after which every wheel centre is past the last obstacle's zone of influence
     /// (its trailing edge plus the radius and the shock advance, the reach of
-    /// [`Self::obstacle_in_reach`]) for good: from then on every contact is the flat-ground
+    /// `Self::obstacle_in_reach`) for good: from then on every contact is the flat-ground
     /// one and the truck decays freely. `None` with no obstacle.
     pub fn clear_of_obstacles_s(&self) -> Option<f64> {
         let last = self

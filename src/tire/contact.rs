@@ -1,4 +1,4 @@
-//! The INRS tire contact model [R §II-1, App. 4], [A6], as fixed in docs/model.md#contact.
+//! The INRS tire contact model [R §II-1, App. 4], \[A6\], as fixed in docs/model.md#contact.
 //!
 //! A tire with wheel-centre height `z` above the ground and centre at `x` relative to an
 //! obstacle's leading edge carries

@@ -184,7 +184,7 @@ impl TireSet {
     }
 
     /// A built-in name or a path to a tire-set TOML file, `field` naming the flag or key in
-    /// errors. An argument that looks like a path ([`looks_like_path`]) and cannot be read is
+    /// errors. An argument that looks like a path ([`crate::error::looks_like_path`]) and cannot be read is
     /// reported as the file it is ("no such file or directory", "file name too long"...), not
     /// as an unknown set name.
     pub fn load_as(name_or_path: &str, field: &str) -> Result<TireSet, Error> {
