@@ -27,6 +27,7 @@ pub enum Family {
 }
 
 impl Family {
+    /// Highest power of z in the law: 1, 2 or 3 coefficients per axle.
     pub fn degree(self) -> usize {
         match self {
             Family::Linear => 1,
@@ -51,7 +52,14 @@ pub enum Split {
 /// A bound `[lo, hi]` or a fixed value.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub enum Range {
-    Free { lo: f64, hi: f64 },
+    /// The quantity varies between two bounds (`lo < hi`): it becomes a design variable.
+    Free {
+        /// Lower bound, in the quantity's unit.
+        lo: f64,
+        /// Upper bound, in the quantity's unit.
+        hi: f64,
+    },
+    /// The quantity is held at this value (also `[x, x]` in a study file).
     Fixed(f64),
 }
 
@@ -94,9 +102,14 @@ impl Range {
 /// One variable of the normalised vector.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Variable {
+    /// Display name: the coefficient or damping, prefixed `front ` / `rear ` unless the split is
+    /// `same` (`c1`, `front c2`, `rear damping`, `split ratio`...).
     pub name: String,
+    /// Unit of the bounds: `N/cm`, `N/cm²`, `N/cm³`, `N s/m`, or `rear/front` for the split ratio.
     pub unit: &'static str,
+    /// Physical value at x = 0, in `unit`.
     pub lo: f64,
+    /// Physical value at x = 1, in `unit`.
     pub hi: f64,
 }
 
@@ -105,13 +118,16 @@ pub struct Variable {
 pub enum Source {
     /// Normalised variable index.
     Var(usize),
+    /// A value held constant, in the quantity's unit.
     Fixed(f64),
 }
 
 /// The design space, validated.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DesignSpace {
+    /// The law's polynomial family.
     pub family: Family,
+    /// How the rear axle relates to the front.
     pub split: Split,
     /// Front law coefficients (N/cm, N/cm², N/cm³) and damping (N s/m).
     pub front: [Source; 4],
@@ -119,6 +135,7 @@ pub struct DesignSpace {
     pub rear: [Source; 4],
     /// The split ratio (Ratio mode).
     pub ratio: Option<Source>,
+    /// The free variables, in the order of the normalised vector x: x_i = 0 is `lo`, 1 is `hi`.
     pub variables: Vec<Variable>,
 }
 
@@ -126,26 +143,35 @@ pub struct DesignSpace {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawDesign {
+    /// Polynomial family of the laws; required.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub family: Option<Family>,
+    /// Front/rear relation; `same` when absent.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub split: Option<Split>,
     /// Bounds `[lo, hi]` or a fixed value for each coefficient (report units) and the damping.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub c1_n_per_cm: Option<toml::Value>,
+    /// Bounds or fixed value of c2 (N/cm²); quadratic and cubic families only.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub c2_n_per_cm2: Option<toml::Value>,
+    /// Bounds or fixed value of c3 (N/cm³); cubic family only.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub c3_n_per_cm3: Option<toml::Value>,
+    /// Bounds or fixed value of the damping C (N s/m); 1600 N s/m (the pneumatic value of App. 6,
+    /// docs/model.md#tire-data) when absent.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub damping_n_s_per_m: Option<toml::Value>,
     /// Rear bounds in `independent` mode (default: the front ones).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rear_c1_n_per_cm: Option<toml::Value>,
+    /// Rear c2 bounds (N/cm²) in `independent` mode; default: the front ones.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rear_c2_n_per_cm2: Option<toml::Value>,
+    /// Rear c3 bounds (N/cm³) in `independent` mode; default: the front ones.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rear_c3_n_per_cm3: Option<toml::Value>,
+    /// Rear damping bounds (N s/m) in `independent` mode; default: the front ones.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rear_damping_n_s_per_m: Option<toml::Value>,
     /// `ratio` mode: bounds of rear/front.
@@ -187,6 +213,8 @@ impl RawDesign {
         )
     }
 
+    /// Check every bound against the physical range of its quantity ([`crate::limits`]) and build
+    /// the design space: each `[lo, hi]` becomes a variable, each single value a fixed quantity.
     pub fn resolve(&self) -> Result<DesignSpace, InputError> {
         let family = self.family.ok_or_else(|| {
             InputError::new("design.family", "", "missing: linear, quadratic or cubic")
@@ -405,21 +433,28 @@ fn limit_of(field: &str) -> Limit {
 pub struct Design {
     /// Front law coefficients in the report's units (N/cm, N/cm², N/cm³).
     pub front_cm: [f64; 3],
+    /// Rear law coefficients in the report's units (N/cm, N/cm², N/cm³); in `ratio` mode the front
+    /// ones times the split ratio.
     pub rear_cm: [f64; 3],
+    /// Front viscous damping C (N s/m).
     pub front_damping_n_s_per_m: f64,
+    /// Rear viscous damping C (N s/m).
     pub rear_damping_n_s_per_m: f64,
 }
 
 impl Design {
+    /// The front load law in SI (z in m), converted from `front_cm`.
     pub fn front_law(&self) -> LoadLaw {
         LoadLaw::from_cm(self.front_cm[0], self.front_cm[1], self.front_cm[2])
     }
+    /// The rear load law in SI (z in m), converted from `rear_cm`.
     pub fn rear_law(&self) -> LoadLaw {
         LoadLaw::from_cm(self.rear_cm[0], self.rear_cm[1], self.rear_cm[2])
     }
 }
 
 impl DesignSpace {
+    /// Number of free variables: the length of the normalised vector x.
     pub fn dim(&self) -> usize {
         self.variables.len()
     }

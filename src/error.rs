@@ -25,6 +25,8 @@ pub struct InputError {
 }
 
 impl InputError {
+    /// An error on `field` holding `value`, with the reason it is rejected. The source is left
+    /// empty, for the caller that knows it to attach with [`InputError::in_source`].
     pub fn new(
         field: impl Into<String>,
         value: impl fmt::Display,
@@ -82,20 +84,30 @@ pub enum SimError {
     /// The static problem has no solution with all four tires loaded (tire bottoms out, law too
     /// soft, negative stiffness...). Raised before any time integration.
     #[error("no static equilibrium: {reason}")]
-    NoEquilibrium { reason: String },
+    NoEquilibrium {
+        /// What failed, in words (which tire bottoms out, "falls over"...): the message's tail.
+        reason: String,
+    },
     /// The state left the physical domain or became non-finite.
     #[error("simulation diverged at {speed_kmh} km/h, t = {time_s:.4} s{}: {reason}", wheel_suffix(.wheel))]
     Diverged {
+        /// Forward speed of the run, km/h.
         speed_kmh: f64,
+        /// Simulated time at which the state was found bad, s from the start of the record.
         time_s: f64,
+        /// The wheel (`FL`, `FR`, `RL`, `RR`) whose contact went wrong, when one is to blame.
         wheel: Option<&'static str>,
+        /// What was found (a non-finite state, a tire past its radius...).
         reason: String,
     },
     /// The adaptive integrator could not meet its tolerance.
     #[error("integrator step size underflow at {speed_kmh} km/h, t = {time_s:.6} s (step {step_s:.3e} s)")]
     StepSizeTooSmall {
+        /// Forward speed of the run, km/h.
         speed_kmh: f64,
+        /// Simulated time where the integrator stalled, s.
         time_s: f64,
+        /// The step it had shrunk to, s (below the smallest step the controller allows).
         step_s: f64,
     },
 }
@@ -112,30 +124,52 @@ fn wheel_suffix(w: &Option<&'static str>) -> String {
 /// so that this module depends on no analysis.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SensitivityError {
+    /// So many evaluations failed (simulations that did not complete) that too few rows or
+    /// elementary effects are left to estimate the indices from.
     #[error("{failed} of {evaluations} evaluations failed, leaving {kept} {unit} (at least {needed} needed); first failure at u = {point:?}: {reason}")]
     TooManyFailures {
+        /// How many evaluations failed.
         failed: usize,
+        /// How many evaluations the design asked for.
         evaluations: usize,
+        /// How many units (`unit`) survived the failures.
         kept: usize,
+        /// The fewest units the estimator needs.
         needed: usize,
+        /// What `kept` and `needed` count: Sobol "rows", or a Morris variable's "elementary
+        /// effects of a variable".
         unit: &'static str,
+        /// The first failed point, in the unit cube of the design variables (each in [0, 1]).
         point: Vec<f64>,
+        /// Why that first evaluation failed.
         reason: String,
     },
+    /// Every evaluation gave the same objective value: the variance is zero and the indices,
+    /// which are fractions of it, are undefined.
     #[error("the objective does not vary over the region ({evaluations} evaluations, mean {mean}): no sensitivity index is defined")]
-    NoVariance { evaluations: usize, mean: f64 },
+    NoVariance {
+        /// How many evaluations were made.
+        evaluations: usize,
+        /// The one value they all gave, in the objective's unit.
+        mean: f64,
+    },
 }
 
 /// The crate error.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
+    /// Bad user input; exit code 2.
     #[error("{0}")]
     Input(#[from] InputError),
+    /// A simulation that could not be carried out.
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// A file or folder that could not be read (missing, unreadable); counted as bad input.
     #[error("{path}: {source}")]
     Io {
+        /// The path that was being read.
         path: PathBuf,
+        /// The OS error.
         #[source]
         source: std::io::Error,
     },
@@ -143,16 +177,26 @@ pub enum Error {
     /// ([`crate::fsutil::write_atomic`]): the previous file, if any, is untouched.
     #[error("{path}: cannot write: {source}")]
     Write {
+        /// The file that was being written.
         path: PathBuf,
+        /// The OS error.
         #[source]
         source: std::io::Error,
     },
     /// An output path whose parent (or itself, for a folder) is a file.
     #[error("{path}: is not a folder (a file of that name exists)")]
-    NotAFolder { path: PathBuf },
+    NotAFolder {
+        /// The path that should have been a folder.
+        path: PathBuf,
+    },
     /// Another tirelab run holds the output folder's lock ([`crate::fsutil::DirLock`]).
     #[error("{dir}: another tirelab run is writing into this folder (it holds {lock}); wait for it to finish or choose another --out")]
-    Locked { dir: PathBuf, lock: PathBuf },
+    Locked {
+        /// The output folder.
+        dir: PathBuf,
+        /// The lock file inside it that the other run holds.
+        lock: PathBuf,
+    },
     /// Standard output could not be written (other than a closed pipe).
     #[error("standard output: cannot write: {0}")]
     Stdout(#[source] std::io::Error),
@@ -160,11 +204,22 @@ pub enum Error {
     /// the CLI ends quietly with exit code 0.
     #[error("standard output: broken pipe")]
     BrokenPipe,
+    /// A plot could not be drawn (the plotting back end failed).
     #[error("plot {path}: {reason}")]
-    Plot { path: PathBuf, reason: String },
+    Plot {
+        /// The image file being drawn.
+        path: PathBuf,
+        /// The back end's message.
+        reason: String,
+    },
     /// A simulation of a batch (study) failed; `context` names the file and the variant.
     #[error("{context}: {error}")]
-    Run { context: String, error: SimError },
+    Run {
+        /// The study file and the variant (configuration, speed) whose run failed.
+        context: String,
+        /// Why the run failed.
+        error: SimError,
+    },
     /// A sensitivity analysis that could not give indices (too many failed simulations, an
     /// objective that does not vary).
     #[error("sensitivity: {0}")]
@@ -172,7 +227,10 @@ pub enum Error {
     /// The user asked the run to stop (Ctrl-C); see [`crate::cancel`].
     #[error("interrupted: {what} stopped{}", resume_suffix(.resume))]
     Interrupted {
+        /// The interrupted work, in words ("the discrepancy run", a study's name...).
         what: String,
+        /// How to continue it, when it can be resumed (appended after "; "); `None` prints
+        /// "(nothing was written)".
         resume: Option<String>,
     },
 }
@@ -209,6 +267,7 @@ impl Error {
         }
     }
 
+    /// A failed read of `path` (reported as bad input, exit code 2).
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
@@ -217,6 +276,7 @@ impl Error {
     }
 }
 
+/// The crate's result type; the error defaults to [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 /// The OS's reason for an I/O error, without the "(os error N)" suffix and in lower case:

@@ -67,7 +67,9 @@ pub fn validate_speeds(
 /// ```
 #[derive(Debug, Clone)]
 pub struct Truck {
+    /// The truck's body and geometry (docs/model.md#vehicle), with its payload when laden.
     pub vehicle: Vehicle,
+    /// The four tires (FL, FR, RL, RR by axle) and their laws (docs/model.md#tire-data).
     pub tires: TireSet,
     /// Model extensions (none for the base model), see [`crate::effects`].
     pub effects: Effects,
@@ -76,6 +78,7 @@ pub struct Truck {
 /// All criteria of one single-obstacle run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunCriteria {
+    /// Forward speed of the run (km/h).
     pub speed_kmh: f64,
     /// γRMS (m/s²) [R eq. 7].
     pub gamma_rms_ms2: f64,
@@ -85,21 +88,36 @@ pub struct RunCriteria {
     pub weighted: WeightedValues,
     /// Peak |raw seat acceleration| (m/s²).
     pub peak_accel_ms2: f64,
+    /// Largest ground deflection R − z of FL, FR, RL, RR over the run (m), at the output samples.
     pub max_deflection_m: [f64; 4],
+    /// Smallest ground deflection R − z of FL, FR, RL, RR over the run (m), at the output samples;
+    /// negative when the wheel centre rose above its radius (the tire left the ground).
     pub min_deflection_m: [f64; 4],
+    /// Time each wheel (FL, FR, RL, RR) spent with no elastic contact force, in the air (s);
+    /// absent when contact statistics are off.
     pub air_time_s: Option<[f64; 4]>,
     /// Largest total contact force per wheel (N), with contact statistics on.
     pub peak_force_n: Option<[f64; 4]>,
+    /// Length of the record (s): from the front wheels 1 m before the first obstacle to 2 s
+    /// after the rear wheels are 0.3 m past the last one (docs/model.md#obstacle).
     pub duration_s: f64,
+    /// Work the integrator did (steps, rejections, right-hand-side calls).
     pub stats: IntegrationStats,
 }
 
 /// A run with its filtered signal.
 #[derive(Debug, Clone)]
 pub struct RunOutcome {
+    /// The simulated record: seat acceleration, deflections and wheel traces.
     pub response: Response,
+    /// Seat acceleration after the γRMS low-pass of the run's `GammaRmsSettings` (by default a
+    /// 4th-order 10 Hz Butterworth, zero phase; m/s², on the samples of `response`): the signal
+    /// γRMS is computed on (docs/model.md#gamma-rms).
     pub filtered_ms2: Vec<f64>,
+    /// Seat acceleration weighted by ISO 2631-1 Wk, applied causally to the raw signal (m/s², on
+    /// the samples of `response`; docs/model.md#en13059).
     pub weighted_ms2: Vec<f64>,
+    /// The run's scalar criteria.
     pub criteria: RunCriteria,
 }
 
@@ -215,6 +233,8 @@ impl Truck {
         Ok(r)
     }
 
+    /// The truck's static equilibrium at rest on flat ground: the pose a run starts from, and the
+    /// static wheel loads (docs/model.md#vehicle, "Where a run starts").
     pub fn equilibrium(&self) -> Result<Equilibrium, SimError> {
         sim::equilibrium::solve(&self.model(&Course::flat(), 1.0))
     }
@@ -333,6 +353,8 @@ impl Truck {
         Ok(())
     }
 
+    /// The truck's linearised modes at its static pose: natural and damped frequencies, damping
+    /// ratios, and the degree of freedom each is named after (docs/model.md#vehicle, "Modes").
     pub fn modes(&self) -> Result<modes::Modal, SimError> {
         let m = self.model(&Course::flat(), 1.0);
         let eq = sim::equilibrium::solve(&m)?;
@@ -529,30 +551,45 @@ pub fn sweep_batch_observed(
 /// One speed of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepPoint {
+    /// Forward speed (km/h).
     pub speed_kmh: f64,
+    /// γRMS at this speed (m/s²; report eq. 7, docs/model.md#gamma-rms).
     pub gamma_rms_ms2: f64,
+    /// Start of the 1-s window where γRMS is reached (s from the start of the record).
     pub gamma_window_start_s: f64,
+    /// Largest ground deflection R − z of FL, FR, RL, RR during this run (m).
     pub max_deflection_m: [f64; 4],
+    /// Smallest ground deflection R − z of FL, FR, RL, RR during this run (m); negative once the
+    /// wheel centre rose above its radius.
     pub min_deflection_m: [f64; 4],
+    /// Time each wheel (FL, FR, RL, RR) spent in the air (s); absent when contact statistics are off.
     pub air_time_s: Option<[f64; 4]>,
     /// Largest total contact force per wheel (N), with contact statistics on.
     pub peak_force_n: Option<[f64; 4]>,
+    /// Work the integrator did on this run.
     pub stats: IntegrationStats,
 }
 
 /// A speed sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepResult {
+    /// Name of the tire set swept.
     pub tire: String,
+    /// The speeds of the sweep (km/h), in the order given.
     pub speeds_kmh: Vec<f64>,
+    /// γRMS at each speed of `speeds_kmh` (m/s²).
     pub gamma_rms_ms2: Vec<f64>,
     /// Mean γRMS over the speeds: the report's global criterion [R §V-1-1].
     pub mean_gamma_rms_ms2: f64,
+    /// The highest γRMS of the sweep (m/s²), reached at `critical_speed_kmh`.
     pub max_gamma_rms_ms2: f64,
     /// Speed of the highest γRMS ("critical speed" [R §III-3]).
     pub critical_speed_kmh: f64,
+    /// The static equilibrium every run of the sweep starts from.
     pub equilibrium: Equilibrium,
+    /// One entry per speed, in the order of `speeds_kmh`.
     pub runs: Vec<SweepPoint>,
+    /// Right-hand-side evaluations summed over the runs: the sweep's cost.
     pub rhs_evals: u64,
 }
 
