@@ -20,8 +20,13 @@ use crate::vehicle::{Payload, Vehicle};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LoadCase {
+    /// Name of the case in reports (`unladen`, `laden`...).
     pub name: String,
+    /// Mass carried in the travel position (kg): the rated cube of docs/model.md#payload with this
+    /// mass; 0 is the unladen truck.
     pub payload_kg: f64,
+    /// Weight of the case in the objective; the objective is the weighted mean over the cases
+    /// (weights divided by their sum).
     pub weight: f64,
 }
 
@@ -35,6 +40,7 @@ impl LoadCase {
         }
     }
 
+    /// The payload of this case in the travel position; `None` when it carries nothing.
     pub fn payload(&self) -> Option<Payload> {
         (self.payload_kg > 0.0).then(|| Payload::travel(self.payload_kg))
     }
@@ -55,6 +61,9 @@ pub enum ObjectiveKind {
 }
 
 impl ObjectiveKind {
+    /// The objective named `name` in a study file (`mean`, `max`, `weighted`, `en13059`), with its
+    /// per-speed `weights` for `weighted` only: one per speed of the sweep's `n_speeds`, each in its
+    /// range in [`crate::limits`], not all zero.
     pub fn parse(name: &str, weights: Option<&[f64]>, n_speeds: usize) -> Result<Self, InputError> {
         match (name, weights) {
             ("mean", None) => Ok(Self::Mean),
@@ -146,7 +155,9 @@ impl Measure {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Sense {
+    /// The objective is minimised.
     Min,
+    /// The objective is maximised.
     Max,
 }
 
@@ -164,10 +175,13 @@ impl Sense {
 /// measure has one).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NamedObjective {
+    /// The objective's name in reports and on the Pareto front.
     pub name: String,
+    /// What it measures.
     pub measure: Measure,
     /// Name of the load case (of [`Problem::load_cases`]) it is measured on.
     pub load_case: Option<String>,
+    /// Whether it is minimised or maximised (by default the measure's natural sense).
     pub sense: Sense,
     /// The hypervolume reference coordinate given by the study file (else the documented
     /// rule applies: the reference truck's value, 10 % worse).
@@ -220,17 +234,25 @@ struct CaseStats {
 /// ```
 #[derive(Debug, Clone)]
 pub struct Problem {
+    /// The truck whose tires are designed (unladen; the load cases add their payloads).
     pub vehicle: Vehicle,
     /// The base tire set: its shape factors and shock advances are kept [R §V: "the shape
     /// factors were always considered as constant"]; laws and dampings come from the design.
     pub base: TireSet,
+    /// The design space: which law coefficients and dampings vary, within which bounds.
     pub space: DesignSpace,
+    /// The feasibility envelope every design is held to (docs/model.md#payload,
+    /// docs/model.md#stability).
     pub constraints: Constraints,
+    /// The speeds of each load case's sweep (km/h).
     pub speeds_kmh: Vec<f64>,
+    /// What the single objective reduces each sweep to.
     pub objective: ObjectiveKind,
     /// The load cases the objective weights (default: the unladen truck alone).
     pub load_cases: Vec<LoadCase>,
+    /// Integrator and sampling settings of every run.
     pub sim: SimParams,
+    /// γRMS low-pass and window settings.
     pub gamma: GammaRmsSettings,
     /// Model extensions of the truck the design is optimised for (a model file's effects).
     pub effects: crate::effects::Effects,
@@ -240,6 +262,8 @@ pub struct Problem {
     /// `robust_objective` the objective is their statistic, otherwise they only feed the report
     /// (how a nominal optimum fares under them).
     pub robust: Option<crate::robust::Robust>,
+    /// Whether the objective is the robust statistic over `robust`'s sample (true) or the nominal
+    /// value (false).
     pub robust_objective: bool,
 }
 
@@ -252,6 +276,7 @@ pub struct Evaluation {
     pub gamma_rms_ms2: Vec<f64>,
     /// Mean γRMS of the first load case.
     pub mean_gamma_rms_ms2: Option<f64>,
+    /// Why the design could not be scored (the simulation error), when it failed.
     pub failed: Option<String>,
     /// Mean γRMS of each load case, in order.
     pub case_mean_gamma_rms_ms2: Vec<f64>,
@@ -259,6 +284,7 @@ pub struct Evaluation {
     pub constraints: Vec<ConstraintValue>,
     /// Total violation (0 = feasible) and the violated constraints.
     pub violation: f64,
+    /// Names of the constraints the design violates, empty when it is feasible.
     pub violated: Vec<String>,
     /// The value of each named objective ([`Problem::objectives`], in order; as measured, not
     /// negated); empty for a single-objective problem.
@@ -280,6 +306,7 @@ impl Problem {
         t
     }
 
+    /// The unladen truck of a design: the problem's vehicle and effects on the design's tires.
     pub fn truck(&self, d: &Design) -> Truck {
         Truck {
             vehicle: self.vehicle.clone(),

@@ -16,24 +16,38 @@ use crate::vehicle::Wheel;
 /// Output format of the CLI.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
+    /// A human-readable table.
     Table,
+    /// Comma-separated values, one row per run or quantity.
     Csv,
+    /// Pretty-printed JSON, the serialised report.
     Json,
 }
 
 /// What produced a result: version, revision and settings.
 #[derive(Debug, Clone, Serialize)]
 pub struct Provenance {
+    /// The crate version (`CARGO_PKG_VERSION`).
     pub tirelab_version: &'static str,
+    /// The git revision the binary was built from ([`GIT_REVISION`]).
     pub git_revision: &'static str,
+    /// Name of the vehicle simulated (`fd20`, or a vehicle file's `name`).
     pub vehicle: String,
+    /// The integrator and its settings (docs/model.md#integrator).
     pub method: crate::sim::Method,
+    /// Output sample rate of the seat acceleration (Hz); 1 kHz by default (docs/model.md#gamma-rms).
     pub sample_rate_hz: f64,
+    /// The γRMS low-pass and window the result was computed with (docs/model.md#gamma-rms).
     pub gamma: crate::criteria::GammaRmsSettings,
+    /// Threads of the rayon pool the work ran on.
     pub threads: usize,
+    /// Wall-clock time of the computation (s). It varies from run to run, unlike everything else
+    /// in a report.
     pub wall_time_s: f64,
 }
 
+/// The git revision the build script found (`TIRELAB_GIT_REVISION`), or `unknown` outside a
+/// git checkout.
 pub const GIT_REVISION: &str = match option_env!("TIRELAB_GIT_REVISION") {
     Some(r) => r,
     None => "unknown",
@@ -66,23 +80,31 @@ impl Provenance {
 /// A sweep with its EN 13059 figure.
 #[derive(Debug, Clone, Serialize)]
 pub struct SweepReport {
+    /// The speed sweep, its fields flattened into the report.
     #[serde(flatten)]
     pub sweep: SweepResult,
     /// Damping used front / rear (N s/m).
     pub damping_n_s_per_m: [f64; 2],
     /// EN 13059 weighted RMS at 10 km/h over two obstacles [R §V-3].
     pub en13059: WeightedValues,
+    /// What produced the report.
     pub provenance: Provenance,
 }
 
 /// One run with everything measured.
 #[derive(Debug, Clone, Serialize)]
 pub struct SimulateReport {
+    /// Name of the tire set simulated.
     pub tire: String,
+    /// The run's criteria, their fields flattened into the report.
     #[serde(flatten)]
     pub criteria: RunCriteria,
+    /// EN 13059 values: ISO 2631-1 Wk-weighted figures at 10 km/h over two obstacles 10 m apart
+    /// (report §V-3, docs/model.md#en13059), whatever the run's own speed.
     pub en13059: WeightedValues,
+    /// Damping used front / rear (N s/m).
     pub damping_n_s_per_m: [f64; 2],
+    /// What produced the report.
     pub provenance: Provenance,
 }
 
@@ -161,6 +183,8 @@ impl SimulateReport {
     }
 }
 
+/// The `sweep` table: γRMS per speed (rows) for each tire set (columns), then each set's mean,
+/// maximum, critical speed and EN 13059 a_w, and the cost.
 pub fn sweep_table(reports: &[SweepReport]) -> String {
     let mut s = String::new();
     let _ = write!(s, "{:>10}", "km/h");
@@ -202,6 +226,8 @@ pub fn sweep_table(reports: &[SweepReport]) -> String {
     s
 }
 
+/// The `sweep` CSV: one row per tire set and speed, with γRMS, its window start and each
+/// wheel's largest and smallest deflection.
 pub fn sweep_csv(reports: &[SweepReport]) -> String {
     let mut s = String::from("tire,speed_kmh,gamma_rms_ms2,gamma_window_start_s");
     for w in Wheel::ALL {
@@ -233,6 +259,7 @@ pub fn sweep_csv(reports: &[SweepReport]) -> String {
     s
 }
 
+/// The `sweep` JSON: the report itself for one tire set, `{"sweeps": [...]}` for several.
 pub fn sweep_json(reports: &[SweepReport]) -> String {
     if reports.len() == 1 {
         serde_json::to_string_pretty(&reports[0])
@@ -277,6 +304,7 @@ fn criteria_rows(r: &SimulateReport) -> Vec<(String, f64, &'static str)> {
     rows
 }
 
+/// The `simulate` table: the run's criteria with units, its EN 13059 values and its cost.
 pub fn simulate_table(r: &SimulateReport) -> String {
     let c = &r.criteria;
     let mut s = format!(
@@ -333,6 +361,7 @@ pub fn simulate_table(r: &SimulateReport) -> String {
     s
 }
 
+/// The `simulate` CSV: one `quantity,value,unit` row per criterion.
 pub fn simulate_csv(r: &SimulateReport) -> String {
     let mut s = String::from("quantity,value,unit\n");
     for (n, v, u) in criteria_rows(r) {
@@ -341,10 +370,13 @@ pub fn simulate_csv(r: &SimulateReport) -> String {
     s
 }
 
+/// Pretty-printed JSON of any serialisable result, with a final newline.
 pub fn json<T: Serialize>(v: &T) -> String {
     serde_json::to_string_pretty(v).expect("serialisable") + "\n"
 }
 
+/// The `modes` table: the static equilibrium, then each mode's natural and damped
+/// frequency, damping ratio and energy shares, then any overdamped real eigenvalues.
 pub fn modes_table(tire: &str, m: &Modal) -> String {
     let eq = &m.equilibrium;
     let mut s = format!("{tire}: static equilibrium (from the undeflected level pose)\n");
@@ -399,6 +431,7 @@ pub fn modes_table(tire: &str, m: &Modal) -> String {
     s
 }
 
+/// The `modes` CSV: one row per mode with its frequencies, damping ratio and energy shares.
 pub fn modes_csv(m: &Modal) -> String {
     let mut s = String::from(
         "mode,natural_hz,damped_hz,damping_ratio,heave_share,pitch_share,roll_share\n",

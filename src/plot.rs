@@ -13,18 +13,26 @@ use crate::fsutil;
 /// One line (optionally with markers).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
+    /// Legend entry.
     pub label: String,
+    /// Abscissae, in the chart's x unit (or category indices 0, 1, 2...).
     pub x: Vec<f64>,
+    /// Ordinates, one per abscissa, in the chart's y unit.
     pub y: Vec<f64>,
+    /// Whether each point also gets a marker.
     pub markers: bool,
 }
 
 /// One panel: a title, labelled axes (with units), series.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chart {
+    /// Caption above the panel.
     pub title: String,
+    /// x axis label, with its unit ("speed (km/h)").
     pub x_label: String,
+    /// y axis label, with its unit ("γRMS (m/s²)").
     pub y_label: String,
+    /// The lines drawn, each in its own colour.
     pub series: Vec<Series>,
     /// Category names for x = 0, 1, 2, ... (empty: a numeric x axis).
     pub x_categories: Vec<String>,
@@ -213,17 +221,24 @@ fn render<DB: DrawingBackend>(
 /// interval drawn as a whisker.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BarGroup {
+    /// Legend entry of the group ("S1", "ST"...).
     pub label: String,
+    /// Bar heights, one per category of the chart, in its y unit.
     pub values: Vec<f64>,
+    /// Optional `[lo, hi]` interval per category (a confidence interval), drawn as a whisker.
     pub intervals: Option<Vec<[f64; 2]>>,
 }
 
 /// A grouped bar chart: categories along x, one bar per group in each.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BarChart {
+    /// Caption above the chart.
     pub title: String,
+    /// y axis label, with its unit.
     pub y_label: String,
+    /// Names along the x axis (the design variables of a sensitivity plot, for example).
     pub categories: Vec<String>,
+    /// The groups; each category has one bar per group.
     pub groups: Vec<BarGroup>,
 }
 
