@@ -18,24 +18,40 @@ use crate::design::{DesignSpace, Split};
 #[derive(Debug, Clone, PartialEq)]
 pub enum Projection {
     /// The nearest feasible point and its distance from the candidate (normalised metric).
-    Solved { x: Vec<f64>, distance: f64 },
+    Solved {
+        /// The projected point, in the normalised box [0, 1]ⁿ of the design space.
+        x: Vec<f64>,
+        /// Euclidean distance ‖x − x0‖ from the candidate, in normalised units.
+        distance: f64,
+    },
     /// The constraint set is empty (or the solver failed): Clarabel's status.
-    Failed { status: String },
+    Failed {
+        /// Clarabel's solver status, as it prints it (`PrimalInfeasible`...).
+        status: String,
+    },
 }
 
 /// Constraint groups, for naming the culprits of an infeasible specification.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Group {
+    /// The static deflection limit of the design wheel load, `max_static_deflection_cm`.
     StaticMax,
+    /// The lower static deflection limit, `min_static_deflection_cm`.
     StaticMin,
+    /// The stiffness floor k_min on the working range (sum-of-squares rows).
     StiffnessFloor,
+    /// The stability floor on [0, δ_max] (sum-of-squares rows).
     StabilityFloor,
+    /// The softening or hardening condition on k'(z).
     Monotonicity,
+    /// The laden static deflection limit, one row per laden case and axle.
     LadenStatic,
+    /// The load-capacity rows (capacity load reached, stiffness floor up to the capacity deflection).
     Capacity,
 }
 
 impl Group {
+    /// Every group, in the order infeasibility reports list them.
     pub const ALL: [Group; 7] = [
         Group::StaticMax,
         Group::StaticMin,

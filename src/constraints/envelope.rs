@@ -25,12 +25,18 @@ pub const CERTIFIED_RANGE_CAP_CM: f64 = 10.0;
 /// One assessed constraint.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ConstraintValue {
+    /// The constraint's name, with its axle or wheel and load case (`static_deflection_max_front`,
+    /// `stiffness_floor_rear`, `peak_force_laden_FL`...).
     pub name: String,
+    /// The assessed quantity, in the constraint's own unit (cm, N/cm, s, a force ratio, degrees).
     pub value: f64,
+    /// The bound it is held to, in the same unit.
     pub limit: f64,
     /// Relative margin, positive when satisfied: (limit − value)/scale for an upper limit,
     /// (value − limit)/scale for a floor.
     pub margin: f64,
+    /// Whether the constraint is active: its margin is below [`ACTIVE_MARGIN`] (1 %), violated
+    /// constraints included.
     pub active: bool,
 }
 
@@ -67,6 +73,7 @@ impl ConstraintValue {
         }
     }
 
+    /// Whether the margin is below −[`FEASIBILITY_TOLERANCE`]: the constraint does not hold.
     pub fn violated(&self) -> bool {
         self.margin < -FEASIBILITY_TOLERANCE
     }
@@ -96,10 +103,16 @@ pub fn total_violation(cs: &[ConstraintValue]) -> (f64, Vec<String>) {
 /// largest deflection and air time per wheel (FL, FR, RL, RR).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CaseState {
+    /// Name of the load case (`unladen`, or the load case's own name).
     pub name: String,
+    /// Payload of the case in the travel position (kg; 0 unladen).
     pub payload_kg: f64,
+    /// Static ground deflection of FL, FR, RL, RR at the case's own equilibrium (m).
     pub static_deflection_m: [f64; 4],
+    /// Largest ground deflection of each wheel over the case's sweep (m); `None` when not simulated.
     pub max_deflection_m: Option<[f64; 4]>,
+    /// Longest time each wheel spent in the air in one run of the sweep (s); `None` when not
+    /// simulated or without contact statistics.
     pub air_time_s: Option<[f64; 4]>,
     /// Static wheel loads of this case's own equilibrium (N).
     pub static_load_n: [f64; 4],

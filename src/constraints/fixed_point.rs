@@ -22,29 +22,44 @@ pub const MAX_ITERATIONS: usize = 12;
 pub enum FixedPoint {
     /// The loads of the projected design reproduce the loads it was projected with.
     Converged {
+        /// The projected point, in the normalised box [0, 1]ⁿ.
         x: Vec<f64>,
+        /// Its distance from the candidate, in normalised units.
         distance: f64,
+        /// Projections made.
         iterations: usize,
+        /// The design's own equilibrium loads, which it was projected with.
         loads: LoadSet,
     },
     /// The cap was reached; `change` is the last relative change of the loads.
     NotConverged {
+        /// The projected point, in the normalised box [0, 1]ⁿ.
         x: Vec<f64>,
+        /// Its distance from the candidate, in normalised units.
         distance: f64,
+        /// Projections made.
         iterations: usize,
+        /// Largest relative change of the wheel loads in the last iteration.
         change: f64,
     },
     /// The last projected design has no static equilibrium in some load case (`reason`), or
     /// the constraints at its loads are empty: `x` is the last projected point (the driver
     /// simulates it and the own-equilibrium check reports the violation).
     Stalled {
+        /// The projected point, in the normalised box [0, 1]ⁿ.
         x: Vec<f64>,
+        /// Its distance from the candidate, in normalised units.
         distance: f64,
+        /// Projections made.
         iterations: usize,
+        /// Why: the missing equilibrium or the solver's status.
         reason: String,
     },
     /// The first projection failed: the constraint set is empty at the starting loads.
-    Failed { status: String },
+    Failed {
+        /// Clarabel's solver status.
+        status: String,
+    },
 }
 
 impl FixedPoint {

@@ -33,6 +33,7 @@ use crate::tire::LoadLaw;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Monotonicity {
+    /// No condition on the sign of k'(z).
     Any,
     /// Stiffness decreasing with deflection (p1, p2, q1, q2 of the report).
     Softening,
@@ -44,16 +45,24 @@ pub enum Monotonicity {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawConstraints {
+    /// Largest static deflection of each axle's design wheel load (cm): `P_b(1) F(δ_max) ≥ W`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_static_deflection_cm: Option<f64>,
+    /// Smallest static deflection of the design wheel load (cm): the tire must not be too stiff
+    /// either; at most `max_static_deflection_cm`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub min_static_deflection_cm: Option<f64>,
+    /// Upper end Z of the working range [0, Z] on which the stiffness floor holds (cm; default 4).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stiffness_range_cm: Option<f64>,
+    /// Stiffness floor k_min (N/cm): `F'(z) ≥ k_min` on the whole working range; required.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub min_stiffness_n_per_cm: Option<f64>,
+    /// Stability floor (N/cm): `F'(z) ≥` this on [0, δ_max], the static range (report §V-1-3-2:
+    /// soft tires hurt stability); needs `max_static_deflection_cm`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stability_stiffness_n_per_cm: Option<f64>,
+    /// Sign of the stiffness's slope over the working range; default `any`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub monotonicity: Option<Monotonicity>,
     /// One design wheel load for both axles (N), e.g. the report's 8500 N static point
@@ -68,6 +77,7 @@ pub struct RawConstraints {
     /// within `capacity_deflection_cm`, with k ≥ k_min on [0, capacity_deflection_cm].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub capacity_factor: Option<f64>,
+    /// Deflection (cm) within which the law must reach the capacity load; with `capacity_factor`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub capacity_deflection_cm: Option<f64>,
     /// Working range: k ≥ k_min up to the largest dynamic deflection of the design's own sweeps
@@ -90,6 +100,7 @@ pub struct RawConstraints {
     /// angles (degrees), absolute...
     #[serde(skip_serializing_if = "Option::is_none")]
     pub min_lateral_tip_deg: Option<f64>,
+    /// Floor of the laden-raised forward tip angle (degrees), absolute.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub min_forward_tip_deg: Option<f64>,
     /// ... or as a fraction of the reference truck's (e.g. 0.95: no worse than 95 %).
@@ -98,6 +109,7 @@ pub struct RawConstraints {
 }
 
 impl RawConstraints {
+    /// `self` with the keys set in `over` replacing its own (a run's table over the problem's).
     pub fn merged(&self, over: &RawConstraints) -> RawConstraints {
         RawConstraints {
             max_static_deflection_cm: over
@@ -364,8 +376,11 @@ impl RawConstraints {
 /// equilibria: unladen, each laden load case, and the rated load in travel.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LoadSet {
+    /// Unladen truck (N, front and rear).
     pub unladen: [f64; 2],
+    /// Each laden load case, in the order of the problem's load cases (N, front and rear).
     pub laden: Vec<[f64; 2]>,
+    /// The rated load in travel (N, front and rear), when a capacity constraint needs it.
     pub rated: Option<[f64; 2]>,
 }
 
@@ -403,6 +418,7 @@ impl LoadSet {
 /// A laden load case's static deflection limit.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StaticCase {
+    /// Name of the load case.
     pub name: String,
     /// Most loaded wheel of each axle (N), updated to the design's own equilibrium.
     pub wheel_load_n: [f64; 2],
@@ -415,7 +431,9 @@ pub struct StaticCase {
 /// rows convex (one linear row, one sum-of-squares floor), a conservative restriction.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Capacity {
+    /// The capacity load as a multiple of the rated-load static wheel load (≥ 1).
     pub factor: f64,
+    /// Deflection (cm) within which the law must carry the capacity load.
     pub deflection_cm: f64,
     /// Most loaded wheel of each axle at the rated load in travel (N), own equilibrium.
     pub wheel_load_n: [f64; 2],
@@ -424,12 +442,18 @@ pub struct Capacity {
 /// A validated constraint set.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Constraints {
+    /// Static deflection limit of the laden cases (cm), at each design's own laden equilibrium.
     pub laden_max_static_deflection_cm: Option<f64>,
     /// Laden static cases (empty without `laden_max_static_deflection_cm`).
     pub laden: Vec<StaticCase>,
+    /// The load-capacity rows, when the study sets them.
     pub capacity: Option<Capacity>,
+    /// Working-range margin (cm): k ≥ k_min up to the sweeps' largest dynamic deflection plus this;
+    /// always set (0 by default).
     pub working_range_margin_cm: Option<f64>,
+    /// Longest time any wheel may spend in the air in one unladen run (s).
     pub max_air_time_s: Option<f64>,
+    /// The same for the laden load cases (s); `max_air_time_s` unless the study gives its own.
     pub laden_max_air_time_s: Option<f64>,
     /// Peak contact force per wheel ≤ this × the wheel's largest static load in the load cases.
     pub max_peak_force_factor: Option<f64>,
@@ -440,11 +464,17 @@ pub struct Constraints {
     pub design_load_fixed: bool,
     /// P_b(1) of each axle's tire, whatever the design load (laden and capacity rows).
     pub tire_flat_factor: [f64; 2],
+    /// Largest static deflection of the design wheel load (cm).
     pub max_static_deflection_cm: Option<f64>,
+    /// Smallest static deflection of the design wheel load (cm).
     pub min_static_deflection_cm: Option<f64>,
+    /// Upper end Z of the working range [0, Z] of the stiffness floor (cm).
     pub stiffness_range_cm: f64,
+    /// Stiffness floor k_min on [0, Z] (N/cm).
     pub min_stiffness_n_per_cm: f64,
+    /// Stability floor on [0, δ_max] (N/cm).
     pub stability_stiffness_n_per_cm: Option<f64>,
+    /// Sign required of k'(z) on the working range.
     pub monotonicity: Monotonicity,
     /// Design load of the most loaded wheel of each axle (front, rear), N.
     pub wheel_load_n: [f64; 2],
@@ -474,6 +504,7 @@ pub fn min_stiffness_n_per_cm(c: &[f64; 3], zmax_cm: f64) -> (f64, f64) {
 pub struct Certificate {
     /// min k(z) on [0, stiffness_range] (N/cm) and where (cm).
     pub min_stiffness_n_per_cm: [f64; 2],
+    /// Where on [0, stiffness_range] that minimum is reached (cm of deflection).
     pub min_stiffness_at_cm: [f64; 2],
     /// min k(z) on [0, δ_max] (N/cm), if a stability floor is set.
     pub min_stiffness_static_range_n_per_cm: Option<[f64; 2]>,
