@@ -174,24 +174,34 @@ pub fn lower_ratio(x_m: f64, print_m: f64, length_m: f64, shock_advance_m: f64) 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Obstacle {
+    /// Position of the leading edge along the track (m; the first obstacle of a course is at 0).
     pub start_m: f64,
+    /// Length along the track (m; 0.15 for EN 13059, docs/model.md#obstacle).
     pub length_m: f64,
+    /// Height above the ground (m; 0.01 for EN 13059).
     pub height_m: f64,
 }
 
 /// Everything the contact force of one tire needs, in SI.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContactTire {
+    /// Unloaded wheel radius R (m).
     pub radius_m: f64,
+    /// Shock advance Δ (m): the virtual obstacle extends the real one by Δ on each side.
     pub shock_advance_m: f64,
+    /// Viscous damping C on the wheel-centre vertical velocity (N s/m).
     pub damping_n_s_per_m: f64,
+    /// Load/deflection law F(δ) on a flat plane (SI).
     pub law: LoadLaw,
+    /// Upper shape factor P_h of the upper ratio (the obstacle's share), clamped to [0, 1].
     pub upper: ShapeFactor,
+    /// Lower shape factor P_b of the lower ratio (the ground's share), clamped to [0, 1].
     pub lower: ShapeFactor,
     /// P_b(1): the ground factor on flat ground.
     pub flat_factor: f64,
-    /// Ratios where P_h, P_b hit their clamps (kinks), NaN when unused.
+    /// Ratios where P_h hits its clamps (kinks), NaN when unused.
     pub upper_kinks: [f64; 4],
+    /// Ratios where P_b hits its clamps (kinks), NaN when unused.
     pub lower_kinks: [f64; 4],
 }
 
@@ -200,9 +210,13 @@ pub struct ContactTire {
 pub struct ContactState {
     /// Elastic force F_e (N), before damping and the unilateral clip.
     pub elastic_n: f64,
+    /// Upper ratio r_h: fraction of the obstacle-plane print lying on the obstacle.
     pub upper_ratio: f64,
+    /// Lower ratio r_b: fraction of the ground print lying outside the virtual obstacle.
     pub lower_ratio: f64,
+    /// P_h(r_h), clamped to [0, 1].
     pub upper_factor: f64,
+    /// P_b(r_b), clamped to [0, 1].
     pub lower_factor: f64,
 }
 

@@ -157,16 +157,22 @@ impl LoadLaw {
 #[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct LoadLawSpec {
+    /// Linear term c1 of F(z) = c1 z + c2 z² + c3 z³ with z in cm, F in N (N/cm; report §II-2).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub c1_n_per_cm: Option<f64>,
+    /// Quadratic term c2, z in cm (N/cm²).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub c2_n_per_cm2: Option<f64>,
+    /// Cubic term c3, z in cm (N/cm³).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub c3_n_per_cm3: Option<f64>,
+    /// Linear term c1 with z in m (N/m): the SI form of the same law.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub c1_n_per_m: Option<f64>,
+    /// Quadratic term c2, z in m (N/m²).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub c2_n_per_m2: Option<f64>,
+    /// Cubic term c3, z in m (N/m³).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub c3_n_per_m3: Option<f64>,
 }

@@ -19,6 +19,7 @@ use crate::limits::{DAMPING_N_S_PER_M, SHOCK_ADVANCE_M, TIRE_RADIUS_M};
 /// One tire model (front or rear).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tire {
+    /// Tire name (`G1`, `P2`, or a tire file's own name).
     pub name: String,
     /// Unloaded wheel radius R (m).
     pub radius_m: f64,
@@ -26,6 +27,8 @@ pub struct Tire {
     pub shock_advance_m: f64,
     /// Viscous damping C (N s/m).
     pub damping_n_s_per_m: f64,
+    /// Load/deflection law F(δ) measured on a flat plane, in SI (δ in m, F in N;
+    /// docs/model.md#tire-data).
     pub law: LoadLaw,
     /// Upper shape factor P_h (obstacle print), ascending powers.
     pub upper_shape: ShapeFactor,
@@ -52,6 +55,8 @@ impl Tire {
 }
 
 impl Tire {
+    /// The contact model of this tire (docs/model.md#contact), with the flat-ground factor P_b(1)
+    /// and the shape factors' clamp points precomputed.
     pub fn contact(&self) -> ContactTire {
         ContactTire {
             radius_m: self.radius_m,
@@ -70,9 +75,13 @@ impl Tire {
 /// A front/rear pair, as fitted on the truck.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TireSet {
+    /// Name of the set (`pneumatic`, or a tire file's `name`).
     pub name: String,
+    /// One-line description (empty when the file gives none).
     pub description: String,
+    /// Tire of both front wheels (FL, FR).
     pub front: Tire,
+    /// Tire of both rear wheels (RL, RR).
     pub rear: Tire,
 }
 
@@ -224,16 +233,20 @@ impl TireSet {
         self.to_spec().resolve().map(|_| ())
     }
 
+    /// Read a tire-set file (the TOML that `tirelab tire show` prints), checking every value; a
+    /// bad value names the file.
     pub fn from_file(path: &Path) -> Result<TireSet, Error> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         Self::from_toml(&text).map_err(|e| e.in_source(path.display().to_string()).into())
     }
 
+    /// Parse and check a tire-set TOML text.
     pub fn from_toml(text: &str) -> Result<TireSet, InputError> {
         let spec: TireSetSpec = crate::toml_util::parse(text)?;
         spec.resolve()
     }
 
+    /// The set in its serde form (laws back in the report's N/cm units).
     pub fn to_spec(&self) -> TireSetSpec {
         TireSetSpec {
             name: self.name.clone(),
@@ -243,6 +256,7 @@ impl TireSet {
         }
     }
 
+    /// The set as a tire-set TOML file, readable by [`TireSet::from_toml`].
     pub fn to_toml(&self) -> String {
         toml::to_string(&self.to_spec()).expect("a tire set always serialises")
     }
@@ -304,6 +318,7 @@ impl TireSet {
 pub struct StiffnessWarning {
     /// FL, FR, RL or RR.
     pub wheel: &'static str,
+    /// Name of the tire on that wheel.
     pub tire: String,
     /// Deflection where the tangent stiffness reaches zero (m).
     pub zero_stiffness_m: f64,
@@ -357,14 +372,19 @@ impl TireSet {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct TireSpec {
+    /// Tire name.
     pub name: String,
+    /// Unloaded wheel radius R (m).
     pub radius_m: f64,
+    /// Shock advance Δ (m): half-extension of the virtual obstacle (App. 4, docs/model.md#contact).
     pub shock_advance_m: f64,
+    /// Viscous damping C on the wheel-centre vertical velocity (N s/m).
     pub damping_n_s_per_m: f64,
     /// Upper shape factor P_h, ascending powers a0..a5.
     pub upper_shape: Vec<f64>,
     /// Lower shape factor P_b, ascending powers a0..a5.
     pub lower_shape: Vec<f64>,
+    /// Load/deflection law, in the report's units (c1_n_per_cm...).
     pub law: LoadLawSpec,
     /// Certified stiffness range (cm), written by optimisation studies.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -372,6 +392,7 @@ pub struct TireSpec {
 }
 
 impl TireSpec {
+    /// The serde form of a tire (law in the report's units).
     pub fn from_tire(t: &Tire) -> Self {
         TireSpec {
             name: t.name.clone(),
@@ -385,6 +406,8 @@ impl TireSpec {
         }
     }
 
+    /// Check every value against its range in [`crate::limits`] and the two physical rules of
+    /// docs/model.md#contact (`P_h(0) ≤ 0`, `P_b(1) > 0`), warning on unusual values.
     pub fn resolve(&self) -> Result<Tire, InputError> {
         let radius_m = TIRE_RADIUS_M.check_warn("radius_m", self.radius_m)?;
         let shock = SHOCK_ADVANCE_M.check_warn("shock_advance_m", self.shock_advance_m)?;
@@ -441,14 +464,19 @@ impl TireSpec {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct TireSetSpec {
+    /// Name of the set.
     pub name: String,
+    /// One-line description.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
+    /// Front tire.
     pub front: TireSpec,
+    /// Rear tire.
     pub rear: TireSpec,
 }
 
 impl TireSetSpec {
+    /// Check both tires; an error names the `front` or `rear` table.
     pub fn resolve(&self) -> Result<TireSet, InputError> {
         Ok(TireSet {
             name: self.name.clone(),
