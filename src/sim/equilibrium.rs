@@ -26,6 +26,7 @@ pub struct Equilibrium {
     pub deflections_m: [f64; 4],
     /// Tangent stiffness of each tire at its static point, P_b(1) F'(δ) (N/m).
     pub stiffness_n_per_m: [f64; 4],
+    /// Newton iterations the solver took to reach the residual of 1e-11 m g.
     pub newton_iterations: usize,
 }
 

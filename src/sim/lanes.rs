@@ -92,6 +92,7 @@ fn shape_raw(c: &[[f64; 4]; 6], i: usize, r: f64) -> f64 {
 }
 
 impl WheelLanes {
+    /// The lanes of `model`'s four wheel stations, built at the start of a run.
     pub fn new(model: &TruckModel) -> Self {
         let st = &model.stations;
         let lane = |f: &dyn Fn(usize) -> f64| [f(0), f(1), f(2), f(3)];

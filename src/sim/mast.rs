@@ -10,9 +10,13 @@ use crate::error::SimError;
 
 /// The truck with its mast mass.
 pub struct MastTruck<'a> {
+    /// The rigid truck the mast is attached to.
     pub inner: &'a TruckModel,
+    /// The secondary mass (kg) on the mast (docs/model.md#effects, `mast-mode`).
     pub mass_kg: f64,
+    /// Vertical spring stiffness of the mast, m (2π f)² (N/m).
     pub stiffness_n_per_m: f64,
+    /// Vertical viscous damping of the mast, 2 ζ m (2π f) (N s/m).
     pub damping_n_s_per_m: f64,
     /// Attachment forward of the CoG (m), on the centre line.
     pub position_m: f64,

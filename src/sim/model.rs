@@ -10,18 +10,24 @@ use crate::vehicle::{Vehicle, Wheel};
 
 use super::integrate::{OdeSystem, MAX_SWITCHES};
 
+/// Size of the chassis state `[Z, θ, φ, Ż, θ̇, φ̇]`.
 pub const N_STATE: usize = 6;
+/// The chassis state `[Z, θ, φ, Ż, θ̇, φ̇]`: heave (m, up positive), pitch (rad, nose up),
+/// roll (rad, left side up), then their rates, from the undeflected level pose.
 pub type State = [f64; N_STATE];
 
 /// One wheel station with its tire.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Station {
+    /// Which wheel (FL, FR, RL, RR).
     pub wheel: Wheel,
-    /// Forward / left position from the CoG (m).
+    /// Position forward of the CoG (m): a_i of `w_i = Z + a_i θ + b_i φ`.
     pub a_m: f64,
+    /// Position left of the CoG (m): b_i.
     pub b_m: f64,
     /// Track position of this wheel centre relative to the front wheel centres (0 or −wheelbase).
     pub x_offset_m: f64,
+    /// The wheel's tire contact model (the axle's tire).
     pub tire: ContactTire,
     /// Damping used in this run (N s/m).
     pub damping_n_s_per_m: f64,
@@ -34,6 +40,7 @@ pub struct WheelEval {
     pub w_m: f64,
     /// Ground deflection R − z (m): the report's "wheel deflection" [R §V-1-3-1].
     pub deflection_m: f64,
+    /// Elastic force F_e (N), before damping and the unilateral clip (docs/model.md#contact).
     pub elastic_n: f64,
     /// Total contact force after damping and the unilateral clip (N).
     pub force_n: f64,
@@ -42,9 +49,13 @@ pub struct WheelEval {
 /// The truck on its tires over a course, at one speed.
 #[derive(Debug, Clone)]
 pub struct TruckModel {
+    /// Truck body: mass, inertias, geometry and seat position (docs/model.md#vehicle).
     pub vehicle: Vehicle,
+    /// The four wheel stations, FL, FR, RL, RR.
     pub stations: [Station; 4],
+    /// The road the truck crosses: the obstacles along the track.
     pub course: Course,
+    /// Imposed forward speed v (m/s).
     pub speed_m_s: f64,
     /// Front wheel centre track position at t = 0.
     pub x0_m: f64,
@@ -60,6 +71,8 @@ pub struct TruckModel {
 }
 
 impl TruckModel {
+    /// The model of `vehicle` on `tires` over `course` at `speed_m_s` (m/s), front wheel centres
+    /// starting 1 m before the first obstacle (docs/model.md#obstacle).
     pub fn new(vehicle: &Vehicle, tires: &TireSet, course: &Course, speed_m_s: f64) -> Self {
         let station = |wheel: Wheel| {
             let (a, b) = vehicle.wheel_position_m(wheel);

@@ -14,6 +14,8 @@ use super::equilibrium::Equilibrium;
 use super::integrate::OdeSystem;
 use super::model::{TruckModel, N_STATE};
 
+/// Names of the three degrees of freedom, in state order; a mode is named after the one holding
+/// most of its kinetic energy.
 pub const DOF_NAMES: [&str; 3] = ["heave", "pitch", "roll"];
 
 /// One mode of the linearised truck.
@@ -37,6 +39,7 @@ pub struct Mode {
 /// Modal analysis at the static equilibrium.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Modal {
+    /// The static pose the truck is linearised at.
     pub equilibrium: Equilibrium,
     /// Modes sorted by natural frequency.
     pub modes: Vec<Mode>,
@@ -66,6 +69,10 @@ pub fn jacobian(model: &TruckModel, eq: &Equilibrium) -> SMatrix<f64, N_STATE, N
     a
 }
 
+/// The modes of `model` at `eq`: eigenvalues of the central-difference Jacobian of the very
+/// right-hand side that is integrated, so they agree with the simulation by construction
+/// (docs/model.md#vehicle, "Modes"); complex pairs become modes, real eigenvalues are listed
+/// apart.
 pub fn analyse(model: &TruckModel, eq: &Equilibrium) -> Modal {
     let a = jacobian(model, eq);
     let mass = model.mass_diag();

@@ -125,14 +125,18 @@ pub struct WheelTraces {
 /// The outcome of one run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Response {
+    /// Forward speed of the run (km/h).
     pub speed_kmh: f64,
     /// Sample interval (s); sample k is at t = k dt.
     pub dt_s: f64,
     /// Raw seat-base vertical acceleration (m/s², gravity removed) at each sample.
     pub seat_accel_ms2: Vec<f64>,
+    /// Per-wheel deflection and force histories, when [`SimParams::record_wheels`] is on.
     pub wheels: Option<WheelTraces>,
     /// Max / min ground deflection of each wheel over the run (m), at the samples.
     pub max_deflection_m: [f64; 4],
+    /// Smallest ground deflection R − z of each wheel over the run (m), at the samples;
+    /// negative when the wheel centre rose above its radius.
     pub min_deflection_m: [f64; 4],
     /// Time each wheel spends with no elastic contact force (in the air), s; `None` when
     /// [`SimParams::contact_stats`] is off.
@@ -142,12 +146,14 @@ pub struct Response {
     /// [`SimParams::contact_stats`] is off. Feeds the peak-force constraint of optimisation
     /// studies.
     pub peak_force_n: Option<[f64; 4]>,
+    /// Work the integrator did.
     pub stats: IntegrationStats,
     /// Integration started here (s); before it the truck sat at its static pose.
     pub integration_start_s: f64,
 }
 
 impl Response {
+    /// Length of the record (s): the time of its last sample.
     pub fn duration_s(&self) -> f64 {
         (self.seat_accel_ms2.len().saturating_sub(1)) as f64 * self.dt_s
     }

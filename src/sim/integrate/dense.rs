@@ -6,16 +6,24 @@
 /// Hermite interpolant (r5 = 0). Both match y and y' at both ends of the step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Dense<const N: usize> {
+    /// Start of the step (s).
     pub t0: f64,
+    /// Length of the step (s).
     pub h: f64,
+    /// State at `t0`.
     pub y0: [f64; N],
+    /// `y1 − y0`: the change of the state over the step.
     pub r2: [f64; N],
+    /// Second coefficient of the interpolant (for Hermite, `h f0 − (y1 − y0)`).
     pub r3: [f64; N],
+    /// Third coefficient (for Hermite, `2 (y1 − y0) − h (f0 + f1)`).
     pub r4: [f64; N],
+    /// Fourth coefficient, the 4th-order term of DOPRI5's extension (0 for RK4).
     pub r5: [f64; N],
 }
 
 impl<const N: usize> Dense<N> {
+    /// End of the step, `t0 + h` (s).
     pub fn t1(&self) -> f64 {
         self.t0 + self.h
     }

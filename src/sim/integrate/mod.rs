@@ -15,6 +15,7 @@ pub const MAX_SWITCHES: usize = 96;
 
 /// A first-order system `y' = f(t, y)` with a fixed state size.
 pub trait OdeSystem<const N: usize> {
+    /// The right-hand side f(t, y): the time derivative of the state `y` at time `t` (s).
     fn rhs(&self, t: f64, y: &[f64; N]) -> [f64; N];
 
     /// Switching functions: the right-hand side is smooth between their sign changes, and may
@@ -47,14 +48,20 @@ pub trait OdeSystem<const N: usize> {
 pub enum Method {
     /// Classical RK4 with a fixed step (s). Output samples between steps use a cubic Hermite
     /// interpolant of the state and an exact right-hand-side evaluation for the derivative.
-    Rk4 { step_s: f64 },
+    Rk4 {
+        /// The fixed step (s).
+        step_s: f64,
+    },
     /// Dormand–Prince 5(4). `tolerance` is relative to the characteristic scale of each state
     /// component (see [`integrate`]); `max_step_s` caps the step. With `exact_output` the output
     /// derivative is the right-hand side at the interpolated state (one evaluation per sample);
     /// without, it is the derivative of the dense-output polynomial (no evaluation).
     Dopri5 {
+        /// Error tolerance per step, relative to each state component's scale (default 1e-5).
         tolerance: f64,
+        /// Largest step (s; default 0.05).
         max_step_s: f64,
+        /// Output derivatives from the right-hand side (true) or the dense polynomial (false).
         exact_output: bool,
     },
 }
@@ -102,12 +109,16 @@ impl Method {
 /// Uniform output grid: sample k is at `t0 + k dt`, k < count.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SampleGrid {
+    /// Time of sample 0 (s).
     pub t0: f64,
+    /// Sample interval (s).
     pub dt: f64,
+    /// Number of samples.
     pub count: usize,
 }
 
 impl SampleGrid {
+    /// Time of sample `k` (s).
     #[inline(always)]
     pub fn time(&self, k: usize) -> f64 {
         self.t0 + k as f64 * self.dt
@@ -126,8 +137,11 @@ impl SampleGrid {
 /// Work counters.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct IntegrationStats {
+    /// Right-hand-side evaluations, output samples' evaluations included: the cost measure.
     pub rhs_evals: u64,
+    /// Accepted steps.
     pub steps: u64,
+    /// Steps rejected by the error control (DOPRI5), redone shorter.
     pub rejected: u64,
     /// Steps shortened to end on a switching-function crossing (kink of the right-hand side).
     pub events: u64,
@@ -146,11 +160,24 @@ impl std::ops::AddAssign for IntegrationStats {
 #[derive(Debug, Clone, PartialEq)]
 pub enum IntegrationError {
     /// The state check rejected the state (divergence); carries time and reason.
-    Check { time_s: f64, reason: String },
+    Check {
+        /// End of the step whose state was rejected (s).
+        time_s: f64,
+        /// What the check found.
+        reason: String,
+    },
     /// The state became NaN or infinite.
-    NonFinite { time_s: f64 },
+    NonFinite {
+        /// Where it happened (s).
+        time_s: f64,
+    },
     /// The adaptive step shrank below what the tolerance allows.
-    StepTooSmall { time_s: f64, step_s: f64 },
+    StepTooSmall {
+        /// Where the integrator stalled (s).
+        time_s: f64,
+        /// The step it had shrunk to (s).
+        step_s: f64,
+    },
 }
 
 /// `y + h Σ c_j k_j`, component-wise as one expression (vectorises; no re-loads per term).
