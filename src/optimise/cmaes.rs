@@ -8,12 +8,14 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 
 use super::{Driver, Optimiser, Stop};
 
+/// CMA-ES with IPOP restarts, in the normalised space; one generation per batch.
 pub struct CmaEs {
     dim: usize,
     lambda0: usize,
 }
 
 impl CmaEs {
+    /// Initial population λ0 = 4 + ⌊3 ln n⌋ for `dim` = n variables (Hansen's default).
     pub fn new(dim: usize) -> Self {
         CmaEs {
             dim,

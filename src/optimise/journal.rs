@@ -36,10 +36,15 @@ pub struct InputHash {
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct JournalHeader {
+    /// The journal format version, [`JOURNAL_VERSION`]; the first key of the header line.
     pub tirelab_journal: u32,
+    /// Name of the study.
     pub study: String,
+    /// Name of the run within the study.
     pub run: String,
+    /// The run's optimiser.
     pub optimiser: String,
+    /// The run's seed.
     pub seed: u64,
     /// Fingerprint of the run's resolved problem (design space, constraints, objective, budget).
     pub fingerprint: String,
@@ -51,17 +56,23 @@ pub struct JournalHeader {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct JournalEntry {
+    /// Position of the evaluation in the run, from 0.
     pub index: usize,
     /// The optimiser's point (normalised).
     pub proposed: Vec<f64>,
     /// The simulated point: `proposed` projected onto the feasible set.
     pub projected: Vec<f64>,
+    /// Distance from `proposed` to `projected` (normalised metric).
     pub projection_distance: f64,
     /// `null` for a failed simulation (an infinite cost).
     pub objective: Option<f64>,
+    /// Mean γRMS of the first load case (m/s²), when simulated.
     pub mean_gamma_rms_ms2: Option<f64>,
+    /// γRMS per speed of the first load case (m/s²).
     pub gamma_rms_ms2: Vec<f64>,
+    /// Why the simulation failed, when it did.
     pub failed: Option<String>,
+    /// Wall-clock time of the projection and evaluation (s).
     pub time_s: f64,
     /// Total constraint violation of the simulated design (absent: feasible, or a journal
     /// written before black-box constraints).
@@ -94,6 +105,7 @@ impl JournalEntry {
 /// A journal read back for resuming.
 #[derive(Debug, Clone, Default)]
 pub struct Replay {
+    /// The complete entries, in order.
     pub entries: Vec<JournalEntry>,
     /// Byte offset of the end of the header line (`ends[0]`) and of each entry's line
     /// (`ends[i + 1]`): where the file is cut to keep the first `i` entries.
@@ -144,6 +156,8 @@ impl Journal {
             .map_err(|e| Error::write(&self.path, e))
     }
 
+    /// Append one entry as a JSON line, flushed at once (a killed run loses at most the line being
+    /// written, which resuming cuts off).
     pub fn append(&mut self, e: &JournalEntry) -> Result<(), Error> {
         let line = serde_json::to_string(e).expect("serialisable") + "\n";
         self.file

@@ -123,6 +123,7 @@ impl Optimiser for NelderMead {
 
 /// argmin's particle swarm, seeded from the run's generator; the swarm is one batch.
 pub struct ParticleSwarm {
+    /// Swarm size: 10 + 2 n, at least the batch.
     pub particles: usize,
 }
 

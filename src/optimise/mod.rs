@@ -60,6 +60,7 @@ pub const FAILED_COST: f64 = 1e6;
 pub enum Stop {
     /// The evaluation budget is spent (the normal end).
     Budget,
+    /// An error stopped the run (a failed projection, a journal write, an interrupt).
     Error(Error),
 }
 
@@ -73,9 +74,11 @@ impl From<Error> for Stop {
 /// evaluation. Tire design problems ([`Problem`]) project with Clarabel; calibrations of model
 /// effects (the discrepancy workflow) clamp to their box.
 pub trait Objective: Sync {
+    /// Number of normalised variables.
     fn dim(&self) -> usize;
     /// The feasible point nearest to `x` and its distance (normalised metric).
     fn project(&self, x: &[f64]) -> Result<(Vec<f64>, f64), Error>;
+    /// Score a projected point (pure: the same point gives the same evaluation).
     fn evaluate(&self, x: &[f64]) -> Evaluation;
     /// The sense of each named objective ([`Evaluation::objectives`]); empty for a
     /// single-objective problem.
@@ -125,6 +128,7 @@ impl Objective for Problem {
 
 /// One optimisation method: proposes points, reads costs through the driver.
 pub trait Optimiser {
+    /// The optimiser's study-file name (`cmaes`, `nelder-mead`...).
     fn name(&self) -> &'static str;
     /// Iterate until the driver's budget is spent (`Err(Stop::Budget)`) or the method converges.
     fn run(&mut self, driver: &mut Driver, rng: &mut Xoshiro256PlusPlus) -> Result<(), Stop>;
@@ -164,8 +168,11 @@ pub fn make(
 
 /// The driver of one optimisation run.
 pub struct Driver<'a> {
+    /// What is optimised.
     pub problem: &'a dyn Objective,
+    /// Evaluations allowed, replayed ones included.
     pub budget: usize,
+    /// Points evaluated in parallel per batch (at least 1).
     pub batch: usize,
     entries: Vec<JournalEntry>,
     /// Journaled entries not replayed yet, with the byte offset of each one's end.
@@ -176,22 +183,30 @@ pub struct Driver<'a> {
     bar: ProgressBar,
     best: Option<(usize, f64)>,
     t0: Instant,
+    /// Entries taken from the journal of a resumed run rather than simulated.
     pub replayed: usize,
 }
 
 /// The outcome of an optimisation run.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunOutcome {
+    /// The optimiser's name.
     pub optimiser: String,
+    /// Seed of the run's random stream.
     pub seed: u64,
+    /// Evaluations made (replayed ones included).
     pub evaluations: usize,
+    /// Evaluations whose simulation failed (no objective).
     pub failed_evaluations: usize,
     /// Index of the best entry.
     pub best_index: Option<usize>,
+    /// The best entry's objective (as measured, in the objective's unit).
     pub best_objective: Option<f64>,
     /// Best feasible objective after each evaluation (for the convergence plot).
     pub best_so_far: Vec<Option<f64>>,
+    /// Entries replayed from the journal of a resumed run.
     pub replayed: usize,
+    /// Every evaluation, in order.
     pub entries: Vec<JournalEntry>,
 }
 
@@ -233,14 +248,17 @@ impl<'a> Driver<'a> {
         }
     }
 
+    /// Number of normalised variables of the problem.
     pub fn dim(&self) -> usize {
         self.problem.dim()
     }
 
+    /// Evaluations left in the budget.
     pub fn remaining(&self) -> usize {
         self.budget - self.entries.len()
     }
 
+    /// The evaluations so far, in order.
     pub fn entries(&self) -> &[JournalEntry] {
         &self.entries
     }
@@ -404,6 +422,7 @@ impl<'a> Driver<'a> {
         Ok(self.evaluate(&[p.to_vec()])?[0])
     }
 
+    /// End the run: its outcome with the best-so-far history (the progress bar is cleared).
     pub fn finish(self, optimiser: &str, seed: u64) -> RunOutcome {
         self.bar.finish_and_clear();
         let mut best = None::<f64>;

@@ -28,11 +28,13 @@ pub fn default_population(dim: usize) -> usize {
     n + n % 2
 }
 
+/// NSGA-II with a fixed population.
 pub struct Nsga2 {
     population: usize,
 }
 
 impl Nsga2 {
+    /// NSGA-II with `population` members (at least 4).
     pub fn new(population: usize) -> Self {
         Nsga2 {
             population: population.max(4),

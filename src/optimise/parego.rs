@@ -16,12 +16,14 @@ use super::{Driver, Optimiser, Stop};
 /// Weight of the linear term of the augmented Tchebycheff scalarisation (Knowles 2006).
 const RHO: f64 = 0.05;
 
+/// ParEGO over `dim` variables, proposing `batch` points per iteration.
 pub struct ParEgo {
     dim: usize,
     batch: usize,
 }
 
 impl ParEgo {
+    /// ParEGO for `dim` variables and batches of `batch` points (at least 1).
     pub fn new(dim: usize, batch: usize) -> Self {
         ParEgo {
             dim,

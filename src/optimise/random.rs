@@ -22,7 +22,9 @@ pub fn latin_hypercube(n: usize, dim: usize, rng: &mut Xoshiro256PlusPlus) -> Ve
     pts
 }
 
+/// Latin-hypercube sampling of the whole budget.
 pub struct LatinHypercube {
+    /// Points evaluated per batch.
     pub batch: usize,
 }
 

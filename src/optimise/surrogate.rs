@@ -58,12 +58,14 @@ use super::gp::{probability_of_feasibility, Gp};
 use super::random::latin_hypercube;
 use super::{Driver, Optimiser, Stop, FAILED_COST};
 
+/// Gaussian-process optimisation over `dim` variables, `batch` proposals per iteration.
 pub struct Surrogate {
     dim: usize,
     batch: usize,
 }
 
 impl Surrogate {
+    /// A surrogate for `dim` variables and batches of `batch` points (at least 1).
     pub fn new(dim: usize, batch: usize) -> Self {
         Surrogate {
             dim,
