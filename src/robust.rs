@@ -50,7 +50,9 @@ pub struct RawRobust {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Statistic {
+    /// The mean over the sample (an expectation).
     Mean,
+    /// A high quantile of the sample (a bound most built designs stay under).
     Quantile,
 }
 
@@ -80,12 +82,19 @@ impl Condition {
 /// A validated robust setting with its fixed sample.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Robust {
+    /// Seed the sample was drawn from.
     pub seed: u64,
+    /// Relative half-width s of the law factor, uniform in [1 − s, 1 + s] (0: no tolerance).
     pub stiffness_tolerance: f64,
+    /// Relative half-width c of the damping factor, uniform in [1 − c, 1 + c] (0: no tolerance).
     pub damping_tolerance: f64,
+    /// Payload range in travel [lo, hi] (kg) when the payload is sampled.
     pub payload_kg: Option<[f64; 2]>,
+    /// The statistic the robust objective takes.
     pub statistic: Statistic,
+    /// The quantile level in (0, 1) of `Statistic::Quantile` (default 0.9).
     pub quantile: f64,
+    /// The fixed sample: the same conditions for every design of the run.
     pub conditions: Vec<Condition>,
 }
 
@@ -93,15 +102,21 @@ pub struct Robust {
 /// and the nominal objective beside them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RobustStats {
+    /// The objective of the design as specified (no tolerance), in the objective's unit.
     pub nominal: f64,
+    /// Mean of `samples`.
     pub mean: f64,
     /// The `quantile`-quantile of the sample (linear interpolation between order statistics).
     pub quantile_value: f64,
+    /// The quantile level of `quantile_value`, in (0, 1).
     pub quantile: f64,
+    /// The objective at each condition of the sample, in order.
     pub samples: Vec<f64>,
 }
 
 impl RawRobust {
+    /// Check every value against its range in [`crate::limits`] and draw the sample from `seed`;
+    /// `field` prefixes the error's field (`problem.robust`).
     pub fn resolve(&self, field: &str) -> Result<Robust, InputError> {
         use crate::limits::{ROBUST_QUANTILE, ROBUST_SAMPLES, ROBUST_TOLERANCE};
         let n =

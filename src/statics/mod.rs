@@ -85,7 +85,10 @@ pub struct StabilityCase {
 /// The stability of a truck on one tire set.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Stability {
+    /// Name of the tire set.
     pub tire: String,
+    /// Unladen, laden in travel and laden raised (rated load at 3.0 m lift), in that order,
+    /// where the truck has them (docs/model.md#stability).
     pub cases: Vec<StabilityCase>,
 }
 

@@ -32,13 +32,17 @@ use crate::vehicle::{Vehicle, Wheel};
 /// One wheel on the tilt table.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SupportWheel {
+    /// Which wheel (FL, FR, RL, RR).
     pub wheel: Wheel,
-    /// Position forward / left of the CoG (m).
+    /// Position forward of the CoG (m).
     pub a_m: f64,
+    /// Position left of the CoG (m).
     pub b_m: f64,
     /// Ground shape factor on flat ground, P_b(1) (docs/model.md#contact).
     pub flat_factor: f64,
+    /// Load/deflection law of the wheel's tire (SI).
     pub law: LoadLaw,
+    /// Unloaded radius R of the tire (m): a loaded tire reaching it has bottomed out.
     pub radius_m: f64,
 }
 
@@ -64,6 +68,7 @@ impl SupportWheel {
 /// payload combined, docs/model.md#payload) with the CoG height the vibration model does not need.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Support {
+    /// The four wheels, FL, FR, RL, RR.
     pub wheels: [SupportWheel; 4],
     /// M g (N).
     pub weight_n: f64,
@@ -71,6 +76,7 @@ pub struct Support {
     pub cog_height_m: f64,
     /// Smallest full track and the wheelbase (m): the levers that scale the pose.
     pub track_m: f64,
+    /// Wheelbase (m).
     pub wheelbase_m: f64,
 }
 
@@ -117,7 +123,9 @@ impl Support {
 /// down positive (docs/model.md#stability).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct Tilt {
+    /// β, the tilt about x (rad, left side up positive).
     pub about_x_rad: f64,
+    /// α, the tilt about y (rad, front down positive).
     pub about_y_rad: f64,
 }
 
@@ -135,6 +143,7 @@ pub enum Direction {
 }
 
 impl Direction {
+    /// The direction's name in outputs (`left-up`, `right-up`, `front-down`, `rear-down`).
     pub const fn label(self) -> &'static str {
         match self {
             Direction::LeftUp => "left-up",
@@ -179,6 +188,7 @@ impl Direction {
 /// The static pose on the tilted platform.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct TiltPose {
+    /// The platform tilt of this pose.
     pub tilt: Tilt,
     /// Heave of the CoG from the undeflected pose, normal to the platform (m, up positive).
     pub heave_m: f64,
@@ -499,6 +509,7 @@ pub enum TipCause {
 /// The lift and tip angles of one tilt direction (docs/model.md#stability).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Envelope {
+    /// The tilt direction's label ([`Direction::label`]).
     pub direction: &'static str,
     /// The largest tilt with every wheel load > 0 (rad).
     pub lift_rad: f64,
@@ -506,6 +517,7 @@ pub struct Envelope {
     pub lift_wheel: Option<&'static str>,
     /// The largest tilt with an equilibrium on at least three loaded wheels (rad).
     pub tip_rad: f64,
+    /// Which event along the equilibrium branch ended it (the tip).
     pub tip_cause: TipCause,
     /// The last standing pose, at the tip.
     pub tip_pose: TiltPose,
