@@ -9,9 +9,14 @@ use crate::error::{require_finite, InputError};
 /// One parameter of an effect.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Param {
+    /// Parameter name, as a model file and `--effect` spell it (`front_c10`, `freq_hz`...).
     pub name: &'static str,
+    /// Unit of the value (`N s/m`, `Hz`, `-`...).
     pub unit: &'static str,
+    /// Lower end of the calibration box, where the fits search (docs/model.md#effects); the
+    /// plausible range a model file may hold is wider ([`crate::limits`]).
     pub lo: f64,
+    /// Upper end of the calibration box, in `unit`.
     pub hi: f64,
     /// The value at which the effect vanishes (or the base model's value).
     pub neutral: f64,
@@ -175,7 +180,9 @@ pub fn params(name: &str) -> Option<&'static [Param]> {
 /// An effect with parameter values (in the order of [`params`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Effect {
+    /// The effect's catalogue name ([`CATALOGUE`]), or `none`.
     pub name: String,
+    /// Parameter values in `unit` of each [`Param`], in the order of [`params`].
     pub values: Vec<f64>,
 }
 
@@ -188,6 +195,7 @@ impl Effect {
         }
     }
 
+    /// Whether this is the empty effect (the base model).
     pub fn is_none(&self) -> bool {
         self.name == "none"
     }
@@ -286,6 +294,7 @@ impl Effect {
         Effect::new(name.trim(), &given, field)
     }
 
+    /// The value of parameter `param`; NaN when the effect has no such parameter.
     pub fn get(&self, param: &str) -> f64 {
         let ps = params(&self.name).unwrap_or(&[]);
         ps.iter()
@@ -319,6 +328,7 @@ fn fmt_num(v: f64) -> String {
 pub struct Effects(pub Vec<Effect>);
 
 impl Effects {
+    /// The effect of that catalogue name, if the mix has it.
     pub fn find(&self, name: &str) -> Option<&Effect> {
         self.0.iter().find(|e| e.name == name)
     }

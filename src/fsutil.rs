@@ -122,6 +122,7 @@ pub fn write_atomic_with(
 #[derive(Debug)]
 pub struct DirLock {
     _file: File,
+    /// The lock file inside the folder.
     pub path: PathBuf,
     dir: PathBuf,
     created: bool,

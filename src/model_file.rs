@@ -18,15 +18,22 @@ use crate::tire::{LoadLawSpec, TireSet, TireSetSpec, TireSpec, BUILTIN_TIRE_SETS
 use crate::truck::Truck;
 use crate::vehicle::Vehicle;
 
+/// A model file as written, before its references are resolved: one source for the tire set
+/// (`tire`, `tire_file` or `[tires]`) and at most one for the vehicle (`vehicle_file` or
+/// `[vehicle]`; the FD20 when absent), plus the effects.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RawModel {
+    /// A built-in tire set by name (`pneumatic`, `solid`, `mixed`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tire: Option<String>,
+    /// A tire-set file, relative to the model file's folder.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tire_file: Option<String>,
+    /// A vehicle file, relative to the model file's folder.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub vehicle_file: Option<String>,
+    /// Free text: what the model is and where it came from.
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub description: String,
     /// The vehicle, inline (what `tirelab vehicle show` prints).

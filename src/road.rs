@@ -20,9 +20,14 @@ pub const EN13059_SPACING_M: f64 = 10.0;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Course {
+    /// The obstacles along the track, leading edges in increasing order.
     pub obstacles: Vec<Obstacle>,
+    /// How far the front wheel centres start before the first leading edge (m; 1.0, App. 6 `elan`).
     pub run_in_m: f64,
+    /// How far past the last trailing edge the rear wheel centres go before the settling time
+    /// starts (m; 0.3).
     pub run_out_m: f64,
+    /// Free decay recorded after that (s; 2.0).
     pub settle_s: f64,
 }
 

@@ -12,19 +12,25 @@ use crate::error::{require_finite, Error, InputError};
 /// Wheel stations in a fixed order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Wheel {
+    /// FL: front left.
     FrontLeft = 0,
+    /// FR: front right.
     FrontRight = 1,
+    /// RL: rear left.
     RearLeft = 2,
+    /// RR: rear right.
     RearRight = 3,
 }
 
 impl Wheel {
+    /// The four wheels in state and output order: FL, FR, RL, RR.
     pub const ALL: [Wheel; 4] = [
         Wheel::FrontLeft,
         Wheel::FrontRight,
         Wheel::RearLeft,
         Wheel::RearRight,
     ];
+    /// The two-letter label of outputs and messages (`FL`...).
     pub const fn label(self) -> &'static str {
         match self {
             Wheel::FrontLeft => "FL",
@@ -33,6 +39,7 @@ impl Wheel {
             Wheel::RearRight => "RR",
         }
     }
+    /// Whether the wheel is on the front axle (it carries the front tire).
     pub const fn is_front(self) -> bool {
         matches!(self, Wheel::FrontLeft | Wheel::FrontRight)
     }
@@ -42,6 +49,7 @@ impl Wheel {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Vehicle {
+    /// Name in outputs (`fd20`, or a vehicle file's own).
     pub name: String,
     /// Total mass, wheels included (kg) [R §I-1].
     pub mass_kg: f64,
@@ -234,6 +242,7 @@ impl Vehicle {
         }
     }
 
+    /// Weight m g (N).
     pub fn weight_n(&self) -> f64 {
         self.mass_kg * self.gravity_m_per_s2
     }
@@ -300,6 +309,8 @@ impl Vehicle {
         Ok(())
     }
 
+    /// Parse and check a vehicle TOML text (every value inside its range, the CoG between the
+    /// axles and inside the narrower half-track).
     pub fn from_toml(text: &str) -> Result<Vehicle, InputError> {
         let v: Vehicle = crate::toml_util::parse(text)?;
         v.validate()?;
@@ -350,6 +361,7 @@ impl Vehicle {
         Self::from_toml(&text).map_err(|e| e.in_source(path.display().to_string()).into())
     }
 
+    /// The vehicle as a vehicle TOML file, readable by [`Vehicle::from_toml`].
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("a vehicle always serialises")
     }

@@ -7,7 +7,9 @@ use std::f64::consts::PI;
 /// transposed direct form II.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Biquad {
+    /// Numerator coefficients b0, b1, b2.
     pub b: [f64; 3],
+    /// Denominator coefficients a1, a2 (a0 = 1).
     pub a: [f64; 2],
 }
 
@@ -109,7 +111,9 @@ impl Biquad {
 /// A cascade of second-order sections.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cascade {
+    /// The sections, applied in order.
     pub sections: Vec<Biquad>,
+    /// Sample rate the sections were designed for (Hz).
     pub sample_rate_hz: f64,
 }
 
@@ -137,6 +141,7 @@ impl Cascade {
         }
     }
 
+    /// Magnitude of the cascade's frequency response at `f_hz` (Hz): the product of its sections'.
     pub fn gain(&self, f_hz: f64) -> f64 {
         self.sections
             .iter()

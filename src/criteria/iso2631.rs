@@ -14,15 +14,23 @@ use std::f64::consts::{PI, SQRT_2};
 
 use super::filter::{Biquad, Cascade};
 
-/// Wk parameters (ISO 2631-1 Table A.2).
+/// Wk parameters (ISO 2631-1 Table A.2): f1, the corner of the band-limiting high-pass (Hz).
 pub const F1_HZ: f64 = 0.4;
+/// f2, the corner of the band-limiting low-pass (Hz).
 pub const F2_HZ: f64 = 100.0;
+/// f3, the zero of the acceleration–velocity transition (Hz).
 pub const F3_HZ: f64 = 12.5;
+/// f4, the pole pair of the acceleration–velocity transition (Hz).
 pub const F4_HZ: f64 = 12.5;
+/// Q4, the quality factor of the f4 pole pair.
 pub const Q4: f64 = 0.63;
+/// f5, the zero pair of the upward step (Hz).
 pub const F5_HZ: f64 = 2.37;
+/// Q5, the quality factor of the f5 zero pair.
 pub const Q5: f64 = 0.91;
+/// f6, the pole pair of the upward step (Hz).
 pub const F6_HZ: f64 = 3.35;
+/// Q6, the quality factor of the f6 pole pair.
 pub const Q6: f64 = 0.91;
 
 /// ISO 2631-1 Table 3: Wk weighting factors at the nominal 1/3-octave band centres

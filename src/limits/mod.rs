@@ -34,8 +34,11 @@ pub use tire_vehicle::*;
 /// A closed range `[lo, hi]` with its unit and why it is what it is.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Limit {
+    /// Smallest value accepted, in `unit`.
     pub lo: f64,
+    /// Largest value accepted, in `unit`.
     pub hi: f64,
+    /// Unit of the bounds, as messages print it (`m`, `N/cm`, `Hz`...).
     pub unit: &'static str,
     /// Why: the physical or computational reason for the bounds.
     pub reason: &'static str,
