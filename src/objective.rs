@@ -61,9 +61,9 @@ pub enum ObjectiveKind {
 }
 
 impl ObjectiveKind {
-    /// The objective named `name` in a study file (`mean`, `max`, `weighted`, `en13059`), with its
-    /// per-speed `weights` for `weighted` only: one per speed of the sweep's `n_speeds`, each in its
-    /// range in [`crate::limits`], not all zero.
+    /// The objective named `name` in a study file (`mean`, `max`, `weighted`, `en13059`), with
+    /// its per-speed `weights` for `weighted` only: one per speed of the sweep's `n_speeds`, each
+    /// in its range in [`crate::limits`], not all zero.
     pub fn parse(name: &str, weights: Option<&[f64]>, n_speeds: usize) -> Result<Self, InputError> {
         match (name, weights) {
             ("mean", None) => Ok(Self::Mean),

@@ -35,7 +35,8 @@ pub struct Provenance {
     pub vehicle: String,
     /// The integrator and its settings (docs/model.md#integrator).
     pub method: crate::sim::Method,
-    /// Output sample rate of the seat acceleration (Hz); 1 kHz by default (docs/model.md#gamma-rms).
+    /// Output sample rate of the seat acceleration (Hz); 1 kHz by default
+    /// (docs/model.md#gamma-rms).
     pub sample_rate_hz: f64,
     /// The γRMS low-pass and window the result was computed with (docs/model.md#gamma-rms).
     pub gamma: crate::criteria::GammaRmsSettings,

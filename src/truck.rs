@@ -562,7 +562,8 @@ pub struct SweepPoint {
     /// Smallest ground deflection R − z of FL, FR, RL, RR during this run (m); negative once the
     /// wheel centre rose above its radius.
     pub min_deflection_m: [f64; 4],
-    /// Time each wheel (FL, FR, RL, RR) spent in the air (s); absent when contact statistics are off.
+    /// Time each wheel (FL, FR, RL, RR) spent in the air (s); absent when contact statistics are
+    /// off.
     pub air_time_s: Option<[f64; 4]>,
     /// Largest total contact force per wheel (N), with contact statistics on.
     pub peak_force_n: Option<[f64; 4]>,

@@ -46,7 +46,8 @@ pub enum Group {
     Monotonicity,
     /// The laden static deflection limit, one row per laden case and axle.
     LadenStatic,
-    /// The load-capacity rows (capacity load reached, stiffness floor up to the capacity deflection).
+    /// The load-capacity rows (capacity load reached, stiffness floor up to the capacity
+    /// deflection).
     Capacity,
 }
 

@@ -26,7 +26,7 @@ pub const CERTIFIED_RANGE_CAP_CM: f64 = 10.0;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ConstraintValue {
     /// The constraint's name, with its axle or wheel and load case (`static_deflection_max_front`,
-    /// `stiffness_floor_rear`, `peak_force_laden_FL`...).
+    /// `stiffness_floor_rear`, `peak_force_unladen_FL`...).
     pub name: String,
     /// The assessed quantity, in the constraint's own unit (cm, N/cm, s, a force ratio, degrees).
     pub value: f64,
@@ -109,7 +109,8 @@ pub struct CaseState {
     pub payload_kg: f64,
     /// Static ground deflection of FL, FR, RL, RR at the case's own equilibrium (m).
     pub static_deflection_m: [f64; 4],
-    /// Largest ground deflection of each wheel over the case's sweep (m); `None` when not simulated.
+    /// Largest ground deflection of each wheel over the case's sweep (m); `None` when not
+    /// simulated.
     pub max_deflection_m: Option<[f64; 4]>,
     /// Longest time each wheel spent in the air in one run of the sweep (s); `None` when not
     /// simulated or without contact statistics.

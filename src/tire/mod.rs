@@ -384,7 +384,7 @@ pub struct TireSpec {
     pub upper_shape: Vec<f64>,
     /// Lower shape factor P_b, ascending powers a0..a5.
     pub lower_shape: Vec<f64>,
-    /// Load/deflection law, in the report's units (c1_n_per_cm...).
+    /// Load/deflection law, in the report's cm units or in SI (one system per law).
     pub law: LoadLawSpec,
     /// Certified stiffness range (cm), written by optimisation studies.
     #[serde(default, skip_serializing_if = "Option::is_none")]
