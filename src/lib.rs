@@ -34,6 +34,7 @@
 
 pub mod app;
 pub mod cancel;
+pub mod checksum;
 pub mod console;
 pub mod constraints;
 pub mod criteria;

@@ -330,9 +330,11 @@ fn a_journal_that_diverges_is_cut_where_it_does_and_the_run_goes_on_from_there()
     // entry 4 and the run appends its own entries from 5 on.
     let text = std::fs::read_to_string(&p).unwrap();
     let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    // (A line as a run writes it, checksum included: an edited line is refused instead.)
     let mut e: serde_json::Value = serde_json::from_str(&lines[6]).unwrap();
     e["proposed"][0] = serde_json::json!(0.123456);
-    lines[6] = e.to_string();
+    e.as_object_mut().unwrap().remove("checksum");
+    lines[6] = tirelab::checksum::seal(&e.to_string());
     std::fs::write(&p, lines.join("\n") + "\n").unwrap();
     let resumed = go(true);
     assert_eq!(resumed.replayed, 5);

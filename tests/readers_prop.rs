@@ -326,7 +326,8 @@ fn journal_header() -> JournalHeader {
 }
 
 fn journal_text() -> String {
-    let mut s = serde_json::to_string(&journal_header()).unwrap() + "\n";
+    let seal = |json: String| tirelab::checksum::seal(&json) + "\n";
+    let mut s = seal(serde_json::to_string(&journal_header()).unwrap());
     for i in 0..4 {
         let e = JournalEntry {
             index: i,
@@ -343,7 +344,7 @@ fn journal_text() -> String {
             constraints: None,
             objectives: None,
         };
-        s += &(serde_json::to_string(&e).unwrap() + "\n");
+        s += &seal(serde_json::to_string(&e).unwrap());
     }
     s
 }

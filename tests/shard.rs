@@ -758,3 +758,130 @@ fn a_killed_sensitivity_shard_resumes() {
         "the resumed shard merges to the unsharded analysis"
     );
 }
+
+/// `dir/file` with line `n` (1-based) changed by `edit`.
+fn edit_line(path: &Path, n: usize, edit: impl Fn(&str) -> String) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let new = edit(&lines[n - 1]);
+    assert_ne!(new, lines[n - 1], "the edit changed nothing");
+    lines[n - 1] = new;
+    std::fs::write(path, lines.join("\n") + "\n").unwrap();
+}
+
+#[test]
+fn an_edited_journal_line_is_refused_by_the_merge_and_the_rerun_naming_file_and_line() {
+    let d = tempfile::tempdir().unwrap();
+    let study = chapter5();
+    let sh = three_shards(d.path(), &study);
+    let out = d.path().join("out");
+    // One value of item 17 of shard 1, edited by hand: the line still parses.
+    let journal = sh[1].join("shard.jsonl");
+    let good = std::fs::read(&journal).unwrap();
+    let line: serde_json::Value =
+        serde_json::from_str(String::from_utf8_lossy(&good).lines().nth(16).unwrap()).unwrap();
+    let key = line["key"].as_str().unwrap().to_string();
+    edit_line(&journal, 17, |l| {
+        let (head, tail) = l.split_once("\"gamma_rms_ms2\":").unwrap_or_else(|| {
+            l.split_once("\"aw_ms2\":")
+                .expect("a γRMS or an EN 13059 value")
+        });
+        let field = &l[head.len()..l.len() - tail.len()];
+        format!("{head}{field}9{tail}")
+    });
+    let e = fails(&merge(&[&sh[0], &sh[1], &sh[2]], &out));
+    assert!(
+        e.starts_with(&format!("error: {}:17: checksum = ", journal.display()))
+            && e.contains(&format!("(item '{key}')"))
+            && e.contains("the line was edited or damaged")
+            && e.contains("rerun the shard"),
+        "{e}"
+    );
+    assert!(!out.exists(), "a refused merge writes nothing");
+    // A rerun of the shard refuses it too (it would skip the item as done).
+    let e = fails(&tirelab(
+        &["study", &study, "--shard", "1/3", "--out", s(&sh[1])],
+        &[],
+    ));
+    assert!(
+        e.contains(&format!("{}:17: checksum", journal.display())),
+        "{e}"
+    );
+    // Without that line, the rerun runs the item again and the merge goes through.
+    let text = String::from_utf8(good.clone()).unwrap();
+    let kept: String = text
+        .lines()
+        .enumerate()
+        .filter(|(i, _)| *i != 16)
+        .map(|(_, l)| format!("{l}\n"))
+        .collect();
+    std::fs::write(&journal, kept).unwrap();
+    let text = ok(&tirelab(
+        &["study", &study, "--shard", "1/3", "--out", s(&sh[1])],
+        &[],
+    ));
+    assert!(text.contains("1 run, 119 skipped"), "{text}");
+    ok(&merge(&[&sh[0], &sh[1], &sh[2]], &out));
+    // A torn last line (a killed shard) is still dropped with a warning, not refused.
+    let torn = String::from_utf8(good).unwrap();
+    let torn = &torn[..torn.len() - 30];
+    std::fs::write(&journal, torn).unwrap();
+    let o = tirelab(
+        &["study", &study, "--shard", "1/3", "--out", s(&sh[1])],
+        &[],
+    );
+    assert!(ok(&o).contains("1 run, 119 skipped"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("truncated last line dropped"));
+    // A journal of the format before checksums: refused, saying what to do.
+    let h = std::fs::read_to_string(sh[2].join("shard.jsonl")).unwrap();
+    let first = h.lines().next().unwrap();
+    let (old, _) = first.rsplit_once(",\"checksum\":").unwrap();
+    let old = old.replace("\"tirelab_shard\":2", "\"tirelab_shard\":1") + "}";
+    std::fs::write(sh[2].join("shard.jsonl"), old + "\n").unwrap();
+    let e = fails(&merge(&[&sh[0], &sh[1], &sh[2]], &out));
+    assert!(
+        e.contains("tirelab_shard = 1: this tirelab reads shard journal format 2 only")
+            && e.contains("rerun the shard into an empty folder"),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_edited_optimisation_journal_in_a_shard_is_refused_by_the_merge() {
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("o.toml");
+    std::fs::write(&f, OPT).unwrap();
+    let dirs: Vec<PathBuf> = (0..2)
+        .map(|i| {
+            let dir = d.path().join(format!("2-{i}"));
+            ok(&tirelab(
+                &[
+                    "study",
+                    s(&f),
+                    "--shard",
+                    &format!("{i}/2"),
+                    "--out",
+                    s(&dir),
+                ],
+                &[],
+            ));
+            dir
+        })
+        .collect();
+    let journal = dirs
+        .iter()
+        .map(|d| d.join("journals/rand.jsonl"))
+        .find(|p| p.is_file())
+        .unwrap();
+    edit_line(&journal, 4, |l| {
+        l.replacen("\"time_s\":", "\"time_s\":1", 1)
+    });
+    let out = d.path().join("out");
+    let e = fails(&merge(&[&dirs[0], &dirs[1]], &out));
+    assert!(
+        e.starts_with(&format!("error: {}:4: checksum = ", journal.display()))
+            && e.contains("(evaluation 2)")
+            && e.contains("rerun the shard"),
+        "{e}"
+    );
+}

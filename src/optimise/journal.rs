@@ -6,7 +6,8 @@
 //! killed run is dropped) and new entries follow, so killing a resume at any point loses nothing
 //! that was journaled. The header names every input that changes a result, each
 //! with a hash of its content, so that a resume after any of them changed is refused with the
-//! name of what changed.
+//! name of what changed. Every line carries a checksum ([`crate::checksum`]): a line edited
+//! or damaged after it was written is refused, not replayed.
 
 use std::fs::{File, OpenOptions};
 use std::io::Write;
@@ -14,10 +15,12 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::checksum::Unsealed;
 use crate::error::{Error, InputError};
 
-/// The journal format this tirelab reads and writes (2: per-input content hashes).
-pub const JOURNAL_VERSION: u32 = 2;
+/// The journal format this tirelab reads and writes (2: per-input content hashes; 3: a
+/// checksum on every line).
+pub const JOURNAL_VERSION: u32 = 3;
 
 /// One input of a run and the hash of its content.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -111,7 +114,8 @@ impl Journal {
     pub fn create(path: &Path, header: &JournalHeader) -> Result<Journal, Error> {
         crate::fsutil::ensure_dir(path.parent().unwrap_or(Path::new("")))?;
         let mut file = File::create(path).map_err(|e| Error::write(path, e))?;
-        let text = serde_json::to_string(header).expect("serialisable") + "\n";
+        let text =
+            crate::checksum::seal(&serde_json::to_string(header).expect("serialisable")) + "\n";
         file.write_all(text.as_bytes())
             .and_then(|_| file.flush())
             .map_err(|e| Error::write(path, e))?;
@@ -145,7 +149,7 @@ impl Journal {
     }
 
     pub fn append(&mut self, e: &JournalEntry) -> Result<(), Error> {
-        let line = serde_json::to_string(e).expect("serialisable") + "\n";
+        let line = crate::checksum::seal(&serde_json::to_string(e).expect("serialisable")) + "\n";
         self.file
             .write_all(line.as_bytes())
             .and_then(|_| self.file.flush())
@@ -219,10 +223,30 @@ fn mismatch(found: &JournalHeader, expected: &JournalHeader) -> Option<InputErro
     })
 }
 
+/// The evaluation a journal line holds (`evaluation 7`), as far as it can be read.
+fn entry_of(line: &str) -> String {
+    serde_json::from_str::<serde_json::Value>(line.trim_end())
+        .ok()
+        .and_then(|v| v.get("index").and_then(|k| k.as_u64()))
+        .map_or("an evaluation whose index cannot be read".into(), |k| {
+            format!("evaluation {k}")
+        })
+}
+
 /// Read a journal for resuming: the header must match `expected` (else an error naming what
 /// changed); a truncated last line is dropped with a warning on standard error; any other bad
 /// line is an error naming the line. A missing journal is an empty one (`None`).
 pub fn read(path: &Path, expected: &JournalHeader) -> Result<Option<Replay>, Error> {
+    read_with(path, expected, "run without --resume to start afresh")
+}
+
+/// [`read`], saying `redo` (how to start afresh) when a line's checksum fails: a merge reads a
+/// shard's journals, which only a rerun of the shard can mend.
+pub fn read_with(
+    path: &Path,
+    expected: &JournalHeader,
+    redo: &str,
+) -> Result<Option<Replay>, Error> {
     let src = path.display().to_string();
     let raw = match std::fs::read(path) {
         Ok(r) => r,
@@ -256,11 +280,22 @@ pub fn read(path: &Path, expected: &JournalHeader) -> Result<Option<Replay>, Err
         ));
         return Ok(None);
     }
-    let value: serde_json::Value = std::str::from_utf8(first)
-        .map_err(|e| e.to_string())
-        .and_then(|t| serde_json::from_str(t.trim_end()).map_err(|e| e.to_string()))
-        .map_err(|e| bad(1, format!("not a tirelab journal header: {e}")))?;
-    // The format first: an older journal's header has other fields.
+    let first = String::from_utf8_lossy(first);
+    // The format first: an older journal's header has other fields (and format 2 no checksum).
+    let value: serde_json::Value = match crate::checksum::unseal(&first) {
+        Unsealed::Valid(t) => serde_json::from_str(&t)
+            .map_err(|e| bad(1, format!("not a tirelab journal header: {e}")))?,
+        other => match serde_json::from_str::<serde_json::Value>(first.trim_end()) {
+            Ok(v)
+                if v.get("tirelab_journal").and_then(|v| v.as_u64())
+                    != Some(u64::from(expected.tirelab_journal)) =>
+            {
+                v
+            }
+            Ok(_) => return Err(crate::checksum::refused(&src, 1, other, "the header", redo)),
+            Err(e) => return Err(bad(1, format!("not a tirelab journal header: {e}"))),
+        },
+    };
     let version = value.get("tirelab_journal").and_then(|v| v.as_u64());
     if version != Some(u64::from(expected.tirelab_journal)) {
         return Err(InputError::new(
@@ -284,11 +319,25 @@ pub fn read(path: &Path, expected: &JournalHeader) -> Result<Option<Replay>, Err
         ends: vec![header_end],
     };
     for (i, &(bytes, end, complete)) in lines.iter().enumerate().skip(1) {
-        let parsed = std::str::from_utf8(bytes)
-            .map_err(|e| e.to_string())
-            .and_then(|t| {
-                serde_json::from_str::<JournalEntry>(t.trim_end()).map_err(|e| e.to_string())
-            });
+        let text = std::str::from_utf8(bytes).map_err(|e| e.to_string());
+        // A complete line must carry its checksum; a torn last one is dropped below.
+        let text = match text {
+            Ok(t) if complete => match crate::checksum::unseal(t) {
+                Unsealed::Valid(c) => Ok(c),
+                other => {
+                    let what = match &other {
+                        Unsealed::Wrong { canonical, .. } => entry_of(canonical),
+                        _ => entry_of(t),
+                    };
+                    return Err(crate::checksum::refused(&src, i + 1, other, &what, redo));
+                }
+            },
+            Ok(t) => Ok(t.to_string()),
+            Err(e) => Err(e),
+        };
+        let parsed = text.and_then(|t| {
+            serde_json::from_str::<JournalEntry>(t.trim_end()).map_err(|e| e.to_string())
+        });
         match parsed {
             Ok(e) if e.index == replay.entries.len() && complete => {
                 replay.entries.push(e);
@@ -351,7 +400,7 @@ mod tests {
         .unwrap();
         let e = read(&p, &header()).unwrap_err().to_string();
         assert!(
-            e.contains("tirelab_journal = 1") && e.contains("format 2 only"),
+            e.contains("tirelab_journal = 1") && e.contains("format 3 only"),
             "{e}"
         );
         Journal::create(&p, &header()).unwrap();

@@ -1,7 +1,8 @@
 //! The shard journal (`DIR/shard.jsonl`): a header naming the study, the shard, the
 //! simulation settings and every input by content ([`ShardHeader`]), then one line per
 //! finished item ([`ShardEntry`]); how a header is built from a target, how two headers differ,
-//! and how a journal is read back (a line cut short by a kill is dropped).
+//! and how a journal is read back (a line cut short by a kill is dropped; a line whose
+//! checksum fails, [`crate::checksum`], is refused).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -9,6 +10,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::plan::{items, Shard, Target};
+use crate::checksum::Unsealed;
 use crate::error::{Error, InputError};
 use crate::optimise::InputHash;
 use crate::sensitivity::problem::{Evaluated, Options as SensitivityOptions};
@@ -20,8 +22,8 @@ use crate::study::AnyStudy;
 /// The journal file of a shard folder.
 pub const SHARD_FILE: &str = "shard.jsonl";
 
-/// The shard journal format this tirelab reads and writes.
-pub const SHARD_FORMAT: u32 = 1;
+/// The shard journal format this tirelab reads and writes (2: a checksum on every line).
+pub const SHARD_FORMAT: u32 = 2;
 
 /// What an item computed, as journaled.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -189,59 +191,125 @@ pub fn header(target: &Target, shard: Shard) -> Result<ShardHeader, Error> {
     })
 }
 
-/// Why `found` is not `want`'s journal, naming the first input that differs.
-pub(super) fn differs(found: &ShardHeader, want: &ShardHeader) -> Option<String> {
+/// The first field whose value differs between two JSON objects (nested objects flattened to
+/// dotted names), with both values.
+pub(super) fn first_difference(
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+) -> Option<(String, String, String)> {
+    fn flat(v: &serde_json::Value, at: &str, m: &mut BTreeMap<String, String>) {
+        match v.as_object() {
+            Some(o) => {
+                for (k, v) in o {
+                    let name = if at.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{at}.{k}")
+                    };
+                    flat(v, &name, m);
+                }
+            }
+            None => {
+                m.insert(at.to_string(), v.to_string());
+            }
+        }
+    }
+    let (mut fa, mut fb) = (BTreeMap::new(), BTreeMap::new());
+    flat(a, "", &mut fa);
+    flat(b, "", &mut fb);
+    let keys: BTreeSet<&String> = fa.keys().chain(fb.keys()).collect();
+    let found = keys.into_iter().find_map(|k| {
+        let none = || "none".to_string();
+        let (x, y) = (fa.get(k).cloned(), fb.get(k).cloned());
+        (x != y).then(|| (k.clone(), x.unwrap_or_else(none), y.unwrap_or_else(none)))
+    });
+    found
+}
+
+/// How two simulation settings differ, with both values (`other simulation settings: the
+/// folder's journal has method {"rk4":...}, this run has ...`).
+pub(super) fn sim_difference(a: &SimParams, b: &SimParams, a_is: &str, b_is: &str) -> String {
+    let json = |s: &SimParams| serde_json::to_value(s).expect("serialisable");
+    match first_difference(&json(a), &json(b)) {
+        Some((k, x, y)) => {
+            format!("other simulation settings: {a_is} has {k} {x}, {b_is} has {k} {y}")
+        }
+        None => "other simulation settings".into(),
+    }
+}
+
+/// Why `found` (held by `found_is`, e.g. `shards/2`) is not `want`'s journal (held by
+/// `want_is`), naming the first thing that differs with both values and who holds each
+/// (`shards/2 has --seed 7, shards/0 has --seed 1`).
+pub(super) fn differs(
+    found: &ShardHeader,
+    want: &ShardHeader,
+    found_is: &str,
+    want_is: &str,
+) -> Option<String> {
     if found.fingerprint == want.fingerprint && found.study == want.study {
         return None;
     }
     if found.kind != want.kind {
         return Some(format!(
-            "its kind is {} (study {}), not {}",
-            found.kind, found.study, want.kind
+            "{found_is} is of kind {} (study {}), {want_is} of kind {} (study {})",
+            found.kind, found.study, want.kind, want.study
         ));
     }
-    // A sensitivity option that differs is named with both values (`--seed 2, not 1`).
-    let flags = |h: &ShardHeader| -> BTreeMap<String, serde_json::Value> {
-        let v = serde_json::to_value(&h.sensitivity).expect("serialisable");
-        let mut m = BTreeMap::new();
-        let mut flat = |obj: &serde_json::Value| {
-            if let Some(o) = obj.as_object() {
-                for (k, v) in o {
-                    if k != "settings" {
-                        m.insert(format!("--{k}"), v.clone());
-                    }
-                }
+    let fingerprints = format!(
+        "{found_is} has fingerprint {} (study {}), {want_is} has {} (study {})",
+        found.fingerprint, found.study, want.fingerprint, want.study
+    );
+    // A sensitivity option that differs is named as its flag (`--seed`).
+    let options = |h: &ShardHeader| {
+        let mut v = serde_json::to_value(&h.sensitivity).expect("serialisable");
+        if let Some(o) = v.as_object_mut() {
+            if let Some(serde_json::Value::Object(inner)) = o.remove("settings") {
+                o.extend(inner);
             }
-        };
-        flat(&v);
-        flat(&v["settings"]);
-        m
+        }
+        v
     };
-    let (f, w) = (flags(found), flags(want));
-    if let Some((k, a)) = f.iter().find(|(k, a)| w.get(*k) != Some(a)) {
-        let b = w.get(k).cloned().unwrap_or_default();
+    if let Some((k, a, b)) = first_difference(&options(found), &options(want)) {
         return Some(format!(
-            "fingerprint {} is not {}: the sensitivity settings differ: {k} {a}, not {b}",
-            found.fingerprint, want.fingerprint
+            "{fingerprints}: the sensitivity settings differ: {found_is} has --{k} {a}, {want_is} has --{k} {b}"
         ));
     }
-    let what = want
-        .inputs
-        .iter()
-        .zip(&found.inputs)
-        .find(|(a, b)| a.input != b.input || a.hash != b.hash)
-        .map(|(a, _)| {
-            if a.source.is_empty() {
-                format!("the {} differ", a.input)
-            } else {
-                format!("the {} {} differs", a.input, a.source)
-            }
+    let label = |i: &InputHash| {
+        if i.source.is_empty() {
+            i.input.clone()
+        } else {
+            format!("{} {}", i.input, i.source)
+        }
+    };
+    let what = (0..found.inputs.len().max(want.inputs.len()))
+        .find_map(|n| match (found.inputs.get(n), want.inputs.get(n)) {
+            (Some(a), Some(b)) if a == b => None,
+            (Some(a), Some(b)) if a.input == b.input && a.source == b.source => Some(format!(
+                "the {} differs: {found_is} has hash {}, {want_is} has {}",
+                label(a),
+                a.hash,
+                b.hash
+            )),
+            (Some(a), Some(b)) => Some(format!(
+                "the inputs differ: {found_is} has the {} (hash {}), {want_is} the {} (hash {})",
+                label(a),
+                a.hash,
+                label(b),
+                b.hash
+            )),
+            (Some(a), None) => Some(format!(
+                "the inputs differ: {found_is} has the {}, {want_is} has no such input",
+                label(a)
+            )),
+            (None, Some(b)) => Some(format!(
+                "the inputs differ: {want_is} has the {}, {found_is} has no such input",
+                label(b)
+            )),
+            (None, None) => None,
         })
         .unwrap_or_else(|| "the inputs differ".into());
-    Some(format!(
-        "fingerprint {} (study {}) is not {} (study {}): {what}",
-        found.fingerprint, found.study, want.fingerprint, want.study
-    ))
+    Some(format!("{fingerprints}: {what}"))
 }
 
 /// A shard journal read back: its header, its entries and where its last complete line ends.
@@ -249,6 +317,29 @@ pub struct ShardJournal {
     pub header: ShardHeader,
     pub entries: Vec<ShardEntry>,
     pub(super) end: u64,
+}
+
+/// The item a journal line names (`item 'KEY'`), as far as it can be read.
+fn key_of(line: &str) -> String {
+    serde_json::from_str::<serde_json::Value>(line)
+        .ok()
+        .and_then(|v| v.get("key").and_then(|k| k.as_str()).map(str::to_string))
+        .map_or("an item whose key cannot be read".into(), |k| {
+            format!("item '{k}'")
+        })
+}
+
+/// A journal of another format (1: without checksums).
+fn old_format(src: &str, version: Option<u64>) -> Error {
+    InputError::new(
+        "tirelab_shard",
+        version.map_or("none".into(), |v| v.to_string()),
+        format!(
+            "this tirelab reads shard journal format {SHARD_FORMAT} only (a checksum on every line): rerun the shard into an empty folder"
+        ),
+    )
+    .in_source(src)
+    .into()
 }
 
 /// Read `dir`'s shard journal (`None` if there is none, or only a header cut short by a kill).
@@ -287,24 +378,56 @@ pub fn read_journal(dir: &Path) -> Result<Option<ShardJournal>, Error> {
         return Ok(None);
     };
     let text = |b: &[u8]| String::from_utf8_lossy(b).trim_end().to_string();
-    let value: serde_json::Value = serde_json::from_str(&text(first))
+    let first = text(first);
+    // The format first: a journal of format 1 has no checksums, and a merge or a rerun can
+    // only start it over.
+    let header_text = match crate::checksum::unseal(&first) {
+        Unsealed::Valid(t) => t,
+        other => {
+            let version = serde_json::from_str::<serde_json::Value>(&first)
+                .ok()
+                .and_then(|v| v.get("tirelab_shard").and_then(|v| v.as_u64()));
+            if version.is_some_and(|v| v != u64::from(SHARD_FORMAT)) {
+                return Err(old_format(&src, version));
+            }
+            return Err(crate::checksum::refused(
+                &src,
+                1,
+                other,
+                "the header",
+                "rerun the shard into an empty folder",
+            ));
+        }
+    };
+    let value: serde_json::Value = serde_json::from_str(&header_text)
         .map_err(|e| bad(1, format!("not a tirelab shard journal header: {e}")))?;
     let version = value.get("tirelab_shard").and_then(|v| v.as_u64());
     if version != Some(u64::from(SHARD_FORMAT)) {
-        return Err(InputError::new(
-            "tirelab_shard",
-            version.map_or("none".into(), |v| v.to_string()),
-            format!("this tirelab reads shard journal format {SHARD_FORMAT} only"),
-        )
-        .in_source(&src)
-        .into());
+        return Err(old_format(&src, version));
     }
     let header: ShardHeader = serde_json::from_value(value)
         .map_err(|e| bad(1, format!("not a tirelab shard journal header: {e}")))?;
     let mut entries = vec![];
     let mut end = header_end;
     for (i, &(bytes, e)) in lines.iter().enumerate().skip(1) {
-        let entry: ShardEntry = serde_json::from_str(&text(bytes))
+        let line = text(bytes);
+        let canonical = match crate::checksum::unseal(&line) {
+            Unsealed::Valid(t) => t,
+            other => {
+                let item = match &other {
+                    Unsealed::Wrong { canonical, .. } => key_of(canonical),
+                    _ => key_of(&line),
+                };
+                return Err(crate::checksum::refused(
+                    &src,
+                    i + 1,
+                    other,
+                    &item,
+                    "remove that line and rerun the shard (it runs again what is not journaled)",
+                ));
+            }
+        };
+        let entry: ShardEntry = serde_json::from_str(&canonical)
             .map_err(|err| bad(i + 1, format!("bad shard journal entry: {err}")))?;
         entries.push(entry);
         end = e;

@@ -6,7 +6,9 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::journal::{differs, header, read_journal, ItemOut, ShardJournal, SHARD_FILE};
+use super::journal::{
+    differs, header, read_journal, sim_difference, ItemOut, ShardJournal, SHARD_FILE,
+};
 use super::plan::{deal, items, Target};
 use crate::error::{Error, InputError};
 use crate::fsutil;
@@ -103,8 +105,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
     }
     let (d0, first) = (&journals[0].0, journals[0].1.header.clone());
     let src = |d: &Path| d.join(SHARD_FILE).display().to_string();
+    let at = |d: &Path| d.display().to_string();
+    // Every mismatch names both values and the folder that holds each.
     for (d, j) in &journals[1..] {
-        if let Some(why) = differs(&j.header, &first) {
+        if let Some(why) = differs(&j.header, &first, &at(d), &at(d0)) {
             return Err(InputError::new(
                 "header",
                 "",
@@ -123,9 +127,15 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
                     src(d0),
                     first.shard,
                     if j.header.sim != first.sim {
-                        "other simulation settings"
+                        sim_difference(&j.header.sim, &first.sim, &at(d), &at(d0))
                     } else {
-                        "another shard count"
+                        format!(
+                            "another shard count: {} has {} shards, {} has {}",
+                            at(d),
+                            j.header.shard.count,
+                            at(d0),
+                            first.shard.count
+                        )
                     }
                 ),
             )
@@ -140,8 +150,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
                 "header",
                 "",
                 format!(
-                    "shard {} is given twice: {} holds it too",
+                    "shard {} is given twice: {} holds it, {} holds it too",
                     j.header.shard,
+                    d.display(),
                     o.display()
                 ),
             )
@@ -177,7 +188,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
                 "header",
                 "",
                 format!(
-                    "a sensitivity shard, but its study file {} is now a parametric study; rerun the shards",
+                    "{} holds a sensitivity shard (kind sensitivity), but its study file {} is now a parametric study; rerun the shards",
+                    at(d0),
                     path.display()
                 ),
             )
@@ -186,7 +198,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
         }
     };
     let now = header(&target, first.shard)?;
-    if let Some(why) = differs(&first, &now) {
+    let now_is = format!("the study file {} now", path.display());
+    if let Some(why) = differs(&first, &now, &at(d0), &now_is) {
         return Err(InputError::new(
             "header",
             "",
@@ -214,20 +227,40 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
     let keys: Vec<String> = all.iter().map(|(k, _)| k.clone()).collect();
     let dealt = deal(&keys, first.shard.count);
     let shard_of: BTreeMap<&String, usize> = keys.iter().zip(dealt.iter().copied()).collect();
-    let mut outs: BTreeMap<String, ItemOut> = BTreeMap::new();
+    let mut outs: BTreeMap<String, (ItemOut, &Path)> = BTreeMap::new();
     for (d, j) in &journals {
         for e in &j.entries {
-            if shard_of.get(&e.key) != Some(&j.header.shard.index) {
-                return Err(InputError::new(
-                    "key",
-                    &e.key,
-                    format!("not an item of shard {}", j.header.shard),
-                )
-                .in_source(src(d))
-                .into());
+            match shard_of.get(&e.key) {
+                Some(&i) if i == j.header.shard.index => {}
+                dealt => {
+                    return Err(InputError::new(
+                        "key",
+                        &e.key,
+                        match dealt {
+                            Some(i) => format!(
+                                "{} (shard {}) journals it, but it is an item of shard {i}/{}",
+                                at(d),
+                                j.header.shard,
+                                j.header.shard.count
+                            ),
+                            None => format!(
+                                "{} (shard {}) journals it, but the study has no such item",
+                                at(d),
+                                j.header.shard
+                            ),
+                        },
+                    )
+                    .in_source(src(d))
+                    .into())
+                }
             }
-            if outs.insert(e.key.clone(), e.out.clone()).is_some() {
-                return Err(InputError::new("key", &e.key, "journaled twice")
+            if let Some((_, o)) = outs.insert(e.key.clone(), (e.out.clone(), d)) {
+                let twice = if o == d.as_path() {
+                    format!("journaled twice by {}", at(d))
+                } else {
+                    format!("journaled by {} and by {}", at(o), at(d))
+                };
+                return Err(InputError::new("key", &e.key, twice)
                     .in_source(src(d))
                     .into());
             }
@@ -273,7 +306,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
         .into());
     }
     let _out_lock = fsutil::lock_dir(out)?;
-    let mut take = |k: &String| outs.remove(k).expect("every item checked present");
+    let mut take = |k: &String| outs.remove(k).expect("every item checked present").0;
     let timing = |t0: Instant| Timing {
         wall_time_s: t0.elapsed().as_secs_f64(),
         threads: rayon::current_num_threads(),
@@ -284,8 +317,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
             let blocks = p.design.blocks();
             let mut parts = vec![];
             for (k, b) in keys.iter().zip(&blocks) {
-                let ItemOut::Block(ev) = take(k) else {
-                    return Err(kind_error(k, &src(d0)));
+                let ev = match take(k) {
+                    ItemOut::Block(ev) => ev,
+                    o => return Err(kind_error(k, &src(by_index[&shard_of[k]]), &o, "block")),
                 };
                 if ev.values.len() != b.points.len() {
                     return Err(InputError::new(
@@ -319,7 +353,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
                 .iter()
                 .map(|k| match take(k) {
                     ItemOut::Job(o) => Ok(o),
-                    _ => Err(kind_error(k, &src(d0))),
+                    o => Err(kind_error(k, &src(by_index[&shard_of[k]]), &o, "job")),
                 })
                 .collect::<Result<_, Error>>()?;
             let res = crate::study::run::assemble(s, &opts, jobs, timing(t0))?;
@@ -333,17 +367,30 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
             s.set_sim(first.sim);
             let reference = match take(&keys[0]) {
                 ItemOut::Reference(r) => r,
-                _ => return Err(kind_error(&keys[0], &src(d0))),
+                o => {
+                    let from = src(by_index[&shard_of[&keys[0]]]);
+                    return Err(kind_error(&keys[0], &from, &o, "reference"));
+                }
             };
             let mut runs = vec![];
             let mut files = vec![];
             for k in &keys[1..] {
-                let ItemOut::Run(r) = take(k) else {
-                    return Err(kind_error(k, &src(d0)));
+                let r = match take(k) {
+                    ItemOut::Run(r) => r,
+                    o => return Err(kind_error(k, &src(by_index[&shard_of[k]]), &o, "run")),
                 };
                 // The run's evaluations, as an unsharded run leaves them.
                 let rel = Path::new("journals").join(format!("{}.jsonl", r.name));
                 let from = by_index[&shard_of[k]].join(&rel);
+                // Checked line by line (checksums, header) where the shard wrote it, so that
+                // a refusal names the shard's file.
+                if let Some(run) = s.runs.iter().find(|x| x.name == r.name) {
+                    crate::optimise::journal::read_with(
+                        &from,
+                        &s.journal_header(run),
+                        "rerun the shard into an empty folder",
+                    )?;
+                }
                 let bytes = std::fs::read(&from).map_err(|e| Error::io(&from, e))?;
                 fsutil::write_atomic(&out.join(&rel), &bytes)?;
                 files.push(out.join(&rel));
@@ -366,11 +413,18 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
     })
 }
 
-fn kind_error(key: &str, src: &str) -> Error {
+/// An item journaled with the output of another kind (`found`) than its key names (`want`).
+fn kind_error(key: &str, src: &str, found: &ItemOut, want: &str) -> Error {
+    let found = match found {
+        ItemOut::Job(_) => "job",
+        ItemOut::Reference(_) => "reference",
+        ItemOut::Run(_) => "run",
+        ItemOut::Block(_) => "block",
+    };
     InputError::new(
         "key",
         key,
-        "journaled with the output of another kind of item",
+        format!("journaled with the output of a {found}, not of the {want} its key names"),
     )
     .in_source(src)
     .into()

@@ -11,7 +11,9 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::journal::{differs, header, read_journal, ItemOut, ShardEntry, SHARD_FILE};
+use super::journal::{
+    differs, header, read_journal, sim_difference, ItemOut, ShardEntry, SHARD_FILE,
+};
 use super::plan::{deal, items, Shard, Target, Work};
 use crate::error::{Error, InputError};
 use crate::fsutil;
@@ -26,7 +28,7 @@ struct Appender {
 
 impl Appender {
     fn append(&mut self, e: &ShardEntry) -> Result<(), Error> {
-        let line = serde_json::to_string(e).expect("serialisable") + "\n";
+        let line = crate::checksum::seal(&serde_json::to_string(e).expect("serialisable")) + "\n";
         self.file
             .write_all(line.as_bytes())
             .and_then(|_| self.file.flush())
@@ -71,7 +73,7 @@ pub fn run_shard(
     fsutil::ensure_dir(dir)?;
     let (done, file) = match read_journal(dir)? {
         Some(j) => {
-            if let Some(why) = differs(&j.header, &header) {
+            if let Some(why) = differs(&j.header, &header, "the folder's journal", "this run") {
                 return Err(InputError::new(
                     "header",
                     "",
@@ -90,7 +92,7 @@ pub fn run_shard(
                         if j.header.shard != shard {
                             format!("another shard (this run is {shard})")
                         } else {
-                            "other simulation settings".into()
+                            sim_difference(&j.header.sim, &sim, "the folder's journal", "this run")
                         }
                     ),
                 )
@@ -107,7 +109,9 @@ pub fn run_shard(
         }
         None => {
             let mut file = File::create(&path).map_err(|e| Error::write(&path, e))?;
-            let text = serde_json::to_string(&header).expect("serialisable") + "\n";
+            let text =
+                crate::checksum::seal(&serde_json::to_string(&header).expect("serialisable"))
+                    + "\n";
             file.write_all(text.as_bytes())
                 .and_then(|_| file.flush())
                 .map_err(|e| Error::write(&path, e))?;
