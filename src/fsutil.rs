@@ -8,12 +8,18 @@
 //! * A run that writes a whole folder (study, discrepancy, synth) holds a [`DirLock`] on it for
 //!   its whole length, so that a second run into the same folder fails at once instead of
 //!   interleaving its journal and outputs with the first.
+//! * An output folder holds one run's outputs and nothing else ([`claim`]): it must be absent,
+//!   empty, or hold a previous tirelab output of the same kind ([`OutputKind`], recognised by
+//!   its own file: `results.json` with tirelab's fields, a journal header); that previous
+//!   output is replaced whole ([`Claim::replace`]: the files of the old run that the new one
+//!   does not write go). Any other file refuses the run, so that no foreign file ends up beside
+//!   the new results looking like one of them (docs/reference/outputs.md#output-folders).
 
 use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use crate::error::Error;
+use crate::error::{Error, InputError};
 
 /// The lock file a run holds in its output folder.
 pub const LOCK_FILE: &str = ".tirelab.lock";
@@ -168,6 +174,267 @@ pub fn lock_dir(dir: &Path) -> Result<DirLock, Error> {
             lock: path,
         }),
         Err(fs4::TryLockError::Error(e)) => Err(Error::write(&path, e)),
+    }
+}
+
+/// A kind of tirelab output folder: how a previous one is recognised, and which files and
+/// folders in it are its own (by name: what the writers of that kind write).
+#[derive(Debug, Clone, Copy)]
+pub struct OutputKind {
+    /// What the output is, for messages (`study`, `sensitivity analysis`).
+    pub what: &'static str,
+    /// Whether `dir` holds such an output: its own file, with tirelab's fields.
+    recognise: fn(&Path) -> bool,
+    /// Whether the file at `rel` (`/`-separated, relative to the folder) is one of its own.
+    owns: fn(&str) -> bool,
+    /// The sub-folders its writers make.
+    folders: &'static [&'static str],
+}
+
+/// Whether `path` holds a JSON object with every one of `fields`.
+fn json_with(path: &Path, fields: &[&str]) -> bool {
+    std::fs::read(path)
+        .ok()
+        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+        .is_some_and(|v| fields.iter().all(|f| v.get(f).is_some()))
+}
+
+/// Whether the first line of `path` is a JSON object with the field `field`.
+fn first_line_with(path: &Path, field: &str) -> bool {
+    use std::io::BufRead;
+    let Ok(f) = File::open(path) else {
+        return false;
+    };
+    let mut line = String::new();
+    let _ = std::io::BufReader::new(f).read_line(&mut line);
+    // The checksum's suffix does not matter here: a header of any format is tirelab's.
+    let end = line.find(",\"checksum\":").unwrap_or(line.trim_end().len());
+    let head = format!("{}}}", line[..end].trim_end().trim_end_matches('}'));
+    serde_json::from_str::<serde_json::Value>(&head).is_ok_and(|v| v.get(field).is_some())
+}
+
+/// Whether `rel` is `folder/NAME.ext` (one level, no deeper).
+fn in_folder(rel: &str, folder: &str, ext: &str) -> bool {
+    rel.strip_prefix(folder)
+        .and_then(|r| r.strip_prefix('/'))
+        .is_some_and(|n| !n.contains('/') && n.ends_with(ext) && n.len() > ext.len())
+}
+
+/// A top-level `NAME.svg` (the figures of a study or an analysis).
+fn figure(rel: &str) -> bool {
+    !rel.contains('/') && rel.ends_with(".svg") && rel.len() > ".svg".len()
+}
+
+/// A study's (and a merge's) outputs: `results.json`, the CSV tables, `report.md`, the figures,
+/// an optimisation's `journals/RUN.jsonl` and `tires/` (docs/reference/outputs.md).
+pub const STUDY_OUTPUT: OutputKind = OutputKind {
+    what: "study",
+    recognise: |dir| {
+        json_with(&dir.join("results.json"), &["tirelab_version", "study", "kind"])
+            // An optimisation killed before its results: its journals.
+            || std::fs::read_dir(dir.join("journals")).is_ok_and(|es| {
+                es.flatten()
+                    .any(|e| first_line_with(&e.path(), "tirelab_journal"))
+            })
+    },
+    owns: |rel| {
+        matches!(
+            rel,
+            "results.json" | "gamma_rms.csv" | "summary.csv" | "report.md"
+        ) || figure(rel)
+            || in_folder(rel, "journals", ".jsonl")
+            || in_folder(rel, "tires", ".toml")
+            || in_folder(rel, "tires/pareto", ".toml")
+    },
+    folders: &["journals", "tires", "tires/pareto"],
+};
+
+/// A sensitivity analysis's (and its merge's) outputs: `sensitivity.json` and its chart.
+pub const SENSITIVITY_OUTPUT: OutputKind = OutputKind {
+    what: "sensitivity analysis",
+    recognise: |dir| {
+        json_with(
+            &dir.join("sensitivity.json"),
+            &["tirelab_version", "study", "settings"],
+        )
+    },
+    owns: |rel| matches!(rel, "sensitivity.json" | "sensitivity.svg"),
+    folders: &[],
+};
+
+/// A shard folder: its journal and an optimisation's run journals. A rerun continues it.
+pub const SHARD_OUTPUT: OutputKind = OutputKind {
+    what: "shard",
+    recognise: |dir| first_line_with(&dir.join("shard.jsonl"), "tirelab_shard"),
+    owns: |rel| rel == "shard.jsonl" || in_folder(rel, "journals", ".jsonl"),
+    folders: &["journals"],
+};
+
+/// The discrepancy workflow's outputs: `results.json`, `report.md`, the augmented model file
+/// and the figures.
+pub const DISCREPANCY_OUTPUT: OutputKind = OutputKind {
+    what: "discrepancy analysis",
+    recognise: |dir| {
+        json_with(
+            &dir.join("results.json"),
+            &["tirelab_version", "measurement_set", "verdict"],
+        )
+    },
+    owns: |rel| matches!(rel, "results.json" | "report.md" | "augmented-model.toml") || figure(rel),
+    folders: &[],
+};
+
+/// Files every output folder may hold: the lock, and temporaries a killed write left.
+fn always_ours(rel: &str) -> bool {
+    rel == LOCK_FILE || (rel.starts_with(TEMP_PREFIX) && !rel.contains('/'))
+}
+
+/// An output folder a run may write: the files of the previous output there (relative
+/// paths), which [`Claim::replace`] removes unless the new run writes them again.
+#[derive(Debug)]
+pub struct Claim {
+    dir: PathBuf,
+    kind: OutputKind,
+    previous: Vec<String>,
+}
+
+/// Every entry under `dir` (files, links, and folders that hold nothing), `/`-separated
+/// relative paths, sorted; links are not followed.
+fn entries(dir: &Path) -> Result<Vec<(String, bool)>, Error> {
+    fn walk(root: &Path, at: &Path, out: &mut Vec<(String, bool)>) -> Result<(), Error> {
+        let rd = std::fs::read_dir(at).map_err(|e| Error::io(at, e))?;
+        let mut empty = true;
+        for e in rd {
+            let e = e.map_err(|e| Error::io(at, e))?;
+            empty = false;
+            let p = e.path();
+            let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
+            if is_dir {
+                walk(root, &p, out)?;
+            } else {
+                out.push((rel_of(root, &p), false));
+            }
+        }
+        if empty && at != root {
+            out.push((rel_of(root, at), true));
+        }
+        Ok(())
+    }
+    let mut out = vec![];
+    walk(dir, dir, &mut out)?;
+    out.sort();
+    Ok(out)
+}
+
+fn rel_of(root: &Path, p: &Path) -> String {
+    let r = p.strip_prefix(root).unwrap_or(p);
+    r.components()
+        .map(|c| c.as_os_str().to_string_lossy().into_owned())
+        .collect::<Vec<_>>()
+        .join("/")
+}
+
+/// Check that `dir` may take an output of `kind` (called by every run that writes a folder,
+/// before it writes, under [`lock_dir`]): absent, empty, or a previous output of `kind` with
+/// nothing else in it. Anything else is bad input naming the folder, one foreign file and how
+/// many more: tirelab never writes beside files it did not write, nor removes them.
+pub fn claim(dir: &Path, kind: OutputKind) -> Result<Claim, Error> {
+    let mut claim = Claim {
+        dir: dir.to_path_buf(),
+        kind,
+        previous: vec![],
+    };
+    if !dir.is_dir() {
+        return Ok(claim);
+    }
+    // The lock stays; temporaries a killed write left are removed with the previous output.
+    let all: Vec<(String, bool)> = entries(dir)?
+        .into_iter()
+        .filter(|(rel, _)| rel != LOCK_FILE)
+        .collect();
+    if all.iter().all(|(rel, _)| always_ours(rel)) {
+        claim.previous = all
+            .into_iter()
+            .filter(|(_, is_dir)| !is_dir)
+            .map(|(rel, _)| rel)
+            .collect();
+        return Ok(claim);
+    }
+    let recognised = (kind.recognise)(dir);
+    let foreign: Vec<&String> = all
+        .iter()
+        .filter(|(rel, is_dir)| {
+            !always_ours(rel)
+                && (!recognised
+                    || if *is_dir {
+                        !kind.folders.contains(&rel.as_str())
+                    } else {
+                        !(kind.owns)(rel)
+                    })
+        })
+        .map(|(rel, _)| rel)
+        .collect();
+    if let Some(first) = foreign.first() {
+        let more = match foreign.len() - 1 {
+            0 => String::new(),
+            1 => " and 1 more".into(),
+            n => format!(" and {n} more"),
+        };
+        let why = if recognised {
+            format!("holds a previous tirelab {} output, but also {first}{more}, which tirelab did not write there", kind.what)
+        } else {
+            format!(
+                "is not empty and holds no tirelab {} output: {first}{more}",
+                kind.what
+            )
+        };
+        return Err(InputError::new(
+            "--out",
+            dir.display(),
+            format!("{why}; give an empty or new folder, or move those files away"),
+        )
+        .into());
+    }
+    claim.previous = all
+        .into_iter()
+        .filter(|(_, is_dir)| !is_dir)
+        .map(|(rel, _)| rel)
+        .collect();
+    Ok(claim)
+}
+
+/// Lock `dir` ([`lock_dir`]) and [`claim`] it for an output of `kind`. Checked before the
+/// lock too, so that a refused folder is left without a lock file in it.
+pub fn lock_output(dir: &Path, kind: OutputKind) -> Result<(DirLock, Claim), Error> {
+    claim(dir, kind)?;
+    let lock = lock_dir(dir)?;
+    let claim = claim(dir, kind)?;
+    Ok((lock, claim))
+}
+
+impl Claim {
+    /// The new run wrote `written` (paths in the folder): remove the previous output's files
+    /// it did not write, and the output's own sub-folders left empty. Only files [`claim`]
+    /// found to be the previous output's are removed.
+    pub fn replace(self, written: &[PathBuf]) -> Result<(), Error> {
+        let new: std::collections::BTreeSet<String> =
+            written.iter().map(|p| rel_of(&self.dir, p)).collect();
+        for rel in self.previous.iter().filter(|r| !new.contains(*r)) {
+            let p = self.dir.join(rel);
+            match std::fs::remove_file(&p) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => return Err(Error::write(&p, e)),
+            }
+        }
+        // Deepest first: tires/pareto before tires.
+        for f in self.kind.folders.iter().rev() {
+            let p = self.dir.join(f);
+            if std::fs::read_dir(&p).is_ok_and(|mut e| e.next().is_none()) {
+                let _ = std::fs::remove_dir(&p);
+            }
+        }
+        Ok(())
     }
 }
 

@@ -632,24 +632,24 @@ fn a_sensitivity_merge_refuses_mismatched_missing_and_duplicated_shards() {
         (
             "seed",
             &["--samples", "32", "--seed", "6"][..],
-            "the sensitivity settings differ: --seed 6, not 5",
+            "the sensitivity settings differ:|has --seed 6, |has --seed 5",
         ),
         (
             "samples",
             &["--samples", "64", "--seed", "5"][..],
-            "the sensitivity settings differ: --samples 64, not 32",
+            "the sensitivity settings differ:|has --samples 64, |has --samples 32",
         ),
         (
             "method",
             &["--method", "morris", "--seed", "5", "--samples", "32"][..],
-            "--method \"morris\", not \"sobol\"",
+            "has --method \"morris\", |has --method \"sobol\"",
         ),
     ] {
         let other = d.path().join(tag);
         ok(&sensitivity_shard(study, args, 2, 3, &other));
         let e = fails(&merge(&[&sh[0], &sh[1], &other], &out));
         assert!(
-            e.contains("not a shard of the same study") && e.contains(why),
+            e.contains("not a shard of the same study") && why.split('|').all(|w| e.contains(w)),
             "{tag}: {e}"
         );
     }
@@ -660,7 +660,7 @@ fn a_sensitivity_merge_refuses_mismatched_missing_and_duplicated_shards() {
         &[],
     ));
     let e = fails(&merge(&[&sh[0], &sh[1], &st], &out));
-    assert!(e.contains("its kind is optimise"), "{e}");
+    assert!(e.contains("study-shard is of kind optimise"), "{e}");
     // Missing: shard 2 not given, or cut short (a block lost).
     let e = fails(&merge(&[&sh[0], &sh[1]], &out));
     let n2 = keys(&sh[2]).len();
@@ -701,7 +701,10 @@ fn a_sensitivity_merge_refuses_mismatched_missing_and_duplicated_shards() {
         3,
         &sh[1],
     ));
-    assert!(e.contains("--seed 5, not 9"), "{e}");
+    assert!(
+        e.contains("the folder's journal has --seed 5, this run has --seed 9"),
+        "{e}"
+    );
     ok(&merge(&[&sh[2], &sh[0], &sh[1]], &out));
 }
 
@@ -882,6 +885,85 @@ fn an_edited_optimisation_journal_in_a_shard_is_refused_by_the_merge() {
         e.starts_with(&format!("error: {}:4: checksum = ", journal.display()))
             && e.contains("(evaluation 2)")
             && e.contains("rerun the shard"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_merge_replaces_its_previous_output_and_refuses_a_foreign_folder() {
+    let d = tempfile::tempdir().unwrap();
+    let study = chapter5();
+    let sh = three_shards(d.path(), &study);
+    let out = d.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let e = fails(&merge(&[&sh[0], &sh[1], &sh[2]], &out));
+    assert!(
+        e.contains(&format!(
+            "--out = {}: is not empty and holds no tirelab study output: notes.txt;",
+            out.display()
+        )),
+        "{e}"
+    );
+    assert_eq!(files_all(&out), ["notes.txt"]);
+    std::fs::remove_file(out.join("notes.txt")).unwrap();
+    ok(&merge(&[&sh[0], &sh[1], &sh[2]], &out));
+    let first = files(&out);
+    // A stale figure of an earlier output goes; the merge's own files stay.
+    std::fs::write(out.join("V-99.svg"), "<svg/>").unwrap();
+    ok(&merge(&[&sh[0], &sh[1], &sh[2]], &out));
+    assert_eq!(files(&out), first);
+    // A shard folder is no study output: a whole run into one is refused.
+    let e = fails(&tirelab(&["study", &study, "--out", s(&sh[0])], &[]));
+    assert!(
+        e.contains("holds no tirelab study output: shard.jsonl"),
+        "{e}"
+    );
+}
+
+#[test]
+fn merge_mismatches_name_both_values_and_the_folder_of_each() {
+    let d = tempfile::tempdir().unwrap();
+    let f = opt_study(d.path());
+    let run = |i: usize, n: usize, seed: &str, dir: &Path| {
+        ok(&tirelab(
+            &[
+                "sensitivity",
+                s(&f),
+                "--samples",
+                "4",
+                "--bootstrap",
+                "100",
+                "--seed",
+                seed,
+                "--shard",
+                &format!("{i}/{n}"),
+                "--out",
+                s(dir),
+            ],
+            &[],
+        ))
+    };
+    let (a, b, c) = (d.path().join("a"), d.path().join("b"), d.path().join("c"));
+    run(0, 2, "1", &a);
+    run(1, 2, "7", &b);
+    let e = fails(&merge(&[&a, &b], &d.path().join("out")));
+    assert!(
+        e.contains(&format!(
+            "{} has --seed 7, {} has --seed 1",
+            b.display(),
+            a.display()
+        )),
+        "{e}"
+    );
+    run(1, 3, "1", &c);
+    let e = fails(&merge(&[&a, &c], &d.path().join("out")));
+    assert!(
+        e.contains(&format!(
+            "another shard count: {} has 3 shards, {} has 2",
+            c.display(),
+            a.display()
+        )),
         "{e}"
     );
 }

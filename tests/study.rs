@@ -341,3 +341,140 @@ fn study_runs_are_deterministic_across_thread_counts_and_write_every_output() {
     let summary = std::fs::read_to_string(outs[0].join("summary.csv")).unwrap();
     assert_eq!(summary.lines().count(), 1 + 24);
 }
+
+const OPT: &str = r#"
+schema_version = 1
+name = "opt-out"
+kind = "optimise"
+[problem]
+tire = "pneumatic"
+speeds_kmh = [4, 10]
+[problem.design]
+family = "quadratic"
+c1_n_per_cm = [2000, 9000]
+c2_n_per_cm2 = [-1500, 1500]
+[problem.constraints]
+max_static_deflection_cm = 1.6
+min_stiffness_n_per_cm = 1000
+[[runs]]
+name = "rand"
+optimiser = "random"
+seed = 1
+budget = 6
+"#;
+
+fn names_under(dir: &Path) -> Vec<String> {
+    let mut v = vec![];
+    for e in walk(dir) {
+        v.push(
+            e.strip_prefix(dir)
+                .unwrap()
+                .to_string_lossy()
+                .replace('\\', "/"),
+        );
+    }
+    v.sort();
+    v
+}
+
+fn walk(dir: &Path) -> Vec<PathBuf> {
+    let mut out = vec![];
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out
+}
+
+#[test]
+fn an_output_folder_holds_one_run_alone() {
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("t.toml");
+    std::fs::write(&f, GOOD).unwrap();
+    let out = d.path().join("out");
+    let run = |extra: &[&str]| {
+        let mut a = vec![
+            "study",
+            f.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        tirelab(&a)
+    };
+    // A foreign file: refused, the folder named with one file and how many more; untouched.
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    std::fs::write(out.join("data.csv"), "mine").unwrap();
+    let o = run(&[]);
+    let e = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert_eq!(
+        e.trim_end(),
+        format!(
+            "error: command line: --out = {}: is not empty and holds no tirelab study output: data.csv and 1 more; give an empty or new folder, or move those files away",
+            out.display()
+        )
+    );
+    assert_eq!(names_under(&out), ["data.csv", "notes.txt"]);
+    std::fs::remove_file(out.join("notes.txt")).unwrap();
+    std::fs::remove_file(out.join("data.csv")).unwrap();
+    // A first run, then files of an earlier run of a study into the same folder: a rerun
+    // replaces the output whole.
+    assert!(run(&[]).status.success());
+    let first = names_under(&out);
+    std::fs::write(out.join("V-9.svg"), "<svg/>").unwrap();
+    std::fs::create_dir_all(out.join("journals")).unwrap();
+    std::fs::write(out.join("journals/gone.jsonl"), "{}\n").unwrap();
+    let o = run(&[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(names_under(&out), first);
+    assert!(!out.join("journals").exists());
+    // A previous output with a foreign file beside it: refused, naming it; nothing removed.
+    std::fs::write(out.join("README"), "mine").unwrap();
+    let o = run(&[]);
+    let e = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("holds a previous tirelab study output, but also README, which tirelab did not write there"),
+        "{e}"
+    );
+    assert!(out.join("results.json").is_file() && out.join("README").is_file());
+    // An optimisation resumes from its own folder; a journal of a run the study no longer has
+    // goes with the rest of the old output.
+    std::fs::write(&f, OPT).unwrap();
+    let out = d.path().join("opt");
+    let run = |extra: &[&str]| {
+        let mut a = vec![
+            "study",
+            f.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        tirelab(&a)
+    };
+    assert!(run(&[]).status.success());
+    let first = names_under(&out);
+    assert!(
+        first.contains(&"journals/rand.jsonl".to_string()),
+        "{first:?}"
+    );
+    std::fs::copy(
+        out.join("journals/rand.jsonl"),
+        out.join("journals/old.jsonl"),
+    )
+    .unwrap();
+    let o = run(&["--resume"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    assert_eq!(r["runs"][0]["replayed"], 6);
+    assert_eq!(names_under(&out), first);
+}

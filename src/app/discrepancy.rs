@@ -90,7 +90,7 @@ pub fn discrepancy(req: &DiscrepancyRequest) -> Result<DiscrepancyOutcome, Error
         .file_name()
         .map_or("set".to_string(), |n| n.to_string_lossy().into_owned());
     let dir = super::out_dir(req.out.as_deref(), format!("discrepancy-{name}"));
-    let _lock = fsutil::lock_dir(&dir)?;
+    let (_lock, claim) = super::lock_output(req.front, &dir, fsutil::DISCREPANCY_OUTPUT)?;
     let t0 = Instant::now();
     let (out, _) = req
         .numerics
@@ -98,6 +98,7 @@ pub fn discrepancy(req: &DiscrepancyRequest) -> Result<DiscrepancyOutcome, Error
     let out = out?;
     let wall = t0.elapsed().as_secs_f64();
     let files = crate::report::write_discrepancy(&set, &out, &dir, wall)?;
+    claim.replace(&files)?;
     Ok(DiscrepancyOutcome {
         outcome: out,
         files,

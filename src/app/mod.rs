@@ -95,6 +95,19 @@ impl Front {
     }
 }
 
+/// Lock the output folder `dir` and claim it for an output of `kind`
+/// ([`crate::fsutil::lock_output`]), a refusal naming the request's field (`--out`, `out`).
+pub(crate) fn lock_output(
+    front: Front,
+    dir: &Path,
+    kind: crate::fsutil::OutputKind,
+) -> Result<(crate::fsutil::DirLock, crate::fsutil::Claim), Error> {
+    crate::fsutil::lock_output(dir, kind).map_err(|e| match e {
+        Error::Input(i) if i.field == "--out" && i.source.is_empty() => front.rename("out", i),
+        e => e,
+    })
+}
+
 /// The output folder of a run: the request's, else `results/<default>`.
 pub fn out_dir(out: Option<&Path>, default: impl AsRef<Path>) -> PathBuf {
     out.map(Path::to_path_buf)

@@ -163,12 +163,13 @@ pub fn sensitivity(
         .out
         .clone()
         .unwrap_or_else(|| problem::default_dir(&study));
-    let _lock = fsutil::lock_dir(&dir)?;
+    let (_lock, claim) = super::lock_output(front, &dir, fsutil::SENSITIVITY_OUTPUT)?;
     let (res, threads) = req
         .numerics
         .with_pool(front, || problem::run(&study, &opts))?;
     let (report, wall) = res?;
     let files = sensitivity::output::write(&report, &dir)?;
+    claim.replace(&files)?;
     Ok(SensitivityOutcome::Report {
         report: Box::new(report),
         files,

@@ -201,8 +201,9 @@ pub fn study(req: &StudyRequest, warnings: &mut Vec<String>) -> Result<StudyOutc
         );
     }
     let dir = super::out_dir(req.out.as_deref(), any.name());
-    // One run at a time per output folder, for the whole run (journals included).
-    let _lock = fsutil::lock_dir(&dir)?;
+    // One run at a time per output folder, for the whole run (journals included); the folder
+    // holds this study's outputs alone (a resume reuses its own).
+    let (_lock, claim) = super::lock_output(front, &dir, fsutil::STUDY_OUTPUT)?;
     match any {
         AnyStudy::Parametric(study) => {
             if req.resume {
@@ -222,6 +223,7 @@ pub fn study(req: &StudyRequest, warnings: &mut Vec<String>) -> Result<StudyOutc
                 .with_pool(front, || crate::study::run::run(&study, &opts))?;
             let res = res?;
             let files = crate::report::write_study(&study, &res, &dir)?;
+            claim.replace(&files)?;
             Ok(StudyOutcome::Parametric {
                 study,
                 results: Box::new(res),
@@ -236,6 +238,12 @@ pub fn study(req: &StudyRequest, warnings: &mut Vec<String>) -> Result<StudyOutc
             })?;
             let (res, tires) = res?;
             let files = crate::report::write_optimise(&res, &tires, &dir)?;
+            // The run's journals are outputs too (`journals/RUN.jsonl`).
+            let journals = study
+                .runs
+                .iter()
+                .map(|r| dir.join("journals").join(format!("{}.jsonl", r.name)));
+            claim.replace(&files.iter().cloned().chain(journals).collect::<Vec<_>>())?;
             Ok(StudyOutcome::Optimise {
                 results: Box::new(res),
                 tires,
@@ -260,7 +268,8 @@ pub(crate) fn run_shard(
     let dir = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| target.default_dir(s));
-    let _lock = fsutil::lock_dir(&dir)?;
+    // A rerun continues the shard its folder holds: nothing is replaced.
+    let (_lock, _) = super::lock_output(front, &dir, fsutil::SHARD_OUTPUT)?;
     let (r, _) = numerics.with_pool(front, || shard::run_shard(&target, s, &dir, progress))?;
     Ok(StudyOutcome::Shard {
         target: Box::new(target),

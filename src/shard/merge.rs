@@ -305,7 +305,13 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
         .in_source(format!("merge of {}", target.name()))
         .into());
     }
-    let _out_lock = fsutil::lock_dir(out)?;
+    // The merge's folder holds its outputs alone: a previous output of the same kind is
+    // replaced whole, anything else refuses the merge.
+    let kind = match &target {
+        Target::Sensitivity(_) => fsutil::SENSITIVITY_OUTPUT,
+        Target::Study { .. } => fsutil::STUDY_OUTPUT,
+    };
+    let (_out_lock, claim) = fsutil::lock_output(out, kind)?;
     let mut take = |k: &String| outs.remove(k).expect("every item checked present").0;
     let timing = |t0: Instant| Timing {
         wall_time_s: t0.elapsed().as_secs_f64(),
@@ -402,6 +408,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
             files
         }
     };
+    claim.replace(&files)?;
     Ok(Merged {
         study: target.name().into(),
         kind: target.kind(),
