@@ -632,24 +632,24 @@ fn a_sensitivity_merge_refuses_mismatched_missing_and_duplicated_shards() {
         (
             "seed",
             &["--samples", "32", "--seed", "6"][..],
-            "the sensitivity settings differ: --seed 6, not 5",
+            "the sensitivity settings differ:|has --seed 6, |has --seed 5",
         ),
         (
             "samples",
             &["--samples", "64", "--seed", "5"][..],
-            "the sensitivity settings differ: --samples 64, not 32",
+            "the sensitivity settings differ:|has --samples 64, |has --samples 32",
         ),
         (
             "method",
             &["--method", "morris", "--seed", "5", "--samples", "32"][..],
-            "--method \"morris\", not \"sobol\"",
+            "has --method \"morris\", |has --method \"sobol\"",
         ),
     ] {
         let other = d.path().join(tag);
         ok(&sensitivity_shard(study, args, 2, 3, &other));
         let e = fails(&merge(&[&sh[0], &sh[1], &other], &out));
         assert!(
-            e.contains("not a shard of the same study") && e.contains(why),
+            e.contains("not a shard of the same study") && why.split('|').all(|w| e.contains(w)),
             "{tag}: {e}"
         );
     }
@@ -660,7 +660,7 @@ fn a_sensitivity_merge_refuses_mismatched_missing_and_duplicated_shards() {
         &[],
     ));
     let e = fails(&merge(&[&sh[0], &sh[1], &st], &out));
-    assert!(e.contains("its kind is optimise"), "{e}");
+    assert!(e.contains("study-shard is of kind optimise"), "{e}");
     // Missing: shard 2 not given, or cut short (a block lost).
     let e = fails(&merge(&[&sh[0], &sh[1]], &out));
     let n2 = keys(&sh[2]).len();
@@ -701,7 +701,10 @@ fn a_sensitivity_merge_refuses_mismatched_missing_and_duplicated_shards() {
         3,
         &sh[1],
     ));
-    assert!(e.contains("--seed 5, not 9"), "{e}");
+    assert!(
+        e.contains("the folder's journal has --seed 5, this run has --seed 9"),
+        "{e}"
+    );
     ok(&merge(&[&sh[2], &sh[0], &sh[1]], &out));
 }
 
@@ -756,5 +759,211 @@ fn a_killed_sensitivity_shard_resumes() {
         std::fs::read(merged.join("sensitivity.json")).unwrap()
             == std::fs::read(whole.join("sensitivity.json")).unwrap(),
         "the resumed shard merges to the unsharded analysis"
+    );
+}
+
+/// `dir/file` with line `n` (1-based) changed by `edit`.
+fn edit_line(path: &Path, n: usize, edit: impl Fn(&str) -> String) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let new = edit(&lines[n - 1]);
+    assert_ne!(new, lines[n - 1], "the edit changed nothing");
+    lines[n - 1] = new;
+    std::fs::write(path, lines.join("\n") + "\n").unwrap();
+}
+
+#[test]
+fn an_edited_journal_line_is_refused_by_the_merge_and_the_rerun_naming_file_and_line() {
+    let d = tempfile::tempdir().unwrap();
+    let study = chapter5();
+    let sh = three_shards(d.path(), &study);
+    let out = d.path().join("out");
+    // One value of item 17 of shard 1, edited by hand: the line still parses.
+    let journal = sh[1].join("shard.jsonl");
+    let good = std::fs::read(&journal).unwrap();
+    let line: serde_json::Value =
+        serde_json::from_str(String::from_utf8_lossy(&good).lines().nth(16).unwrap()).unwrap();
+    let key = line["key"].as_str().unwrap().to_string();
+    edit_line(&journal, 17, |l| {
+        let (head, tail) = l.split_once("\"gamma_rms_ms2\":").unwrap_or_else(|| {
+            l.split_once("\"aw_ms2\":")
+                .expect("a γRMS or an EN 13059 value")
+        });
+        let field = &l[head.len()..l.len() - tail.len()];
+        format!("{head}{field}9{tail}")
+    });
+    let e = fails(&merge(&[&sh[0], &sh[1], &sh[2]], &out));
+    assert!(
+        e.starts_with(&format!("error: {}:17: checksum = ", journal.display()))
+            && e.contains(&format!("(item '{key}')"))
+            && e.contains("the line was edited or damaged")
+            && e.contains("rerun the shard"),
+        "{e}"
+    );
+    assert!(!out.exists(), "a refused merge writes nothing");
+    // A rerun of the shard refuses it too (it would skip the item as done).
+    let e = fails(&tirelab(
+        &["study", &study, "--shard", "1/3", "--out", s(&sh[1])],
+        &[],
+    ));
+    assert!(
+        e.contains(&format!("{}:17: checksum", journal.display())),
+        "{e}"
+    );
+    // Without that line, the rerun runs the item again and the merge goes through.
+    let text = String::from_utf8(good.clone()).unwrap();
+    let kept: String = text
+        .lines()
+        .enumerate()
+        .filter(|(i, _)| *i != 16)
+        .map(|(_, l)| format!("{l}\n"))
+        .collect();
+    std::fs::write(&journal, kept).unwrap();
+    let text = ok(&tirelab(
+        &["study", &study, "--shard", "1/3", "--out", s(&sh[1])],
+        &[],
+    ));
+    assert!(text.contains("1 run, 119 skipped"), "{text}");
+    ok(&merge(&[&sh[0], &sh[1], &sh[2]], &out));
+    // A torn last line (a killed shard) is still dropped with a warning, not refused.
+    let torn = String::from_utf8(good).unwrap();
+    let torn = &torn[..torn.len() - 30];
+    std::fs::write(&journal, torn).unwrap();
+    let o = tirelab(
+        &["study", &study, "--shard", "1/3", "--out", s(&sh[1])],
+        &[],
+    );
+    assert!(ok(&o).contains("1 run, 119 skipped"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("truncated last line dropped"));
+    // A journal of the format before checksums: refused, saying what to do.
+    let h = std::fs::read_to_string(sh[2].join("shard.jsonl")).unwrap();
+    let first = h.lines().next().unwrap();
+    let (old, _) = first.rsplit_once(",\"checksum\":").unwrap();
+    let old = old.replace("\"tirelab_shard\":2", "\"tirelab_shard\":1") + "}";
+    std::fs::write(sh[2].join("shard.jsonl"), old + "\n").unwrap();
+    let e = fails(&merge(&[&sh[0], &sh[1], &sh[2]], &out));
+    assert!(
+        e.contains("tirelab_shard = 1: this tirelab reads shard journal format 2 only")
+            && e.contains("rerun the shard into an empty folder"),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_edited_optimisation_journal_in_a_shard_is_refused_by_the_merge() {
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("o.toml");
+    std::fs::write(&f, OPT).unwrap();
+    let dirs: Vec<PathBuf> = (0..2)
+        .map(|i| {
+            let dir = d.path().join(format!("2-{i}"));
+            ok(&tirelab(
+                &[
+                    "study",
+                    s(&f),
+                    "--shard",
+                    &format!("{i}/2"),
+                    "--out",
+                    s(&dir),
+                ],
+                &[],
+            ));
+            dir
+        })
+        .collect();
+    let journal = dirs
+        .iter()
+        .map(|d| d.join("journals/rand.jsonl"))
+        .find(|p| p.is_file())
+        .unwrap();
+    edit_line(&journal, 4, |l| {
+        l.replacen("\"time_s\":", "\"time_s\":1", 1)
+    });
+    let out = d.path().join("out");
+    let e = fails(&merge(&[&dirs[0], &dirs[1]], &out));
+    assert!(
+        e.starts_with(&format!("error: {}:4: checksum = ", journal.display()))
+            && e.contains("(evaluation 2)")
+            && e.contains("rerun the shard"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_merge_replaces_its_previous_output_and_refuses_a_foreign_folder() {
+    let d = tempfile::tempdir().unwrap();
+    let study = chapter5();
+    let sh = three_shards(d.path(), &study);
+    let out = d.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let e = fails(&merge(&[&sh[0], &sh[1], &sh[2]], &out));
+    assert!(
+        e.contains(&format!(
+            "--out = {}: is not empty and holds no tirelab study output: notes.txt;",
+            out.display()
+        )),
+        "{e}"
+    );
+    assert_eq!(files_all(&out), ["notes.txt"]);
+    std::fs::remove_file(out.join("notes.txt")).unwrap();
+    ok(&merge(&[&sh[0], &sh[1], &sh[2]], &out));
+    let first = files(&out);
+    // A stale figure of an earlier output goes; the merge's own files stay.
+    std::fs::write(out.join("V-99.svg"), "<svg/>").unwrap();
+    ok(&merge(&[&sh[0], &sh[1], &sh[2]], &out));
+    assert_eq!(files(&out), first);
+    // A shard folder is no study output: a whole run into one is refused.
+    let e = fails(&tirelab(&["study", &study, "--out", s(&sh[0])], &[]));
+    assert!(
+        e.contains("holds no tirelab study output: shard.jsonl"),
+        "{e}"
+    );
+}
+
+#[test]
+fn merge_mismatches_name_both_values_and_the_folder_of_each() {
+    let d = tempfile::tempdir().unwrap();
+    let f = opt_study(d.path());
+    let run = |i: usize, n: usize, seed: &str, dir: &Path| {
+        ok(&tirelab(
+            &[
+                "sensitivity",
+                s(&f),
+                "--samples",
+                "4",
+                "--bootstrap",
+                "100",
+                "--seed",
+                seed,
+                "--shard",
+                &format!("{i}/{n}"),
+                "--out",
+                s(dir),
+            ],
+            &[],
+        ))
+    };
+    let (a, b, c) = (d.path().join("a"), d.path().join("b"), d.path().join("c"));
+    run(0, 2, "1", &a);
+    run(1, 2, "7", &b);
+    let e = fails(&merge(&[&a, &b], &d.path().join("out")));
+    assert!(
+        e.contains(&format!(
+            "{} has --seed 7, {} has --seed 1",
+            b.display(),
+            a.display()
+        )),
+        "{e}"
+    );
+    run(1, 3, "1", &c);
+    let e = fails(&merge(&[&a, &c], &d.path().join("out")));
+    assert!(
+        e.contains(&format!(
+            "another shard count: {} has 3 shards, {} has 2",
+            c.display(),
+            a.display()
+        )),
+        "{e}"
     );
 }
