@@ -32,19 +32,26 @@ pub fn run_speeds(front: Front, name: &str) -> Result<RunSpeeds, Error> {
 /// `tirelab discrepancy DIR`.
 #[derive(Debug, Clone)]
 pub struct DiscrepancyRequest {
+    /// The front end the request comes from: how its fields are named in errors ([`Front`]).
     pub front: Front,
-    /// The measurement set folder (measured.toml, gamma_rms.csv, optional traces/).
+    /// The measurement set folder (measured.toml, gamma_rms.csv, optional traces/;
+    /// docs/guide/discrepancy.md#the-measurement-set): `DIR` / Python's `path`.
     pub dir: PathBuf,
-    /// Output folder (default `results/discrepancy-<folder name>/`).
+    /// Output folder (default `results/discrepancy-<folder name>/`): `--out` / `out`.
     pub out: Option<PathBuf>,
-    /// Use the traces when the set has them.
+    /// Use the traces when the set has them: false with `--no-traces` / `no_traces=True`.
     pub use_traces: bool,
-    /// How each traced run's estimated speed enters the named model's fit.
+    /// How each traced run's estimated speed enters the named model's fit
+    /// (docs/guide/discrepancy.md#real-speeds-and-alignment): `--run-speeds` / `run_speeds`,
+    /// parsed by [`run_speeds`].
     pub run_speeds: RunSpeeds,
-    /// Seed of the calibrations.
+    /// Seed of the calibrations: `--seed` / `seed`.
     pub seed: u64,
-    /// Only `threads` is used.
+    /// Only `threads` is used (`--threads` / `threads`): the fits simulate with the workflow's
+    /// own settings.
     pub numerics: Numerics,
+    /// Show progress bars on standard error when it is a terminal (the CLI always asks; Python
+    /// never does).
     pub progress: bool,
 }
 
@@ -68,9 +75,14 @@ impl DiscrepancyRequest {
 /// What the workflow found, and where its files are.
 #[derive(Debug)]
 pub struct DiscrepancyOutcome {
+    /// The verdict, the candidate ranking and the selection steps (what `results.json` holds,
+    /// docs/reference/outputs.md#tirelab-discrepancy).
     pub outcome: Outcome,
+    /// Every file written, under `dir`.
     pub files: Vec<PathBuf>,
+    /// The output folder the files went to (the request's `out` or its default).
     pub dir: PathBuf,
+    /// Wall time of the workflow itself (s), without loading the set.
     pub wall_time_s: f64,
 }
 
@@ -110,25 +122,31 @@ pub fn discrepancy(req: &DiscrepancyRequest) -> Result<DiscrepancyOutcome, Error
 /// `tirelab synth`: a measurement set from the model with effects hidden in it.
 #[derive(Debug, Clone)]
 pub struct SynthRequest {
+    /// The front end the request comes from: how its fields are named in errors ([`Front`]).
     pub front: Front,
-    /// Hidden effects, each `NAME:param=value,...`; `none` alone hides nothing (with `forms`:
-    /// the forms alone).
+    /// Hidden effects, each `NAME:param=value,...` (docs/model.md#effects); `none` alone hides
+    /// nothing (with `forms`: the forms alone): the repeated `--effect`.
     pub effects: Vec<String>,
-    /// Alternative forms of effects (`damping-table:...`, `pitch-inertia:factor=K`...).
+    /// Alternative forms of effects (`damping-table:...`, `pitch-inertia:factor=K`...;
+    /// docs/guide/discrepancy.md#alternative-forms): the repeated `--form`.
     pub forms: Vec<String>,
-    /// A built-in tire set or a tire-set TOML file.
+    /// A built-in tire set or a tire-set TOML file: `--tire`.
     pub tire: String,
-    /// White noise on the raw trace (m/s² RMS).
+    /// White noise on the raw trace (m/s² RMS): `--noise`.
     pub noise_ms2: f64,
+    /// Seed of the noise and the speed jitter: `--seed`.
     pub seed: u64,
+    /// Nominal speeds of the set (km/h): `--speeds`.
     pub speeds: Speeds,
+    /// Runs at each nominal speed, each with its own jitter and noise: `--runs`.
     pub runs_per_speed: usize,
-    /// Speed jitter (fraction): actual = nominal × (1 ± jitter).
+    /// Speed jitter (fraction): actual = nominal × (1 ± jitter): `--jitter`.
     pub speed_jitter: f64,
-    /// Write traces beside the γRMS table.
+    /// Write traces beside the γRMS table: false with `--no-traces`.
     pub traces: bool,
-    /// Output folder.
+    /// Output folder (docs/reference/outputs.md#tirelab-synth): `--out`.
     pub out: PathBuf,
+    /// Show a progress bar on standard error when it is a terminal (the CLI always asks).
     pub progress: bool,
 }
 
@@ -177,30 +195,38 @@ pub enum Traces {
 /// `tirelab discrepancy-benchmark`.
 #[derive(Debug, Clone)]
 pub struct BenchmarkRequest {
+    /// The front end the request comes from: how its fields are named in errors ([`Front`]).
     pub front: Front,
+    /// Seeds: one synthetic set per cell and seed (docs/guide/discrepancy.md#the-benchmark-matrix):
+    /// `--seeds`.
     pub seeds: Vec<u64>,
-    /// Sensor noise levels (m/s²).
+    /// Sensor noise levels (m/s² RMS): `--noise`.
     pub noise_ms2: Vec<f64>,
+    /// Which trace settings each case runs with: `--traces`.
     pub traces: Traces,
-    /// Catalogue effects of the exact/alternative/paired cells (empty: all).
+    /// Catalogue effects of the exact/alternative/paired cells (empty: all): `--effects`.
     pub effects: Vec<String>,
-    /// Cells (empty: all).
+    /// Cells (empty: all): `--kinds`.
     pub kinds: Vec<Kind>,
-    /// Speed jitter of every set (fraction).
+    /// Speed jitter of every set (fraction): `--jitter`.
     pub speed_jitter: f64,
-    /// The workflow's run-speed mode.
+    /// The workflow's run-speed mode (as `discrepancy --run-speeds`): `--run-speeds`.
     pub run_speeds: RunSpeeds,
-    /// Output folder (benchmark.json, benchmark.md).
+    /// Output folder (benchmark.json, benchmark.md;
+    /// docs/reference/outputs.md#tirelab-discrepancy-benchmark): `--out`.
     pub out: PathBuf,
-    /// Only `threads` is used.
+    /// Only `threads` is used (`--threads`): each case runs the workflow with its own settings.
     pub numerics: Numerics,
+    /// Show a progress bar on standard error when it is a terminal (the CLI always asks).
     pub progress: bool,
 }
 
 /// What the benchmark wrote.
 #[derive(Debug)]
 pub struct BenchmarkOutcome {
+    /// Cases run (the entries of `benchmark.json`'s `results`).
     pub cases: usize,
+    /// Wall time of the matrix (s), as `benchmark.json`'s `timing.wall_time_s`.
     pub wall_time_s: f64,
 }
 

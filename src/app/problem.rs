@@ -21,17 +21,19 @@ use super::{Front, Numerics};
 /// Which problem: a study file, one of its runs, and overrides.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ProblemRequest {
+    /// The front end the request comes from: how its fields are named in errors ([`Front`]).
     pub front: Front,
-    /// The optimisation study file.
+    /// The optimisation study file: Python's `Problem.from_study(path)`.
     pub study: PathBuf,
-    /// The run whose problem it is (default: the first).
+    /// The run whose problem it is (default: the first): `run`.
     pub run: Option<String>,
     /// A payload (kg) that replaces the study's load cases by one case with this load
-    /// (`Some(0)`: unladen).
+    /// (`Some(0)`: unladen): `payload_kg`.
     pub payload_kg: Option<f64>,
-    /// An objective (`mean`, `max`, `weighted` with `weights`, `en13059`) replacing the run's.
+    /// An objective (`mean`, `max`, `weighted` with `weights`, `en13059`) replacing the run's:
+    /// `objective`.
     pub objective: Option<String>,
-    /// The weights of the `weighted` objective, one per speed.
+    /// The weights of the `weighted` objective, one per speed: `weights`.
     pub weights: Option<Vec<f64>>,
     /// The simulation settings, as `tirelab study` takes them (default: its defaults).
     pub numerics: Numerics,
@@ -56,8 +58,11 @@ impl ProblemRequest {
 /// content (to tell later whether a file it was built from changed).
 #[derive(Debug, Clone)]
 pub struct LoadedProblem {
+    /// The run's problem, resolved: design variables, load cases, constraints, objective.
     pub problem: Problem,
+    /// The study's name (its `name` key).
     pub study: String,
+    /// The run's name (the request's `run`, else the study's first run).
     pub run: String,
     /// Every input of the run with a hash of its content (the journal header's).
     pub inputs: Vec<InputHash>,

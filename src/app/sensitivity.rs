@@ -17,32 +17,45 @@ use super::{Front, Numerics};
 /// `tirelab sensitivity STUDY`.
 #[derive(Debug, Clone)]
 pub struct SensitivityRequest {
+    /// The front end the request comes from: how its fields are named in errors ([`Front`]).
     pub front: Front,
-    /// The optimisation study: its design variables, bounds, constraints and objective.
+    /// The optimisation study: its design variables, bounds, constraints and objective
+    /// (docs/guide/sensitivity.md#what-is-analysed): `STUDY` / Python's `path`.
     pub file: PathBuf,
-    /// Sobol indices or Morris elementary effects.
+    /// Sobol indices or Morris elementary effects (docs/guide/sensitivity.md#the-methods):
+    /// `--method` / `method`.
     pub method: Method,
-    /// Sobol: base samples N, a power of two.
+    /// Sobol: base samples N, a power of two: `--samples` / `samples`. Signed, as the front
+    /// ends pass it, so that a negative count is refused here with the limit it breaks.
     pub samples: i64,
-    /// Seed of the Sobol scramble, the Morris trajectories and the bootstrap.
+    /// Seed of the Sobol scramble, the Morris trajectories and the bootstrap: `--seed` / `seed`.
     pub seed: i64,
-    /// Bootstrap replicates of the 95 % intervals.
+    /// Bootstrap replicates of the 95 % intervals: `--bootstrap` / `bootstrap`.
     pub bootstrap: i64,
-    /// Morris: trajectories r.
+    /// Morris: trajectories r: `--trajectories` / `trajectories`.
     pub trajectories: i64,
-    /// Morris: grid levels p (even).
+    /// Morris: grid levels p (even): `--levels` / `levels`.
     pub levels: i64,
-    /// The centre of a neighbourhood (`reference`, `centre`, a tire set); `None`: the box.
+    /// The centre of a neighbourhood (`reference`, `centre`, a tire set;
+    /// docs/guide/sensitivity.md#around-a-design); `None`: the whole box: `--around` / `around`.
     pub around: Option<String>,
-    /// Half-width of the neighbourhood, a fraction of each variable's range.
+    /// Half-width of the neighbourhood, a fraction of each variable's range: `--radius` /
+    /// `radius`.
     pub radius: Option<f64>,
-    /// The study run whose problem is analysed (default: the first).
+    /// The study run whose problem is analysed (default: the first): `--run` / `run`.
     pub run: Option<String>,
-    /// Output folder (default `results/sensitivity-<study>/`).
+    /// Output folder (default `results/sensitivity-<study>/`; a shard's default is its shard
+    /// folder): `--out` / `out`.
     pub out: Option<PathBuf>,
+    /// Which shard of the analysis's sample blocks to run, if any
+    /// (docs/guide/clusters.md#sensitivity-analyses): `--shard`, `--shard-count` / `shard`,
+    /// `shard_count`.
     pub shard: ShardRequest,
-    /// Only `threads` is used: the analysis simulates with the study's own settings.
+    /// Only `threads` is used (`--threads` / `threads`): the analysis simulates with the
+    /// study's own settings.
     pub numerics: Numerics,
+    /// Show a progress bar on standard error when it is a terminal: off with `--quiet`;
+    /// Python's `progress`.
     pub progress: bool,
 }
 
@@ -108,10 +121,16 @@ fn count(front: Front, key: &str, v: i64, limit: &Limit) -> Result<usize, Error>
 pub enum SensitivityOutcome {
     /// The whole analysis; `sensitivity.json` and its figure are in `dir`.
     Report {
+        /// The indices and their intervals, as `sensitivity.json` holds them
+        /// (docs/reference/outputs.md#tirelab-sensitivity).
         report: Box<problem::Report>,
+        /// Every file written, under `dir`.
         files: Vec<PathBuf>,
+        /// The output folder (the request's `out` or its default).
         dir: PathBuf,
+        /// Wall time of the analysis (s).
         wall_time_s: f64,
+        /// Worker threads the analysis ran on.
         threads: usize,
     },
     /// One shard of the analysis (a [`StudyOutcome::Shard`]).

@@ -41,14 +41,17 @@ impl Speeds {
 /// `tirelab simulate`: one crossing of the single obstacle.
 #[derive(Debug, Clone)]
 pub struct SimulateRequest {
+    /// The front end the request comes from: how its fields are named in errors ([`Front`]).
     pub front: Front,
+    /// The truck: `--tire`, `--vehicle`, `--model`, the damping and payload flags.
     pub truck: TruckRequest,
-    /// Speed (km/h).
+    /// Speed over the obstacle (km/h): `--speed`.
     pub speed_kmh: f64,
+    /// The integrator and threads: `--method`, `--tolerance`, `--step-ms`, `--threads`.
     pub numerics: Numerics,
-    /// Write the time history as CSV here.
+    /// Write the time history as CSV here (docs/reference/outputs.md#tirelab-simulate): `--out`.
     pub trace_csv: Option<PathBuf>,
-    /// Plot the seat acceleration and the wheel deflections here (.svg or .png).
+    /// Plot the seat acceleration and the wheel deflections here (.svg or .png): `--plot`.
     pub plot: Option<PathBuf>,
 }
 
@@ -69,7 +72,9 @@ impl SimulateRequest {
 /// What one run gives.
 #[derive(Debug)]
 pub struct SimulateOutcome {
+    /// The truck that ran.
     pub truck: Truck,
+    /// The speed it ran at (km/h).
     pub speed_kmh: f64,
     /// Every criterion, the EN 13059 values and the provenance.
     pub report: SimulateReport,
@@ -203,14 +208,19 @@ fn plot_run(path: &std::path::Path, out: &SimulateOutcome) -> Result<(), Error> 
 /// `tirelab sweep`: γRMS per speed for one or more tire sets.
 #[derive(Debug, Clone)]
 pub struct SweepRequest {
+    /// The front end the request comes from: how its fields are named in errors ([`Front`]).
     pub front: Front,
-    /// The tire sets (built-in names or files); with `truck.model`, the model file alone.
+    /// The tire sets (built-in names or files), from the comma-separated `--tire`; with
+    /// `truck.model`, the model file alone.
     pub tires: Vec<String>,
-    /// The truck options every tire set shares (`truck.tire` is ignored: `tires` names them).
+    /// The truck options every tire set shares (`truck.tire` is ignored: `tires` names them):
+    /// `--vehicle`, `--model`, the damping and payload flags.
     pub truck: TruckRequest,
+    /// The speeds of the sweep (km/h): `--speeds`.
     pub speeds: Speeds,
+    /// The integrator and threads: `--method`, `--tolerance`, `--step-ms`, `--threads`.
     pub numerics: Numerics,
-    /// Plot γRMS against speed here (.svg or .png).
+    /// Plot γRMS against speed here (.svg or .png): `--plot`.
     pub plot: Option<PathBuf>,
     /// A progress bar on a terminal.
     pub progress: bool,
@@ -234,7 +244,9 @@ impl SweepRequest {
 /// What a sweep gives: one report per tire set.
 #[derive(Debug)]
 pub struct SweepOutcome {
+    /// One report per tire set, in the request's order (docs/reference/outputs.md#tirelab-sweep).
     pub reports: Vec<SweepReport>,
+    /// Lines to show the user (a tire pressed beyond its law's range...).
     pub warnings: Vec<String>,
 }
 

@@ -24,6 +24,7 @@ pub fn modes(front: Front, truck: &TruckRequest) -> Result<(Truck, Modal), Error
 /// `tirelab stability`: a tire set and a vehicle (or a model file), a payload and a lift.
 #[derive(Debug, Clone)]
 pub struct StabilityRequest {
+    /// The front end the request comes from: how its fields are named in errors ([`Front`]).
     pub front: Front,
     /// A built-in tire set or a tire-set TOML file.
     pub tire: String,

@@ -91,18 +91,25 @@ fn flag_named(front: Front, e: InputError) -> Error {
 /// `tirelab study FILE`: run, check or shard a study file.
 #[derive(Debug, Clone)]
 pub struct StudyRequest {
+    /// The front end the request comes from: how its fields are named in errors ([`Front`]).
     pub front: Front,
-    /// The study file.
+    /// The study file (docs/reference/study-files.md): `FILE` / Python's `path`.
     pub file: PathBuf,
-    /// Output folder (default `results/<study name>/`, or `results/<study>-shard-I-of-N/`).
+    /// Output folder (default `results/<study name>/`, or `results/<study>-shard-I-of-N/`):
+    /// `--out` / `out`.
     pub out: Option<PathBuf>,
-    /// Validate only.
+    /// Validate only: `--check` (Python always runs).
     pub check: bool,
-    /// Optimisation studies: continue from the journals in the output folder.
+    /// Optimisation studies: continue from the journals in the output folder: `--resume` /
+    /// `resume`.
     pub resume: bool,
+    /// Which shard to run, if any (docs/guide/clusters.md): `--shard`, `--shard-count` /
+    /// `shard`, `shard_count`.
     pub shard: ShardRequest,
+    /// The integrator of every simulation, and threads: `--method`, `--tolerance`,
+    /// `--step-ms`, `--threads` / the same keywords.
     pub numerics: Numerics,
-    /// A progress bar on a terminal.
+    /// A progress bar on a terminal: off with `--quiet`; Python's `progress`.
     pub progress: bool,
 }
 
@@ -127,30 +134,44 @@ impl StudyRequest {
 pub enum StudyOutcome {
     /// `check`: the file is valid.
     Checked {
+        /// The study, loaded and validated.
         study: AnyStudy,
         /// The shard, its item count and the study's.
         shard: Option<(Shard, usize, usize)>,
     },
     /// A parametric study ran; its files are in `dir`.
     Parametric {
+        /// The study as loaded.
         study: Box<Study>,
+        /// Every run's criteria, as `results.json` holds them
+        /// (docs/reference/outputs.md#parametric-studies).
         results: Box<StudyResults>,
+        /// Every file written, under `dir`.
         files: Vec<PathBuf>,
+        /// The output folder (the request's `out` or `results/<study name>/`).
         dir: PathBuf,
     },
     /// An optimisation study ran; its files (and exported tires) are in `dir`.
     Optimise {
+        /// The reference and every run's report, as `results.json` holds them
+        /// (docs/reference/outputs.md#optimisation-studies).
         results: Box<OptimiseResults>,
+        /// Each run's recommended tire set and its file, relative to `dir` (`tires/...`).
         tires: Vec<(String, TireSet)>,
+        /// Every file written, under `dir` (the journals are not listed).
         files: Vec<PathBuf>,
+        /// The output folder (the request's `out` or `results/<study name>/`).
         dir: PathBuf,
     },
     /// One shard ran into `dir`.
     Shard {
+        /// What was sharded: the study (or analysis) and its simulation settings.
         target: Box<Target>,
+        /// What the shard ran and skipped, and its journal.
         run: ShardRun,
         /// Where the shard came from (`--shard`, the scheduler's variables).
         from: String,
+        /// The shard folder (the request's `out` or the target's default shard folder).
         dir: PathBuf,
     },
 }

@@ -29,8 +29,13 @@ pub const SHARD_FORMAT: u32 = 2;
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ItemOut {
+    /// A parametric study's (configuration, speed) run or EN 13059 run (keys `speed|...`,
+    /// `en13059|...`).
     Job(JobOut),
+    /// An optimisation study's reference truck: its sweep, EN 13059 run and stability table
+    /// (key `reference`).
     Reference(ReferenceResult),
+    /// One optimisation run, whole (key `run|NAME`): an optimisation is sequential.
     Run(Box<RunItem>),
     /// A sensitivity block: the value of each of its points, in order.
     Block(Evaluated),
@@ -40,9 +45,12 @@ pub enum ItemOut {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShardEntry {
+    /// The item's canonical key (`speed|lin 5000|3`, `reference`, `rows|0-3`...; [`items`]),
+    /// which names it independently of its place in the study file.
     pub key: String,
     /// Wall time of the item (s).
     pub time_s: f64,
+    /// What the item computed.
     pub out: ItemOut,
 }
 
@@ -50,14 +58,20 @@ pub struct ShardEntry {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShardHeader {
+    /// The journal format ([`SHARD_FORMAT`]); a journal of another format is refused
+    /// (docs/reference/outputs.md#shards-and-tirelab-merge).
     pub tirelab_shard: u32,
+    /// The study's name (its `name` key).
     pub study: String,
     /// `parametric`, `optimise` or `sensitivity` ([`Target::kind`]).
     pub kind: String,
     /// The study file as the shard was given it (the merge reads it from there, else from
     /// `study_file_absolute`), and as `results.json` names it.
     pub study_file: String,
+    /// The study file's canonical absolute path when the shard ran, for a merge run from
+    /// another working directory.
     pub study_file_absolute: String,
+    /// Which shard of how many wrote the journal.
     pub shard: Shard,
     /// Items of the whole study.
     pub items: usize,
@@ -314,7 +328,9 @@ pub(super) fn differs(
 
 /// A shard journal read back: its header, its entries and where its last complete line ends.
 pub struct ShardJournal {
+    /// The first line: what the journal belongs to.
     pub header: ShardHeader,
+    /// Every complete item line, in the order written.
     pub entries: Vec<ShardEntry>,
     pub(super) end: u64,
 }

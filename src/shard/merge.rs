@@ -20,14 +20,20 @@ use crate::study::AnyStudy;
 /// What a merge wrote.
 #[derive(Debug, Clone)]
 pub struct Merged {
+    /// The study's name (its `name` key).
     pub study: String,
     /// `parametric`, `optimise` or `sensitivity`.
     pub kind: &'static str,
+    /// The shard count N the shards were dealt with.
     pub shards: usize,
+    /// Items of the whole study (or analysis), every one merged.
     pub items: usize,
+    /// Every file written, under the merge's output folder.
     pub files: Vec<PathBuf>,
     /// A sensitivity analysis's report (what `sensitivity.json` holds).
     pub sensitivity: Option<Box<crate::sensitivity::problem::Report>>,
+    /// Wall time of the merge itself (s): `results.json`'s `timing`
+    /// (docs/guide/clusters.md#how-it-works).
     pub wall_time_s: f64,
 }
 

@@ -16,7 +16,10 @@ use crate::study::AnyStudy;
 /// Shard `index` (0-based) of `count`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Shard {
+    /// I, 0-based: 0 <= I < N, as Kubernetes' `JOB_COMPLETION_INDEX`
+    /// (docs/guide/clusters.md#how-it-works).
     pub index: usize,
+    /// N, the number of shards the items are dealt to.
     pub count: usize,
 }
 
@@ -224,7 +227,15 @@ pub fn deal(keys: &[String], count: usize) -> Vec<usize> {
 /// (simulated with the study's own settings, as unsharded).
 #[derive(Debug, Clone)]
 pub enum Target {
-    Study { study: AnyStudy, sim: SimParams },
+    /// A parametric or optimisation study: its runs, or its reference and optimisation runs.
+    Study {
+        /// The study, loaded.
+        study: AnyStudy,
+        /// The simulation settings of every item.
+        sim: SimParams,
+    },
+    /// A sensitivity analysis, prepared (its design drawn): its sample blocks
+    /// (docs/guide/clusters.md#sensitivity-analyses).
     Sensitivity(Box<Prepared>),
 }
 

@@ -39,13 +39,19 @@ impl Appender {
 /// What a shard run did.
 #[derive(Debug, Clone)]
 pub struct ShardRun {
+    /// The shard that ran.
     pub shard: Shard,
-    /// Items of the whole study, of this shard, run now, and skipped (journaled before).
+    /// Items of the whole study.
     pub total: usize,
+    /// Items dealt to this shard.
     pub assigned: usize,
+    /// Items run now (those the journal did not hold yet).
     pub ran: usize,
+    /// Items skipped: journaled by an earlier run of the shard (`assigned - ran`).
     pub skipped: usize,
+    /// The shard journal (`DIR/shard.jsonl`).
     pub journal: PathBuf,
+    /// Wall time of this run of the shard (s).
     pub wall_time_s: f64,
 }
 
