@@ -252,7 +252,9 @@ fn a_merge_refuses_missing_duplicated_and_foreign_shards() {
     assert!(
         e.contains("120 of 360 missing")
             && e.contains("shard 2 of 3 not given")
-            && e.contains("'speed|"),
+            && e.contains("'speed|")
+            // The four keys listed and the count of the others (docs/guide/clusters.md quotes it).
+            && e.contains("and 116 more"),
         "{e}"
     );
     assert!(!out.exists(), "a refused merge writes nothing");
