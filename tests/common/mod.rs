@@ -53,3 +53,33 @@ pub fn check_fails(text: &str, needles: &[&str]) {
         assert!(e.contains(n), "missing {n:?} in {e}");
     }
 }
+
+/// `text` with every run of whitespace made one space: a figure of a wrapped paragraph (a study
+/// description, a guide page) reads the same wherever its line breaks.
+pub fn one_line(text: &str) -> String {
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// A figure as a text prints it (`figure`, e.g. "2.338") is `value` rounded to the decimals
+/// printed, and `text` holds it as a number of its own (not inside a longer one): the test fails
+/// when either the text or the code drifts. `what` names the figure in the message.
+pub fn assert_printed(text: &str, what: &str, value: f64, figure: &str) {
+    let decimals = figure.split_once('.').map_or(0, |(_, d)| d.len());
+    let got = format!("{value:.decimals$}");
+    assert_eq!(
+        got, figure,
+        "{what}: the code gives {value} ({got} at the printed precision), the text prints {figure}"
+    );
+    let text = one_line(text);
+    let number_char = |c: Option<char>| c.is_some_and(|c| c.is_ascii_digit() || c == '.');
+    let stands_alone = text.match_indices(figure).any(|(i, _)| {
+        let before = text[..i].chars().next_back();
+        let mut after = text[i + figure.len()..].chars();
+        let (a, b) = (after.next(), after.next());
+        // A full stop after the figure ends the sentence unless a digit follows it.
+        !number_char(before)
+            && !(a.is_some_and(|c| c.is_ascii_digit())
+                || a == Some('.') && b.is_some_and(|c| c.is_ascii_digit()))
+    });
+    assert!(stands_alone, "{what}: the text does not print {figure}");
+}
