@@ -179,7 +179,7 @@ fn lookup<'a>(root: &'a serde_json::Value, field: &str) -> Result<&'a serde_json
             v.as_array().and_then(|a| {
                 a.iter().find(|e| match &e[k] {
                     serde_json::Value::String(s) => s == want,
-                    other => other.to_string() == want,
+                    other => want.parse::<serde_json::Value>().is_ok_and(|w| w == *other),
                 })
             })
         } else if let Ok(i) = part.parse::<usize>() {
@@ -222,7 +222,7 @@ fn check_json_line(root: &serde_json::Value, line: &str) -> Result<(), String> {
             }
         }
         serde_json::Value::String(s) if s == want => Ok(()),
-        other if other.to_string() == want => Ok(()),
+        other if want.parse::<serde_json::Value>().is_ok_and(|w| w == *other) => Ok(()),
         other => Err(format!("{other} is not {want}")),
     }
 }

@@ -77,9 +77,9 @@ pub fn assert_printed(text: &str, what: &str, value: f64, figure: &str) {
         let mut after = text[i + figure.len()..].chars();
         let (a, b) = (after.next(), after.next());
         // A full stop after the figure ends the sentence unless a digit follows it.
-        !number_char(before)
-            && !(a.is_some_and(|c| c.is_ascii_digit())
-                || a == Some('.') && b.is_some_and(|c| c.is_ascii_digit()))
+        !(number_char(before)
+            || a.is_some_and(|c| c.is_ascii_digit())
+            || (a == Some('.') && b.is_some_and(|c| c.is_ascii_digit())))
     });
     assert!(stands_alone, "{what}: the text does not print {figure}");
 }
