@@ -33,8 +33,13 @@ pub enum Unsealed {
     Valid(String),
     /// The line has no checksum field at its end (a journal of an older format, or an edit).
     Missing,
-    /// The checksum does not match the line: the line without it, and the checksum found.
-    Wrong { canonical: String, found: String },
+    /// The checksum does not match the line.
+    Wrong {
+        /// The line without its checksum field.
+        canonical: String,
+        /// The checksum the line carries (16 hex digits, or whatever stands there).
+        found: String,
+    },
 }
 
 /// Check a line (its trailing newline and spaces ignored) against its checksum.

@@ -31,6 +31,7 @@
 // Numerical kernels index several fixed-size arrays (state, stages, wheels) in one loop;
 // the index form is the clearer one there.
 #![allow(clippy::needless_range_loop)]
+#![warn(missing_docs)]
 
 pub mod app;
 pub mod cancel;
@@ -39,6 +40,8 @@ pub mod console;
 pub mod constraints;
 pub mod criteria;
 pub mod design;
+// Not every public item of this module is documented yet: the lint is off here until it is.
+#[allow(missing_docs)]
 pub mod discrepancy;
 pub mod effects;
 pub mod error;
@@ -54,10 +57,14 @@ pub mod progress;
 pub mod report;
 pub mod road;
 pub mod robust;
+// Not every public item of this module is documented yet: the lint is off here until it is.
+#[allow(missing_docs)]
 pub mod sensitivity;
 pub mod shard;
 pub mod sim;
 pub mod statics;
+// Not every public item of this module is documented yet: the lint is off here until it is.
+#[allow(missing_docs)]
 pub mod study;
 pub mod tire;
 pub mod toml_util;
