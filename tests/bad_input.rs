@@ -452,7 +452,7 @@ const CASES: &[Case] = &[
             Optimise("", "c1_n_per_cm = [4000, 1e12]", "", "budget = 4"),
         )],
         &["study", "--check", "o.toml"],
-        &["runs[0].design.c1_n_per_cm", "upper bound", "1e5"],
+        &["problem.design.c1_n_per_cm", "upper bound", "1e5"],
     ),
     with_files(
         "design damping bound negative",
@@ -466,7 +466,7 @@ const CASES: &[Case] = &[
             ),
         )],
         &["study", "--check", "o.toml"],
-        &["runs[0].design.damping_n_s_per_m", "lower bound"],
+        &["problem.design.damping_n_s_per_m", "lower bound"],
     ),
     with_files(
         "constraint deflection 1e6 cm",
@@ -475,7 +475,7 @@ const CASES: &[Case] = &[
             Optimise("", "", "max_static_deflection_cm = 1e6", "budget = 4"),
         )],
         &["study", "--check", "o.toml"],
-        &["constraints.max_static_deflection_cm", "1e6", "cm"],
+        &["problem.constraints.max_static_deflection_cm", "1e6", "cm"],
     ),
     with_files(
         "constraint stiffness floor nan",
@@ -498,7 +498,148 @@ const CASES: &[Case] = &[
             ),
         )],
         &["study", "--check", "o.toml"],
-        &["weights[0]", "1e300"],
+        &["problem.weights[0]", "1e300"],
+    ),
+    // A key written in a run is the run's; one written in [problem] is the problem's, though
+    // the problem is merged into every run before it is checked.
+    with_files(
+        "design bound 1e12 in a run",
+        &[(
+            "o.toml",
+            Optimise(
+                "",
+                "",
+                "",
+                "budget = 4\n[runs.design]\nc1_n_per_cm = [4000, 1e12]",
+            ),
+        )],
+        &["study", "--check", "o.toml"],
+        &["o.toml: runs[0].design.c1_n_per_cm", "upper bound"],
+    ),
+    with_files(
+        "constraint deflection 1e6 cm in a run",
+        &[(
+            "o.toml",
+            Optimise(
+                "",
+                "",
+                "",
+                "budget = 4\n[runs.constraints]\nmax_static_deflection_cm = 1e6",
+            ),
+        )],
+        &["study", "--check", "o.toml"],
+        &["o.toml: runs[0].constraints.max_static_deflection_cm", "1e6"],
+    ),
+    with_files(
+        "unknown objective in [problem]",
+        &[("o.toml", Optimise("objective = \"median\"", "", "", "budget = 4"))],
+        &["study", "--check", "o.toml"],
+        &["o.toml: problem.objective = median", "unknown objective"],
+    ),
+    with_files(
+        "unknown objective in a run",
+        &[("o.toml", Optimise("", "", "", "budget = 4\nobjective = \"median\""))],
+        &["study", "--check", "o.toml"],
+        &["o.toml: runs[0].objective = median", "unknown objective"],
+    ),
+    with_files(
+        "the same objective twice",
+        &[(
+            "o.toml",
+            Optimise(
+                "[[problem.objectives]]\nname = \"comfort\"\nmeasure = \"mean_gamma_rms\"\n\
+                 [[problem.objectives]]\nname = \"tip\"\nmeasure = \"lateral_tip_deg\"\n\
+                 [[problem.objectives]]\nname = \"tip-again\"\nmeasure = \"lateral_tip_deg\"\nsense = \"min\"",
+                "",
+                "",
+                "budget = 4",
+            ),
+        )],
+        &["study", "--check", "o.toml"],
+        &[
+            "problem.objectives[2].measure = lateral_tip_deg",
+            "repeats problem.objectives[1] (\"tip\")",
+        ],
+    ),
+    with_files(
+        "the same objective on two load cases of the same payload",
+        &[(
+            "o.toml",
+            Optimise(
+                "[[problem.load_cases]]\nname = \"empty\"\npayload_kg = 0\nweight = 1\n\
+                 [[problem.load_cases]]\nname = \"bare\"\npayload_kg = 0\nweight = 1\n\
+                 [[problem.objectives]]\nname = \"a\"\nmeasure = \"mean_gamma_rms\"\nload_case = \"empty\"\n\
+                 [[problem.objectives]]\nname = \"b\"\nmeasure = \"mean_gamma_rms\"\nload_case = \"bare\"",
+                "",
+                "",
+                "budget = 4",
+            ),
+        )],
+        &["study", "--check", "o.toml"],
+        &[
+            "problem.objectives[1].measure = mean_gamma_rms",
+            "repeats problem.objectives[0] (\"a\")",
+            "empty and bare both carry 0 kg",
+        ],
+    ),
+    // A lift height without a payload would change nothing: there is no raised case.
+    case(
+        "lift height without a payload",
+        &["stability", "--lift-m", "2.5"],
+        &[
+            "command line: --lift-m = 2.5",
+            "no payload to lift",
+            "no --payload-kg and the vehicle has no [payload]",
+        ],
+    ),
+    case(
+        "lift height with a zero payload",
+        &["stability", "--payload-kg", "0", "--lift-m", "2.5"],
+        &["--lift-m = 2.5", "no payload to lift", "--payload-kg is 0"],
+    ),
+    // A model file replaces the tire set and the vehicle: given beside either, one is dropped.
+    with_files(
+        "model beside a tire set",
+        &[("m.toml", Text("tire = \"pneumatic\"\n"))],
+        &["simulate", "--model", "m.toml", "--tire", "solid"],
+        &[
+            "command line: --tire = solid",
+            "--model m.toml replaces the tire set and the vehicle",
+        ],
+    ),
+    with_files(
+        "model beside the default tire set written out",
+        &[("m.toml", Text("tire = \"pneumatic\"\n"))],
+        &["stability", "--model", "m.toml", "--tire", "pneumatic"],
+        &["--tire = pneumatic", "--model m.toml replaces"],
+    ),
+    with_files(
+        "model beside a vehicle",
+        &[("m.toml", Text("tire = \"pneumatic\"\n"))],
+        &["modes", "--model", "m.toml", "--vehicle", "fd20"],
+        &["--vehicle = fd20", "--model m.toml replaces"],
+    ),
+    with_files(
+        "model beside a sweep's tire sets",
+        &[("m.toml", Text("tire = \"pneumatic\"\n"))],
+        &[
+            "sweep", "--model", "m.toml", "--tire", "solid,mixed", "--out", "o.csv",
+        ],
+        &["--tire = solid,mixed", "--model m.toml replaces"],
+    ),
+    with_files(
+        "model beside tire linearise's set",
+        &[("m.toml", Text("tire = \"pneumatic\"\n"))],
+        &["tire", "linearise", "solid", "--model", "m.toml"],
+        &["tire linearise = solid", "--model m.toml replaces the tire set"],
+    ),
+    case(
+        "damping beside an axle's damping",
+        &["simulate", "--damping", "1500", "--damping-front", "1800"],
+        &[
+            "--damping-front = 1800",
+            "--damping already sets all four tires",
+        ],
     ),
     with_files(
         "optimise duplicate speeds",
@@ -607,6 +748,36 @@ const CASES: &[Case] = &[
             "variants[0].front.law",
             "no static equilibrium",
             "soft.toml",
+        ],
+    ),
+    // A tire set that cannot hold a stability case: the set, the case, its load and what the
+    // laws carry.
+    with_files(
+        "stability on a tire set that cannot carry the laden truck",
+        &[(
+            "weak.toml",
+            Tire(
+                "c2_n_per_cm2 = 1024.0\nc3_n_per_cm3 = -86.0",
+                "c2_n_per_cm2 = 0.0\nc3_n_per_cm3 = -100.0",
+                true,
+            ),
+        )],
+        &["stability", "--tire", "weak.toml", "--payload-kg", "2000"],
+        &[
+            "command line: --tire = weak.toml",
+            "laden-travel case (payload 2000 kg in travel, weight 53170 N)",
+            "front tire carries at most 16874 N (at 4.4 cm)",
+            "its wheels need about",
+        ],
+    ),
+    with_files(
+        "stability on a tire set on which the unladen truck tips",
+        &[("soft.toml", SOFT_FRONT)],
+        &["stability", "--tire", "soft.toml"],
+        &[
+            "--tire = soft.toml",
+            "unladen case (no payload, weight 33550 N)",
+            "the laws cover: front G1 carries at most",
         ],
     ),
     with_files(

@@ -206,6 +206,65 @@ fn a_vehicle_file_payload_gives_the_laden_loads() {
         24314.0,
         0.005
     ));
+    // The file's payload is a payload to lift: --lift-m applies to it (a lower lift, a larger
+    // tip angle), and only --payload-kg 0 leaves nothing to lift.
+    let tip = |s: &serde_json::Value| s["cases"][2]["lateral_tip_deg"].as_f64().unwrap();
+    let low = json(&tirelab(&[
+        "stability",
+        "--vehicle",
+        p,
+        "--lift-m",
+        "1.5",
+        "--format",
+        "json",
+    ]));
+    assert_eq!(low["cases"][2]["name"], "laden-raised");
+    assert!(tip(&low) > tip(&s) + 1.0, "{} vs {}", tip(&low), tip(&s));
+    fails(
+        &tirelab(&[
+            "stability",
+            "--vehicle",
+            p,
+            "--payload-kg",
+            "0",
+            "--lift-m",
+            "1.5",
+        ]),
+        &["--lift-m = 1.5", "no payload to lift (--payload-kg is 0)"],
+    );
+}
+
+/// A model file replaces the tire set and the vehicle: alone it is accepted by every command
+/// that takes one; beside `--tire` or `--vehicle` (even their default values written out) it is
+/// refused, since one of the two would be dropped.
+#[test]
+fn a_model_file_is_accepted_alone_and_refused_beside_a_tire_or_a_vehicle() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("m.toml");
+    std::fs::write(&model, "tire = \"solid\"\n").unwrap();
+    let m = model.to_str().unwrap();
+    let alone = json(&tirelab(&["stability", "--model", m, "--format", "json"]));
+    assert_eq!(alone["tire"], "solid");
+    let modes = json(&tirelab(&["modes", "--model", m, "--format", "json"]));
+    assert_eq!(modes["tire"], "solid");
+    let lin = tirelab(&["tire", "linearise", "--model", m]);
+    assert!(lin.status.success(), "{}", stderr(&lin));
+    assert!(String::from_utf8_lossy(&lin.stdout).contains("tangent-linear"));
+    for (cmd, flag, value) in [
+        ("stability", "--tire", "pneumatic"),
+        ("stability", "--vehicle", "fd20"),
+        ("modes", "--tire", "solid"),
+        ("simulate", "--vehicle", "fd20"),
+        ("sweep", "--tire", "pneumatic"),
+    ] {
+        fails(
+            &tirelab(&[cmd, "--model", m, flag, value]),
+            &[
+                &format!("command line: {flag} = {value}"),
+                &format!("--model {m} replaces the tire set and the vehicle"),
+            ],
+        );
+    }
 }
 
 #[test]

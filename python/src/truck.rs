@@ -63,16 +63,17 @@ impl PyTruck {
 
     /// A truck as the CLI's ``--tire``, ``--vehicle``, ``--model`` and ``--damping*`` flags
     /// build it: ``tire`` is a built-in name or a tire-set TOML path, ``vehicle`` is ``"fd20"``
-    /// or a vehicle TOML path, ``model`` a model file (it replaces both). ``payload_kg`` puts a
+    /// or a vehicle TOML path, ``model`` a model file (it replaces both, so it is refused beside
+    /// either; the defaults are ``"pneumatic"`` and ``"fd20"``). ``payload_kg`` puts a
     /// load on the forks in the travel position (docs/model.md#payload), as ``--payload-kg``: with the vehicle
     /// file's ``[payload]`` geometry if it has one, else the rated-load cube; 0 unladen.
     #[staticmethod]
-    #[pyo3(signature = (*, tire = "pneumatic", vehicle = "fd20", model = None, payload_kg = None,
+    #[pyo3(signature = (*, tire = None, vehicle = None, model = None, payload_kg = None,
                         damping = None, damping_front = None, damping_rear = None))]
     #[allow(clippy::too_many_arguments)]
     fn from_files(
-        tire: &str,
-        vehicle: &str,
+        tire: Option<&str>,
+        vehicle: Option<&str>,
         model: Option<PathBuf>,
         payload_kg: Option<f64>,
         damping: Option<f64>,
@@ -80,8 +81,8 @@ impl PyTruck {
         damping_rear: Option<f64>,
     ) -> PyResult<Self> {
         let req = app::truck::TruckRequest {
-            tire: if model.is_some() { "model" } else { tire }.into(),
-            vehicle: vehicle.into(),
+            tire: tire.map(str::to_string),
+            vehicle: vehicle.map(str::to_string),
             model,
             damping,
             damping_front,
@@ -248,14 +249,15 @@ impl PyTruck {
     /// ``unladen`` case and, with a payload, ``laden-travel`` and ``laden-raised`` (lifted to
     /// ``lift_m``), each with its zero-tilt wheel loads ``loads_n``, ``lateral_lift_deg``,
     /// ``lateral_tip_deg`` and (laden) ``forward_tip_deg``. ``payload_kg`` defaults to the
-    /// truck's own payload (0 when unladen); the truck's payload lends its geometry. A stiffness
+    /// truck's own payload (0 when unladen); the truck's payload lends its geometry. ``lift_m``
+    /// defaults to 3.0 and is refused without a payload (there is no raised case). A stiffness
     /// error effect scales the laws; a mast-mode effect cannot be placed (an ``InputError``).
-    #[pyo3(signature = (payload_kg = None, lift_m = tirelab::statics::DEFAULT_LIFT_M))]
+    #[pyo3(signature = (payload_kg = None, lift_m = None))]
     fn stability<'py>(
         &self,
         py: Python<'py>,
         payload_kg: Option<f64>,
-        lift_m: f64,
+        lift_m: Option<f64>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let t = &self.truck;
         let s = py

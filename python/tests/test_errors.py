@@ -82,6 +82,12 @@ def test_missing_measurement_set_has_the_cli_message(cli, tmp_path):
         (lambda: tirelab.Truck.builtin().simulate(5, method="rk4", step_ms=0),
          "step_ms = 0: must be in [0.01, 10] ms"),
         (lambda: tirelab.Truck.from_files(damping=-1.0), "damping = -1: must be in [0, 1e5]"),
+        (lambda: tirelab.Truck.from_files(damping=1500.0, damping_front=1800.0),
+         "damping_front = 1800: damping already sets all four tires"),
+        (lambda: tirelab.Truck.builtin().stability(lift_m=2.5),
+         "lift_m = 2.5: there is no payload to lift (no payload_kg and the truck carries none)"),
+        (lambda: tirelab.Truck.builtin().stability(0.0, 2.5),
+         "lift_m = 2.5: there is no payload to lift (payload_kg is 0)"),
         (lambda: tirelab.Problem.from_study(STUDIES / "tire-sets.toml"),
          "not an optimisation study"),
         (lambda: tirelab.Problem.from_study(STUDIES / "optimise-cubic-split.toml", run="x"),
@@ -114,3 +120,15 @@ def test_discrepancy_run_speeds_is_checked(tmp_path):
     with pytest.raises(tirelab.InputError) as e:
         tirelab.discrepancy(tmp_path / "nothing", out=tmp_path / "o", run_speeds="fast")
     assert "run_speeds = fast" in str(e.value) and "nominal, corrected, simulated" in str(e.value)
+
+
+def test_a_model_file_beside_a_tire_or_a_vehicle_is_refused(cli, tmp_path):
+    model = tmp_path / "m.toml"
+    model.write_text('tire = "pneumatic"\n')
+    for key, value in (("tire", "solid"), ("vehicle", "fd20")):
+        msg = cli_error(cli, "modes", "--model", str(model), f"--{key}", value)
+        with pytest.raises(tirelab.InputError) as e:
+            tirelab.Truck.from_files(model=str(model), **{key: value})
+        # The same rule and reason; the CLI names its flags, Python its arguments.
+        assert f"{key} = {value}: model {model} replaces the tire set and the vehicle" in str(e.value)
+        assert f"--{key} = {value}: --model {model} replaces" in msg

@@ -182,12 +182,15 @@ def test_payload_kg_matches_the_cli_flag(cli):
     assert strip_timing(got) == strip_timing(ref)
 
 
+# No lift height without a payload: there is no raised case (docs/model.md#stability).
 @pytest.mark.parametrize("tire, kg, lift", [("pneumatic", "2000", "3.0"), ("mixed", "800", "1.5"),
-                                            ("solid", "0", "3.0")])
+                                            ("solid", "0", None)])
 def test_stability_matches_the_cli(cli, tire, kg, lift):
-    ref = cli_json(cli, "stability", "--tire", tire, "--payload-kg", kg, "--lift-m", lift,
+    lift_flag = [] if lift is None else ["--lift-m", lift]
+    ref = cli_json(cli, "stability", "--tire", tire, "--payload-kg", kg, *lift_flag,
                    "--format", "json")
-    assert tirelab.Truck.builtin(tire).stability(float(kg), float(lift)) == ref
+    got = tirelab.Truck.builtin(tire).stability(float(kg), None if lift is None else float(lift))
+    assert got == ref
 
 
 def test_stability_is_the_librarys_table_with_the_conv_9_figures():

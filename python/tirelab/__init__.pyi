@@ -54,15 +54,17 @@ class Truck:
     @staticmethod
     def from_files(
         *,
-        tire: str = "pneumatic",
-        vehicle: str = "fd20",
+        tire: Optional[str] = None,
+        vehicle: Optional[str] = None,
         model: Optional[_Path] = None,
         payload_kg: Optional[float] = None,
         damping: Optional[float] = None,
         damping_front: Optional[float] = None,
         damping_rear: Optional[float] = None,
     ) -> "Truck":
-        """A truck as the CLI's --tire / --vehicle / --model / --damping* flags build it."""
+        """A truck as the CLI's --tire / --vehicle / --model / --damping* flags build it
+        (default tire "pneumatic", vehicle "fd20"; ``model`` replaces both and is refused beside
+        either, ``damping`` is refused beside ``damping_front`` / ``damping_rear``)."""
     def with_payload(self, payload_kg: Optional[float]) -> "Truck":
         """The same truck carrying ``payload_kg`` in the travel position (None: unladen)."""
     @property
@@ -114,7 +116,7 @@ class Truck:
     def modes(self) -> Dict[str, Any]:
         """Static equilibrium and modes, as ``tirelab modes --format json``."""
     def stability(
-        self, payload_kg: Optional[float] = None, lift_m: float = ...
+        self, payload_kg: Optional[float] = None, lift_m: Optional[float] = None
     ) -> Dict[str, Any]:
         """Tilt-table stability table (docs/model.md#stability): cases unladen / laden-travel / laden-raised
         with loads_n, lateral_lift_deg, lateral_tip_deg, forward_tip_deg."""

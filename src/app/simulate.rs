@@ -194,9 +194,12 @@ fn plot_run(path: &std::path::Path, out: &SimulateOutcome) -> Result<(), Error> 
 #[derive(Debug, Clone)]
 pub struct SweepRequest {
     pub front: Front,
-    /// The tire sets (built-in names or files); with `truck.model`, the model file alone.
-    pub tires: Vec<String>,
-    /// The truck options every tire set shares (`truck.tire` is ignored: `tires` names them).
+    /// The tire sets (built-in names or files); `None`: the three built-in sets, or with
+    /// `truck.model` the model file's set alone (a list beside a model file is refused: the
+    /// model replaces the tire sets).
+    pub tires: Option<Vec<String>>,
+    /// The truck options every tire set shares (`truck.tire` must be `None`: `tires` names
+    /// them).
     pub truck: TruckRequest,
     pub speeds: Speeds,
     pub numerics: Numerics,
@@ -211,8 +214,11 @@ impl SweepRequest {
     pub fn new(front: Front, tires: &[&str]) -> Self {
         SweepRequest {
             front,
-            tires: tires.iter().map(|t| t.to_string()).collect(),
-            truck: TruckRequest::new("pneumatic"),
+            tires: Some(tires.iter().map(|t| t.to_string()).collect()),
+            truck: TruckRequest {
+                tire: None,
+                ..TruckRequest::new("pneumatic")
+            },
             speeds: Speeds::List(truck::default_speeds()),
             numerics: Numerics::default(),
             plot: None,
@@ -233,25 +239,35 @@ pub fn sweep(req: &SweepRequest) -> Result<SweepOutcome, Error> {
     let front = req.front;
     let speeds = req.speeds.resolve(front, "speeds")?;
     let params = req.numerics.batch_params(front)?;
-    let names: Vec<&str> = req
-        .tires
-        .iter()
-        .map(|s| s.trim())
-        .filter(|s| !s.is_empty())
-        .collect();
-    if names.is_empty() {
-        return Err(front.bad("tire", req.tires.join(","), "no tire set given"));
-    }
-    // A model file defines the truck: one sweep.
-    let names: Vec<&str> = if req.truck.model.is_some() {
-        vec!["model"]
-    } else {
-        names
+    let given = req.tires.as_ref().map(|t| t.join(","));
+    super::truck::model_alone(
+        front,
+        req.truck.model.as_deref(),
+        &given,
+        &req.truck.vehicle,
+    )?;
+    let trucks = match &req.tires {
+        // A model file defines the truck: one sweep.
+        None if req.truck.model.is_some() => vec![req.truck.build(front)?],
+        None => crate::tire::BUILTIN_TIRE_SETS
+            .iter()
+            .map(|n| req.truck.with_tire(n).build(front))
+            .collect::<Result<Vec<_>, _>>()?,
+        Some(tires) => {
+            let names: Vec<&str> = tires
+                .iter()
+                .map(|s| s.trim())
+                .filter(|s| !s.is_empty())
+                .collect();
+            if names.is_empty() {
+                return Err(front.bad("tire", tires.join(","), "no tire set given"));
+            }
+            names
+                .iter()
+                .map(|n| req.truck.with_tire(n).build(front))
+                .collect::<Result<Vec<_>, _>>()?
+        }
     };
-    let trucks = names
-        .iter()
-        .map(|n| req.truck.with_tire(n).build(front))
-        .collect::<Result<Vec<_>, _>>()?;
     // Every truck's step is checked before the first (slow) run.
     for truck in &trucks {
         req.numerics.check_step(front, truck, &params)?;

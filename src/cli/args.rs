@@ -69,8 +69,9 @@ pub enum TireCmd {
     /// point (per axle, at its most loaded wheel; unladen, or with --payload-kg) as TOML: the
     /// "same static stiffness, no curvature" counterpart of a non-linear law.
     Linearise {
-        /// A built-in set or a tire-set TOML file.
-        name: String,
+        /// A built-in set or a tire-set TOML file (none with --model: the model file's set).
+        #[arg(required_unless_present = "model")]
+        name: Option<String>,
         #[command(flatten)]
         truck: TruckArgs,
     },
@@ -85,30 +86,21 @@ pub enum VehicleCmd {
 #[derive(Args, Clone)]
 pub struct TruckArgs {
     /// A model file (a truck with model extensions, as `tirelab discrepancy` writes it); it
-    /// replaces --tire and --vehicle.
+    /// replaces --tire and --vehicle, so it is refused beside either.
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
-    /// Vehicle: `fd20` (built-in) or a vehicle TOML file.
-    #[arg(long, default_value = "fd20")]
-    pub vehicle: String,
-    /// Viscous damping of all four tires (N s/m), replacing the tire set's own.
+    /// Vehicle: `fd20` (built-in, the default) or a vehicle TOML file.
+    #[arg(long)]
+    pub vehicle: Option<String>,
+    /// Viscous damping of all four tires (N s/m), replacing the tire set's own (refused beside
+    /// --damping-front / --damping-rear).
     #[arg(long, value_name = "N_S_PER_M", allow_negative_numbers = true)]
     pub damping: Option<f64>,
     /// Viscous damping of the front tires (N s/m).
-    #[arg(
-        long,
-        value_name = "N_S_PER_M",
-        conflicts_with = "damping",
-        allow_negative_numbers = true
-    )]
+    #[arg(long, value_name = "N_S_PER_M", allow_negative_numbers = true)]
     pub damping_front: Option<f64>,
     /// Viscous damping of the rear tires (N s/m).
-    #[arg(
-        long,
-        value_name = "N_S_PER_M",
-        conflicts_with = "damping",
-        allow_negative_numbers = true
-    )]
+    #[arg(long, value_name = "N_S_PER_M", allow_negative_numbers = true)]
     pub damping_rear: Option<f64>,
     /// Payload on the forks (kg; the FD20's rated load is 2000), carried in travel (docs/model.md#payload):
     /// a 1 m cube 0.95 m ahead of the front axle, or the vehicle file's [payload]. Default: the
@@ -149,9 +141,9 @@ pub struct OutArgs {
 
 #[derive(Args)]
 pub struct SimulateArgs {
-    /// Tire set: pneumatic, solid, mixed or a tire-set TOML file.
-    #[arg(long, default_value = "pneumatic")]
-    pub tire: String,
+    /// Tire set: pneumatic (the default), solid, mixed or a tire-set TOML file.
+    #[arg(long)]
+    pub tire: Option<String>,
     /// Speed (km/h); its range is in docs/reference/limits.md.
     #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
     pub speed: f64,
@@ -173,9 +165,10 @@ pub struct SimulateArgs {
 
 #[derive(Args)]
 pub struct SweepArgs {
-    /// Tire set(s), comma-separated: pneumatic, solid, mixed or tire-set TOML files.
-    #[arg(long, default_value = "pneumatic,solid,mixed")]
-    pub tire: String,
+    /// Tire set(s), comma-separated: pneumatic, solid, mixed or tire-set TOML files (default:
+    /// all three built-in sets).
+    #[arg(long)]
+    pub tire: Option<String>,
     /// Speeds (km/h): start:stop:step (inclusive) or a list, e.g. 2:15:1 or 5,7.5,10.
     #[arg(long, default_value = "2:15:1")]
     pub speeds: String,
@@ -412,32 +405,34 @@ pub struct SensitivityArgs {
 
 #[derive(Args)]
 pub struct StabilityArgs {
-    /// Tire set: pneumatic, solid, mixed or a tire-set TOML file.
-    #[arg(long, default_value = "pneumatic")]
-    pub tire: String,
-    /// Vehicle: `fd20` (built-in) or a vehicle TOML file (its [payload], if any, gives the
-    /// load's geometry and default mass).
-    #[arg(long, default_value = "fd20")]
-    pub vehicle: String,
-    /// A model file (a truck with model extensions); it replaces --tire and --vehicle.
+    /// Tire set: pneumatic (the default), solid, mixed or a tire-set TOML file.
+    #[arg(long)]
+    pub tire: Option<String>,
+    /// Vehicle: `fd20` (built-in, the default) or a vehicle TOML file (its [payload], if any,
+    /// gives the load's geometry and default mass).
+    #[arg(long)]
+    pub vehicle: Option<String>,
+    /// A model file (a truck with model extensions); it replaces --tire and --vehicle, so it is
+    /// refused beside either.
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
     /// Payload (kg; rated 2000). 0: the unladen case only. Default: the vehicle file's
     /// payload, else 0.
     #[arg(long, value_name = "KG", allow_negative_numbers = true)]
     pub payload_kg: Option<f64>,
-    /// Fork lift height of the raised case (m); the load's CoG is 0.5 m above it (docs/model.md#stability).
-    #[arg(long, value_name = "M", default_value_t = tirelab::statics::DEFAULT_LIFT_M, allow_negative_numbers = true)]
-    pub lift_m: f64,
+    /// Fork lift height of the raised case (m; default 3.0); the load's CoG is 0.5 m above it
+    /// (docs/model.md#stability). Only with a payload: without one there is no raised case.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub lift_m: Option<f64>,
     #[command(flatten)]
     pub out: OutArgs,
 }
 
 #[derive(Args)]
 pub struct ModesArgs {
-    /// Tire set: pneumatic, solid, mixed or a tire-set TOML file.
-    #[arg(long, default_value = "pneumatic")]
-    pub tire: String,
+    /// Tire set: pneumatic (the default), solid, mixed or a tire-set TOML file.
+    #[arg(long)]
+    pub tire: Option<String>,
     #[command(flatten)]
     pub truck: TruckArgs,
     #[command(flatten)]
@@ -446,9 +441,9 @@ pub struct ModesArgs {
 
 impl TruckArgs {
     /// The request's truck on the tire set `tire`.
-    pub fn request(&self, tire: &str) -> app::truck::TruckRequest {
+    pub fn request(&self, tire: Option<&str>) -> app::truck::TruckRequest {
         app::truck::TruckRequest {
-            tire: tire.into(),
+            tire: tire.map(str::to_string),
             vehicle: self.vehicle.clone(),
             model: self.model.clone(),
             damping: self.damping,

@@ -21,7 +21,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
         Cmd::Tire(TireCmd::Show { name }) => {
             console::out(&tirelab::app::statics::tire_show(&name)?)
         }
-        Cmd::Tire(TireCmd::Linearise { name, truck }) => runs::linearise(&name, &truck),
+        Cmd::Tire(TireCmd::Linearise { name, truck }) => runs::linearise(name.as_deref(), &truck),
         Cmd::Tire(TireCmd::List) => console::out(&tirelab::app::statics::tire_list()),
         Cmd::Vehicle(VehicleCmd::Show) => console::out(&tirelab::app::statics::vehicle_show()),
         Cmd::Modes(a) => runs::modes(a),

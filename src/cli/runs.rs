@@ -12,7 +12,7 @@ use super::{emit, warn};
 pub fn simulate(a: SimulateArgs) -> Result<(), Error> {
     let req = SimulateRequest {
         front: FRONT,
-        truck: a.truck.request(&a.tire),
+        truck: a.truck.request(a.tire.as_deref()),
         speed_kmh: a.speed,
         numerics: a.num.numerics(),
         trace_csv: a.out.clone(),
@@ -31,8 +31,11 @@ pub fn simulate(a: SimulateArgs) -> Result<(), Error> {
 pub fn sweep(a: SweepArgs) -> Result<(), Error> {
     let req = SweepRequest {
         front: FRONT,
-        tires: a.tire.split(',').map(str::to_string).collect(),
-        truck: a.truck.request(""),
+        tires: a
+            .tire
+            .as_ref()
+            .map(|t| t.split(',').map(str::to_string).collect()),
+        truck: a.truck.request(None),
         speeds: Speeds::Text(a.speeds.clone()),
         numerics: a.num.numerics(),
         plot: a.plot.clone(),
@@ -55,7 +58,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), Error> {
 }
 
 pub fn modes(a: ModesArgs) -> Result<(), Error> {
-    let (truck, m) = app_statics::modes(FRONT, &a.truck.request(&a.tire))?;
+    let (truck, m) = app_statics::modes(FRONT, &a.truck.request(a.tire.as_deref()))?;
     let text = match a.out.format {
         Format::Table => output::modes_table(&truck.tires.name, &m),
         Format::Csv => output::modes_csv(&m),
@@ -81,6 +84,6 @@ pub fn stability(a: StabilityArgs) -> Result<(), Error> {
     emit(&text, a.out.out.as_ref())
 }
 
-pub fn linearise(name: &str, truck: &TruckArgs) -> Result<(), Error> {
+pub fn linearise(name: Option<&str>, truck: &TruckArgs) -> Result<(), Error> {
     console::out(&app_statics::tire_linearise(FRONT, &truck.request(name))?)
 }

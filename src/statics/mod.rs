@@ -199,12 +199,43 @@ pub fn stability(
     check_lift_m("lift_m", lift_m)?;
     vehicle.validate()?;
     let truck = vehicle.clone().with_payload(None);
-    let mut cases = vec![case("unladen", &truck, tires, false)?];
+    let g = vehicle.gravity_m_per_s2;
+    // A case without a pose says which case and which load it is (the unladen truck may
+    // stand where the laden one cannot).
+    let named = |name: &str, load: String, r: Result<StabilityCase, Error>| {
+        r.map_err(|e| match e {
+            Error::Sim(crate::error::SimError::NoEquilibrium { reason }) => {
+                crate::error::SimError::NoEquilibrium {
+                    reason: format!("the {name} case ({load}): {reason}"),
+                }
+                .into()
+            }
+            other => other,
+        })
+    };
+    let unladen = format!("no payload, weight {:.0} N", vehicle.mass_kg * g);
+    let mut cases = vec![named(
+        "unladen",
+        unladen,
+        case("unladen", &truck, tires, false),
+    )?];
     if let Some(p) = payload_of(vehicle, payload_kg) {
+        let weight = (vehicle.mass_kg + p.mass_kg) * g;
         let travel = truck.clone().with_payload(Some(p));
-        cases.push(case("laden-travel", &travel, tires, true)?);
+        cases.push(named(
+            "laden-travel",
+            format!("payload {} kg in travel, weight {weight:.0} N", p.mass_kg),
+            case("laden-travel", &travel, tires, true),
+        )?);
         let raised = truck.clone().with_payload(Some(p.raised(lift_m)));
-        cases.push(case("laden-raised", &raised, tires, true)?);
+        cases.push(named(
+            "laden-raised",
+            format!(
+                "payload {} kg raised {lift_m} m, weight {weight:.0} N",
+                p.mass_kg
+            ),
+            case("laden-raised", &raised, tires, true),
+        )?);
     }
     Ok(Stability {
         tire: tires.name.clone(),

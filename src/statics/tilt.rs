@@ -428,6 +428,27 @@ impl Support {
     /// the tires carry the weight and it is the CoG height that throws the truck over; if not, the
     /// laws cannot carry the weight before a tire bottoms out.
     fn why_no_level(&self, start: &Vector3<f64>) -> SimError {
+        // A CoG outside the wheelbase (a heavy load far ahead of the front axle): the truck
+        // tips over an axle whatever its tires, so the laws are not the reason.
+        let (front_a, rear_a) = (self.wheels[0].a_m, self.wheels[2].a_m);
+        if front_a <= 0.0 || rear_a >= 0.0 {
+            let (d, where_) = if front_a <= 0.0 {
+                (
+                    -front_a,
+                    "ahead of the front axle: the truck tips forward over it",
+                )
+            } else {
+                (
+                    rear_a,
+                    "behind the rear axle: the truck tips backward over it",
+                )
+            };
+            return SimError::NoEquilibrium {
+                reason: format!(
+                    "the CoG (with the payload) lies {d:.3} m {where_}, whatever its tires"
+                ),
+            };
+        }
         let low = Support {
             cog_height_m: 0.0,
             ..self.clone()
@@ -451,22 +472,17 @@ impl Support {
                 ),
             };
         }
+        // Each axle's share of the weight is statically determinate (the CoG is between the
+        // axles here): half of it per wheel is what each law must carry.
+        let share = |a: f64| self.weight_n * a.abs() / (front_a - rear_a) / 2.0;
         let mut parts = vec![];
-        for i in [0usize, 2] {
+        for (i, need) in [(0usize, share(rear_a)), (2, share(front_a))] {
             let wh = &self.wheels[i];
-            let n = 2000;
-            let (mut fmax, mut zmax) = (0.0f64, 0.0);
-            for k in 1..=n {
-                let z = wh.radius_m * k as f64 / n as f64;
-                let f = wh.flat_factor * wh.law.force_n(z);
-                if f > fmax {
-                    fmax = f;
-                    zmax = z;
-                }
-            }
+            let (fmax, zmax) = crate::tire::law_capacity(&wh.law, wh.flat_factor, wh.radius_m);
             let axle = if wh.wheel.is_front() { "front" } else { "rear" };
             parts.push(format!(
-                "{axle} tire carries at most {fmax:.0} N (at {:.1} cm) before it bottoms out at {:.0} cm",
+                "{axle} tire carries at most {fmax:.0} N (at {:.1} cm) before it bottoms out at {:.0} cm, \
+                 its wheels need about {need:.0} N each",
                 zmax * 100.0,
                 wh.radius_m * 100.0,
             ));

@@ -16,6 +16,23 @@ pub use law::{LoadLaw, LoadLawSpec};
 use crate::error::{Error, InputError};
 use crate::limits::{DAMPING_N_S_PER_M, SHOCK_ADVANCE_M, TIRE_RADIUS_M};
 
+/// The most a wheel with `law`, ground-print factor `flat` and radius `radius_m` carries
+/// before it bottoms out (N), and the deflection where it does (m), sampled every 0.05 % of
+/// the radius ([`Tire::capacity`]).
+pub fn law_capacity(law: &LoadLaw, flat: f64, radius_m: f64) -> (f64, f64) {
+    let n = 2000;
+    let (mut fmax, mut zmax) = (0.0f64, 0.0);
+    for k in 1..=n {
+        let z = radius_m * k as f64 / n as f64;
+        let f = flat * law.force_n(z);
+        if f > fmax {
+            fmax = f;
+            zmax = z;
+        }
+    }
+    (fmax, zmax)
+}
+
 /// One tire model (front or rear).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tire {
@@ -38,6 +55,29 @@ pub struct Tire {
 }
 
 impl Tire {
+    /// The most a wheel of this tire carries on a flat ground print before it bottoms out
+    /// (N, with the ground print's factor P_b(1)), and the deflection where it does (m): the
+    /// static loads its law can hold (docs/model.md#contact). Sampled every 0.05 % of the
+    /// radius; past the maximum the law softens (negative stiffness) or the tire bottoms out.
+    pub fn capacity(&self) -> (f64, f64) {
+        law_capacity(&self.law, self.lower_shape.eval(1.0), self.radius_m)
+    }
+
+    /// What the law covers, for a message: the most it carries, where, and the radius (and the
+    /// certified range, when the tire has one).
+    pub fn capacity_text(&self) -> String {
+        let (f, z) = self.capacity();
+        let certified = self
+            .certified_range_cm
+            .map_or_else(String::new, |r| format!(", certified to {r} cm"));
+        format!(
+            "{} carries at most {f:.0} N per wheel (at {:.1} cm; radius {:.0} cm{certified})",
+            self.name,
+            z * 100.0,
+            self.radius_m * 100.0
+        )
+    }
+
     /// A warning when a run's largest deflection (m) leaves the certified range.
     pub fn range_warning(&self, max_deflection_m: f64) -> Option<String> {
         let r = self.certified_range_cm?;

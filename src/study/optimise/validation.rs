@@ -129,6 +129,38 @@ pub fn validate_objectives(
                 ));
             }
         }
+        // The same objective twice: the same measure on the same load (a load case's payload,
+        // so that two cases carrying the same mass count as one; the tip angles have none:
+        // always laden raised), sense and reference aside. Every objective is measured over the
+        // problem's one speed list, so the speeds cannot tell two apart. A repeat adds nothing
+        // to the front (or, with the opposite sense, makes every design Pareto-optimal) and
+        // counts that measure twice in the hypervolume.
+        let load_of = |c: &Option<String>| {
+            c.as_ref()
+                .and_then(|c| cases.iter().find(|l| &l.name == c))
+                .map(|l| l.payload_kg)
+        };
+        if let Some(j) = out
+            .iter()
+            .position(|p| p.measure == measure && load_of(&p.load_case) == load_of(&load_case))
+        {
+            let on = match (&out[j].load_case, &load_case) {
+                (Some(a), Some(b)) if a == b => format!(" on the same load case ({a})"),
+                (Some(a), Some(b)) => format!(
+                    " on the same load ({a} and {b} both carry {} kg)",
+                    load_of(&load_case).unwrap_or_default()
+                ),
+                _ => String::new(),
+            };
+            return Err(InputError::new(
+                format!("{f}.measure"),
+                &o.measure,
+                format!(
+                    "repeats {field}[{j}] (\"{}\"): the same measure{on} is one objective",
+                    out[j].name
+                ),
+            ));
+        }
         out.push(NamedObjective {
             name,
             measure,
@@ -179,6 +211,48 @@ pub fn validate_load_cases(cases: &[LoadCase], field: &str) -> Result<(), InputE
         ));
     }
     Ok(())
+}
+
+/// Where a key of a run's problem was written: in the run, or in `[problem]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Table {
+    Run,
+    Problem,
+}
+
+impl Table {
+    /// The prefix of an error's key: the run's (`runs[i]`) or `problem`.
+    fn of<'a>(self, run: &'a str) -> &'a str {
+        match self {
+            Table::Run => run,
+            Table::Problem => "problem",
+        }
+    }
+}
+
+/// Which table wrote the key an error of the merged `table` (`design`, `constraints`) names:
+/// the run when the run sets it (its value wins), `[problem]` when only the problem does; an
+/// error about a combination or a missing key (no single key, or one neither sets) is the
+/// run's merged problem, as before.
+fn origin<T: serde::Serialize>(field: &str, problem: &T, run: &T, table: &str) -> Table {
+    let Some(rest) = field.strip_prefix(table).and_then(|r| r.strip_prefix('.')) else {
+        return Table::Run;
+    };
+    let key = rest
+        .split(|c: char| c == '.' || c == '[' || c == ' ')
+        .next()
+        .unwrap_or_default();
+    let sets = |t: &T| {
+        serde_json::to_value(t)
+            .ok()
+            .and_then(|v| v.get(key).map(|x| !x.is_null()))
+            .unwrap_or(false)
+    };
+    if sets(run) || !sets(problem) {
+        Table::Run
+    } else {
+        Table::Problem
+    }
 }
 
 /// The hash of an input file: its bytes and the values resolved from it (which cover the files
@@ -479,8 +553,14 @@ impl OptimiseStudy {
                     ));
                 }
             }
+            // The run's problem is [problem] with the run's own keys over it: an error names the
+            // table the key was written in.
+            let run_key = |e: &InputError| origin(&e.field, &p.design, &r.design, "design");
             let design = p.design.merged(&r.design);
-            let space = design.resolve().map_err(|e| e.under(&f))?;
+            let space = design.resolve().map_err(|e| {
+                let at = run_key(&e);
+                e.under(at.of(&f))
+            })?;
             let raw_cons = p.constraints.merged(&r.constraints);
             let capacity = raw_cons.capacity_factor.is_some();
             let laden_p = laden_payloads(&load_cases, capacity);
@@ -517,7 +597,13 @@ impl OptimiseStudy {
             };
             let cons = raw_cons
                 .resolve(&loads, &laden_names, pb, tip_ref)
-                .map_err(|e| e.under(&f))?;
+                .map_err(|e| {
+                    if e.field.starts_with("problem.") {
+                        return e;
+                    }
+                    let at = origin(&e.field, &p.constraints, &r.constraints, "constraints");
+                    e.under(at.of(&f))
+                })?;
             // Air times and peak forces need the contact state at every sample.
             let air_time = cons.max_air_time_s.is_some() || cons.max_peak_force_factor.is_some();
             let objective_name = r
@@ -525,9 +611,17 @@ impl OptimiseStudy {
                 .clone()
                 .or_else(|| p.objective.clone())
                 .unwrap_or_else(|| "mean".into());
+            // `weights` is a [problem] key only; `objective` the run's when it names one.
             let objective =
                 ObjectiveKind::parse(&objective_name, p.weights.as_deref(), speeds_kmh.len())
-                    .map_err(|e| e.under(&f))?;
+                    .map_err(|e| {
+                        let at = if e.field.starts_with("objective") && r.objective.is_some() {
+                            Table::Run
+                        } else {
+                            Table::Problem
+                        };
+                        e.under(at.of(&f))
+                    })?;
             if let Err((status, culprits)) = check_feasible(&space, &cons) {
                 return Err(InputError::new(
                     format!("{f}.constraints"),
