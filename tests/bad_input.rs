@@ -582,6 +582,24 @@ const CASES: &[Case] = &[
             "empty and bare both carry 0 kg",
         ],
     ),
+    // Every sample of a design the constraints pin (the stiffness floor at the top of the c1
+    // bound) projects onto one design: indices of integration noise are refused.
+    with_files(
+        "sensitivity of a design the constraints pin",
+        &[(
+            "o.toml",
+            Optimise(
+                "speeds_kmh = [5, 10]",
+                "",
+                "min_stiffness_n_per_cm = 8000",
+                "budget = 4",
+            ),
+        )],
+        &[
+            "sensitivity", "o.toml", "--samples", "4", "--quiet", "--out", "out",
+        ],
+        &["o.toml: runs[0] = r", "projects onto the same design"],
+    ),
     // A lift height without a payload would change nothing: there is no raised case.
     case(
         "lift height without a payload",

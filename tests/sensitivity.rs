@@ -559,3 +559,103 @@ fn ctrl_c_stops_with_nothing_written() {
     );
     assert!(!dir.path().join("o").exists(), "nothing written");
 }
+
+/// A linear design problem on the pneumatic truck whose stiffness floor (8000 N/cm) is the top
+/// of the c1 bound: every sample projects onto c1 = 8000, with `damping` its other variable (or
+/// none, fixed at 1600 N s/m).
+fn pinned_study(damping: &str) -> String {
+    format!(
+        "schema_version = 1\nname = \"pinned\"\nkind = \"optimise\"\n\n[problem]\ntire = \"pneumatic\"\n\
+         speeds_kmh = [5, 10]\n\n[problem.design]\nfamily = \"linear\"\nc1_n_per_cm = [4000, 8000]\n\
+         damping_n_s_per_m = {damping}\n\n[problem.constraints]\nmin_stiffness_n_per_cm = 8000\n\n\
+         [[runs]]\nname = \"r\"\noptimiser = \"random\"\nseed = 1\nbudget = 4\n"
+    )
+}
+
+/// Where every sample projects onto one design, the objective varies by integration noise only:
+/// the analysis is refused (exit 2, nothing written). Where the constraints pin one variable
+/// and leave the other free, the run succeeds with a warning, the pinned variable's indices are
+/// `null` (not noise) and the free one's are defined.
+#[test]
+fn a_pinned_design_is_refused_and_a_pinned_variable_has_undefined_indices() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(d.path().join("one.toml"), pinned_study("1600")).unwrap();
+    let o = tirelab(
+        d.path(),
+        &[
+            "sensitivity",
+            "one.toml",
+            "--samples",
+            "8",
+            "--quiet",
+            "--out",
+            "o1",
+        ],
+        &[],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("error: one.toml: runs[0] = r: every one of the")
+            && err.contains("projects onto the same design")
+            && err.contains("no sensitivity index is defined"),
+        "{err}"
+    );
+    assert!(!d.path().join("o1").exists());
+
+    std::fs::write(d.path().join("half.toml"), pinned_study("[1000, 2000]")).unwrap();
+    for method in ["sobol", "morris"] {
+        let out = format!("o-{method}");
+        let o = tirelab(
+            d.path(),
+            &[
+                "sensitivity",
+                "half.toml",
+                "--samples",
+                "8",
+                "--method",
+                method,
+                "--quiet",
+                "--out",
+                &out,
+                "--format",
+                "json",
+            ],
+            &[],
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{err}");
+        let warnings: Vec<&str> = err.lines().collect();
+        assert_eq!(
+            warnings,
+            [
+                "warning: every projected design has the same c1 (the constraints pin it): its \
+              indices are undefined (null), not integration noise"
+            ],
+            "{err}"
+        );
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["variable_names"], serde_json::json!(["c1", "damping"]));
+        assert_eq!(v["pinned_variables"], serde_json::json!(["c1"]));
+        let a = &v["analysis"];
+        let keys: &[&str] = if method == "sobol" {
+            &["S1", "ST", "S1_ci", "ST_ci"]
+        } else {
+            &["mu", "mu_star", "mu_star_ci", "sigma"]
+        };
+        let table = &a[method];
+        for k in keys {
+            let c1 = &table[k][0];
+            assert!(
+                c1.is_null() || c1.as_array().is_some_and(|p| p.iter().all(|x| x.is_null())),
+                "{k}: {c1}"
+            );
+            let damping = &table[k][1];
+            assert!(
+                damping.is_number() || damping.as_array().is_some_and(|p| p[0].is_number()),
+                "{k}: {damping}"
+            );
+        }
+    }
+}

@@ -168,6 +168,10 @@ pub fn sensitivity(
         .numerics
         .with_pool(front, || problem::run(&study, &opts))?;
     let (report, wall) = res?;
+    // Indices made undefined rather than noise are worth a line on stderr too.
+    if !report.pinned_variables.is_empty() {
+        warnings.push(problem::pinned_note(&report.pinned_variables));
+    }
     let files = sensitivity::output::write(&report, &dir)?;
     Ok(SensitivityOutcome::Report {
         report: Box::new(report),

@@ -505,6 +505,33 @@ fn reduce_morris(design: &Design, values: &[Result<f64, String>]) -> Result<Anal
     })
 }
 
+/// Mark the indices of the variables `pinned` undefined (NaN, written `null` in JSON): their
+/// projected values never changed ([`problem::PINNED_SPREAD`]), so whatever the estimators give
+/// for them is noise. Σ S1 is over the other variables.
+pub fn undefine(a: &mut Analysis, pinned: &[usize]) {
+    if pinned.is_empty() {
+        return;
+    }
+    let nan = f64::NAN;
+    if let Some(so) = &mut a.sobol {
+        for &i in pinned {
+            so.s1[i] = nan;
+            so.st[i] = nan;
+            so.s1_ci[i] = [nan, nan];
+            so.st_ci[i] = [nan, nan];
+        }
+        so.sum_s1 = so.s1.iter().filter(|v| !v.is_nan()).sum();
+    }
+    if let Some(m) = &mut a.morris {
+        for &i in pinned {
+            m.mu[i] = nan;
+            m.mu_star[i] = nan;
+            m.mu_star_ci[i] = [nan, nan];
+            m.sigma[i] = nan;
+        }
+    }
+}
+
 /// A whole number for a count flag (`--samples 64`) checked against `limit`: one-line errors
 /// naming the flag, the value and the range.
 pub fn parse_count(

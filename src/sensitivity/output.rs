@@ -62,7 +62,22 @@ pub fn to_text(r: &Report) -> String {
         let v = &r.variables[i];
         format!("{} – {} {}", num(v.lo), num(v.hi), v.unit)
     };
-    let ci = |c: &[f64; 2]| format!("[{:.3}, {:.3}]", c[0], c[1]);
+    let ci = |c: &[f64; 2]| {
+        if c[0].is_nan() {
+            "undefined".to_string()
+        } else {
+            format!("[{:.3}, {:.3}]", c[0], c[1])
+        }
+    };
+    // A pinned variable's index is undefined (NaN, `null` in JSON): printed as `-`, ranked last.
+    let ix = |v: f64, digits: usize| {
+        if v.is_nan() {
+            "-".to_string()
+        } else {
+            format!("{v:.digits$}")
+        }
+    };
+    let rank = |v: f64| if v.is_nan() { f64::NEG_INFINITY } else { v };
     if let Some(so) = &a.sobol {
         s += &format!(
             "Sobol indices, N = {} ({} rows used), first order: {}, total: {}; {} bootstrap replicates, {:.0} % percentile intervals\n",
@@ -78,15 +93,15 @@ pub fn to_text(r: &Report) -> String {
             "variable", "range", "S1", "95 % CI", "ST", "95 % CI"
         );
         let mut order: Vec<usize> = (0..so.st.len()).collect();
-        order.sort_by(|&i, &j| so.st[j].total_cmp(&so.st[i]));
+        order.sort_by(|&i, &j| rank(so.st[j]).total_cmp(&rank(so.st[i])));
         for i in order {
             s += &format!(
-                "{:<width$}  {:<26}  {:>7.3} {:<18}  {:>7.3} {:<18}\n",
+                "{:<width$}  {:<26}  {:>7} {:<18}  {:>7} {:<18}\n",
                 r.variables[i].name,
                 range(i),
-                so.s1[i],
+                ix(so.s1[i], 3),
                 ci(&so.s1_ci[i]),
-                so.st[i],
+                ix(so.st[i], 3),
                 ci(&so.st_ci[i])
             );
         }
@@ -102,16 +117,21 @@ pub fn to_text(r: &Report) -> String {
             "variable", "range", "μ*", "95 % CI", "μ", "σ", "effects"
         );
         let mut order: Vec<usize> = (0..m.mu_star.len()).collect();
-        order.sort_by(|&i, &j| m.mu_star[j].total_cmp(&m.mu_star[i]));
+        order.sort_by(|&i, &j| rank(m.mu_star[j]).total_cmp(&rank(m.mu_star[i])));
         for i in order {
+            let c = &m.mu_star_ci[i];
             s += &format!(
-                "{:<width$}  {:<26}  {:>9.4} {:<20}  {:>9.4}  {:>9.4}  {:>7}\n",
+                "{:<width$}  {:<26}  {:>9} {:<20}  {:>9}  {:>9}  {:>7}\n",
                 r.variables[i].name,
                 range(i),
-                m.mu_star[i],
-                format!("[{:.4}, {:.4}]", m.mu_star_ci[i][0], m.mu_star_ci[i][1]),
-                m.mu[i],
-                m.sigma[i],
+                ix(m.mu_star[i], 4),
+                if c[0].is_nan() {
+                    "undefined".to_string()
+                } else {
+                    format!("[{:.4}, {:.4}]", c[0], c[1])
+                },
+                ix(m.mu[i], 4),
+                ix(m.sigma[i], 4),
                 m.effects[i]
             );
         }
@@ -173,6 +193,25 @@ pub fn chart(r: &Report) -> BarChart {
         ),
         (None, None) => (String::new(), String::new(), vec![]),
     };
+    // An undefined index (a pinned variable) is drawn as no bar.
+    let groups = groups
+        .into_iter()
+        .map(|mut g| {
+            for v in &mut g.values {
+                if v.is_nan() {
+                    *v = 0.0;
+                }
+            }
+            if let Some(iv) = &mut g.intervals {
+                for c in iv.iter_mut() {
+                    if c[0].is_nan() {
+                        *c = [0.0, 0.0];
+                    }
+                }
+            }
+            g
+        })
+        .collect();
     BarChart {
         title,
         y_label,

@@ -13,6 +13,7 @@
 
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
@@ -30,6 +31,16 @@ use super::{Analysis, Design, Settings};
 /// A projection that moves a point by more than this (normalised metric) counts as projected
 /// (Clarabel's own tolerance is ~1e-8).
 pub const PROJECTED_DISTANCE: f64 = 1e-6;
+
+/// A variable whose projected designs span no more than this (normalised: a fraction of its
+/// range) over the whole sample is pinned by the constraints: every point projects onto the
+/// same value of it. The threshold is [`PROJECTED_DISTANCE`], well above Clarabel's ~1e-8
+/// tolerance and far below the smallest region a free variable spans (`--radius` ≥ 1e-3,
+/// docs/reference/limits.md). A pinned variable's indices are the integration noise of
+/// designs that do not differ (the exact projection onto a set where it is fixed ignores it),
+/// so they are reported as undefined (`null`); with every variable pinned there is nothing to
+/// analyse, and the analysis is refused.
+pub const PINNED_SPREAD: f64 = PROJECTED_DISTANCE;
 
 /// The region of the analysis, in normalised design coordinates (`[0, 1]` per variable).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -190,6 +201,10 @@ pub struct Report {
     pub projected_fraction: f64,
     /// Projected designs that still violate a black-box constraint (objective counted).
     pub infeasible_evaluations: usize,
+    /// Variables every projected design shares (spread ≤ [`PINNED_SPREAD`]): their indices
+    /// are undefined (`null`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub pinned_variables: Vec<String>,
     pub treatment: &'static str,
     pub notes: Vec<String>,
     pub analysis: Analysis,
@@ -226,6 +241,18 @@ pub struct Evaluated {
     pub values: Vec<Result<f64, String>>,
     pub projected: usize,
     pub infeasible: usize,
+    /// Per variable, the least and greatest normalised value of the projected designs that
+    /// were simulated (empty when unknown: a journal written before it was kept).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub spread: Vec<[f64; 2]>,
+}
+
+/// `a` widened to hold `b` (per variable).
+fn widen(a: &mut [[f64; 2]], b: &[f64]) {
+    for (r, &x) in a.iter_mut().zip(b) {
+        r[0] = r[0].min(x);
+        r[1] = r[1].max(x);
+    }
 }
 
 impl Evaluated {
@@ -235,11 +262,28 @@ impl Evaluated {
             values: vec![],
             projected: 0,
             infeasible: 0,
+            spread: vec![],
         };
+        // The spread is known only if every part that simulated a design knows it.
+        let mut known = true;
         for p in parts {
+            let simulated = p.values.iter().any(|v| v.is_ok());
             all.values.extend(p.values);
             all.projected += p.projected;
             all.infeasible += p.infeasible;
+            if p.spread.is_empty() {
+                known &= !simulated;
+            } else if all.spread.is_empty() {
+                all.spread = p.spread;
+            } else {
+                for (r, q) in all.spread.iter_mut().zip(&p.spread) {
+                    r[0] = r[0].min(q[0]);
+                    r[1] = r[1].max(q[1]);
+                }
+            }
+        }
+        if !known {
+            all.spread.clear();
         }
         all
     }
@@ -349,6 +393,9 @@ impl Prepared {
         let space = &problem.space;
         let projected = AtomicUsize::new(0);
         let infeasible = AtomicUsize::new(0);
+        // Least and greatest of each projected coordinate: min and max do not depend on the
+        // order the threads reach them in.
+        let spread = Mutex::new(vec![[f64::INFINITY, f64::NEG_INFINITY]; space.dim()]);
         let f = |u: &[f64]| -> Result<f64, String> {
             let x = self.region.map(u);
             let (xp, distance) = Objective::project(problem, &x)
@@ -362,6 +409,7 @@ impl Prepared {
                     if ev.violation > 0.0 {
                         infeasible.fetch_add(1, Ordering::Relaxed);
                     }
+                    widen(&mut spread.lock().expect("not poisoned"), &xp);
                     Ok(v)
                 }
                 None => Err(format!(
@@ -372,7 +420,13 @@ impl Prepared {
             }
         };
         let values = super::evaluate(points, &f, &self.label(), progress)?;
+        let spread = spread.into_inner().expect("not poisoned");
         Ok(Evaluated {
+            spread: if values.iter().any(|v| v.is_ok()) {
+                spread
+            } else {
+                vec![]
+            },
             values,
             projected: projected.into_inner(),
             infeasible: infeasible.into_inner(),
@@ -381,9 +435,51 @@ impl Prepared {
 
     /// The report from the evaluation of every point of the design, in its order.
     pub fn report(&self, ev: &Evaluated) -> Result<Report, Error> {
-        let analysis = super::reduce(&self.design, &ev.values)?;
         let (study, run, region) = (&self.study, self.run(), &self.region);
         let space = &run.problem.space;
+        let pinned: Vec<usize> = ev
+            .spread
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r[1] - r[0] <= PINNED_SPREAD)
+            .map(|(i, _)| i)
+            .collect();
+        if !pinned.is_empty() && pinned.len() == space.dim() {
+            let ok = ev.values.iter().filter(|v| v.is_ok()).count();
+            return Err(InputError::new(
+                format!("runs[{}]", self.run),
+                &run.name,
+                format!(
+                    "every one of the {ok} simulated samples projects onto the same design (each \
+                     variable spans at most {PINNED_SPREAD:e} of its range once projected): the \
+                     constraints leave one feasible design in the {}, so the objective varies by \
+                     integration noise only and no sensitivity index is defined",
+                    if region.radius.is_some() {
+                        "neighbourhood"
+                    } else {
+                        "box"
+                    }
+                ),
+            )
+            .in_source(
+                study
+                    .path
+                    .as_ref()
+                    .map(|p| p.display().to_string())
+                    .unwrap_or_else(|| study.name.clone()),
+            )
+            .into());
+        }
+        let mut analysis = super::reduce(&self.design, &ev.values)?;
+        super::undefine(&mut analysis, &pinned);
+        let mut notes = self.notes.clone();
+        let pinned_variables: Vec<String> = pinned
+            .iter()
+            .map(|&i| space.variables[i].name.clone())
+            .collect();
+        if !pinned_variables.is_empty() {
+            notes.push(pinned_note(&pinned_variables));
+        }
         let variables = space
             .variables
             .iter()
@@ -415,11 +511,23 @@ impl Prepared {
             projected_evaluations: ev.projected,
             projected_fraction: ev.projected as f64 / analysis.evaluations.max(1) as f64,
             infeasible_evaluations: ev.infeasible,
+            pinned_variables,
             treatment: TREATMENT,
-            notes: self.notes.clone(),
+            notes,
             analysis,
         })
     }
+}
+
+/// What the report (and the warning of `tirelab sensitivity`) says of pinned variables.
+pub fn pinned_note(names: &[String]) -> String {
+    format!(
+        "every projected design has the same {} (the constraints pin {}): {} indices are \
+         undefined (null), not integration noise",
+        names.join(", "),
+        if names.len() == 1 { "it" } else { "them" },
+        if names.len() == 1 { "its" } else { "their" }
+    )
 }
 
 /// Run the analysis on a run of `study`; returns the report and the wall time (s).
