@@ -28,7 +28,10 @@ fn the_independent_example_names_the_stiffness_error_and_the_model_file_works() 
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    // Every trace is at its file name's speed: no warning says otherwise.
+    assert!(!err.contains("warning: traces/"), "{err}");
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
     assert_eq!(v["named_effect"], "stiffness-error", "{}", v["verdict"]);
@@ -585,4 +588,61 @@ fn model_files_reproduce_the_fitted_model_anywhere() {
     let h = tirelab::model_file::load(&hand).unwrap();
     assert_eq!(h.vehicle, set.vehicle);
     assert_eq!(h.tires, set.tires);
+}
+
+/// Speeds come from the trace file names: two traces whose names are swapped (a 5 km/h and a
+/// 12 km/h run) are each named in a warning with the file-name speed and the speed the trace
+/// implies, and the run still succeeds; the other 26 traces are not named.
+#[test]
+fn traces_with_swapped_file_names_are_named_in_warnings() {
+    let d = tempfile::tempdir().unwrap();
+    let set = d.path().join("swapped");
+    std::fs::create_dir_all(set.join("traces")).unwrap();
+    let src = example();
+    for f in ["measured.toml", "gamma_rms.csv"] {
+        std::fs::copy(src.join(f), set.join(f)).unwrap();
+    }
+    for e in std::fs::read_dir(src.join("traces")).unwrap() {
+        let name = e.unwrap().file_name().into_string().unwrap();
+        let to = match name.as_str() {
+            "5kmh_1.csv" => "12kmh_2.csv",
+            "12kmh_2.csv" => "5kmh_1.csv",
+            other => other,
+        };
+        std::fs::copy(src.join("traces").join(&name), set.join("traces").join(to)).unwrap();
+    }
+    let out = d.path().join("out");
+    let o = tirelab(&[
+        "discrepancy",
+        set.to_str().unwrap(),
+        "--run-speeds",
+        "nominal",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let warnings: Vec<&str> = err
+        .lines()
+        .filter(|l| l.starts_with("warning: traces/"))
+        .collect();
+    assert_eq!(warnings.len(), 2, "{err}");
+    // The implied speed is the trace's own (the 5 km/h run was at 4.90 km/h, the 12 km/h one
+    // at 12.00 km/h, within 1 %).
+    let implied = |w: &str| -> f64 {
+        let rest = w.split("the trace implies ").nth(1).unwrap();
+        rest.split(" km/h").next().unwrap().parse().unwrap()
+    };
+    for (file, named, truth) in [("5kmh_1.csv", "5", 12.0), ("12kmh_2.csv", "12", 4.9)] {
+        let w = warnings
+            .iter()
+            .find(|w| {
+                w.starts_with(&format!(
+                    "warning: traces/{file}: its file name says {named} km/h"
+                ))
+            })
+            .unwrap_or_else(|| panic!("no warning for {file}: {err}"));
+        let v = implied(w);
+        assert!((v / truth - 1.0).abs() < 0.02, "{file}: {v} km/h: {w}");
+    }
 }

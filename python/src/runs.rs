@@ -128,6 +128,7 @@ pub(crate) fn discrepancy<'py>(
     let out = py
         .detach(|| app::discrepancy::discrepancy(&req))
         .map_err(py_err)?;
+    warn(py, &out.warnings)?;
     read_results(py, &out.dir)
 }
 

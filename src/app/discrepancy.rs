@@ -72,6 +72,8 @@ pub struct DiscrepancyOutcome {
     pub files: Vec<PathBuf>,
     pub dir: PathBuf,
     pub wall_time_s: f64,
+    /// Lines to show the user: a trace whose speed is not its file name's.
+    pub warnings: Vec<String>,
 }
 
 /// Run the workflow on the request's set and write its report, results and model file.
@@ -98,11 +100,19 @@ pub fn discrepancy(req: &DiscrepancyRequest) -> Result<DiscrepancyOutcome, Error
     let out = out?;
     let wall = t0.elapsed().as_secs_f64();
     let files = crate::report::write_discrepancy(&set, &out, &dir, wall)?;
+    // A trace's speed comes from its file name (docs/guide/discrepancy.md): say so when the
+    // trace shows another one. After the run, from its own estimates: only the traces whose
+    // estimate found no speed near the file name's are searched again.
+    let base = crate::truck::Truck::new(set.vehicle.clone(), set.tires.clone())?;
+    let (warnings, _) = req.numerics.with_pool(req.front, || {
+        crate::discrepancy::align::file_speed_warnings(&base, &set.traces, &out.compare.run_speeds)
+    })?;
     Ok(DiscrepancyOutcome {
         outcome: out,
         files,
         dir,
         wall_time_s: wall,
+        warnings: warnings?,
     })
 }
 

@@ -22,6 +22,7 @@ pub fn discrepancy(a: DiscrepancyArgs) -> Result<(), Error> {
         progress: true,
     };
     let out = app_d::discrepancy(&req)?;
+    super::warn(&out.warnings);
     console::out(&format!(
         "{}\n  {} files in {} ({:.1} s)\n",
         out.outcome.verdict,

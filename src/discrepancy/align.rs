@@ -159,16 +159,7 @@ pub fn estimate(base: &Truck, trace: &Trace, against: &str) -> Result<RunSpeed, 
     let (coarse_step, fine_step) = (0.01, 0.002);
     let v_lo = (v0 * (1.0 - SEARCH_HALF_WIDTH - 2.0 * fine_step)).max(limits::SPEED_KMH.lo);
     let v_hi = (v0 * (1.0 + SEARCH_HALF_WIDTH + 2.0 * fine_step)).min(limits::SPEED_KMH.hi);
-    let longest = course.duration_s(v_lo / 3.6, base.vehicle.wheelbase_m) / dt;
-    let n = (trace.accel_ms2.len() + longest.ceil() as usize + 2).next_power_of_two();
-    let mean = trace.accel_ms2.iter().sum::<f64>() / trace.accel_ms2.len() as f64;
-    let mut xr = vec![0.0; n];
-    let mut xi = vec![0.0; n];
-    for (k, a) in trace.accel_ms2.iter().enumerate() {
-        xr[k] = a - mean;
-    }
-    fft(&mut xr, &mut xi);
-    let xf = (xr, xi);
+    let (xf, n) = spectrum(base, trace, &course, v_lo);
     let score = |v: f64| -> Result<(f64, f64, f64), SimError> {
         let (lag, c) = xcorr_peak(&xf, n, &sim(v)?, dt);
         Ok((v, lag, c))
@@ -223,6 +214,138 @@ pub fn estimate(base: &Truck, trace: &Trace, against: &str) -> Result<RunSpeed, 
         offset_s,
         onset_minus_xcorr_s: onset_offset_s - offset_s,
     })
+}
+
+/// The trace's spectrum (mean removed), zero-padded to hold a simulation as slow as `v_lo`
+/// beside it, and the padded length.
+fn spectrum(
+    base: &Truck,
+    trace: &Trace,
+    course: &Course,
+    v_lo: f64,
+) -> ((Vec<f64>, Vec<f64>), usize) {
+    let longest = course.duration_s(v_lo / 3.6, base.vehicle.wheelbase_m) / trace.dt_s;
+    let n = (trace.accel_ms2.len() + longest.ceil() as usize + 2).next_power_of_two();
+    let mean = trace.accel_ms2.iter().sum::<f64>() / trace.accel_ms2.len() as f64;
+    let mut xr = vec![0.0; n];
+    let mut xi = vec![0.0; n];
+    for (k, a) in trace.accel_ms2.iter().enumerate() {
+        xr[k] = a - mean;
+    }
+    fft(&mut xr, &mut xi);
+    ((xr, xi), n)
+}
+
+/// A trace whose speed, as the trace itself shows it, differs from its file name's by more
+/// than this fraction is named in a warning ([`file_speed_warnings`]). It is the estimate's
+/// own search half-width: on the shipped example (examples/measured/stiffer-tires, actual
+/// speeds within about 1 % of nominal) the estimates lie within 4.2 % of the file-name speeds
+/// against the base model (two 6 km/h runs locked on a neighbouring peak) and within 2.2 %
+/// against the fitted model, so 8 % is about twice the largest deviation a correctly named
+/// trace showed, and below the 9–50 % between neighbouring speeds of a 2–15 km/h set.
+pub const FILE_SPEED_TOLERANCE: f64 = SEARCH_HALF_WIDTH;
+
+/// A run whose estimate correlates less than this with the model is searched again over the
+/// whole speed range ([`file_speed_warnings`]): the estimate can settle on a spurious interior
+/// peak near a wrong file-name speed. The shipped example's correctly named traces correlate
+/// at 0.83–0.85 (2 km/h, where the impacts are weakest) and 0.97–1.00 above; its traces given
+/// another run's name, 0.58–0.62.
+pub const SEARCH_AGAIN_BELOW: f64 = 0.9;
+
+/// The speed a trace implies, searched over `[lo_kmh, hi_kmh]` rather than around its
+/// file-name speed: the base model's response at speeds 2 % apart, the best correlation
+/// refined by [`estimate`] around it. `None` when no speed of the range correlates.
+pub fn implied_speed(
+    base: &Truck,
+    trace: &Trace,
+    lo_kmh: f64,
+    hi_kmh: f64,
+) -> Result<Option<RunSpeed>, SimError> {
+    let eq = base.equilibrium()?;
+    let p = SimParams {
+        contact_stats: false,
+        sample_rate_hz: 1.0 / trace.dt_s,
+        ..Default::default()
+    };
+    let course = Course::single_obstacle();
+    let lo = lo_kmh.max(limits::SPEED_KMH.lo);
+    let hi = hi_kmh.min(limits::SPEED_KMH.hi);
+    let (xf, n) = spectrum(base, trace, &course, lo);
+    let steps = ((hi / lo).ln() / 1.02f64.ln()).ceil().max(0.0) as usize;
+    let grid: Vec<f64> = (0..=steps)
+        .map(|k| lo * 1.02f64.powi(k as i32))
+        .filter(|v| *v <= hi)
+        .collect();
+    let scores = grid
+        .par_iter()
+        .map(|&v| {
+            let s = base.simulate(&course, v, &eq, &p)?.seat_accel_ms2;
+            Ok((v, xcorr_peak(&xf, n, &s, trace.dt_s).1))
+        })
+        .collect::<Result<Vec<(f64, f64)>, SimError>>()?;
+    let Some(&(v, c)) = scores.iter().max_by(|a, b| a.1.total_cmp(&b.1)) else {
+        return Ok(None);
+    };
+    if c <= 0.0 {
+        return Ok(None);
+    }
+    let at = Trace {
+        speed_kmh: v,
+        ..trace.clone()
+    };
+    let r = estimate(base, &at, "base model")?;
+    Ok(Some(if r.estimated {
+        r
+    } else {
+        RunSpeed {
+            speed_kmh: v,
+            correlation: c,
+            ..r
+        }
+    }))
+}
+
+/// Warnings for the traces whose speed is not their file name's (a file named after another
+/// run, two names swapped): each run whose estimate in `runs` (one per trace, in order) found
+/// no speed within [`FILE_SPEED_TOLERANCE`] of the file-name speed, or correlates below
+/// [`SEARCH_AGAIN_BELOW`], is searched over the set's whole speed range ([`implied_speed`]),
+/// and named when the speed it implies lies beyond the tolerance and correlates better than
+/// the estimate did. Well-correlated, correctly named traces cost nothing more.
+pub fn file_speed_warnings(
+    base: &Truck,
+    traces: &[Trace],
+    runs: &[RunSpeed],
+) -> Result<Vec<String>, SimError> {
+    let speeds = traces.iter().map(|t| t.speed_kmh);
+    let lo = speeds.clone().fold(f64::INFINITY, f64::min) * (1.0 - 2.0 * FILE_SPEED_TOLERANCE);
+    let hi = speeds.fold(0.0, f64::max) * (1.0 + 2.0 * FILE_SPEED_TOLERANCE);
+    let off = |v: f64, nominal: f64| (v / nominal - 1.0).abs() > FILE_SPEED_TOLERANCE;
+    let mut out = vec![];
+    for (t, r) in traces.iter().zip(runs) {
+        if r.estimated && !off(r.speed_kmh, t.speed_kmh) && r.correlation >= SEARCH_AGAIN_BELOW {
+            continue;
+        }
+        let Some(i) = implied_speed(base, t, lo, hi)? else {
+            continue;
+        };
+        if off(i.speed_kmh, t.speed_kmh) && i.correlation > r.correlation {
+            out.push(format!(
+                "traces/{}: its file name says {} km/h, but the trace implies {:.2} km/h (the \
+                 impacts of the front and rear axles, one wheelbase apart, line up with the \
+                 model's at that speed: correlation {:.3}, against {:.3} within ±{:.0} % of {} km/h): \
+                 is the file named after another run? It is analysed at {} km/h",
+                t.file,
+                t.speed_kmh,
+                i.speed_kmh,
+                i.correlation,
+                r.correlation,
+                100.0 * FILE_SPEED_TOLERANCE,
+                t.speed_kmh,
+                t.speed_kmh
+            ));
+        }
+    }
+    Ok(out)
 }
 
 /// [`estimate`] for every trace, in parallel, in the traces' order.
