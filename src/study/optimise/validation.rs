@@ -222,7 +222,7 @@ enum Table {
 
 impl Table {
     /// The prefix of an error's key: the run's (`runs[i]`) or `problem`.
-    fn of<'a>(self, run: &'a str) -> &'a str {
+    fn of(self, run: &str) -> &str {
         match self {
             Table::Run => run,
             Table::Problem => "problem",
@@ -239,7 +239,7 @@ fn origin<T: serde::Serialize>(field: &str, problem: &T, run: &T, table: &str) -
         return Table::Run;
     };
     let key = rest
-        .split(|c: char| c == '.' || c == '[' || c == ' ')
+        .split(['.', '[', ' '])
         .next()
         .unwrap_or_default();
     let sets = |t: &T| {
