@@ -126,6 +126,7 @@ pub(crate) fn discrepancy<'py>(
         progress: false,
     };
     let out = interruptible(py, || app::discrepancy::discrepancy(&req))?;
+    warn(py, &out.warnings)?;
     read_results(py, &out.dir)
 }
 
