@@ -13,7 +13,8 @@ rm -rf "$out"
 mkdir -p "$out"
 ln -s "$repo/studies" "$out/studies"
 cd "$out"
-# Timing, thread counts, wall times and the build's git revision are not results.
+# Timing, thread counts, wall times and the build's git revision are not results (nor a journal
+# line's checksum, which covers its timing).
 untime() {
     sed -E -i -e '/"(wall_time_s|threads)": /d' \
         -e 's/"git_revision": "[^"]*"/"git_revision": ""/; s/\(git [0-9a-f]+\)/(git)/g' \
@@ -45,6 +46,7 @@ for n in chapter5 tire-sets same-static-point same-tangent-stiffness softening-v
     find "study-$n" -type f \( -name '*.json' -o -name '*.md' -o -name '*.jsonl' \) -print0 |
         xargs -0 sed -E -i -e 's/"(time_s|wall_time_s|threads)": ?[0-9.e+-]+,?//g' \
             -e 's/"git_revision": "[^"]*"/"git_revision": ""/; s/\(git [0-9a-f]+\)/(git)/g' \
+            -e 's/,"checksum":"[0-9a-f]+"//' \
             -e 's/\| [0-9]+\.[0-9]+ \|$/| (time) |/' \
             -e 's/[0-9.]+ s on [0-9]+ threads//g; s/in [0-9.]+ s//g; s/[0-9.]+ ms wall//g'
 done
