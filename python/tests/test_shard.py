@@ -64,7 +64,7 @@ def test_a_sharded_sensitivity_analysis_merges_to_the_same_bytes(tmp_path: Path,
     # A shard of another seed is not of the same analysis.
     other = tmp_path / "other"
     tirelab.sensitivity(small_study, out=other, shard=(2, 3), samples=16, seed=5, bootstrap=200)
-    with pytest.raises(tirelab.InputError, match="--seed 5, not 4"):
+    with pytest.raises(tirelab.InputError, match="has --seed 5, .* has --seed 4"):
         tirelab.merge([dirs[0], dirs[1], other], out=tmp_path / "bad")
     assert not (tmp_path / "bad").exists()
 
