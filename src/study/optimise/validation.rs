@@ -238,10 +238,7 @@ fn origin<T: serde::Serialize>(field: &str, problem: &T, run: &T, table: &str) -
     let Some(rest) = field.strip_prefix(table).and_then(|r| r.strip_prefix('.')) else {
         return Table::Run;
     };
-    let key = rest
-        .split(['.', '[', ' '])
-        .next()
-        .unwrap_or_default();
+    let key = rest.split(['.', '[', ' ']).next().unwrap_or_default();
     let sets = |t: &T| {
         serde_json::to_value(t)
             .ok()
