@@ -20,10 +20,18 @@ pub fn seal(json: &str) -> String {
     let body = json
         .strip_suffix('}')
         .expect("a journal line is a JSON object");
-    format!(
-        "{body}{PREFIX}{}\"}}",
-        crate::study::optimise::fnv(json.as_bytes())
-    )
+    format!("{body}{PREFIX}{}\"}}", fnv(json.as_bytes()))
+}
+
+/// FNV-1a 64, hex: a content hash to notice a changed input or line (not a defence against
+/// forgery). The study files' input hashes and fingerprints use it too.
+pub fn fnv(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf29ce484222325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x100000001b3);
+    }
+    format!("{h:016x}")
 }
 
 /// What [`unseal`] found.
@@ -56,7 +64,7 @@ pub fn unseal(line: &str) -> Unsealed {
         return Unsealed::Missing;
     }
     let canonical = format!("{}}}", &line[..at]);
-    if crate::study::optimise::fnv(canonical.as_bytes()) == found {
+    if fnv(canonical.as_bytes()) == found {
         Unsealed::Valid(canonical)
     } else {
         Unsealed::Wrong {
@@ -97,10 +105,7 @@ mod tests {
         // Pinned: FNV-1a 64 of the line without its checksum, the same on every build.
         assert_eq!(
             seal("{\"a\":1}"),
-            format!(
-                "{{\"a\":1,\"checksum\":\"{}\"}}",
-                crate::study::optimise::fnv(b"{\"a\":1}")
-            )
+            format!("{{\"a\":1,\"checksum\":\"{}\"}}", fnv(b"{\"a\":1}"))
         );
         let edited = line.replace("1.25", "1.26");
         assert!(matches!(unseal(&edited), Unsealed::Wrong { .. }));

@@ -44,15 +44,7 @@ pub struct OptimiseStudy {
     pub inputs: Vec<InputHash>,
 }
 
-/// FNV-1a 64, hex: a content hash to notice a changed input (not a defence against forgery).
-pub(crate) fn fnv(bytes: &[u8]) -> String {
-    let mut h: u64 = 0xcbf29ce484222325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x100000001b3);
-    }
-    format!("{h:016x}")
-}
+pub(crate) use crate::checksum::fnv;
 
 /// The optimisation studies' simulation settings by default: the production integrator, no
 /// contact statistics (not reported).
