@@ -26,12 +26,17 @@ pub fn seal(json: &str) -> String {
 /// FNV-1a 64, hex: a content hash to notice a changed input or line (not a defence against
 /// forgery). The study files' input hashes and fingerprints use it too.
 pub fn fnv(bytes: &[u8]) -> String {
+    format!("{:016x}", fnv64(bytes))
+}
+
+/// FNV-1a 64 of `bytes` (the shards' item hash mixes it further).
+pub fn fnv64(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf29ce484222325;
     for &b in bytes {
         h ^= u64::from(b);
         h = h.wrapping_mul(0x100000001b3);
     }
-    format!("{h:016x}")
+    h
 }
 
 /// What [`unseal`] found.

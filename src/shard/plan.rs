@@ -199,11 +199,7 @@ impl Shard {
 /// MurmurHash3 64-bit finaliser (FNV's low bits mix poorly on short keys that differ at the
 /// end). Fixed constants: the same on every machine, build and run (unlike std's RandomState).
 pub fn key_hash(key: &str) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in key.as_bytes() {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
+    let mut h = crate::checksum::fnv64(key.as_bytes());
     h ^= h >> 33;
     h = h.wrapping_mul(0xff51_afd7_ed55_8ccd);
     h ^= h >> 33;
