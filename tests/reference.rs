@@ -1,95 +1,50 @@
 //! Layered checks against the independent reference implementation of the model
 //! (docs/model.md#reference-figures) and against the report's own statements.
+//!
+//! The reference checks live in tests/common/reference.rs as functions returning
+//! `Result<(), String>`: here they must pass on the nominal truck, and tests/mutants.rs runs the
+//! same checks on deliberately wrong trucks, where they must fail. Tolerances are the printed
+//! rounding plus the agreement achieved (docs/testing/tolerances.md).
 
+#[path = "common/reference.rs"]
+mod reference;
+
+use reference::*;
 use tirelab::criteria::GammaRmsSettings;
 use tirelab::road::Course;
 use tirelab::sim::{simulate, SimParams};
 use tirelab::tire::TireSet;
-use tirelab::truck::{default_speeds, Truck};
+use tirelab::truck::Truck;
 use tirelab::vehicle::Vehicle;
 
-fn truck(name: &str) -> Truck {
-    Truck::new(Vehicle::fd20(), TireSet::builtin(name).unwrap()).unwrap()
-}
-
-fn sweep(t: &Truck) -> tirelab::SweepResult {
-    t.sweep(
-        &default_speeds(),
-        &SimParams::default(),
-        &GammaRmsSettings::default(),
-    )
-    .unwrap()
-}
-
-/// docs/model.md#vehicle: pneumatic wheel loads FL 8673, FR 7452, RL 9246, RR 8180 N (tolerance 0.5
-/// %), the loads sum to m g (1e-9 relative), and the pose of docs/model.md#reference-figures.
+/// docs/model.md#vehicle: the pneumatic wheel loads, pose and deflections, each to the printed
+/// digit (`check_static`), and the loads sum to m g (1e-9 relative: Newton's residual is 1e-11 m g).
 #[test]
 fn static_equilibrium_matches_the_conventions() {
     let eq = truck("pneumatic").equilibrium().unwrap();
-    let reference = [8673.0, 7452.0, 9246.0, 8180.0];
-    for (got, want) in eq.wheel_loads_n.iter().zip(reference) {
-        assert!((got / want - 1.0).abs() < 0.005, "load {got} vs {want}");
-    }
+    check_static(&eq).unwrap();
     let w = Vehicle::fd20().weight_n();
     let sum: f64 = eq.wheel_loads_n.iter().sum();
     assert!((sum / w - 1.0).abs() < 1e-9, "sum {sum} vs m g {w}");
-    // Pose, to the digits the reference prints.
-    assert!(
-        (eq.heave_m * 1e3 + 12.83).abs() < 0.01,
-        "heave {}",
-        eq.heave_m * 1e3
-    );
-    assert!(
-        (eq.pitch_rad * 1e3 - 1.159).abs() < 0.001,
-        "pitch {}",
-        eq.pitch_rad * 1e3
-    );
-    assert!(
-        (eq.roll_rad * 1e3 + 1.621).abs() < 0.001,
-        "roll {}",
-        eq.roll_rad * 1e3
-    );
-    let defl = [1.256, 1.099, 1.448, 1.295];
-    for (got, want) in eq.deflections_m.iter().zip(defl) {
-        assert!(
-            (got * 100.0 - want).abs() < 0.001,
-            "deflection {} vs {want}",
-            got * 100.0
-        );
-    }
 }
 
-/// The reference per-speed γRMS of the pneumatic set (docs/model.md#reference-figures), each within
-/// 3 %.
+/// The reference per-speed γRMS of the pneumatic set (docs/model.md#reference-figures): each within
+/// 0.0005 m/s² (the printed rounding) + 0.01 %, and the critical speed 10 km/h.
 #[test]
 fn pneumatic_sweep_matches_the_reference_table() {
-    let reference = [
-        0.813, 0.660, 1.396, 2.771, 3.660, 4.394, 3.289, 4.403, 4.549, 3.028, 2.635, 3.532, 4.132,
-        4.129,
-    ];
     let s = sweep(&truck("pneumatic"));
-    for ((v, got), want) in s.speeds_kmh.iter().zip(&s.gamma_rms_ms2).zip(reference) {
-        assert!((got / want - 1.0).abs() < 0.03, "{v} km/h: {got} vs {want}");
-    }
-    assert_eq!(s.critical_speed_kmh, 10.0);
+    check_per_speed(&s, &PNEUMATIC_PER_SPEED).unwrap();
+    check_critical_speed("pneumatic", &s, 10.0).unwrap();
 }
 
-/// The reference mean γRMS of the three built-in sets (docs/model.md#reference-figures) within 1 %,
-/// and their critical speeds.
+/// The reference mean γRMS of the three built-in sets (docs/model.md#reference-figures), each within
+/// the printed rounding + 0.01 %, and their critical speeds.
 #[test]
 fn mean_gamma_rms_of_the_three_sets() {
-    for (name, mean, critical) in [
-        ("pneumatic", 3.099, 10.0),
-        ("solid", 3.435, 12.0),
-        ("mixed", 2.828, 11.0),
-    ] {
+    for (name, mean, critical) in SET_MEANS {
         let s = sweep(&truck(name));
-        assert!(
-            (s.mean_gamma_rms_ms2 / mean - 1.0).abs() < 0.01,
-            "{name}: mean {} vs {mean}",
-            s.mean_gamma_rms_ms2
-        );
-        assert_eq!(s.critical_speed_kmh, critical, "{name}");
+        check_mean(name, &s, mean).unwrap();
+        check_critical_speed(name, &s, critical).unwrap();
     }
 }
 
@@ -104,7 +59,7 @@ fn mixed_has_the_lowest_mean() {
 
 /// [R §V-2]: damping "has a real effect on the vibration reduction for each value of the
 /// velocity": 1000 > 1600 > 3000 > 5000 N s/m at every speed; the reference means
-/// (docs/model.md#reference-figures) within 1 %.
+/// (docs/model.md#reference-figures) within the printed rounding + 0.01 %.
 #[test]
 fn more_damping_lowers_gamma_rms_at_every_speed() {
     let base = TireSet::builtin("pneumatic").unwrap();
@@ -117,11 +72,7 @@ fn more_damping_lowers_gamma_rms_at_every_speed() {
     ] {
         let t = Truck::new(Vehicle::fd20(), base.clone().with_damping(c, c)).unwrap();
         let s = sweep(&t);
-        assert!(
-            (s.mean_gamma_rms_ms2 / mean - 1.0).abs() < 0.01,
-            "C = {c}: {}",
-            s.mean_gamma_rms_ms2
-        );
+        check_mean(&format!("C = {c}"), &s, mean).unwrap();
         if let Some(p) = &prev {
             for (i, (lo, hi)) in s.gamma_rms_ms2.iter().zip(p).enumerate() {
                 assert!(lo < hi, "C = {c} at {} km/h: {lo} !< {hi}", s.speeds_kmh[i]);
@@ -181,9 +132,9 @@ fn skipping_the_rest_phase_changes_nothing() {
 }
 
 /// docs/model.md#payload: the vibration model's laden static loads (rated 2000 kg in travel, the
-/// level statics of docs/model.md#vehicle)
-/// within 0.5 %, and the laden mean γRMS (max, critical speed) of the three built-in sets
-/// within 1 %.
+/// level statics of docs/model.md#vehicle) to the printed newton, the laden mean γRMS within the
+/// printed rounding + 0.01 %, the laden maximum within the rounding + 0.05 % (`LADEN_MAX_REL`:
+/// the laden runs are not smooth), and the critical speed.
 #[test]
 fn laden_loads_and_laden_sweeps_match_conv_9() {
     use tirelab::vehicle::Payload;
@@ -214,20 +165,10 @@ fn laden_loads_and_laden_sweeps_match_conv_9() {
         let vehicle = Vehicle::fd20().with_payload(Some(Payload::travel(Payload::RATED_KG)));
         let t = Truck::new(vehicle, TireSet::builtin(name).unwrap()).unwrap();
         let eq = t.equilibrium().unwrap();
-        for (got, want) in eq.wheel_loads_n.iter().zip(loads) {
-            assert!((got / want - 1.0).abs() < 0.005, "{name}: {got} vs {want}");
-        }
+        check_loads(&format!("{name} laden"), &eq.wheel_loads_n, &loads).unwrap();
         let s = sweep(&t);
-        assert!(
-            (s.mean_gamma_rms_ms2 / mean - 1.0).abs() < 0.01,
-            "{name}: laden mean {} vs {mean}",
-            s.mean_gamma_rms_ms2
-        );
-        assert!(
-            (s.max_gamma_rms_ms2 / max - 1.0).abs() < 0.03,
-            "{name}: max {}",
-            s.max_gamma_rms_ms2
-        );
-        assert_eq!(s.critical_speed_kmh, critical, "{name}");
+        check_mean(&format!("{name} laden"), &s, mean).unwrap();
+        check_max(&format!("{name} laden"), &s, max, LADEN_MAX_REL).unwrap();
+        check_critical_speed(&format!("{name} laden"), &s, critical).unwrap();
     }
 }
