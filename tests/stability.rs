@@ -1,32 +1,42 @@
 //! Tilt-table statics and stability (docs/model.md#stability): every reference figure for the
-//! three
-//! built-in sets and the linear laws, the equations checked by hand on the solver's poses, and
-//! the rigid-body limit.
+//! three built-in sets and the linear laws, the equations checked by hand on the solver's poses,
+//! and the rigid-body limit.
 //!
-//! Tolerances are the reference's: 0.5 % on loads, 0.05° on angles. Three of its earlier tip
-//! figures (corrected since, see docs/model.md#stability) are lower
-//! than this implementation's by 0.09–0.16°; for those the test shows, by an independent path
-//! (continuation in the tilt itself, then the standing check: three loaded wheels, no tire
-//! bottomed out, a stable pose), that the truck still stands 0.05° beyond the reference value,
-//! so the reference figure is not "the largest tilt with an equilibrium on three wheels".
+//! Tolerances (docs/testing/tolerances.md): the reference prints angles to 0.01° and loads to
+//! 1 N. Every angle tirelab computes rounds to the printed figure (worst 0.0048°, the
+//! 100 000 N/cm lateral tip 14.9452° against 14.95°), and every zero-tilt load too (worst
+//! 0.49 N), so angles are held to 0.01° (the 0.005° rounding + 0.005° for the reference's own
+//! event location; the conventions expect 0.05°) and loads to the 0.5 N rounding + 1e-5
+//! relative. The three tip figures the reference corrected near the fold of the equilibrium
+//! branch are held at their corrected values, and the earlier ones (0.09–0.16° lower) must fail
+//! the same check.
 
 use tirelab::statics::{self, Direction, Stability, Support, TiltPose};
 use tirelab::tire::{LoadLaw, TireSet};
 use tirelab::vehicle::{Payload, Vehicle};
 
-const ANGLE_TOL_DEG: f64 = 0.05;
-const LOAD_TOL: f64 = 0.005;
+const ANGLE_TOL_DEG: f64 = 0.01;
+/// Loads: the 0.5 N rounding of the printed newton, + this relative margin.
+const LOAD_REL: f64 = 1e-5;
 
 fn table(set: &str) -> Stability {
     let tires = TireSet::builtin(set).unwrap();
     statics::stability(&Vehicle::fd20(), &tires, Payload::RATED_KG, 3.0).unwrap()
 }
 
+/// `Err` unless `got` is within [`ANGLE_TOL_DEG`] of the reference angle `want`.
+fn angle_check(what: &str, got: f64, want: f64) -> Result<(), String> {
+    if (got - want).abs() <= ANGLE_TOL_DEG {
+        Ok(())
+    } else {
+        Err(format!(
+            "{what}: {got:.4}° against {want}° (tolerance {ANGLE_TOL_DEG}°)"
+        ))
+    }
+}
+
 fn close_deg(what: &str, got: f64, want: f64) {
-    assert!(
-        (got - want).abs() <= ANGLE_TOL_DEG,
-        "{what}: {got:.3}° against {want}° (tolerance {ANGLE_TOL_DEG}°)"
-    );
+    angle_check(what, got, want).unwrap();
 }
 
 fn raised() -> Vehicle {
@@ -44,10 +54,9 @@ fn zero_tilt_loads_of_the_pneumatic_truck_match_conv_9() {
     for (name, loads) in want {
         let c = s.case(name).unwrap();
         for (i, (got, want)) in c.loads_n.iter().zip(loads).enumerate() {
-            let rel = (got - want).abs() / want;
             assert!(
-                rel <= LOAD_TOL,
-                "{name} wheel {i}: {got} N against {want} N"
+                (got - want).abs() <= 0.5 + LOAD_REL * want,
+                "{name} wheel {i}: {got:.2} N against {want} N"
             );
         }
     }
@@ -60,18 +69,12 @@ fn zero_tilt_loads_of_the_pneumatic_truck_match_conv_9() {
 #[test]
 fn stability_angles_of_the_built_in_sets_match_conv_9() {
     // (set, lateral lift / tip unladen, lateral lift / tip laden raised, forward tip laden
-    // travel / raised) (docs/model.md#stability); `None` where the reference is shown too low
-    // below.
+    // travel / raised) (docs/model.md#stability, the corrected figures).
     type Row = (&'static str, [f64; 2], [f64; 2], [f64; 2]);
     let rows: [Row; 3] = [
-        ("pneumatic", [31.28, 33.73], [3.09, 12.19], [16.59, 5.53]),
-        ("solid", [30.65, 33.89], [6.27, 13.78], [16.98, 6.02]),
-        ("mixed", [29.37, 33.90], [5.59, 13.30], [16.89, 5.88]),
-    ];
-    let disputed = [
-        ("pneumatic", "unladen"),
-        ("solid", "unladen"),
-        ("mixed", "laden-raised"),
+        ("pneumatic", [31.28, 33.82], [3.09, 12.19], [16.59, 5.53]),
+        ("solid", [30.65, 34.05], [6.27, 13.78], [17.02, 6.02]),
+        ("mixed", [29.37, 33.90], [5.59, 13.46], [16.89, 5.88]),
     ];
     for (set, unladen, raised, forward) in rows {
         let s = table(set);
@@ -79,39 +82,35 @@ fn stability_angles_of_the_built_in_sets_match_conv_9() {
         let r = s.case("laden-raised").unwrap();
         let t = s.case("laden-travel").unwrap();
         assert!(u.forward_tip_deg.is_none());
-        close_deg(
-            &format!("{set} unladen lateral lift"),
-            u.lateral_lift_deg,
-            unladen[0],
-        );
-        close_deg(
-            &format!("{set} raised lateral lift"),
-            r.lateral_lift_deg,
-            raised[0],
-        );
-        close_deg(
-            &format!("{set} travel forward tip"),
-            t.forward_tip_deg.unwrap(),
-            forward[0],
-        );
-        close_deg(
-            &format!("{set} raised forward tip"),
-            r.forward_tip_deg.unwrap(),
-            forward[1],
-        );
-        for (case, got, want) in [
-            ("unladen", u.lateral_tip_deg, unladen[1]),
-            ("laden-raised", r.lateral_tip_deg, raised[1]),
+        for (what, got, want) in [
+            ("unladen lateral lift", u.lateral_lift_deg, unladen[0]),
+            ("unladen lateral tip", u.lateral_tip_deg, unladen[1]),
+            ("raised lateral lift", r.lateral_lift_deg, raised[0]),
+            ("raised lateral tip", r.lateral_tip_deg, raised[1]),
+            ("travel forward tip", t.forward_tip_deg.unwrap(), forward[0]),
+            ("raised forward tip", r.forward_tip_deg.unwrap(), forward[1]),
         ] {
-            if disputed.contains(&(set, case)) {
-                // Higher than the reference, and not by a numerical hair.
-                assert!(got > want + ANGLE_TOL_DEG, "{set} {case}: {got} vs {want}");
-                assert!(got < want + 0.2, "{set} {case}: {got} vs {want}");
-            } else {
-                close_deg(&format!("{set} {case} lateral tip"), got, want);
-            }
+            close_deg(&format!("{set} {what}"), got, want);
         }
     }
+}
+
+/// The reference's earlier tip figures near the fold (docs/model.md#stability, "The
+/// Corrected figures near the fold"), 0.09–0.16° below the corrected ones, must fail the same
+/// angle check: the check can tell a search that stopped short of the fold.
+#[test]
+fn the_earlier_fold_figures_fail_the_angle_check() {
+    for (set, case, earlier) in [
+        ("pneumatic", "unladen", 33.73),
+        ("solid", "unladen", 33.89),
+        ("mixed", "laden-raised", 13.30),
+    ] {
+        let got = table(set).case(case).unwrap().lateral_tip_deg;
+        let e = angle_check(&format!("{set} {case} lateral tip"), got, earlier);
+        assert!(e.is_err(), "{set} {case}: {got} passes against {earlier}");
+    }
+    let got = table("solid").case("laden-travel").unwrap().forward_tip_deg;
+    assert!(angle_check("solid forward tip", got.unwrap(), 16.98).is_err());
 }
 
 /// The three equations of docs/model.md#stability evaluated by hand on a pose (not by the solver).
@@ -141,31 +140,41 @@ fn assert_equations_hold(v: &Vehicle, p: &TiltPose) {
     );
 }
 
+/// The tip figures near the fold of the equilibrium branch (the ones the reference corrected,
+/// docs/model.md#stability), by a path independent of the envelope march: continuation in the
+/// tilt itself, then the standing check (>= 3 loaded wheels, none bottomed out, stable:
+/// Cholesky of the stiffness minus the pendulum). The truck stands on three wheels one
+/// tolerance below the corrected figure, and no pose exists one tolerance above it.
 #[test]
-fn disputed_tip_figures_the_truck_still_stands_beyond_the_reference() {
-    // (set, vehicle, direction of the smaller tip, the reference's earlier figure)
+fn near_fold_tip_figures_by_an_independent_path() {
+    // (set, vehicle, direction of the smaller tip, the corrected reference figure)
     let cases = [
-        ("pneumatic", Vehicle::fd20(), Direction::RightUp, 33.73),
-        ("solid", Vehicle::fd20(), Direction::RightUp, 33.89),
-        ("mixed", raised(), Direction::RightUp, 13.30),
+        ("pneumatic", Vehicle::fd20(), Direction::RightUp, 33.82),
+        ("solid", Vehicle::fd20(), Direction::RightUp, 34.05),
+        ("mixed", raised(), Direction::RightUp, 13.46),
     ];
     for (set, v, dir, reference) in cases {
         let tires = TireSet::builtin(set).unwrap();
         let support = Support::new(&v, &tires).unwrap();
-        // Independent of the envelope march: continuation in the tilt itself, then the
-        // standing check (>= 3 loaded wheels, none bottomed out, stable: Cholesky of the
-        // stiffness minus the pendulum).
-        let beyond = (reference + ANGLE_TOL_DEG).to_radians();
-        let pose = support
-            .pose(dir.tilt(beyond))
-            .unwrap_or_else(|e| panic!("{set}: no standing pose at {reference} + 0.05°: {e}"));
-        assert!(pose.loaded_wheels() >= 3);
+        let below = (reference - ANGLE_TOL_DEG).to_radians();
+        let pose = support.pose(dir.tilt(below)).unwrap_or_else(|e| {
+            panic!("{set}: no standing pose at {reference} - {ANGLE_TOL_DEG}°: {e}")
+        });
         assert_equations_hold(&v, &pose);
         // Three wheels carry it: the one that lifted at the lift angle is off the platform,
         // and the others are loaded.
         assert_eq!(pose.loaded_wheels(), 3, "{set}: {:?}", pose.wheel_loads_n);
+        let above = (reference + ANGLE_TOL_DEG).to_radians();
+        assert!(
+            support.pose(dir.tilt(above)).is_err(),
+            "{set}: stands above"
+        );
         let e = support.envelope(dir).unwrap();
-        assert!(e.tip_rad > beyond);
+        assert!(
+            below < e.tip_rad && e.tip_rad < above,
+            "{set}: {}",
+            e.tip_rad.to_degrees()
+        );
     }
 }
 

@@ -5,6 +5,9 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+#[path = "common/reference.rs"]
+mod reference;
+
 use tirelab::study::run::{run, RunOptions};
 use tirelab::study::Study;
 
@@ -152,7 +155,7 @@ fn chapter5() -> (Study, tirelab::study::run::StudyResults) {
 }
 
 /// Every chapter-5 configuration against the independent reference means
-/// (docs/model.md#reference-figures), 1 %.
+/// (docs/model.md#reference-figures), within the printed rounding + 0.01 %.
 #[test]
 fn chapter5_means_match_the_reference() {
     let reference = [
@@ -186,9 +189,17 @@ fn chapter5_means_match_the_reference() {
     assert_eq!(r.runs, 24 * 15);
     for (name, mean) in reference {
         let c = r.configurations.iter().find(|c| c.name == name).unwrap();
+        // The printed rounding (0.0005 m/s²) + 0.01 %, as tests/reference.rs holds the means
+        // (tests/common/reference.rs, `MEAN_REL`). Achieved: all 24 within the rounding plus
+        // 0.0042 % (C 5000, 1.84742 against 1.848).
         assert!(
-            (c.mean_gamma_rms_ms2 / mean - 1.0).abs() < 0.01,
-            "{name}: {} vs {mean}",
+            reference::within(
+                c.mean_gamma_rms_ms2,
+                mean,
+                reference::GAMMA_ROUNDING_MS2,
+                reference::MEAN_REL
+            ),
+            "{name}: {:.5} vs {mean}",
             c.mean_gamma_rms_ms2
         );
     }
