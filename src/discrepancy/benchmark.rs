@@ -163,7 +163,8 @@ pub struct Coverage {
     pub param: String,
     pub truth: f64,
     pub value: f64,
-    /// The reported 95 % interval (value ± 1.96 σ, or the reported bounds).
+    /// The reported 95 % interval (value ± 1.96 σ, or the reported bounds); NaN (`null`) where
+    /// the outcome gives none, which never covers ([`covers`]).
     pub lo: f64,
     pub hi: f64,
     pub covered: bool,
@@ -360,25 +361,36 @@ fn intervals(v: &Value, effect: &str) -> Vec<(String, f64, f64, f64)> {
                 a.get(2).and_then(Value::as_f64),
             );
             match (n, x) {
+                // A missing σ (serialised NaN or infinity: `null`) gives no bounds.
                 (Some(n), Some(x)) => {
-                    let s = s.unwrap_or(f64::INFINITY);
+                    let s = s.unwrap_or(f64::NAN);
                     (n.to_string(), x, x - 1.96 * s, x + 1.96 * s)
                 }
                 _ => continue,
             }
         } else {
-            let (Some(n), Some(x)) = (p["name"].as_str(), p["value"].as_f64()) else {
+            let Some(n) = p["name"].as_str() else {
                 continue;
             };
+            // A missing value or bound (a point estimate: NaN σ and bounds serialise as `null`)
+            // stays NaN: it is reported, and it covers nothing.
+            let x = p["value"].as_f64().unwrap_or(f64::NAN);
             match (p["lo"].as_f64(), p["hi"].as_f64(), p["sigma"].as_f64()) {
                 (Some(lo), Some(hi), _) => (n.to_string(), x, lo, hi),
                 (_, _, Some(s)) => (n.to_string(), x, x - 1.96 * s, x + 1.96 * s),
-                _ => (n.to_string(), x, f64::NEG_INFINITY, f64::INFINITY),
+                _ => (n.to_string(), x, f64::NAN, f64::NAN),
             }
         };
         out.push((name, value, lo, hi));
     }
     out
+}
+
+/// Whether the interval [lo, hi] holds `truth`. A missing (NaN) or infinite bound never covers:
+/// an interval that bounds nothing says nothing, and counting it as covering would let a fit
+/// that failed to give an interval raise the coverage rate.
+pub fn covers(lo: f64, hi: f64, truth: f64) -> bool {
+    lo.is_finite() && hi.is_finite() && lo <= truth && truth <= hi
 }
 
 /// Score one outcome (its serialised form) against a case.
@@ -397,22 +409,24 @@ pub fn score(case: &Case, outcome: &Value) -> CaseResult {
         let ps = crate::effects::params(&e.name).unwrap_or(&[]);
         let reported = intervals(outcome, &e.name);
         for (p, truth) in ps.iter().zip(&e.values) {
-            if let Some((_, value, lo, hi)) = reported.iter().find(|r| r.0 == p.name) {
-                let (lo, hi) = if lo.is_nan() || hi.is_nan() {
-                    (f64::NEG_INFINITY, f64::INFINITY)
-                } else {
-                    (*lo, *hi)
-                };
-                coverage.push(Coverage {
-                    effect: e.name.clone(),
-                    param: p.name.to_string(),
-                    truth: *truth,
-                    value: *value,
-                    lo,
-                    hi,
-                    covered: (lo..=hi).contains(truth),
-                });
+            // A parameter the reported list leaves out is not scored: the fitted form need not
+            // have it (the damping's straight form has no curvatures; their truth, 0, is the
+            // form's). A named effect that reports no parameter at all is scored, as misses:
+            // leaving it out would raise the rate.
+            let found = reported.iter().find(|r| r.0 == p.name);
+            if found.is_none() && !reported.is_empty() {
+                continue;
             }
+            let (value, lo, hi) = found.map_or((f64::NAN, f64::NAN, f64::NAN), |r| (r.1, r.2, r.3));
+            coverage.push(Coverage {
+                effect: e.name.clone(),
+                param: p.name.to_string(),
+                truth: *truth,
+                value,
+                lo,
+                hi,
+                covered: covers(lo, hi, *truth),
+            });
         }
     }
     CaseResult {
@@ -430,6 +444,12 @@ pub fn score(case: &Case, outcome: &Value) -> CaseResult {
 
 /// Generate one case's set (in a temporary folder), run the workflow and score it.
 pub fn run_case(case: &Case, o: &Options) -> Result<CaseResult, Error> {
+    Ok(score(case, &run_outcome(case, o)?))
+}
+
+/// Generate one case's set (in a temporary folder) and run the workflow: the serialised outcome
+/// [`score`] reads.
+pub fn run_outcome(case: &Case, o: &Options) -> Result<Value, Error> {
     let d = tempfile::tempdir().map_err(|e| Error::io(std::env::temp_dir(), e))?;
     let spec = SynthSpec {
         tire: "pneumatic".into(),
@@ -454,8 +474,7 @@ pub fn run_case(case: &Case, o: &Options) -> Result<CaseResult, Error> {
             ..o.clone()
         },
     )?;
-    let v = serde_json::to_value(&out).expect("an outcome serialises");
-    Ok(score(case, &v))
+    Ok(serde_json::to_value(&out).expect("an outcome serialises"))
 }
 
 fn frac((a, b): (usize, usize)) -> String {
@@ -506,13 +525,52 @@ fn summarise(results: &[CaseResult]) -> Vec<Row> {
     rows
 }
 
+/// The headline rates over a set of results: verdicts right over cases, and intervals that
+/// cover the truth over intervals scored (a named effect's parameter with no interval is
+/// scored and does not cover).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Rates {
+    pub correct: usize,
+    pub cases: usize,
+    pub covered: usize,
+    pub intervals: usize,
+}
+
+impl Rates {
+    pub fn of(results: &[CaseResult]) -> Rates {
+        Rates {
+            correct: results.iter().filter(|r| r.correct).count(),
+            cases: results.len(),
+            covered: results
+                .iter()
+                .flat_map(|r| &r.coverage)
+                .filter(|c| c.covered)
+                .count(),
+            intervals: results.iter().map(|r| r.coverage.len()).sum(),
+        }
+    }
+}
+
 /// Run the matrix (the cases in order, each workflow run parallel inside).
 pub fn benchmark(spec: &Spec, o: &Options) -> Result<Benchmark, Error> {
-    let all = cases(spec)?;
+    let results = run_cases(&cases(spec)?, o, spec.progress)?;
+    let summary = summarise(&results);
+    Ok(Benchmark {
+        seeds: spec.seeds.clone(),
+        run_speeds: o.run_speeds,
+        speed_jitter: spec.speed_jitter,
+        results,
+        summary,
+    })
+}
+
+/// Run the given cases in order (a subset of [`cases`]), with one line per case on standard
+/// error when `progress`.
+pub fn run_cases(all: &[Case], o: &Options, progress: bool) -> Result<Vec<CaseResult>, Error> {
     let mut results = vec![];
     for (i, c) in all.iter().enumerate() {
         let r = run_case(c, o)?;
-        if spec.progress {
+        if progress {
             crate::console::note(&format!(
                 "[{}/{}] {} {} seed {} noise {} {}: named {:?} ({})",
                 i + 1,
@@ -528,14 +586,7 @@ pub fn benchmark(spec: &Spec, o: &Options) -> Result<Benchmark, Error> {
         }
         results.push(r);
     }
-    let summary = summarise(&results);
-    Ok(Benchmark {
-        seeds: spec.seeds.clone(),
-        run_speeds: o.run_speeds,
-        speed_jitter: spec.speed_jitter,
-        results,
-        summary,
-    })
+    Ok(results)
 }
 
 /// The matrix as a Markdown table (one row per kind × traces × noise) and the totals.
