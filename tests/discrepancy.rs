@@ -34,18 +34,51 @@ fn the_independent_example_names_the_stiffness_error_and_the_model_file_works() 
     assert!(!err.contains("warning: traces/"), "{err}");
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    // Named alone: no second effect, one effect in the model, intervals for its two factors
+    // only (docs/guide/discrepancy.md#walk-through-the-shipped-example).
     assert_eq!(v["named_effect"], "stiffness-error", "{}", v["verdict"]);
+    assert!(v["second_effect"].is_null(), "{}", v["verdict"]);
+    let effects = v["effects"].as_array().unwrap();
+    assert_eq!(effects.len(), 1, "{}", v["effects"]);
+    assert_eq!(effects[0]["name"], "stiffness-error");
     let (before, after) = (
         v["gap_before"].as_f64().unwrap(),
         v["gap_after"].as_f64().unwrap(),
     );
     assert!(after < 0.3 * before, "held-out gap {before} -> {after}");
-    // The fitted factors are near the disclosed 1.08: within 3 % (this build finds the front
-    // factor within 0.2 % and the rear one about 2 % low).
-    let eff = &v["effects"][0];
-    assert_eq!(eff["name"], "stiffness-error");
-    for f in eff["values"].as_array().unwrap() {
-        assert!((f.as_f64().unwrap() - 1.08).abs() < 0.03, "{f}");
+    // Held to its intervals. The README discloses 1.08 front and rear. This build gives front
+    // 1.0813 [1.0776, 1.0850] and rear 1.0785 [1.0726, 1.0844]: both cover 1.08, each factor
+    // within 0.4 of its half-width of it. The half-widths (0.0037, 0.0059) are held below 0.008,
+    // so that a widened σ cannot cover by being wide; and a truth 1 % off (1.07 or 1.09) lies
+    // outside both: the intervals tell 1.08 from its neighbours.
+    let intervals = v["intervals"].as_array().unwrap();
+    let names: Vec<&str> = intervals
+        .iter()
+        .map(|i| i["name"].as_str().unwrap_or_default())
+        .collect();
+    assert_eq!(names, ["front_factor", "rear_factor"], "{}", v["intervals"]);
+    for i in intervals {
+        assert_eq!(i["effect"], "stiffness-error");
+        let p = i;
+        let f = |k: &str| p[k].as_f64().unwrap_or(f64::NAN);
+        let (x, lo, hi) = (f("value"), f("lo"), f("hi"));
+        let half = (hi - lo) / 2.0;
+        let show = format!("{} {x} [{lo}, {hi}]", p["name"]);
+        assert!(lo <= 1.08 && 1.08 <= hi, "does not cover 1.08: {show}");
+        assert!(half > 0.0 && half < 0.008, "half-width {half}: {show}");
+        assert!((x - 1.08).abs() <= half, "{show}");
+        for off in [1.07, 1.09] {
+            assert!(!(lo <= off && off <= hi), "also covers {off}: {show}");
+        }
+    }
+    // The model's values are the intervals' values.
+    for (f, i) in effects[0]["values"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(intervals)
+    {
+        assert_eq!(f.as_f64(), i["value"].as_f64());
     }
     assert!(v["ranking"].as_array().unwrap().len() == 7);
     // The augmented model file is accepted by `--model` and predicts the measured γRMS better.
