@@ -105,14 +105,18 @@ fn errors(effects: &[&str], jitter: f64, seed: u64) -> [(Vec<f64>, usize); 2] {
     ]
 }
 
-/// Tolerances (measured on this build, stated in the README). Against the base model: with no
-/// hidden effect every run within 0.2 %; with an effect that reshapes the transients
-/// (stiffness, mount, damping), the median run within 0.5 % and 90 % of the runs within 2 % (a
-/// few lock on a neighbouring peak of the correlation). A 500-kg mast mode reshapes the
-/// response most: median within 1 %, and up to 6 of the 28 runs keep their nominal speed
-/// (estimate on the edge of the ±8 % search). Against the model with the hidden effect (the
-/// second pass, once that model is named): every run estimated and within 0.5 %, whatever
-/// the effect.
+/// Tolerances, with the errors measured on these sets (docs/lab/discrepancy-run-speeds.md#speed-estimates-against-the-truth)
+/// and their reasons. The estimate's fine grid steps 0.2 % of nominal and a parabola refines
+/// the best step (src/discrepancy/align.rs, `estimate`): where the model is right, an estimate
+/// a whole fine step off means the refinement failed, so 0.2 % is the tolerance there, against
+/// the worst measured 0.06 % (no effect) and 0.07 % (against the hidden effect's model: the
+/// second pass, once the model is named; every run estimated). Against the base model with
+/// an effect that reshapes the transients the error is a bias of the base model's waveform,
+/// not noise: the claim (align.rs's header) is "a few tenths of a per cent" with "a few runs"
+/// on a neighbouring correlation peak. Held as median below 0.5 % (measured 0.07–0.40 %) and
+/// 90th percentile below 2 % (measured 0.52–1.45 %), every run estimated. A 500-kg mast mode
+/// reshapes the response most: median below 1 % (measured 0.75 %) and at most 6 of the 28
+/// runs kept at nominal (measured 5: the estimate on the edge of the ±8 % search).
 #[test]
 fn speeds_are_recovered_from_the_traces() {
     let mut failures = vec![];
@@ -148,7 +152,7 @@ fn speeds_are_recovered_from_the_traces() {
         if !ok {
             failures.push(format!("{effects:?} jitter {jitter}: base model"));
         }
-        if missed_h != 0 || worst_h >= 0.005 {
+        if missed_h != 0 || worst_h >= 0.002 {
             failures.push(format!("{effects:?} jitter {jitter}: hidden effect's model"));
         }
     }
@@ -168,10 +172,12 @@ fn workflow(s: &MeasuredSet, mode: RunSpeeds) -> Outcome {
 
 /// The workflow on a set like the shared example (8 % stiffer tires, 2 % jitter, seed 211):
 /// the default (`simulated`: every run simulated at its speed) names the same effect as the
-/// nominal speeds, runs the second pass, recovers every run's speed within 0.5 % of the
-/// truth, its held-out gap after is not worse than with the nominal speeds, both 95 %
-/// intervals cover 1.08; `corrected` (one simulation per speed, first-order correction per
-/// run) fits the same factors within a third of their σ.
+/// nominal speeds, runs the second pass, recovers every run's speed within 0.2 % of the
+/// truth (one step of the estimate's fine grid; measured worst 0.16 %, median 0.03 %), its
+/// held-out gap after is not worse than with the nominal speeds (measured 0.21 % against
+/// 1.24 %), both 95 % intervals cover 1.08; `corrected` (one simulation per speed,
+/// first-order correction per run) fits the same factors within a third of their σ (measured
+/// within 0.0006, a fifth of σ: a shift the intervals cannot resolve).
 #[test]
 fn the_second_pass_uses_the_real_speeds() {
     let d = tempfile::tempdir().unwrap();
@@ -220,7 +226,8 @@ fn the_second_pass_uses_the_real_speeds() {
         median * 100.0,
         worst * 100.0
     );
-    assert!(missed == 0 && worst < 0.005, "worst {worst}");
+    // One fine grid step (see `speeds_are_recovered_from_the_traces`); measured worst 0.16 %.
+    assert!(missed == 0 && worst < 0.002, "worst {worst}");
     assert!(simulated.compare.run_speeds.iter().all(|r| r.used));
     assert!(
         simulated.gap_after <= nominal.gap_after,
