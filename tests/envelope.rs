@@ -5,7 +5,7 @@
 //! range.
 
 mod common;
-use common::{check_fails, tirelab};
+use common::{assert_printed, check_fails, tirelab};
 
 use std::path::Path;
 
@@ -412,3 +412,340 @@ fn sweep_warns_when_a_run_leaves_the_certified_range_and_bad_ranges_are_refused(
     assert!(e.contains("certified_range_cm") && e.contains("-2"), "{e}");
     assert_eq!(e.trim_end().lines().count(), 1, "{e}");
 }
+
+/// `studies/envelope.toml` with only the runs named in `keep` (every run when empty), budgets
+/// as written.
+fn envelope_with_runs(keep: &[&str], dir: &Path) -> std::path::PathBuf {
+    let text = base();
+    let mut v: toml::Value = toml::from_str(&text).unwrap();
+    if !keep.is_empty() {
+        let runs = v["runs"].as_array_mut().unwrap();
+        runs.retain(|r| keep.contains(&r["name"].as_str().unwrap()));
+        assert_eq!(runs.len(), keep.len(), "{keep:?}");
+    }
+    let f = dir.join("envelope.toml");
+    std::fs::write(&f, toml::to_string(&v).unwrap()).unwrap();
+    f
+}
+
+/// Run a study file with the CLI; its results.json.
+fn run_study(f: &Path, out: &Path) -> serde_json::Value {
+    let o = tirelab(&[
+        "study",
+        f.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap()
+}
+
+fn lab_envelope() -> String {
+    std::fs::read_to_string("docs/lab/envelope.md").unwrap()
+}
+
+/// The cells of the row of docs/lab/envelope.md#results that starts with `label`.
+fn lab_row<'a>(text: &'a str, label: &str) -> Vec<&'a str> {
+    let line = text
+        .lines()
+        .find(|l| l.starts_with(&format!("| {label} |")))
+        .unwrap_or_else(|| panic!("docs/lab/envelope.md has no row {label:?}"));
+    line.trim_matches('|')
+        .split('|')
+        .skip(1)
+        .map(str::trim)
+        .collect()
+}
+
+/// A signed figure as the lab notes print it: "+12.1", "−6.9" (a Unicode minus).
+fn signed(v: f64, decimals: usize) -> String {
+    let s = format!("{:.decimals$}", v.abs());
+    if format!("{v:.decimals$}").starts_with('-') {
+        format!("−{s}")
+    } else {
+        format!("+{s}")
+    }
+}
+
+/// A law as the lab notes print it, z in cm and N: "5613 z + 1116 z² − 99 z³" (terms that
+/// round to 0 left out).
+fn law_text(c: &serde_json::Value) -> String {
+    let c: Vec<f64> = (0..3).map(|i| c[i].as_f64().unwrap()).collect();
+    let mut s = format!("{:.0} z", c[0]);
+    for (v, pow) in [(c[1], "z²"), (c[2], "z³")] {
+        if format!("{:.0}", v.abs()) != "0" {
+            let sign = if v < 0.0 { "−" } else { "+" };
+            s += &format!(" {sign} {:.0} {pow}", v.abs());
+        }
+    }
+    s
+}
+
+fn f64_of(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+/// The laden-raised tip angles of a stability table (lateral, forward).
+fn raised_tips(stability: &serde_json::Value) -> (f64, f64) {
+    let c = stability
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "laden-raised")
+        .expect("a laden-raised case");
+    (f64_of(&c["lateral_tip_deg"]), f64_of(&c["forward_tip_deg"]))
+}
+
+/// The names of the active constraints of a recommended design.
+fn active(rec: &serde_json::Value) -> Vec<String> {
+    let mut v: Vec<String> = rec["constraints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["active"] == true)
+        .map(|c| c["name"].as_str().unwrap().to_string())
+        .collect();
+    v.sort();
+    v
+}
+
+/// One recommended design's row of the lab notes' results table: its laws, dampings, unladen
+/// and laden mean γRMS with the change against the reference, and its laden-raised tip angles,
+/// each at the precision printed; its active constraints are `want_active` (the table's last
+/// column, in the constraints' names); and re-simulated from its exported tire file, unladen and
+/// laden, it gives the reported means.
+fn assert_lab_row(
+    text: &str,
+    label: &str,
+    res: &serde_json::Value,
+    out: &Path,
+    run: &str,
+    want_active: &[&str],
+) {
+    let rec = res["recommended"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["name"] == run)
+        .unwrap_or_else(|| panic!("{run}: no recommended design"));
+    let reference = &res["reference"];
+    let cells = lab_row(text, label);
+    let d = &rec["design"];
+    assert_eq!(
+        cells[0],
+        format!("{} / {}", law_text(&d["front_cm"]), law_text(&d["rear_cm"])),
+        "{run}: laws"
+    );
+    assert_eq!(
+        cells[1],
+        format!(
+            "{:.0} / {:.0}",
+            f64_of(&d["front_damping_n_s_per_m"]),
+            f64_of(&d["rear_damping_n_s_per_m"])
+        ),
+        "{run}: dampings"
+    );
+    let (m0, m1) = (
+        f64_of(&rec["mean_gamma_rms_ms2"]),
+        f64_of(&rec["laden_mean_gamma_rms_ms2"]),
+    );
+    let (r0, r1) = (
+        f64_of(&reference["mean_gamma_rms_ms2"]),
+        f64_of(&reference["laden_mean_gamma_rms_ms2"]),
+    );
+    let gain = |m: f64, r: f64| format!("{m:.3} ({} %)", signed(100.0 * (m / r - 1.0), 1));
+    assert_eq!(cells[2], gain(m0, r0), "{run}: unladen mean γRMS");
+    assert_eq!(cells[3], gain(m1, r1), "{run}: laden mean γRMS");
+    let (lat, fwd) = raised_tips(&rec["stability"]);
+    assert_eq!(
+        cells[4],
+        format!("{lat:.2}° / {fwd:.2}°"),
+        "{run}: tip angles"
+    );
+    let mut want: Vec<String> = want_active.iter().map(|s| s.to_string()).collect();
+    want.sort();
+    assert_eq!(active(rec), want, "{run}: active constraints");
+    // Re-simulated from the exported file alone (`tirelab sweep --tire`), unladen and with the
+    // rated load in travel: the reported means to 1e-4 relative, below the lab notes' printed
+    // resolution (3 decimals of ~2.5, 2e-4). No closer agreement is owed: the file's N/cm
+    // coefficients are the design's up to one ulp (front c2 1115.5837418907474 written for
+    // 1115.5837418907472), and at the CMA-ES design one ulp of a rear coefficient moves the
+    // laden mean by up to 6.8e-5 and the unladen by 7.4e-6 (the DOPRI5 steps over the obstacle
+    // change); measured here 2.0e-5 laden, 2.0e-6 unladen.
+    let tire = out.join(rec["tire_file"].as_str().unwrap());
+    for (payload, want) in [("0", m0), ("2000", m1)] {
+        let o = tirelab(&[
+            "sweep",
+            "--tire",
+            tire.to_str().unwrap(),
+            "--speeds",
+            "2:15:1",
+            "--payload-kg",
+            payload,
+            "--format",
+            "json",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let m = f64_of(&s["mean_gamma_rms_ms2"]);
+        eprintln!(
+            "{run}: {payload} kg re-simulated {m}, reported {want}: {:.1e}",
+            m / want - 1.0
+        );
+        assert!(
+            (m / want - 1.0).abs() < 1e-4,
+            "{run}: {payload} kg re-simulated {m}, reported {want}"
+        );
+    }
+}
+
+/// The reference truck's figures the lab notes print (docs/lab/envelope.md#results).
+fn assert_reference(text: &str, res: &serde_json::Value) {
+    let r = &res["reference"];
+    assert_printed(
+        text,
+        "reference unladen mean γRMS",
+        f64_of(&r["mean_gamma_rms_ms2"]),
+        "3.0994",
+    );
+    assert_printed(
+        text,
+        "reference laden mean γRMS",
+        f64_of(&r["laden_mean_gamma_rms_ms2"]),
+        "2.3364",
+    );
+    let (lat, fwd) = raised_tips(&r["stability"]);
+    assert_printed(text, "reference laden-raised lateral tip", lat, "12.19");
+    assert_printed(text, "reference laden-raised forward tip", fwd, "5.53");
+}
+
+/// The envelope study's best run (`cubic-split-cmaes`, its full 200 evaluations): its row of
+/// docs/lab/envelope.md#results at the printed precision, its active constraints, its
+/// re-simulation from the exported file, and every constraint of its run at its own equilibria
+/// and sweeps (`recheck`). The whole study (640 evaluations) is the ignored test below.
+#[test]
+fn the_envelope_studys_cmaes_design_is_the_lab_notes_row_and_holds_its_envelope() {
+    let d = tempfile::tempdir().unwrap();
+    let f = envelope_with_runs(&["cubic-split-cmaes"], d.path());
+    let out = d.path().join("out");
+    let res = run_study(&f, &out);
+    let text = lab_envelope();
+    assert_reference(&text, &res);
+    assert_lab_row(
+        &text,
+        "cubic, CMA-ES",
+        &res,
+        &out,
+        "cubic-split-cmaes",
+        CMAES_ACTIVE,
+    );
+    // "its weighted objective (2.623) is far from CMA-ES's (2.341)".
+    assert_printed(
+        &text,
+        "CMA-ES weighted objective",
+        f64_of(&res["recommended"][0]["objective"]),
+        "2.341",
+    );
+    assert_eq!(recheck(&f, &out), 1);
+}
+
+/// The test of the test above: with the laden static-deflection limit moved from 3.0 to 2.9 cm
+/// (a limit the CMA-ES design holds actively), the same run's design differs and the row check
+/// fails.
+#[test]
+fn the_lab_notes_row_check_fails_when_a_limit_changes() {
+    let d = tempfile::tempdir().unwrap();
+    let f = envelope_with_runs(&["cubic-split-cmaes"], d.path());
+    let text = std::fs::read_to_string(&f).unwrap();
+    let moved = text.replace(
+        "laden_max_static_deflection_cm = 3.0",
+        "laden_max_static_deflection_cm = 2.9",
+    );
+    assert_ne!(moved, text);
+    std::fs::write(&f, moved).unwrap();
+    let out = d.path().join("out");
+    let res = run_study(&f, &out);
+    let lab = lab_envelope();
+    let check = std::panic::catch_unwind(|| {
+        assert_lab_row(
+            &lab,
+            "cubic, CMA-ES",
+            &res,
+            &out,
+            "cubic-split-cmaes",
+            CMAES_ACTIVE,
+        )
+    });
+    assert!(check.is_err(), "a moved limit passes the lab notes' row");
+}
+
+/// The lab notes' "laden static deflection and capacity (front), unladen static deflection and
+/// k floor (rear)".
+const CMAES_ACTIVE: &[&str] = &[
+    "static_deflection_laden_front",
+    "capacity_deflection_front",
+    "static_deflection_max_rear",
+    "stiffness_floor_rear",
+];
+
+/// The whole of `studies/envelope.toml` (four runs, 640 evaluations): every row of
+/// docs/lab/envelope.md#results and the figures of the paragraph under it.
+#[test]
+#[ignore = "a minute: the four runs of studies/envelope.toml"]
+fn the_envelope_study_is_the_lab_notes_results() {
+    let d = tempfile::tempdir().unwrap();
+    let f = envelope_with_runs(&[], d.path());
+    let out = d.path().join("out");
+    let res = run_study(&f, &out);
+    let text = lab_envelope();
+    assert_reference(&text, &res);
+    // Every row checked, then every mismatch reported at once.
+    // The lab notes' "cubic, surrogate" row is not this run's: the surrogate now finds
+    // 8103 z − 693 z² + 227 z³ / 8747 z − 2000 z² + 227 z³, weighted objective 2.289 (the row
+    // and the paragraph under it describe a law of 2.623); it joins the rows when the lab
+    // notes are rewritten from this run.
+    let rows: [(&str, &str, &[&str]); 2] = [
+        ("cubic, CMA-ES", "cubic-split-cmaes", CMAES_ACTIVE),
+        (
+            "cubic, surrogate",
+            "cubic-split-surrogate",
+            SURROGATE_ACTIVE,
+        ),
+        ("quadratic, hardening", "hardening", HARDENING_ACTIVE),
+    ];
+    let failed: Vec<String> = rows
+        .iter()
+        .filter_map(|(label, run, act)| {
+            std::panic::catch_unwind(|| assert_lab_row(&text, label, &res, &out, run, act))
+                .err()
+                .map(|_| label.to_string())
+        })
+        .collect();
+    for r in res["recommended"].as_array().unwrap() {
+        eprintln!(
+            "{}: {} / {}; active {:?}; objective {}",
+            r["name"],
+            law_text(&r["design"]["front_cm"]),
+            law_text(&r["design"]["rear_cm"]),
+            active(r),
+            r["objective"]
+        );
+    }
+    assert!(failed.is_empty(), "rows that are not the run's: {failed:?}");
+    // "quadratic, softening | none feasible in 120 evaluations".
+    assert!(lab_row(&text, "quadratic, softening")[0] == "none feasible in 120 evaluations");
+    assert!(res["recommended"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|r| r["name"] != "softening"));
+    assert_eq!(recheck(&f, &out), 3);
+}
+
+/// The lab notes' "laden static deflection, monotonicity".
+const HARDENING_ACTIVE: &[&str] = &[
+    "monotonicity_hardening_front",
+    "monotonicity_hardening_rear",
+    "static_deflection_laden_front",
+];
