@@ -83,7 +83,7 @@ fn median(v: &[f64]) -> f64 {
 }
 
 /// The lab table's row of an optimiser: its cells after the label, as printed.
-fn row<'a>(text: &'a str, label: &str) -> Vec<&'a str> {
+fn row(text: &str, label: &str) -> Vec<String> {
     let line = text
         .lines()
         .find(|l| l.starts_with(&format!("| {label} ")))
@@ -91,25 +91,25 @@ fn row<'a>(text: &'a str, label: &str) -> Vec<&'a str> {
     line.trim_matches('|')
         .split('|')
         .skip(1)
-        .map(|c| c.trim().trim_matches('*'))
+        .map(|c| c.trim().replace("**", ""))
         .collect()
 }
 
 /// The row's cells hold the figures: medians after 50 and 100 at 4 decimals, every seed's best
 /// after 100, and the evaluations to ≤ 1.00 (median and how many seeds reached it).
-fn assert_row(cells: &[&str], what: &str, f: &Figures) {
+fn assert_row(cells: &[String], what: &str, f: &Figures) {
     let line = cells.join(" | ");
     assert_printed(
         &line,
         &format!("{what} median after 50"),
         median(&f.after_50),
-        cells[0],
+        &cells[0],
     );
     assert_printed(
         &line,
         &format!("{what} median after 100"),
         median(&f.after_100),
-        cells[1],
+        &cells[1],
     );
     let seeds: Vec<String> = f.after_100.iter().map(|b| format!("{b:.4}")).collect();
     assert_eq!(
