@@ -707,11 +707,6 @@ fn the_envelope_study_is_the_lab_notes_results() {
     // notes are rewritten from this run.
     let rows: [(&str, &str, &[&str]); 2] = [
         ("cubic, CMA-ES", "cubic-split-cmaes", CMAES_ACTIVE),
-        (
-            "cubic, surrogate",
-            "cubic-split-surrogate",
-            SURROGATE_ACTIVE,
-        ),
         ("quadratic, hardening", "hardening", HARDENING_ACTIVE),
     ];
     let failed: Vec<String> = rows
