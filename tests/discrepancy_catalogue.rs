@@ -2,12 +2,18 @@
 //! magnitudes, with 0.05 m/s² sensor noise, 1 % speed jitter and two runs per speed, is named
 //! and the held-out γRMS gap shrinks by at least 70 %; data with no hidden effect gets no name.
 //! The seeds are the first ones tried (one per case), not tuned.
+//!
+//! Every fitted parameter is also held against the truth that generated the data: the truth
+//! inside its reported 95 % interval (value ± 1.96 σ), the value off its box, and the interval
+//! narrower than a stated fraction of the parameter's calibration box ([`max_width`]). The
+//! measured values and widths: docs/testing/effects.md.
 
 use tirelab::discrepancy::forms::Form;
 use tirelab::discrepancy::measured::MeasuredSet;
 use tirelab::discrepancy::synth::{synth, SynthSpec};
+use tirelab::discrepancy::uncertainty::ParamValue;
 use tirelab::discrepancy::{run, Options};
-use tirelab::effects::{Effect, Effects};
+use tirelab::effects::{params, Effect, Effects};
 
 fn case(effects: &[&str], seed: u64, traces: bool) -> tirelab::discrepancy::Outcome {
     case_with_forms(effects, vec![], seed, traces)
@@ -50,6 +56,116 @@ fn case_with_forms(
     .unwrap()
 }
 
+/// Largest width of a 95 % interval, as a fraction of the parameter's calibration box
+/// (docs/model.md#effects). Measured widest over the cases of this file: 9 % (the bent law's
+/// rear slope) for the parameters of the default, 15 % for the lateral sensor offset, which acts
+/// through the roll term only, the weakest in the seat signal, and 27 % for the damping law's
+/// curvature, whose front/rear split is the least identifiable part of the law (README,
+/// "Closing the gap to measurement"). A fit that has lost a parameter spans its box.
+fn max_width(param: &str) -> f64 {
+    match param {
+        "dy_m" => 0.25,
+        "front_curv" | "rear_curv" => 0.4,
+        _ => 0.15,
+    }
+}
+
+/// Every reported parameter belongs to a hidden effect, is off its box, its interval holds the
+/// generating truth and is narrower than [`max_width`] of its calibration box; every hidden
+/// effect has its parameters reported. The error names each parameter that fails.
+fn truth_check(intervals: &[(String, ParamValue)], hidden: &[&str]) -> Result<(), String> {
+    let truths: Vec<Effect> = hidden
+        .iter()
+        .map(|h| Effect::parse(h, "effect").unwrap())
+        .collect();
+    let mut bad = vec![];
+    for (e, p) in intervals {
+        let Some(t) = truths.iter().find(|t| &t.name == e) else {
+            bad.push(format!("{e}.{}: not a hidden effect", p.name));
+            continue;
+        };
+        let truth = t.get(&p.name);
+        let b = params(e)
+            .unwrap()
+            .iter()
+            .find(|b| b.name == p.name)
+            .unwrap();
+        let width = (p.hi - p.lo) / (b.hi - b.lo);
+        if p.on_bound || !(p.lo <= truth && truth <= p.hi) || !(width <= max_width(&p.name)) {
+            bad.push(format!(
+                "{e}.{} = {} [{}, {}] (truth {truth}, width {:.1} % of the box, on_bound {})",
+                p.name,
+                p.value,
+                p.lo,
+                p.hi,
+                100.0 * width,
+                p.on_bound
+            ));
+        }
+    }
+    for t in &truths {
+        if !intervals.iter().any(|(e, _)| e == &t.name) {
+            bad.push(format!("{}: no interval reported", t.name));
+        }
+    }
+    if bad.is_empty() {
+        Ok(())
+    } else {
+        Err(bad.join("; "))
+    }
+}
+
+fn assert_truth(o: &tirelab::discrepancy::Outcome, hidden: &[&str]) {
+    if let Err(e) = truth_check(&o.intervals, hidden) {
+        panic!("fitted values against the truth: {e} ({})", o.verdict);
+    }
+}
+
+/// The truth check fails where it should: a truth outside the interval, an interval too wide,
+/// a value on its box, a parameter of an effect not hidden. The intervals are those measured
+/// for the first mast case (docs/testing/effects.md).
+#[test]
+fn the_truth_check_fails_when_the_fit_is_wrong() {
+    let iv = |name: &str, value: f64, sigma: f64| ParamValue {
+        name: name.into(),
+        value,
+        sigma,
+        lo: value - 1.96 * sigma,
+        hi: value + 1.96 * sigma,
+        on_bound: false,
+        widened: false,
+    };
+    let fitted = vec![
+        ("mast-mode".to_string(), iv("mass_kg", 297.06, 3.756)),
+        ("mast-mode".to_string(), iv("freq_hz", 5.983, 0.0391)),
+        ("mast-mode".to_string(), iv("damping_ratio", 0.0986, 0.0053)),
+        ("mast-mode".to_string(), iv("position_m", 1.3066, 0.00759)),
+    ];
+    let truth = "mast-mode:mass_kg=300,freq_hz=6,damping_ratio=0.1,position_m=1.3";
+    truth_check(&fitted, &[truth]).unwrap();
+    // The truth moved by 3 σ of the mass.
+    let e = truth_check(
+        &fitted,
+        &["mast-mode:mass_kg=308,freq_hz=6,damping_ratio=0.1,position_m=1.3"],
+    )
+    .unwrap_err();
+    assert!(e.contains("mass_kg") && !e.contains("freq_hz"), "{e}");
+    // An interval over a sixth of the frequency's box.
+    let mut wide = fitted.clone();
+    wide[1].1 = iv("freq_hz", 6.0, 0.6);
+    assert!(truth_check(&wide, &[truth])
+        .unwrap_err()
+        .contains("freq_hz"));
+    let mut held = fitted.clone();
+    held[2].1.on_bound = true;
+    assert!(truth_check(&held, &[truth])
+        .unwrap_err()
+        .contains("damping_ratio"));
+    assert!(truth_check(&fitted, &["stiffness-error:front_factor=1.08"])
+        .unwrap_err()
+        .contains("not a hidden effect"));
+}
+
 fn named(hidden: &str, seed: u64) -> tirelab::discrepancy::Outcome {
     let o = case(&[hidden], seed, true);
     let name = hidden.split(':').next().unwrap();
@@ -70,6 +186,7 @@ fn named(hidden: &str, seed: u64) -> tirelab::discrepancy::Outcome {
         o.gap_before,
         o.gap_after
     );
+    assert_truth(&o, &[hidden]);
     o
 }
 
@@ -107,10 +224,9 @@ fn speed_dependent_damping() {
 
 /// A damping law bent like Table II-8 (steeper at high speed in front) is named first and
 /// fitted in its quadratic form, with both bends of the right sign, and the held-out gap
-/// shrinks by at least 70 %. Not asserted: that it is named alone. On this
-/// first seed tried a 4-cm sensor offset is named beside it (ΔBIC 67.8), and the rear bend
-/// ends on its box (30 for 10): the front/rear split of the law is the least identifiable
-/// part of it (see the README).
+/// shrinks by at least 70 %; every fitted value holds its truth (the rear bend the loosest:
+/// 10.7 ± 8.2 for 10, the front/rear split of the law is the least identifiable part of it, see
+/// the README). Not asserted: that it is named alone.
 #[test]
 fn speed_dependent_damping_bent() {
     let hidden = "speed-dependent-damping:front_c10=1300,front_slope=-80,rear_c10=1250,rear_slope=-40,front_curv=-15,rear_curv=10";
@@ -126,6 +242,7 @@ fn speed_dependent_damping_bent() {
     let e = o.effects.find("speed-dependent-damping").unwrap();
     assert!(e.get("front_curv") < -5.0, "{:?}", o.effects);
     assert!(e.get("rear_curv") > 0.0, "{:?}", o.effects);
+    assert_truth(&o, &[hidden]);
 }
 
 #[test]
@@ -189,6 +306,7 @@ fn gamma_rms_only() {
             "{}",
             o.verdict
         );
+        assert_truth(&o, &[hidden]);
     }
     let o = case(
         &["sensor-mount-resonance:freq_hz=25,damping_ratio=0.05"],
@@ -216,14 +334,11 @@ fn gamma_rms_only() {
 /// both closes the held-out gap.
 #[test]
 fn a_mix_names_the_larger_first() {
-    let o = case(
-        &[
-            "stiffness-error:front_factor=1.08,rear_factor=1.08",
-            "mast-mode:mass_kg=500,freq_hz=4,damping_ratio=0.1,position_m=1.3",
-        ],
-        41,
-        true,
-    );
+    let hidden = [
+        "stiffness-error:front_factor=1.08,rear_factor=1.08",
+        "mast-mode:mass_kg=500,freq_hz=4,damping_ratio=0.1,position_m=1.3",
+    ];
+    let o = case(&hidden, 41, true);
     assert_eq!(
         o.named_effect.as_deref(),
         Some("mast-mode"),
@@ -245,6 +360,7 @@ fn a_mix_names_the_larger_first() {
         assert!(p.chosen && p.probability > 0.5, "{n}: {p:?}");
         assert!(o.intervals.iter().any(|(e, v)| e == n && v.sigma > 0.0));
     }
+    assert_truth(&o, &hidden);
 }
 
 /// A discrepancy no catalogue effect makes (the chassis pitch inertia 30 % off, a form of
@@ -295,6 +411,7 @@ fn a_value_beyond_the_box_is_refitted_wide() {
         .1;
     assert!(dx.widened && !dx.on_bound, "{dx:?}");
     assert!(dx.value > 0.6 && (dx.value - 0.8).abs() < 0.1, "{dx:?}");
+    assert_truth(&o, &["sensor-position:dx_m=0.8,dy_m=-0.4"]);
     assert!(
         o.warnings.iter().any(
             |w| w.starts_with("sensor-position: its fit stopped on the calibration box's edge")
