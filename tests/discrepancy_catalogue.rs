@@ -91,7 +91,11 @@ fn truth_check(intervals: &[(String, ParamValue)], hidden: &[&str]) -> Result<()
             .find(|b| b.name == p.name)
             .unwrap();
         let width = (p.hi - p.lo) / (b.hi - b.lo);
-        if p.on_bound || !(p.lo <= truth && truth <= p.hi) || !(width <= max_width(&p.name)) {
+        if p.on_bound
+            || !(p.lo..=p.hi).contains(&truth)
+            || width.is_nan()
+            || width > max_width(&p.name)
+        {
             bad.push(format!(
                 "{e}.{} = {} [{}, {}] (truth {truth}, width {:.1} % of the box, on_bound {})",
                 p.name,

@@ -67,7 +67,7 @@ fn exact_params() -> SimParams {
 
 /// The mast mass driven by a prescribed chassis motion: the chassis states are set from
 /// `base(t) -> (Z, θ, Ż, θ̇)` and only the mass's two states are integrated (classical RK4 written
-/// here, `steps_per_period` steps per excitation period `period_s`), its acceleration taken from
+/// here, `steps` steps of `dt`, from `x0` above its rest height), its acceleration taken from
 /// the effect's right-hand side. Returns the mass displacement from its rest height at each step.
 fn drive_mast(
     mast: &MastTruck,
@@ -300,8 +300,10 @@ fn mast_mode_statics() {
         pos * mass * GRAVITY
     );
     assert!(roll.abs() < 1e-9 * w, "Σ bF {roll}");
-    let mut p = SimParams::default();
-    p.skip_rest = false;
+    let p = SimParams {
+        skip_rest: false,
+        ..SimParams::default()
+    };
     let r = t.simulate(&Course::flat(), 10.0, &eq, &p).unwrap();
     let peak = r.seat_accel_ms2.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     // A static load misplaced by 1 mm leaves ~1e-3 m/s² of ringing.
@@ -350,10 +352,10 @@ fn sensor_position_is_rigid_body_kinematics() {
         eprintln!(
             "sensor dx={dx} dy={dy}: worst |a − Newton–Euler| {worst:.2e} m/s² (peak {peak:.3} m/s²)"
         );
-        // Same forces, same formula in exact arithmetic: rounding of sums of ~1e4 N over
-        // ~3e3 kg gives ~1e-11 m/s²; a sensor offset off by 1 mm changes a by ~1e-3 θ̈ ≈ 1e-3.
+        // Same forces, same formula in exact arithmetic: measured 6e-15 m/s² (rounding).
+        // Tolerance 1e-12; a sensor offset off by 1 mm changes a by ~1e-3 θ̈ ≈ 1e-3 m/s².
         assert!(
-            worst < 1e-8,
+            worst < 1e-12,
             "sensor dx={dx} dy={dy}: seat acceleration off rigid-body kinematics by {worst:.3e} m/s²"
         );
     }
@@ -620,7 +622,7 @@ fn obstacle_height_contact_geometry() {
         for lift in [0.0, 0.004, 0.008, 0.016] {
             let mut y = eq.state();
             y[0] += lift;
-            for i in 0..4 {
+            for (i, &(a, b)) in WHEELS.iter().enumerate() {
                 let tire = if i < 2 { &tires.front } else { &tires.rear };
                 let (r, da) = (tire.radius_m, tire.shock_advance_m);
                 // Front wheel centres at −1 m at t = 0 (docs/model.md#obstacle); the rear ones one
@@ -628,7 +630,7 @@ fn obstacle_height_contact_geometry() {
                 let x_off = if i < 2 { 0.0 } else { -1.675 };
                 for rel in [-0.3, -0.12, -0.05, 0.0, 0.04, 0.075, 0.12, 0.15, 0.2, 0.27] {
                     let tt = (rel - x_off + 1.0) / v;
-                    let wv = y[0] + WHEELS[i].0 * y[1] + WHEELS[i].1 * y[2];
+                    let wv = y[0] + a * y[1] + b * y[2];
                     let z = r + wv;
                     let (dl, dlo) = (r - z, r - z + h);
                     let (lg, lo) = (chord(r, z), chord(r, z - h));
@@ -655,8 +657,11 @@ fn obstacle_height_contact_geometry() {
                     }
                     let got = model.wheel(i, tt, &y);
                     worst = worst.max((got.elastic_n - fe).abs() / fe.abs().max(1.0));
+                    // Measured 9e-14 relative (rounding: the code evaluates the polynomials by
+                    // Estrin's scheme, this test by Horner's). Tolerance 1e-11; 0.1 mm of
+                    // height moves F_e on the obstacle by tens of N.
                     assert!(
-                        (got.elastic_n - fe).abs() <= 1e-9 * fe.abs().max(1.0),
+                        (got.elastic_n - fe).abs() <= 1e-11 * fe.abs().max(1.0),
                         "h={h} lift={lift} wheel {i} rel={rel}: F_e {} vs hand {fe}",
                         got.elastic_n
                     );
@@ -765,13 +770,13 @@ fn stiffness_error_statics() {
             dq[2],
             eq.heave_m * 1e3
         );
-        // Both solve to ~1e-11 m g; 1e-9 m is a 1e-7 of the deflections, a factor off by 0.1 %
-        // moves the heave by ~1e-5 m.
+        // Both Newton solutions converge to rounding: measured 2e-14 m (rad) and 2e-8 N.
+        // Tolerances 1e-12 and 1e-6 N; a factor off by 0.1 % moves the heave by ~1e-5 m.
         assert!(
-            dq.iter().all(|d| d.abs() < 1e-9),
+            dq.iter().all(|d| d.abs() < 1e-12),
             "kf={kf} kr={kr}: pose {dq:?} off the hand statics"
         );
-        assert!(dl < 1e-5, "kf={kf} kr={kr}: loads off by {dl} N");
+        assert!(dl < 1e-6, "kf={kf} kr={kr}: loads off by {dl} N");
     }
 }
 
@@ -829,7 +834,7 @@ fn speed_dependent_damping_law() {
         let cf = (c10f + sf * dv + qf * dv * dv).max(0.0);
         let cr = (c10r + sr * dv + qr * dv * dv).max(0.0);
         clipped += usize::from(cf == 0.0);
-        for i in 0..4 {
+        for (i, &(a, b)) in WHEELS.iter().enumerate() {
             let c = if i < 2 { cf } else { cr };
             assert_eq!(m.stations[i].damping_n_s_per_m, c, "v={v} wheel {i}");
             // The force with the wheel moving (flat ground, t = 0: 1 m before the obstacle).
@@ -838,7 +843,7 @@ fn speed_dependent_damping_law() {
             y[4] = -0.02;
             y[5] = 0.03;
             let e = m.wheel(i, 0.0, &y);
-            let wdot = y[3] + WHEELS[i].0 * y[4] + WHEELS[i].1 * y[5];
+            let wdot = y[3] + a * y[4] + b * y[5];
             let expect = (e.elastic_n - c * wdot).max(0.0);
             assert!(
                 (e.force_n - expect).abs() <= 1e-9 * expect.max(1.0),
