@@ -63,7 +63,10 @@ fn references(page: &Path) -> Vec<Reference> {
             .or_else(|| text[start..].find("\n\n"))
             .map_or(text.len(), |i| start + i);
         out.push(Reference {
-            at: format!("{}:{line}", page.strip_prefix(REPO).unwrap_or(page).display()),
+            at: format!(
+                "{}:{line}",
+                page.strip_prefix(REPO).unwrap_or(page).display()
+            ),
             file: format!("{file}.rs"),
             name: name.to_string(),
             sentence: text[from..to].to_string(),
@@ -146,7 +149,11 @@ fn the_scanner_finds_references_and_their_attributes() {
     assert_eq!(refs.len(), 2, "{refs:?}");
     assert_eq!(refs[0].file, "tests/reference.rs");
     assert_eq!(refs[0].name, "mean_gamma_rms_of_the_three_sets");
-    assert!(refs[1].sentence.contains("ignored"), "{:?}", refs[1].sentence);
+    assert!(
+        refs[1].sentence.contains("ignored"),
+        "{:?}",
+        refs[1].sentence
+    );
     let source = "/// doc\n#[test]\n#[ignore = \"an hour\"]\nfn full() {}\nfn helper() {}\n";
     let a = attributes(source, "full").unwrap();
     assert!(a.contains(&"#[test]".to_string()) && a.iter().any(|x| x.starts_with("#[ignore")));

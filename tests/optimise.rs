@@ -585,3 +585,22 @@ fn the_split_ratio_is_one_variable_and_projection_keeps_it() {
     assert!((d.front_cm[0] - 5000.0).abs() < 1e-3, "{d:?}");
     assert!((d.rear_cm[0] - 3000.0).abs() < 1e-3, "{d:?}");
 }
+
+/// The certificate's monotonicity check (docs/model.md: softening means k' ≤ 0 on the whole
+/// range) allows only round-off, 1e-9 of c1: a law hardening by 1 N/cm² is not softening, and
+/// the mirror image is not hardening.
+#[test]
+fn the_monotonicity_certificate_allows_round_off_only() {
+    let s = design(
+        "family = \"cubic\"\nc1_n_per_cm = [1000, 9000]\nc2_n_per_cm2 = [-3000, 3000]\nc3_n_per_cm3 = [-1000, 1000]",
+    );
+    let x = |c2: f64| [(6000.0 - 1000.0) / 8000.0, (c2 + 3000.0) / 6000.0, 0.5];
+    for (rule, good, bad) in [("softening", -1.0, 1.0), ("hardening", 1.0, -1.0)] {
+        let c = constraints(&format!(
+            "min_stiffness_n_per_cm = 10\nstiffness_range_cm = 4\nmonotonicity = \"{rule}\""
+        ));
+        let certify = |c2| c.certify(&s.decode(&x(c2)), [0.01; 4], [1e5; 4]).feasible;
+        assert!(certify(good), "{rule}: c2 = {good} must be certified");
+        assert!(!certify(bad), "{rule}: c2 = {bad} must not be certified");
+    }
+}

@@ -531,6 +531,18 @@ impl TireSetSpec {
 mod tests {
     use super::*;
 
+    /// A run warns exactly when it goes beyond the certified range (docs/guide/envelope.md: the
+    /// working range), not inside it, and a tire without a certified range never warns.
+    #[test]
+    fn the_range_warning_fires_beyond_the_certified_range_only() {
+        let mut tire = TireSet::builtin("pneumatic").unwrap().front;
+        assert_eq!(tire.range_warning(0.5), None);
+        tire.certified_range_cm = Some(3.0);
+        assert_eq!(tire.range_warning(0.0299), None);
+        let w = tire.range_warning(0.0301).expect("beyond 3 cm warns");
+        assert!(w.contains("3.01 cm") && w.contains("3 cm"), "{w}");
+    }
+
     #[test]
     fn builtins_round_trip_through_toml() {
         for name in BUILTIN_TIRE_SETS {
