@@ -6,7 +6,8 @@
 
 use std::collections::BTreeSet;
 use std::path::Path;
-use std::process::Command;
+
+mod common;
 
 /// Fixture files a case may write into its (fresh) working folder before running.
 #[derive(Clone, Copy)]
@@ -827,11 +828,8 @@ const CASES: &[Case] = &[
 ];
 
 fn tirelab(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_tirelab"));
-    c.args(args)
-        .current_dir(dir)
-        .env("RUST_BACKTRACE", "0")
-        .env_remove("RAYON_NUM_THREADS");
+    let mut c = common::bin();
+    c.args(args).current_dir(dir);
     for (k, v) in env {
         c.env(k, v);
     }

@@ -3,14 +3,12 @@
 //! data with no hidden effect, and the measured-data format's bad input.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+mod common;
 
 fn tirelab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tirelab"))
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .unwrap()
+    common::bin().args(args).output().unwrap()
 }
 
 fn example() -> PathBuf {

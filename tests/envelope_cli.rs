@@ -2,14 +2,12 @@
 //! on the vibration commands, a vehicle file's `[payload]`, and the zero-stiffness warning.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+mod common;
 
 fn tirelab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tirelab"))
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .expect("runs")
+    common::bin().args(args).output().expect("runs")
 }
 
 fn stderr(o: &Output) -> String {

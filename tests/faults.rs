@@ -1,22 +1,19 @@
 //! Outputs that survive faults and each other: standard output full or closed,
 //! a write that fails half-way (atomic outputs), two runs into one folder (the lock), a resume
 //! after an input changed (the fingerprint), a killed resume (the journal appends), Ctrl-C, and
-//! the optimisation studies' integrator flags.
+//! the optimisation studies' integrator flags; and the guard that every test runs its child
+//! processes through the hermetic helpers of tests/common/mod.rs.
+//!
+//! The interrupted runs are synchronised on what the program does (the lock file, a number of
+//! journal entries), never on a length of time, and each is long enough that it is certainly
+//! still running when the signal lands: docs/testing/faults.md.
 
 use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Child, Output, Stdio};
 
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_tirelab"));
-    c.env("RUST_BACKTRACE", "0");
-    c
-}
-
-fn tirelab(args: &[&str]) -> Output {
-    bin().args(args).output().expect("runs")
-}
+mod common;
+use common::{bin, sigint, tirelab};
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
@@ -42,7 +39,7 @@ kind = "optimise"
 [problem]
 tire = "pneumatic"
 vehicle = "v.toml"
-speeds_kmh = [4, 7, 10, 13]
+speeds_kmh = SPEEDS
 [problem.design]
 family = "quadratic"
 c1_n_per_cm = [2000, 9000]
@@ -57,15 +54,37 @@ seed = 3
 budget = BUDGET
 "#;
 
-/// A folder with the study (budget `budget`) and its vehicle file; returns (folder, study file).
-fn study_dir(budget: usize) -> (tempfile::TempDir, PathBuf) {
+/// The speeds of the quick study: 4 simulations an evaluation.
+const QUICK: &str = "[4, 7, 10, 13]";
+
+/// The speeds of a study a test interrupts: 131 simulations an evaluation, ~45 ms of work on one
+/// core, so that a run of 30 or 40 evaluations on [`THREADS`] threads still has ~0.5 s or more of
+/// work left when the test has seen its first entries (against the milliseconds from seeing
+/// them to the signal), whatever the machine's core count.
+const SLOW: &str = "\"2:15:0.1\"";
+
+/// The threads of an interrupted run: fixed, so that its length does not shrink on a machine with
+/// more cores.
+const THREADS: &str = "2";
+
+/// A folder with the study (speeds `speeds`, budget `budget`) and its vehicle file; returns
+/// (folder, study file).
+fn study_dir_with(speeds: &str, budget: usize) -> (tempfile::TempDir, PathBuf) {
     let d = tempfile::tempdir().unwrap();
     let v = tirelab(&["vehicle", "show"]);
     assert!(v.status.success());
     std::fs::write(d.path().join("v.toml"), &v.stdout).unwrap();
     let f = d.path().join("o.toml");
-    std::fs::write(&f, STUDY.replace("BUDGET", &budget.to_string())).unwrap();
+    let text = STUDY
+        .replace("BUDGET", &budget.to_string())
+        .replace("SPEEDS", speeds);
+    std::fs::write(&f, text).unwrap();
     (d, f)
+}
+
+/// The quick study (4 speeds) with budget `budget`.
+fn study_dir(budget: usize) -> (tempfile::TempDir, PathBuf) {
+    study_dir_with(QUICK, budget)
 }
 
 fn study_args<'a>(f: &'a Path, out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
@@ -80,9 +99,17 @@ fn study_args<'a>(f: &'a Path, out: &'a Path, extra: &[&'a str]) -> Vec<&'a str>
     a
 }
 
+/// A study run in the background on [`THREADS`] threads (unless `extra` says), its stderr
+/// piped.
 fn spawn_study(f: &Path, out: &Path, extra: &[&str]) -> Child {
+    let threads: &[&str] = if extra.contains(&"--threads") {
+        &[]
+    } else {
+        &["--threads", THREADS]
+    };
     bin()
         .args(study_args(f, out, extra))
+        .args(threads)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -95,17 +122,11 @@ fn journaled(path: &Path) -> usize {
     text.matches('\n').count().saturating_sub(1)
 }
 
-/// Wait until the journal holds at least `n` entries (or the child ended).
+/// Wait until the journal holds at least `n` entries; fails if the child ended first.
 fn wait_for_entries(child: &mut Child, journal: &Path, n: usize) {
-    let t0 = Instant::now();
-    while journaled(journal) < n {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the run ended before {n} entries"
-        );
-        assert!(t0.elapsed() < Duration::from_secs(120), "no progress");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    common::wait_until(child, &format!("{n} journal entries"), || {
+        journaled(journal) >= n
+    });
 }
 
 fn results(out: &Path) -> serde_json::Value {
@@ -143,14 +164,6 @@ fn walk(dir: &Path) -> Vec<PathBuf> {
         v.push(p);
     }
     v
-}
-
-fn sigint(child: &Child) {
-    let s = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(s.success());
 }
 
 #[test]
@@ -245,14 +258,12 @@ fn a_failed_rerun_leaves_the_previous_results_and_nothing_partial() {
         .map(|a| format!("'{a}'"))
         .collect::<Vec<_>>()
         .join(" ");
-    let o = Command::new("sh")
-        .arg("-c")
-        .arg(format!(
-            "trap '' XFSZ; ulimit -f {blocks}; exec '{}' {args}",
-            env!("CARGO_BIN_EXE_tirelab")
-        ))
-        .output()
-        .unwrap();
+    // `tirelab` on the helper's PATH is this build.
+    let o = common::sh(&format!(
+        "trap '' XFSZ; ulimit -f {blocks}; exec tirelab {args}"
+    ))
+    .output()
+    .unwrap();
     fails(&o, 1, &["results.json: cannot write", "too large"]);
     assert_eq!(std::fs::read(out.join("results.json")).unwrap(), good);
     assert_eq!(temporaries(&out), Vec::<String>::new());
@@ -263,13 +274,12 @@ fn a_failed_rerun_leaves_the_previous_results_and_nothing_partial() {
 
 #[test]
 fn a_second_run_into_the_same_folder_fails_at_once() {
-    let (d, f) = study_dir(40);
+    let (d, f) = study_dir_with(SLOW, 40);
     let out = d.path().join("out");
     let mut first = spawn_study(&f, &out, &[]);
+    // The first run holds the lock from before its first entry; 39 evaluations are left.
     wait_for_entries(&mut first, &out.join("journals/cma.jsonl"), 1);
-    let t0 = Instant::now();
     let o = tirelab(&study_args(&f, &out, &["--resume"]));
-    let waited = t0.elapsed();
     fails(
         &o,
         2,
@@ -279,7 +289,11 @@ fn a_second_run_into_the_same_folder_fails_at_once() {
             ".tirelab.lock",
         ],
     );
-    assert!(waited < Duration::from_secs(10), "{waited:?}");
+    // "At once": refused while the first run still holds the lock, not after waiting for it.
+    assert!(
+        first.try_wait().unwrap().is_none(),
+        "the first run ended before the second was refused: the second waited for the lock"
+    );
     assert!(first.wait().unwrap().success());
     // The journal is the first run's alone: every line parses.
     let text = std::fs::read_to_string(out.join("journals/cma.jsonl")).unwrap();
@@ -345,13 +359,14 @@ fn a_resume_after_an_input_changed_is_refused_naming_it() {
 #[test]
 fn killing_a_resume_loses_nothing_that_was_journaled() {
     let budget = 30;
-    let (d, f) = study_dir(budget);
+    let (d, f) = study_dir_with(SLOW, budget);
     let full = d.path().join("full");
     let o = tirelab(&study_args(&f, &full, &[]));
     assert!(o.status.success(), "{}", stderr(&o));
     let out = d.path().join("out");
     let journal = out.join("journals/cma.jsonl");
-    // Kill the first run, then a resume, each after some new entries.
+    // Kill (SIGKILL) the first run, then a resume, each once it journaled 6 new entries (with
+    // 18 or more evaluations left).
     let mut child = spawn_study(&f, &out, &[]);
     wait_for_entries(&mut child, &journal, 6);
     child.kill().unwrap();
@@ -380,12 +395,13 @@ fn killing_a_resume_loses_nothing_that_was_journaled() {
 
 #[test]
 fn ctrl_c_stops_an_optimisation_study_cleanly_and_it_resumes() {
-    let (d, f) = study_dir(40);
+    let (d, f) = study_dir_with(SLOW, 40);
     let out = d.path().join("out");
     let journal = out.join("journals/cma.jsonl");
     let mut child = spawn_study(&f, &out, &[]);
+    // Ctrl-C once 4 entries are journaled: 36 evaluations are left.
     wait_for_entries(&mut child, &journal, 4);
-    sigint(&child);
+    sigint(child.id());
     let o = child.wait_with_output().unwrap();
     fails(
         &o,
@@ -401,6 +417,10 @@ fn ctrl_c_stops_an_optimisation_study_cleanly_and_it_resumes() {
     assert!(!out.join("results.json").exists());
     let at_stop = journaled(&journal);
     assert!(std::fs::read_to_string(&journal).unwrap().ends_with('\n'));
+    assert!(
+        at_stop < 40,
+        "{at_stop} entries: the run was not interrupted"
+    );
     let o = tirelab(&study_args(&f, &out, &["--resume"]));
     assert!(o.status.success(), "{}", stderr(&o));
     let r = results(&out);
@@ -412,22 +432,20 @@ fn ctrl_c_stops_an_optimisation_study_cleanly_and_it_resumes() {
 fn ctrl_c_stops_a_parametric_study_without_output() {
     let d = tempfile::tempdir().unwrap();
     let f = d.path().join("p.toml");
+    // 2 × 5901 speeds: ~12000 simulations of ~0.35 ms, about 4 s of work on one thread.
     std::fs::write(
         &f,
-        "schema_version = 1\nname = \"long\"\nkind = \"parametric\"\n[base]\nspeeds_kmh = \"2:15:0.01\"\n\
+        "schema_version = 1\nname = \"long\"\nkind = \"parametric\"\n[base]\nspeeds_kmh = \"0.5:30:0.005\"\n\
          [[variants]]\nname = \"pneumatic\"\ntire = \"pneumatic\"\n[[variants]]\nname = \"solid\"\ntire = \"solid\"\n",
     )
     .unwrap();
     let out = d.path().join("out");
-    let child = spawn_study(&f, &out, &[]);
-    // The lock is taken before the first simulation.
-    let t0 = Instant::now();
-    while !out.join(".tirelab.lock").exists() {
-        assert!(t0.elapsed() < Duration::from_secs(60));
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    std::thread::sleep(Duration::from_millis(300));
-    sigint(&child);
+    // On one thread, so that the run stays long on any machine.
+    let mut child = spawn_study(&f, &out, &["--threads", "1"]);
+    // Ctrl-C once the lock exists: the handler is installed before the command starts and the
+    // lock is taken before the first simulation, so the signal lands while the run simulates.
+    common::wait_for_file(&mut child, &out.join(".tirelab.lock"));
+    sigint(child.id());
     let o = child.wait_with_output().unwrap();
     fails(
         &o,
@@ -492,4 +510,67 @@ fn bad_input_found_under_the_lock_leaves_no_folder_behind() {
     ]);
     fails(&o, 2, &["no-such-tire.toml"]);
     assert!(!out.exists());
+}
+
+/// Hermetic child processes: every test that runs the binary or a shell builds the command with
+/// `common::bin()` or `common::sh()`, which remove the scheduler's variables
+/// (`common::SCHEDULER_VARIABLES`, every `SLURM_*`); inside a Slurm array task a test that ran
+/// the binary directly would run every study as a shard and find no results.json. A source
+/// scan: no `Command::new` and no path of the binary outside tests/common/.
+#[test]
+fn every_child_process_starts_from_the_hermetic_helpers() {
+    // Spelt in two pieces, so that this test's own source does not match.
+    let needles = [concat!("Command", "::new("), concat!("CARGO_BIN", "_EXE_")];
+    let tests = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&tests)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "rs"))
+        .collect();
+    files.sort();
+    assert!(
+        files.len() >= 20,
+        "{} test files in {}",
+        files.len(),
+        tests.display()
+    );
+    let mut found = vec![];
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        for (i, line) in text.lines().enumerate() {
+            if needles.iter().any(|n| line.contains(n)) {
+                found.push(format!("{}:{}: {}", f.display(), i + 1, line.trim()));
+            }
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "child processes built outside tests/common/mod.rs (use common::bin() or common::sh()):\n{}",
+        found.join("\n")
+    );
+    // The helpers remove the variables (explicitly: whatever the test's own environment)...
+    for c in [bin(), common::sh("true")] {
+        let removed: Vec<_> = c
+            .get_envs()
+            .filter(|(_, v)| v.is_none())
+            .map(|(k, _)| k.to_string_lossy().into_owned())
+            .collect();
+        for v in common::SCHEDULER_VARIABLES {
+            assert!(
+                removed.iter().any(|r| r == v),
+                "{v} not removed: {removed:?}"
+            );
+        }
+    }
+    // ... and a shell's children do not see them (a real check when the suite runs inside a
+    // batch task, as .ci/run runs it).
+    let o = common::sh("env").output().unwrap();
+    let env = String::from_utf8_lossy(&o.stdout);
+    for line in env.lines() {
+        let name = line.split('=').next().unwrap_or_default();
+        assert!(
+            !name.starts_with("SLURM_") && !common::SCHEDULER_VARIABLES.contains(&name),
+            "{line} reached a child"
+        );
+    }
 }

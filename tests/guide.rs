@@ -26,7 +26,6 @@
 //! An `expect` or `json=` block after a `slow` block is checked only when that block runs.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 mod common;
 
@@ -239,12 +238,6 @@ fn pages() -> Vec<PathBuf> {
 
 /// Run every page; `slow`: the slow blocks too. Returns the commands run and skipped.
 fn run_pages(slow: bool) -> (usize, usize) {
-    let bin = PathBuf::from(env!("CARGO_BIN_EXE_tirelab"));
-    let path = format!(
-        "{}:{}",
-        bin.parent().unwrap().display(),
-        std::env::var("PATH").unwrap_or_default()
-    );
     let (mut ran, mut skipped) = (0, 0);
     for page in pages() {
         let dir = tempfile::tempdir().expect("a temporary folder");
@@ -275,11 +268,10 @@ fn run_pages(slow: bool) -> (usize, usize) {
                     block,
                     ..
                 } => {
-                    let mut c = Command::new("sh");
-                    c.args(["-c", &line])
-                        .current_dir(dir.path())
-                        .env("PATH", &path);
-                    common::hermetic(&mut c);
+                    // Hermetic (common::sh): the page's commands and their children run
+                    // as outside a batch task; the page's own variables are set after.
+                    let mut c = common::sh(&line);
+                    c.current_dir(dir.path());
                     for (k, v) in env {
                         c.env(k, v);
                     }

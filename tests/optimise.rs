@@ -5,7 +5,7 @@ mod common;
 use common::check_fails;
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use tirelab::constraints::clarabel::{check_feasible, project, Projection};
 use tirelab::constraints::{min_stiffness_n_per_cm, RawConstraints};
@@ -387,9 +387,8 @@ fn check(text: &str) -> Output {
     let d = tempfile::tempdir().unwrap();
     let f = d.path().join("o.toml");
     std::fs::write(&f, text).unwrap();
-    Command::new(env!("CARGO_BIN_EXE_tirelab"))
+    common::bin()
         .args(["study", "--check", f.to_str().unwrap()])
-        .env("RUST_BACKTRACE", "0")
         .output()
         .unwrap()
 }
@@ -461,10 +460,7 @@ fn an_optimisation_study_end_to_end_with_resume() {
             "--quiet",
         ];
         args.extend_from_slice(extra);
-        let o = Command::new(env!("CARGO_BIN_EXE_tirelab"))
-            .args(&args)
-            .output()
-            .unwrap();
+        let o = common::bin().args(&args).output().unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let v: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap())
@@ -485,7 +481,7 @@ fn an_optimisation_study_end_to_end_with_resume() {
     // The exported law is a tire file `--tire` accepts, and it reproduces the reported mean
     // over the study's speeds.
     let tire = out.join(rec["tire_file"].as_str().unwrap());
-    let o = Command::new(env!("CARGO_BIN_EXE_tirelab"))
+    let o = common::bin()
         .args([
             "sweep",
             "--tire",

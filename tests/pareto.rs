@@ -8,7 +8,7 @@ mod common;
 use common::{check_fails, tirelab};
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use tirelab::constraints::envelope::{certified_range_cm, FEASIBILITY_TOLERANCE};
 use tirelab::constraints::min_stiffness_n_per_cm;
@@ -150,8 +150,8 @@ fn run_study(f: &Path, out: &Path, extra: &[&str], threads: Option<&str>) -> ser
         "--quiet",
     ];
     args.extend_from_slice(extra);
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_tirelab"));
-    cmd.args(&args).env("RUST_BACKTRACE", "0");
+    let mut cmd = common::bin();
+    cmd.args(&args);
     if let Some(t) = threads {
         cmd.env("RAYON_NUM_THREADS", t);
     }

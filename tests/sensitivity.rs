@@ -3,9 +3,11 @@
 //! study, the same bytes on one and two threads, and bad input.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use tirelab::sensitivity::{analyse, Method, Settings};
+
+mod common;
 
 /// Ishigami & Homma (1990) with a = 7, b = 0.1 on [−π, π]³.
 const A: f64 = 7.0;
@@ -244,10 +246,8 @@ fn morris_on_a_linear_function_gives_its_coefficients() {
 }
 
 fn tirelab(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_tirelab"));
-    c.args(args)
-        .current_dir(dir)
-        .env_remove("RAYON_NUM_THREADS");
+    let mut c = common::bin();
+    c.args(args).current_dir(dir);
     for (k, v) in env {
         c.env(k, v);
     }
@@ -522,16 +522,23 @@ fn bad_flags_are_one_line_errors_naming_the_flag() {
 
 /// Ctrl-C stops the evaluations at the next point: one line, exit 130, nothing written (the
 /// output folder the lock created is removed again).
+///
+/// Synchronised on what the run does, not on time: the signal goes once the lock file exists
+/// (the Ctrl-C handler is installed before the command starts, the lock taken before the first
+/// evaluation). On one thread the 4096 samples are ~41000 evaluations of ~6 ms each (minutes of
+/// work), so the run is certainly still evaluating when the signal lands.
 #[test]
 fn ctrl_c_stops_with_nothing_written() {
     let dir = tempfile::tempdir().unwrap();
     let study = study_path();
-    let child = Command::new(env!("CARGO_BIN_EXE_tirelab"))
+    let mut child = common::bin()
         .args([
             "sensitivity",
             &study,
             "--samples",
             "4096",
+            "--threads",
+            "1",
             "--out",
             "o",
             "--quiet",
@@ -541,12 +548,8 @@ fn ctrl_c_stops_with_nothing_written() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    let s = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(s.success());
+    common::wait_for_file(&mut child, &dir.path().join("o/.tirelab.lock"));
+    common::sigint(child.id());
     let o = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(130), "{err}");

@@ -6,23 +6,13 @@
 //! (Sobol and Morris): the merge gives the unsharded `sensitivity.json` and chart byte for byte.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-/// The batch schedulers' variables: removed from every child unless a test sets them.
-const ENV: [&str; 6] = [
-    "SLURM_ARRAY_TASK_ID",
-    "SLURM_ARRAY_TASK_MIN",
-    "SLURM_ARRAY_TASK_MAX",
-    "SLURM_ARRAY_TASK_STEP",
-    "SLURM_ARRAY_TASK_COUNT",
-    "JOB_COMPLETION_INDEX",
-];
+mod common;
 
+/// The built binary, without the scheduler's variables (`common::bin`) unless `env` sets them.
 fn tirelab(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_tirelab"));
-    for v in ENV {
-        c.env_remove(v);
-    }
+    let mut c = common::bin();
     c.args(args).args(
         ["--quiet"]
             .iter()
@@ -718,9 +708,12 @@ fn a_killed_sensitivity_shard_resumes() {
     let args = ["--samples", "64", "--seed", "5"];
     let whole = d.path().join("whole");
     sensitivity_whole(study, &args, &whole);
-    // Shard 0 of 1 (16 blocks) on one thread, killed (SIGKILL) once it journaled a block.
+    // Shard 0 of 1 (16 blocks) on one thread, killed (SIGKILL) once it journaled a block: the
+    // test waits for the journal's header and first block, not for a time. The 15 blocks left
+    // are ~0.35 s of work on one thread (~24 ms a block), against the microseconds from seeing
+    // the line to the kill; `done < 16` below fails if the run ever finished first.
     let dir = d.path().join("shard");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_tirelab"))
+    let mut child = common::bin()
         .args(["sensitivity", study, "--shard", "0/1", "--out", s(&dir)])
         .args(args)
         .args(["--threads", "1", "--quiet"])
@@ -729,15 +722,9 @@ fn a_killed_sensitivity_shard_resumes() {
         .spawn()
         .unwrap();
     let journal = dir.join("shard.jsonl");
-    let t0 = std::time::Instant::now();
-    loop {
-        let lines = std::fs::read_to_string(&journal).map_or(0, |j| j.lines().count());
-        if lines >= 2 {
-            break;
-        }
-        assert!(t0.elapsed().as_secs() < 120, "no block journaled");
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
+    common::wait_until(&mut child, "a block was journaled", || {
+        std::fs::read_to_string(&journal).map_or(0, |j| j.lines().count()) >= 2
+    });
     child.kill().unwrap();
     child.wait().unwrap();
     let done = keys(&dir).len();

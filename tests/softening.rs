@@ -15,7 +15,7 @@
 //! the text), so that the test fails when the code or the text drifts.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use tirelab::criteria::GammaRmsSettings;
 use tirelab::sim::SimParams;
@@ -34,11 +34,7 @@ fn description(study: &str) -> String {
 }
 
 fn tirelab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tirelab"))
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .unwrap()
+    common::bin().args(args).output().unwrap()
 }
 
 /// The pneumatic set (G1/G2 shape factors, C = 1600 N s/m) with `law` on all four wheels.

@@ -3,17 +3,15 @@
 //! are deterministic across thread counts.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use tirelab::study::run::{run, RunOptions};
 use tirelab::study::Study;
 
+mod common;
+
 fn tirelab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tirelab"))
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .expect("runs")
+    common::bin().args(args).output().expect("runs")
 }
 
 fn studies_dir() -> PathBuf {

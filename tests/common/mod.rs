@@ -3,10 +3,14 @@
 // Each test binary uses some of these helpers.
 #![allow(dead_code)]
 
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::{Child, Command, Output};
+use std::time::{Duration, Instant};
 
 /// The variables of a batch scheduler or a thread pool that change what a run does: inside a
-/// Slurm array task or a Kubernetes Indexed Job pod every study would run as a shard.
+/// Slurm array task or a Kubernetes Indexed Job pod every study would run as a shard (and write
+/// no results.json), and `RAYON_NUM_THREADS` sets the worker count. [`hermetic`] also removes
+/// every other `SLURM_*` variable of the test's own environment.
 pub const SCHEDULER_VARIABLES: [&str; 9] = [
     "SLURM_ARRAY_TASK_ID",
     "SLURM_ARRAY_TASK_MIN",
@@ -19,23 +23,84 @@ pub const SCHEDULER_VARIABLES: [&str; 9] = [
     "RAYON_NUM_THREADS",
 ];
 
-/// `c` without the scheduler's variables, so that a test runs the same inside a batch task.
+/// `c` without the scheduler's variables, so that a test runs the same inside a batch task. A
+/// test that wants one sets it on the command after this.
 pub fn hermetic(c: &mut Command) -> &mut Command {
     for v in SCHEDULER_VARIABLES {
         c.env_remove(v);
     }
+    for (k, _) in std::env::vars_os() {
+        if k.to_str().is_some_and(|k| k.starts_with("SLURM_")) {
+            c.env_remove(k);
+        }
+    }
     c
 }
 
-/// Run the built `tirelab` binary (no backtraces, so a panic shows as one "panicked" line),
-/// hermetically.
-pub fn tirelab(args: &[&str]) -> Output {
+/// The built `tirelab` binary, hermetic, without backtraces (a panic shows as one "panicked"
+/// line). Every test that runs the binary starts from this command or from [`sh`]: the guard
+/// `every_child_process_starts_from_the_hermetic_helpers` (tests/faults.rs) fails on any other
+/// `Command::new` in tests/.
+pub fn bin() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_tirelab"));
+    hermetic(&mut c).env("RUST_BACKTRACE", "0");
+    c
+}
+
+/// `sh -c script`, hermetic (its children inherit the cleaned environment), with the built
+/// binary's folder first on `PATH` so that the script's `tirelab` is this build.
+pub fn sh(script: &str) -> Command {
+    let bin = Path::new(env!("CARGO_BIN_EXE_tirelab"));
+    let path = format!(
+        "{}:{}",
+        bin.parent().unwrap().display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let mut c = Command::new("sh");
     hermetic(&mut c)
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .unwrap()
+        .args(["-c", script])
+        .env("PATH", path)
+        .env("RUST_BACKTRACE", "0");
+    c
+}
+
+/// Send SIGINT (Ctrl-C) to process `pid` with kill(1).
+pub fn sigint(pid: u32) {
+    let s = Command::new("kill")
+        .args(["-INT", &pid.to_string()])
+        .status()
+        .unwrap();
+    assert!(s.success(), "kill -INT {pid}: {s}");
+}
+
+/// Poll (every 2 ms) until `ready()` holds: a fault test waits for what the program did (a lock
+/// file, journal lines), never for a length of time. Fails if `child` ends first (the run was
+/// too short to be interrupted: the test would prove nothing), or after 120 s (a last-resort
+/// guard against a hung run, not a timing).
+pub fn wait_until(child: &mut Child, what: &str, mut ready: impl FnMut() -> bool) {
+    let t0 = Instant::now();
+    while !ready() {
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("the run ended ({status}) before {what}");
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "still waiting for {what} after 120 s: the run hangs"
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+/// [`wait_until`] the file `path` exists.
+pub fn wait_for_file(child: &mut Child, path: &Path) {
+    wait_until(child, &format!("{} appeared", path.display()), || {
+        path.exists()
+    });
+}
+
+/// Run the built `tirelab` binary ([`bin`]) with `args`.
+pub fn tirelab(args: &[&str]) -> Output {
+    bin().args(args).output().unwrap()
 }
 
 /// `tirelab study --check` on a study file with this text must fail with exit 2, one line on
