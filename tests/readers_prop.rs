@@ -349,6 +349,354 @@ fn journal_text() -> String {
     s
 }
 
+/// The study files the properties start from: every shipped study (studies/, at least 12:
+/// parametric, single-objective, Pareto and robust optimisation studies) and a grouped
+/// multi-objective study (studies/pareto.toml with a front per run, as tests/pareto.rs runs it),
+/// which no shipped study is. Names and texts, read once.
+fn study_bases() -> &'static [(String, String)] {
+    static BASES: OnceLock<Vec<(String, String)>> = OnceLock::new();
+    BASES.get_or_init(|| {
+        let studies = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies");
+        let mut files: Vec<PathBuf> = std::fs::read_dir(&studies)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            .collect();
+        files.sort();
+        assert!(
+            files.len() >= 12,
+            "{} studies in {}",
+            files.len(),
+            studies.display()
+        );
+        let mut bases: Vec<(String, String)> = files
+            .iter()
+            .map(|f| {
+                let name = f.file_name().unwrap().to_string_lossy().into_owned();
+                (name, std::fs::read_to_string(f).unwrap())
+            })
+            .collect();
+        let pareto = &bases.iter().find(|(n, _)| n == "pareto.toml").unwrap().1;
+        let mut v: toml::Value = toml::from_str(pareto).unwrap();
+        for r in v["runs"].as_array_mut().unwrap() {
+            let name = r["name"].clone();
+            r.as_table_mut().unwrap().insert("group".into(), name);
+        }
+        bases.push(("pareto.toml (grouped)".into(), toml::to_string(&v).unwrap()));
+        bases
+    })
+}
+
+/// A range of the "accepted" column of docs/reference/study-files.md.
+#[derive(Debug, Clone, Copy)]
+struct Range {
+    lo: f64,
+    lo_open: bool,
+    hi: f64,
+    hi_open: bool,
+}
+
+impl Range {
+    fn holds(&self, x: f64) -> bool {
+        x.is_finite()
+            && (if self.lo_open {
+                x > self.lo
+            } else {
+                x >= self.lo
+            })
+            && (if self.hi_open {
+                x < self.hi
+            } else {
+                x <= self.hi
+            })
+    }
+}
+
+/// The first range the text states: `[lo, hi]` (either end open with `(` `)`), `>= lo`, or
+/// "finite".
+fn parse_range(accepted: &str) -> Option<Range> {
+    let num = |t: &str| t.trim().parse::<f64>().ok();
+    for (i, c) in accepted.char_indices() {
+        if c == '[' || c == '(' {
+            let rest = &accepted[i + 1..];
+            let Some(end) = rest.find([']', ')']) else {
+                continue;
+            };
+            let Some((a, b)) = rest[..end].split_once(',') else {
+                continue;
+            };
+            if let (Some(lo), Some(hi)) = (num(a), num(b)) {
+                return Some(Range {
+                    lo,
+                    lo_open: c == '(',
+                    hi,
+                    hi_open: rest[end..].starts_with(')'),
+                });
+            }
+        }
+    }
+    if let Some(rest) = accepted.trim().strip_prefix(">= ") {
+        let lo = num(rest.split([' ', ';']).next().unwrap())?;
+        return Some(Range {
+            lo,
+            lo_open: false,
+            hi: f64::INFINITY,
+            hi_open: false,
+        });
+    }
+    if accepted.contains("finite") {
+        return Some(Range {
+            lo: f64::NEG_INFINITY,
+            lo_open: false,
+            hi: f64::INFINITY,
+            hi_open: false,
+        });
+    }
+    None
+}
+
+/// A numeric key's documented rule: its range, whether it is an integer, the text.
+#[derive(Debug, Clone)]
+struct Rule {
+    range: Range,
+    integer: bool,
+    accepted: String,
+}
+
+/// The numeric keys of docs/reference/study-files.md with a range, by study kind and dotted key
+/// (`runs[].budget`): the statement of the rule a user reads, parsed from the page's tables
+/// (not from src/study/keys.rs, which generates it).
+fn documented_rules() -> &'static std::collections::BTreeMap<(String, String), Rule> {
+    static RULES: OnceLock<std::collections::BTreeMap<(String, String), Rule>> = OnceLock::new();
+    RULES.get_or_init(|| {
+        let doc = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/reference/study-files.md");
+        let text = std::fs::read_to_string(&doc).unwrap();
+        let mut kind = String::new();
+        let mut rules = std::collections::BTreeMap::new();
+        for line in text.lines() {
+            if let Some(h) = line.strip_prefix("## ") {
+                kind = h
+                    .split('`')
+                    .nth(1)
+                    .unwrap_or("")
+                    .replace("kind = ", "")
+                    .replace('"', "");
+                continue;
+            }
+            let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+            // | key | type | unit | default | accepted | meaning |
+            if cells.len() != 8 || !cells[1].starts_with('`') {
+                continue;
+            }
+            let (key, ty, accepted) = (cells[1].trim_matches('`'), cells[2], cells[5]);
+            let numeric = ty.contains("number") || ty == "integer";
+            if let (true, Some(range)) = (numeric, parse_range(accepted)) {
+                let rule = Rule {
+                    range,
+                    integer: ty == "integer",
+                    accepted: accepted.into(),
+                };
+                rules.insert((kind.clone(), key.to_string()), rule);
+            }
+        }
+        rules
+    })
+}
+
+/// The documented key a dotted path of a study of `kind` is stated under: `[base]` takes the
+/// `variants[].*` keys, `front_law` / `rear_law` the `law.*` keys, a run's `design` /
+/// `constraints` the problem's.
+fn documented_key(kind: &str, generic: &str) -> String {
+    let mut k = generic.to_string();
+    if kind == "parametric" {
+        if let Some(rest) = k.strip_prefix("base.") {
+            k = format!("variants[].{rest}");
+        }
+        for side in ["front_law.", "rear_law."] {
+            k = k.replace(side, "law.");
+        }
+    } else {
+        for part in ["design.", "constraints."] {
+            k = k.replace(&format!("runs[].{part}"), &format!("problem.{part}"));
+        }
+    }
+    k
+}
+
+/// One step of a path into a TOML value.
+#[derive(Debug, Clone)]
+enum Step {
+    Key(String),
+    At(usize),
+}
+
+/// A number of a study file under a documented range.
+#[derive(Debug, Clone)]
+struct Slot {
+    /// Where it is in the parsed file.
+    at: Vec<Step>,
+    /// The key as an error names it: `runs[1].budget` (an element of a number array: the
+    /// array's key).
+    path: String,
+    range: Range,
+    integer: bool,
+    doc: String,
+}
+
+/// Every number of `text` (scalars, elements of number arrays) whose key has a documented range.
+fn ranged_numbers(text: &str) -> Vec<Slot> {
+    fn walk(
+        v: &toml::Value,
+        at: &mut Vec<Step>,
+        path: &str,
+        generic: &str,
+        kind: &str,
+        out: &mut Vec<Slot>,
+    ) {
+        match v {
+            toml::Value::Table(t) => {
+                for (k, x) in t {
+                    let join = |p: &str| {
+                        if p.is_empty() {
+                            k.clone()
+                        } else {
+                            format!("{p}.{k}")
+                        }
+                    };
+                    at.push(Step::Key(k.clone()));
+                    walk(x, at, &join(path), &join(generic), kind, out);
+                    at.pop();
+                }
+            }
+            toml::Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    at.push(Step::At(i));
+                    if x.is_table() {
+                        walk(
+                            x,
+                            at,
+                            &format!("{path}[{i}]"),
+                            &format!("{generic}[]"),
+                            kind,
+                            out,
+                        );
+                    } else {
+                        walk(x, at, path, generic, kind, out);
+                    }
+                    at.pop();
+                }
+            }
+            toml::Value::Integer(_) | toml::Value::Float(_) => {
+                let key = documented_key(kind, generic);
+                if let Some(rule) = documented_rules().get(&(kind.to_string(), key.clone())) {
+                    out.push(Slot {
+                        at: at.clone(),
+                        path: path.to_string(),
+                        range: rule.range,
+                        integer: rule.integer,
+                        doc: format!("`{key}`: {}", rule.accepted),
+                    });
+                }
+            }
+            _ => {}
+        }
+    }
+    let v: toml::Value = toml::from_str(text).unwrap();
+    let kind = v
+        .get("kind")
+        .and_then(|k| k.as_str())
+        .unwrap_or("parametric")
+        .to_string();
+    let mut out = vec![];
+    walk(&v, &mut vec![], "", "", &kind, &mut out);
+    out
+}
+
+/// `text` with the number at `at` replaced by `value` (the file written anew from its parse).
+fn with_number(text: &str, at: &[Step], value: toml::Value) -> String {
+    let mut v: toml::Value = toml::from_str(text).unwrap();
+    let mut x = &mut v;
+    for s in at {
+        x = match s {
+            Step::Key(k) => x.get_mut(k.as_str()).unwrap(),
+            Step::At(i) => x.get_mut(*i).unwrap(),
+        };
+    }
+    *x = value;
+    toml::to_string(&v).unwrap()
+}
+
+/// A number drawn against a range: at, just inside and just outside each end, anywhere inside,
+/// far outside, not finite.
+#[derive(Debug, Clone)]
+enum Draw {
+    AtLow,
+    AtHigh,
+    BelowLow,
+    AboveHigh,
+    Inside(f64),
+    FarOut(bool),
+    NotFinite(usize),
+}
+
+fn drawn_number() -> impl Strategy<Value = Draw> {
+    prop_oneof![
+        1 => Just(Draw::AtLow),
+        1 => Just(Draw::AtHigh),
+        2 => Just(Draw::BelowLow),
+        2 => Just(Draw::AboveHigh),
+        3 => (0.0..1.0f64).prop_map(Draw::Inside),
+        1 => any::<bool>().prop_map(Draw::FarOut),
+        1 => (0usize..3).prop_map(Draw::NotFinite),
+    ]
+}
+
+impl Draw {
+    /// The value written (an integer for an integer key) and whether the documented range holds.
+    fn value(&self, r: &Range, integer: bool) -> (toml::Value, bool) {
+        // A bounded stand-in for an unbounded end, for drawing inside.
+        let lo = if r.lo.is_finite() { r.lo } else { -1e6 };
+        let hi = if r.hi.is_finite() {
+            r.hi
+        } else {
+            lo.abs().max(1.0) * 1e3
+        };
+        // Just outside an end: a relative step (the bounds are exact in the code and the doc).
+        let step = |b: f64| {
+            if integer {
+                1.0
+            } else {
+                b.abs().max(1.0) * 1e-6
+            }
+        };
+        let x = match self {
+            Draw::AtLow => lo,
+            Draw::AtHigh => hi,
+            Draw::BelowLow => lo - step(lo),
+            Draw::AboveHigh => hi + step(hi),
+            Draw::Inside(u) => lo + u * (hi - lo),
+            Draw::FarOut(low) => {
+                if *low {
+                    -1e15
+                } else {
+                    1e15
+                }
+            }
+            Draw::NotFinite(i) => [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][*i],
+        };
+        if integer {
+            if !x.is_finite() {
+                // An integer key cannot hold nan: a float in its place, refused by type.
+                return (toml::Value::Float(x), false);
+            }
+            let n = x.round().clamp(-9e15, 9e15) as i64;
+            (toml::Value::Integer(n), r.holds(n as f64))
+        } else {
+            (toml::Value::Float(x), r.holds(x))
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(config(1024))]
 
@@ -416,23 +764,77 @@ proptest! {
     #![proptest_config(config(384))]
 
     #[test]
-    fn study_files(ms in prop::collection::vec(mutation(), 1..4), which in 0usize..5) {
-        let studies = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies");
-        let mut names: Vec<PathBuf> = std::fs::read_dir(&studies)
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-            .collect();
-        names.sort();
-        let src = &names[which % names.len()];
-        let text = mutated(&std::fs::read_to_string(src).unwrap(), &ms);
+    fn study_files(ms in prop::collection::vec(mutation(), 1..4), which in any::<Index>()) {
+        let (name, base) = &study_bases()[which.index(study_bases().len())];
+        let text = mutated(base, &ms);
         let d = tempfile::tempdir().unwrap();
         let p = write(d.path(), "s.toml", &text);
         check(AnyStudy::load(&p), &p, |s| {
             // An accepted study can say what it will do.
             let _ = s.summary();
             Ok(())
-        })?;
+        })
+        .map_err(|e| TestCaseError::fail(format!("{name}: {e}")))?;
+    }
+
+    #[test]
+    fn study_numbers_against_the_documented_ranges(
+        which in any::<Index>(),
+        key in any::<Index>(),
+        draw in drawn_number(),
+    ) {
+        let (name, base) = &study_bases()[which.index(study_bases().len())];
+        let slots = ranged_numbers(base);
+        prop_assume!(!slots.is_empty());
+        let slot = &slots[key.index(slots.len())];
+        let (value, inside) = draw.value(&slot.range, slot.integer);
+        let text = with_number(base, &slot.at, value.clone());
+        let d = tempfile::tempdir().unwrap();
+        let p = write(d.path(), "s.toml", &text);
+        let shown = match &value {
+            toml::Value::Float(f) => format!("{f}"),
+            v => v.to_string(),
+        };
+        let what = format!("{name}: {} = {shown} (documented {})", slot.path, slot.doc);
+        match (AnyStudy::load(&p), inside) {
+            (Ok(_), true) => {}
+            (Ok(_), false) => {
+                return Err(TestCaseError::fail(format!(
+                    "{what}: outside the documented range, accepted"
+                )))
+            }
+            (Err(e), inside) => {
+                let msg = e.to_string();
+                prop_assert!(!msg.contains('\n'), "{what}: {msg}");
+                let range_refusal = msg.contains(&format!("{} = ", slot.path));
+                if inside {
+                    // Inside the range, refused by another rule only (the bounds of a pair in
+                    // order, speeds not twice, a constraint the design space cannot meet...),
+                    // never for this key's own range.
+                    let own_range = range_refusal
+                        && msg.contains("must be")
+                        && !msg.contains("<=")
+                        && !msg.contains("twice");
+                    prop_assert!(
+                        !own_range,
+                        "{what}: inside the documented range, refused for it: {msg}"
+                    );
+                } else {
+                    // The refusal names the file and the key as written (with its index), or
+                    // for a value its type cannot hold (a negative count), the line that holds it.
+                    let leaf = slot.path.rsplit('.').next().unwrap();
+                    let line = msg.contains(" line ") && msg.contains(&format!("`{leaf} = "));
+                    // A problem key a run's own `constraints` table inherits is named as the
+                    // run's (runs[0].constraints.x for problem.constraints.x): the key, in the
+                    // table the run validates.
+                    let inherited = msg.contains(&format!(".{leaf} = "));
+                    prop_assert!(
+                        msg.contains(&p.display().to_string()) && (range_refusal || line || inherited),
+                        "{what}: the refusal does not name {}: {msg}", slot.path
+                    );
+                }
+            }
+        }
     }
 
     #[test]

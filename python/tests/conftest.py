@@ -13,6 +13,25 @@ REPO = PYTHON_DIR.parent
 STUDIES = REPO / "studies"
 
 
+# The variables of a batch scheduler or a thread pool that change what a run does (the Rust tests'
+# list, tests/common/mod.rs): inside a Slurm array task every study would run as a shard.
+SCHEDULER_VARIABLES = (
+    "SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_MAX",
+    "SLURM_ARRAY_TASK_STEP", "SLURM_ARRAY_TASK_COUNT", "SLURM_ARRAY_JOB_ID", "SLURM_JOB_ID",
+    "JOB_COMPLETION_INDEX", "RAYON_NUM_THREADS",
+)
+
+
+@pytest.fixture(autouse=True)
+def hermetic(monkeypatch):
+    """Every test runs as outside a batch task: the library in this process and the CLI and
+    Python children it starts see none of the scheduler's variables (a test that wants one sets
+    it with monkeypatch after this)."""
+    for k in list(os.environ):
+        if k in SCHEDULER_VARIABLES or k.startswith("SLURM_"):
+            monkeypatch.delenv(k)
+
+
 @pytest.fixture(scope="session")
 def cli() -> Path:
     """The `tirelab` binary built from this repository (TIRELAB_CLI overrides); built with
