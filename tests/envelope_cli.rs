@@ -5,6 +5,9 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 mod common;
+#[path = "common/reference.rs"]
+mod reference;
+use reference::{check_loads, within, GAMMA_ROUNDING_MS2, LADEN_MAX_REL};
 
 fn tirelab(args: &[&str]) -> Output {
     common::bin().args(args).output().expect("runs")
@@ -31,8 +34,11 @@ fn fails(o: &Output, needles: &[&str]) {
     }
 }
 
-fn close(got: f64, want: f64, rel: f64) -> bool {
-    (got - want).abs() <= rel * want.abs()
+/// Four wheel loads from a JSON array.
+fn loads4(v: &serde_json::Value) -> [f64; 4] {
+    let a = v.as_array().expect("an array of loads");
+    assert_eq!(a.len(), 4, "{v}");
+    std::array::from_fn(|i| a[i].as_f64().unwrap())
 }
 
 /// The FD20 with the rated load in travel as a vehicle file's `[payload]`.
@@ -88,18 +94,24 @@ fn stability_json_reproduces_conv_9_for_the_pneumatic_truck() {
     let raised = &cases[2];
     assert_eq!(raised["name"], "laden-raised");
     let f = |k: &str| raised[k].as_f64().unwrap();
-    assert!((f("lateral_lift_deg") - 3.09).abs() < 0.05);
-    assert!((f("lateral_tip_deg") - 12.19).abs() < 0.05);
-    assert!((f("forward_tip_deg") - 5.53).abs() < 0.05);
-    let loads: Vec<f64> = raised["loads_n"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
-    for (g, w) in loads.iter().zip([24641.0, 23035.0, 3250.0, 2244.0]) {
-        assert!(close(*g, w, 0.005), "{loads:?}");
+    // The conventions' figures at their printed 0.01°, as tests/stability.rs holds them.
+    for (key, want) in [
+        ("lateral_lift_deg", 3.09),
+        ("lateral_tip_deg", 12.19),
+        ("forward_tip_deg", 5.53),
+    ] {
+        assert!(
+            (f(key) - want).abs() <= 0.005 + 0.005,
+            "{key} {} vs {want}",
+            f(key)
+        );
     }
+    check_loads(
+        "laden-raised",
+        &loads4(&raised["loads_n"]),
+        &[24641.0, 23035.0, 3250.0, 2244.0],
+    )
+    .unwrap();
     // Default: no payload, the unladen case only; table and CSV print the same figures.
     let v = json(&tirelab(&["stability", "--format", "json"]));
     assert_eq!(v["cases"].as_array().unwrap().len(), 1);
@@ -166,12 +178,12 @@ fn a_vehicle_file_payload_gives_the_laden_loads() {
     let p = path.to_str().unwrap();
     // The vibration model's laden static loads (docs/model.md#reference-figures).
     let m = json(&tirelab(&["modes", "--vehicle", p, "--format", "json"]));
-    let loads = m["modal"]["equilibrium"]["wheel_loads_n"]
-        .as_array()
-        .unwrap();
-    for (g, w) in loads.iter().zip([24134.0, 22737.0, 3592.0, 2706.0]) {
-        assert!(close(g.as_f64().unwrap(), w, 0.005), "{loads:?}");
-    }
+    check_loads(
+        "laden",
+        &loads4(&m["modal"]["equilibrium"]["wheel_loads_n"]),
+        &[24134.0, 22737.0, 3592.0, 2706.0],
+    )
+    .unwrap();
     // The same loads from the built-in truck with --payload-kg.
     let m2 = json(&tirelab(&[
         "modes",
@@ -194,16 +206,13 @@ fn a_vehicle_file_payload_gives_the_laden_loads() {
     let fl = m0["modal"]["equilibrium"]["wheel_loads_n"][0]
         .as_f64()
         .unwrap();
-    assert!(close(fl, 8673.0, 0.005), "{fl}");
+    assert!(within(fl, 8673.0, 0.5, 1e-5), "{fl}");
     // stability takes the file's payload as its default mass.
     let s = json(&tirelab(&["stability", "--vehicle", p, "--format", "json"]));
     let travel = &s["cases"][1];
     assert_eq!(travel["name"], "laden-travel");
-    assert!(close(
-        travel["loads_n"][0].as_f64().unwrap(),
-        24314.0,
-        0.005
-    ));
+    let fl = travel["loads_n"][0].as_f64().unwrap();
+    assert!(within(fl, 24314.0, 0.5, 1e-5), "{fl}");
     // The file's payload is a payload to lift: --lift-m applies to it (a lower lift, a larger
     // tip angle), and only --payload-kg 0 leaves nothing to lift.
     let tip = |s: &serde_json::Value| s["cases"][2]["lateral_tip_deg"].as_f64().unwrap();
@@ -295,9 +304,9 @@ fn laden_sweep_json_keeps_the_sweep_fields() {
     // Laden: the front wheels carry the load (docs/model.md#payload); laden max 3.143 m/s² at 13
     // km/h.
     let fl = r["equilibrium"]["wheel_loads_n"][0].as_f64().unwrap();
-    assert!(close(fl, 24134.0, 0.005), "{fl}");
+    assert!(within(fl, 24134.0, 0.5, 1e-5), "{fl}");
     let g = r["gamma_rms_ms2"][0].as_f64().unwrap();
-    assert!(close(g, 3.143, 0.03), "{g}");
+    assert!(within(g, 3.143, GAMMA_ROUNDING_MS2, LADEN_MAX_REL), "{g}");
 }
 
 #[test]
@@ -372,19 +381,25 @@ fn study_variants_can_carry_a_payload() {
             .unwrap()
             .wheel_loads_n
     };
-    assert!(close(loads(0)[0], 8673.0, 0.005), "{:?}", loads(0));
-    for (g, w) in loads(1).iter().zip([24134.0, 22737.0, 3592.0, 2706.0]) {
-        assert!(close(*g, w, 0.005), "{:?}", loads(1));
-    }
-    for (g, w) in loads(2).iter().zip([24302.0, 22570.0, 3421.0, 2878.0]) {
-        assert!(close(*g, w, 0.005), "{:?}", loads(2));
-    }
+    assert!(within(loads(0)[0], 8673.0, 0.5, 1e-5), "{:?}", loads(0));
+    check_loads("laden", &loads(1), &[24134.0, 22737.0, 3592.0, 2706.0]).unwrap();
+    check_loads(
+        "laden, mixed",
+        &loads(2),
+        &[24302.0, 22570.0, 3421.0, 2878.0],
+    )
+    .unwrap();
     // The whole study runs, and the laden variant's γRMS at 13 km/h is the reference's 3.143
     // (docs/model.md#reference-figures).
     let res = tirelab::study::run::run(&study, &Default::default()).unwrap();
     let laden = &res.configurations[1];
     assert!(
-        close(laden.gamma_rms_ms2[0], 3.143, 0.03),
+        within(
+            laden.gamma_rms_ms2[0],
+            3.143,
+            GAMMA_ROUNDING_MS2,
+            LADEN_MAX_REL
+        ),
         "{:?}",
         laden.gamma_rms_ms2
     );

@@ -95,5 +95,12 @@ fn modes_of_the_pneumatic_truck_are_ordered_and_lightly_damped() {
         assert!(md.damping_ratio > 0.0 && md.damping_ratio < 0.1, "{md:?}");
         let share: f64 = md.participation.iter().sum();
         assert!((share - 1.0).abs() < 1e-9);
+        // Of each conjugate pair the eigenvalue with Im λ > 0 is kept: the damped frequency is
+        // positive and ω_d = ω_n √(1 − ζ²) for λ = −ζ ω_n ± i ω_d.
+        let want = md.natural_hz * (1.0 - md.damping_ratio.powi(2)).sqrt();
+        assert!(
+            md.damped_hz > 0.0 && (md.damped_hz - want).abs() < 1e-9 * want,
+            "{md:?}"
+        );
     }
 }

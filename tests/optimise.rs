@@ -600,3 +600,52 @@ fn the_monotonicity_certificate_allows_round_off_only() {
         assert!(!certify(bad), "{rule}: c2 = {bad} must not be certified");
     }
 }
+
+/// Clarabel's monotonicity rows (docs/model.md: k'(z) = 2 c2 + 6 c3 z, held at z = 0 and at the
+/// range's end) project onto the exact half-plane. With c1 ∈ [1000, 9000], c2 ∈ [−3000, 3000],
+/// c3 ∈ [−1000, 1000] and a 4 cm range, k'(4) ≤ 0 is x₁ + 4 x₂ ≤ 2.5 in the normalised box, so
+/// the projection of a point beyond it is the orthogonal one, and a point inside does not move.
+#[test]
+fn the_monotonicity_rows_project_onto_the_exact_half_plane() {
+    let s = design(
+        "family = \"cubic\"\nc1_n_per_cm = [1000, 9000]\nc2_n_per_cm2 = [-3000, 3000]\nc3_n_per_cm3 = [-1000, 1000]",
+    );
+    let x = |c2: f64, c3: f64| {
+        [
+            (6000.0 - 1000.0) / 8000.0,
+            (c2 + 3000.0) / 6000.0,
+            (c3 + 1000.0) / 2000.0,
+        ]
+    };
+    // (rule, a law inside, a law beyond, the side of x₁ + 4 x₂ = 2.5 that is feasible)
+    for (rule, inside, beyond, sign) in [
+        ("softening", (-600.0, 40.0), (-600.0, 100.0), -1.0),
+        ("hardening", (600.0, -40.0), (600.0, -100.0), 1.0),
+    ] {
+        let c = constraints(&format!(
+            "min_stiffness_n_per_cm = 10\nstiffness_range_cm = 4\nmonotonicity = \"{rule}\""
+        ));
+        let x0 = x(inside.0, inside.1);
+        let (p, d) = solved(project(&s, &c, &x0));
+        assert!(d < 1e-6, "{rule}: a law inside moved by {d}: {p:?}");
+        let x0 = x(beyond.0, beyond.1);
+        let excess = x0[1] + 4.0 * x0[2] - 2.5;
+        assert!(
+            excess * sign < 0.0,
+            "{rule}: the test point is beyond the half-plane"
+        );
+        let want = [x0[0], x0[1] - excess / 17.0, x0[2] - 4.0 * excess / 17.0];
+        let (p, d) = solved(project(&s, &c, &x0));
+        for i in 0..3 {
+            assert!((p[i] - want[i]).abs() < 1e-6, "{rule}: {p:?} vs {want:?}");
+        }
+        assert!(
+            (d - excess.abs() / 17f64.sqrt()).abs() < 1e-6,
+            "{rule}: distance {d}"
+        );
+        assert!(
+            c.certify(&s.decode(&p), [0.01; 4], [1e5; 4]).feasible,
+            "{rule}"
+        );
+    }
+}

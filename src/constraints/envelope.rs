@@ -123,32 +123,28 @@ pub struct CaseState {
 }
 
 /// The largest Z ≤ [`CERTIFIED_RANGE_CAP_CM`] with k(z) ≥ k_min on [0, Z] (cm): the first
-/// crossing of k = k_min, 0 if k(0) < k_min.
+/// crossing of k = k_min, 0 if k(0) < k_min or k starts at k_min and falls.
 pub fn certified_range_cm(c: &[f64; 3], k_min: f64) -> f64 {
     let k = |z: f64| c[0] + 2.0 * c[1] * z + 3.0 * c[2] * z * z;
-    if k(0.0) < k_min * (1.0 - 1e-9) {
+    // Below the floor at 0, or on it (within round-off) and falling: nothing is certified.
+    if k(0.0) < k_min * (1.0 - 1e-9) || (k(0.0) <= k_min && k(1e-6) < k_min) {
         return 0.0;
     }
-    // Roots of 3 c3 z² + 2 c2 z + (c1 − k_min) = 0.
+    // k(z) − k_min = a z² + b z + cc with cc ≥ 0 from here on.
     let (a, b, cc) = (3.0 * c[2], 2.0 * c[1], c[0] - k_min);
-    let mut roots = vec![];
-    if a.abs() < 1e-12 {
-        if b.abs() > 1e-12 {
-            roots.push(-cc / b);
-        }
+    let crossing = if a.abs() < 1e-12 {
+        (b.abs() > 1e-12).then(|| -cc / b)
     } else {
+        // Only the root (−b − √disc)/(2a) can be where k falls through k_min: for a > 0 it is
+        // the smaller root (k < k_min between the two, so the larger is where k climbs back);
+        // for a < 0 with cc ≥ 0 the other root is ≤ 0.
         let disc = b * b - 4.0 * a * cc;
-        if disc >= 0.0 {
-            let s = disc.sqrt();
-            roots.push((-b - s) / (2.0 * a));
-            roots.push((-b + s) / (2.0 * a));
-        }
-    }
-    roots
-        .into_iter()
+        (disc >= 0.0).then(|| (-b - disc.sqrt()) / (2.0 * a))
+    };
+    crossing
         // A tangency (k touches k_min) is not a crossing.
         .filter(|&z| z > 1e-12 && k(z + 1e-6) < k_min)
-        .fold(CERTIFIED_RANGE_CAP_CM, f64::min)
+        .map_or(CERTIFIED_RANGE_CAP_CM, |z| z.min(CERTIFIED_RANGE_CAP_CM))
 }
 
 const AXLES: [&str; 2] = ["front", "rear"];
@@ -344,6 +340,29 @@ mod tests {
         let k = |z: f64| c[0] + 2.0 * c[1] * z + 3.0 * c[2] * z * z;
         assert!((k(z) - 1000.0).abs() < 1e-6 && z < 2.0, "{z}");
         assert!(min_stiffness_n_per_cm(&c, z * 0.999).0 >= 1000.0);
+        // A hump (c3 < 0): k = 100 − 3 z² reaches 73 at 3 cm (the root (−b − √disc)/(2a)).
+        assert!((certified_range_cm(&[100.0, 0.0, -1.0], 73.0) - 3.0).abs() < 1e-12);
+        // Rising first, then falling: k = 100 + 12 z − 3 z² is back at 100 at 4 cm and at 73
+        // at 2 + √13 cm.
+        let z = certified_range_cm(&[100.0, 6.0, -1.0], 73.0);
+        assert!((z - (2.0 + 13f64.sqrt())).abs() < 1e-12, "{z}");
+        // Starting on the floor: falling certifies nothing, rising (or flat) the whole cap.
+        assert_eq!(certified_range_cm(&[1000.0, -500.0, 100.0], 1000.0), 0.0);
+        assert_eq!(certified_range_cm(&[1000.0, 0.0, -1.0], 1000.0), 0.0);
+        assert_eq!(
+            certified_range_cm(&[1000.0, 500.0, 0.0], 1000.0),
+            CERTIFIED_RANGE_CAP_CM
+        );
+        // A tangency: k = 1000 + 3 (z − 2)² touches 1000 at 2 cm and does not cross it.
+        assert_eq!(
+            certified_range_cm(&[1012.0, -6.0, 1.0], 1000.0),
+            CERTIFIED_RANGE_CAP_CM
+        );
+        // A crossing beyond the cap is the cap.
+        assert_eq!(
+            certified_range_cm(&[6000.0, -1.0, 0.0], 1000.0),
+            CERTIFIED_RANGE_CAP_CM
+        );
     }
 
     /// The peak force of every simulated case is held against the largest static load each
@@ -410,6 +429,57 @@ mod tests {
         assert!(assess(&c, &d, &quiet, None)
             .iter()
             .all(|v| !v.name.starts_with("peak_force")));
+    }
+
+    /// The monotonicity rows hold k'(z) = 2 c2 + 6 c3 z at both ends of the range
+    /// (docs/model.md): the larger end for softening (k' ≤ 0), minus the smaller for hardening.
+    #[test]
+    fn monotonicity_is_held_at_both_ends_of_the_range() {
+        let d = Design {
+            // k'(0) = −1200, k'(4) = −240: softening.
+            front_cm: [6000.0, -600.0, 40.0],
+            // k'(0) = −1200, k'(4) = +1200: neither.
+            rear_cm: [6000.0, -600.0, 100.0],
+            front_damping_n_s_per_m: 1500.0,
+            rear_damping_n_s_per_m: 1500.0,
+        };
+        let case = CaseState {
+            name: "unladen".into(),
+            payload_kg: 0.0,
+            static_deflection_m: [0.01; 4],
+            max_deflection_m: None,
+            air_time_s: None,
+            static_load_n: [8000.0; 4],
+            peak_force_n: None,
+        };
+        for (rule, front, rear) in [("softening", -240.0, 1200.0), ("hardening", 1200.0, 1200.0)] {
+            let raw: super::super::RawConstraints = toml::from_str(&format!(
+                "min_stiffness_n_per_cm = 10\nstiffness_range_cm = 4\nmonotonicity = \"{rule}\""
+            ))
+            .unwrap();
+            let c = raw
+                .resolve(
+                    &super::super::LoadSet {
+                        unladen: [8000.0, 8000.0],
+                        laden: vec![],
+                        rated: None,
+                    },
+                    &[],
+                    [1.0, 1.0],
+                    None,
+                )
+                .unwrap();
+            let out = assess(&c, &d, std::slice::from_ref(&case), None);
+            let get = |ax: &str| {
+                let name = format!("monotonicity_{rule}_{ax}");
+                out.iter().find(|v| v.name == name).unwrap().clone()
+            };
+            let (f, r) = (get("front"), get("rear"));
+            assert!((f.value - front).abs() < 1e-9, "{rule} front {f:?}");
+            assert!((r.value - rear).abs() < 1e-9, "{rule} rear {r:?}");
+            assert!(r.violated());
+            assert_eq!(f.violated(), rule == "hardening", "{rule} front {f:?}");
+        }
     }
 
     #[test]

@@ -62,19 +62,6 @@ pub enum FixedPoint {
     },
 }
 
-impl FixedPoint {
-    /// The projected point and its distance, whatever the status (`None` when the first
-    /// projection failed).
-    pub fn point(&self) -> Option<(&[f64], f64)> {
-        match self {
-            FixedPoint::Converged { x, distance, .. }
-            | FixedPoint::NotConverged { x, distance, .. }
-            | FixedPoint::Stalled { x, distance, .. } => Some((x, *distance)),
-            FixedPoint::Failed { .. } => None,
-        }
-    }
-}
-
 /// Project `x0` onto the constraints of `c` evaluated at the projected design's own loads.
 /// `own_loads(x)` returns the equilibrium loads of the (normalised) design `x`.
 pub fn project_at_own_loads(
@@ -248,10 +235,10 @@ mod tests {
             1e-9,
             5,
         );
+        // The last projected point is kept: the driver simulates it and reports the violation.
         assert!(
-            matches!(&r, FixedPoint::Stalled { reason, .. } if reason.contains("Clarabel")),
+            matches!(&r, FixedPoint::Stalled { reason, x, .. } if reason.contains("Clarabel") && x.len() == 1),
             "{r:?}"
         );
-        assert!(r.point().is_some());
     }
 }

@@ -122,6 +122,29 @@ mod tests {
         );
     }
 
+    /// A window longer than the record is the whole record (trapezoid RMS over it): a short
+    /// run's γRMS and MTVV are its overall RMS, not an out-of-range read.
+    #[test]
+    fn a_window_longer_than_the_record_is_the_whole_record() {
+        let dt = 1e-3;
+        let a: Vec<f64> = (0..400).map(|k| 1.0 + (k as f64 * 0.05).sin()).collect();
+        let t = (a.len() - 1) as f64 * dt;
+        let energy: f64 = a
+            .windows(2)
+            .map(|p| 0.5 * (p[0] * p[0] + p[1] * p[1]) * dt)
+            .sum();
+        for window_s in [0.399, 1.0, 10.0] {
+            let r = max_moving_rms(&a, dt, window_s);
+            assert!(
+                (r.value - (energy / t).sqrt()).abs() < 1e-12,
+                "{window_s} s: {} vs {}",
+                r.value,
+                (energy / t).sqrt()
+            );
+            assert_eq!(r.window_start_s, 0.0);
+        }
+    }
+
     #[test]
     fn brute_force_agrees() {
         let dt = 1e-3;
