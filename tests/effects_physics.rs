@@ -310,6 +310,49 @@ fn mast_mode_statics() {
     assert!(peak < 1e-8, "the truck with its mast at rest moves: {peak}");
 }
 
+/// The limit of a vanishing mast: with a 1 g mast the truck is the plain truck (the mast's mass
+/// is 3e-7 of the chassis'), so the mast path's seat signal (its own integrator state, its own
+/// output of Z̈ + x θ̈ + y φ̈) must be the plain path's, sample for sample, over the obstacle.
+#[test]
+fn a_vanishing_mast_leaves_the_plain_truck() {
+    let plain = truck(&[]);
+    let mast = truck(&["mast-mode:mass_kg=0.001,freq_hz=3.5,damping_ratio=0.15,position_m=1.5"]);
+    let p = exact_params();
+    for speed in [4.0, 9.0, 14.0] {
+        let a = plain
+            .simulate(
+                &Course::single_obstacle(),
+                speed,
+                &plain.equilibrium().unwrap(),
+                &p,
+            )
+            .unwrap();
+        let b = mast
+            .simulate(
+                &Course::single_obstacle(),
+                speed,
+                &mast.equilibrium().unwrap(),
+                &p,
+            )
+            .unwrap();
+        assert_eq!(a.seat_accel_ms2.len(), b.seat_accel_ms2.len());
+        let peak = a.seat_accel_ms2.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let worst = a
+            .seat_accel_ms2
+            .iter()
+            .zip(&b.seat_accel_ms2)
+            .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+        eprintln!("vanishing mast at {speed} km/h: worst |Δa| {worst:.2e} m/s² (peak {peak:.3})");
+        // Measured: at most 2.3e-5 of the peak (9 km/h), the two integrators' different step
+        // sequences at a tolerance of 1e-7 (the mast adds two states). Tolerance 1e-4 of the
+        // peak; the sensor's 0.13 m lever on the wrong side moves a by ~0.3 θ̈, about 1 m/s².
+        assert!(
+            worst < 1e-4 * peak,
+            "{speed} km/h: the 1 g mast's seat signal is {worst:.3e} m/s² off the plain truck's (peak {peak:.3})"
+        );
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // sensor-position: the accelerometer read at (x_s + dx, y_s + dy) from the CoG. Rigid-body
 // kinematics at small angles (docs/model.md#vehicle): a = Z̈ + x θ̈ + y φ̈, pitch nose up and roll

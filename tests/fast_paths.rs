@@ -1,6 +1,7 @@
 //! The shortcuts of the sweep's fast path (docs/model.md#integrator) give the answers of the plain
 //! paths: the single switching function, the batch scheduler, the per-step deflection bounds and
-//! the coarser tolerance of the free decay.
+//! the coarser tolerance of the free decay; the contact statistics against the wheel traces; and
+//! the run loop's refusal of a state beyond the small-angle model.
 
 use tirelab::criteria::GammaRmsSettings;
 use tirelab::road::Course;
@@ -195,6 +196,81 @@ fn peak_force_equals_the_largest_traced_force() {
             }
             assert!(simulate_off_has_no_peak(&t, speed));
         }
+    }
+}
+
+/// The air time of each wheel (contact statistics: samples with no elastic contact force) is
+/// the same on the fast path as on the plain one, which the wheel traces force; and on the plain
+/// path a wheel in the air carries no traced force. The two paths interpolate a step differently
+/// (see above), so a sample right at a lift-off or a landing may fall either side: the tolerance
+/// is two samples per wheel and run. At least one run must leave the ground, or the check would
+/// hold nothing.
+#[test]
+fn air_time_is_the_same_on_both_paths_and_carries_no_force() {
+    let mut lifted = 0;
+    for name in ["pneumatic", "solid", "mixed"] {
+        let t = truck(name);
+        let eq = t.equilibrium().unwrap();
+        for speed in [5.0, 10.0, 15.0] {
+            let course = Course::single_obstacle();
+            let traced = SimParams {
+                record_wheels: true,
+                ..Default::default()
+            };
+            let a = t
+                .simulate(&course, speed, &eq, &SimParams::default())
+                .unwrap();
+            let b = t.simulate(&course, speed, &eq, &traced).unwrap();
+            let fast = a.air_time_s.expect("contact statistics are on by default");
+            let plain = b.air_time_s.expect("contact statistics are on by default");
+            let tr = b.wheels.expect("traced");
+            for i in 0..4 {
+                assert!(
+                    (fast[i] - plain[i]).abs() <= 2.0 * b.dt_s + 1e-12,
+                    "{name} {speed} km/h wheel {i}: air time {} s on the fast path, {} s on the plain one",
+                    fast[i],
+                    plain[i]
+                );
+                let unloaded = tr.force_n.iter().filter(|f| f[i] <= 0.0).count();
+                assert!(
+                    plain[i] <= unloaded as f64 * b.dt_s + 1e-12,
+                    "{name} {speed} km/h wheel {i}: {} s in the air but {unloaded} samples without force",
+                    plain[i]
+                );
+                lifted += usize::from(fast[i] > 0.0);
+            }
+        }
+    }
+    assert!(
+        lifted > 0,
+        "no run left the ground: the check holds nothing"
+    );
+}
+
+/// A pitch or a roll beyond 0.2 rad is outside the small-angle model (docs/model.md): the run
+/// stops with that reason, whichever of the two it is.
+#[test]
+fn a_state_beyond_the_small_angle_model_is_refused() {
+    let t = truck("pneumatic");
+    let eq = t.equilibrium().unwrap();
+    for (pitch, roll) in [(0.25, eq.roll_rad), (eq.pitch_rad, 0.25)] {
+        let start = tirelab::sim::Equilibrium {
+            pitch_rad: pitch,
+            roll_rad: roll,
+            ..eq
+        };
+        let e = t
+            .simulate(
+                &Course::single_obstacle(),
+                5.0,
+                &start,
+                &SimParams::default(),
+            )
+            .expect_err("a state beyond the small-angle model");
+        assert!(
+            e.to_string().contains("small-angle"),
+            "pitch {pitch}, roll {roll}: {e}"
+        );
     }
 }
 
