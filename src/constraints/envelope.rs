@@ -323,6 +323,22 @@ pub fn assess(
 mod tests {
     use super::*;
 
+    /// Constraints from a `[constraints]` table at unladen design loads (front, rear; N) alone.
+    fn resolved(text: &str, unladen: [f64; 2]) -> Constraints {
+        let raw: super::super::RawConstraints = toml::from_str(text).unwrap();
+        raw.resolve(
+            &super::super::LoadSet {
+                unladen,
+                laden: vec![],
+                rated: None,
+            },
+            &[],
+            [1.0, 1.0],
+            None,
+        )
+        .unwrap()
+    }
+
     #[test]
     fn certified_range_is_the_first_crossing_of_the_floor() {
         // Linear: never crosses.
@@ -369,20 +385,10 @@ mod tests {
     /// wheel carries in any case (the laden front, the unladen rear), not the case's own.
     #[test]
     fn peak_force_is_relative_to_the_wheels_design_load() {
-        let raw: super::super::RawConstraints =
-            toml::from_str("max_peak_force_factor = 2.5\nmin_stiffness_n_per_cm = 1000").unwrap();
-        let c = raw
-            .resolve(
-                &super::super::LoadSet {
-                    unladen: [8673.0, 9246.0],
-                    laden: vec![],
-                    rated: None,
-                },
-                &[],
-                [1.0, 1.0],
-                None,
-            )
-            .unwrap();
+        let c = resolved(
+            "max_peak_force_factor = 2.5\nmin_stiffness_n_per_cm = 1000",
+            [8673.0, 9246.0],
+        );
         let d = Design {
             front_cm: [6000.0, 0.0, 0.0],
             rear_cm: [6000.0, 0.0, 0.0],
@@ -453,22 +459,12 @@ mod tests {
             peak_force_n: None,
         };
         for (rule, front, rear) in [("softening", -240.0, 1200.0), ("hardening", 1200.0, 1200.0)] {
-            let raw: super::super::RawConstraints = toml::from_str(&format!(
-                "min_stiffness_n_per_cm = 10\nstiffness_range_cm = 4\nmonotonicity = \"{rule}\""
-            ))
-            .unwrap();
-            let c = raw
-                .resolve(
-                    &super::super::LoadSet {
-                        unladen: [8000.0, 8000.0],
-                        laden: vec![],
-                        rated: None,
-                    },
-                    &[],
-                    [1.0, 1.0],
-                    None,
-                )
-                .unwrap();
+            let c = resolved(
+                &format!(
+                    "min_stiffness_n_per_cm = 10\nstiffness_range_cm = 4\nmonotonicity = \"{rule}\""
+                ),
+                [8000.0, 8000.0],
+            );
             let out = assess(&c, &d, std::slice::from_ref(&case), None);
             let get = |ax: &str| {
                 let name = format!("monotonicity_{rule}_{ax}");
