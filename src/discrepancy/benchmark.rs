@@ -528,7 +528,7 @@ fn summarise(results: &[CaseResult]) -> Vec<Row> {
 /// The headline rates over a set of results: verdicts right over cases, and intervals that
 /// cover the truth over intervals scored (a named effect's parameter with no interval is
 /// scored and does not cover).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 pub struct Rates {
     pub correct: usize,
     pub cases: usize,
@@ -537,17 +537,14 @@ pub struct Rates {
 }
 
 impl Rates {
-    pub fn of(results: &[CaseResult]) -> Rates {
-        Rates {
-            correct: results.iter().filter(|r| r.correct).count(),
-            cases: results.len(),
-            covered: results
-                .iter()
-                .flat_map(|r| &r.coverage)
-                .filter(|c| c.covered)
-                .count(),
-            intervals: results.iter().map(|r| r.coverage.len()).sum(),
-        }
+    /// The rates of `results` (the matrix's, or a part of it such as the cases with traces).
+    pub fn of<'a>(results: impl IntoIterator<Item = &'a CaseResult>) -> Rates {
+        results.into_iter().fold(Rates::default(), |a, r| Rates {
+            correct: a.correct + usize::from(r.correct),
+            cases: a.cases + 1,
+            covered: a.covered + r.coverage.iter().filter(|c| c.covered).count(),
+            intervals: a.intervals + r.coverage.len(),
+        })
     }
 }
 
@@ -613,22 +610,18 @@ pub fn markdown(b: &Benchmark) -> String {
         );
     }
     for traces in [true, false] {
-        let rs: Vec<&Row> = b.summary.iter().filter(|r| r.traces == traces).collect();
-        if rs.is_empty() {
+        // The headline rates, counted as the tests count them.
+        let r = Rates::of(b.results.iter().filter(|r| r.case.traces == traces));
+        if r.cases == 0 {
             continue;
         }
-        let (c, n) = rs
-            .iter()
-            .fold((0, 0), |a, r| (a.0 + r.correct, a.1 + r.cases));
-        let cov = rs
-            .iter()
-            .fold((0, 0), |a, r| (a.0 + r.covered.0, a.1 + r.covered.1));
         let _ = writeln!(
             s,
-            "| **all** | {} | | {n} | {} | | | {} |",
+            "| **all** | {} | | {} | {} | | | {} |",
             if traces { "yes" } else { "no" },
-            frac((c, n)),
-            frac(cov)
+            r.cases,
+            frac((r.correct, r.cases)),
+            frac((r.covered, r.intervals))
         );
     }
     s.push_str("\n| cell | effect | seed | noise | traces | hidden | named | correct |\n|---|---|---|---|---|---|---|---|\n");
