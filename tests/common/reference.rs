@@ -116,30 +116,27 @@ pub fn check_per_speed(s: &SweepResult, reference: &[f64; 14]) -> Result<(), Str
     }
 }
 
-/// The mean γRMS of `s` against the printed reference mean.
-pub fn check_mean(what: &str, s: &SweepResult, want: f64) -> Result<(), String> {
-    let got = s.mean_gamma_rms_ms2;
-    if within(got, want, GAMMA_ROUNDING_MS2, MEAN_REL) {
+/// One γRMS figure (`label`: "mean", "max") against its printed reference, within the rounding
+/// plus `rel`.
+fn check_gamma(what: &str, label: &str, got: f64, want: f64, rel: f64) -> Result<(), String> {
+    if within(got, want, GAMMA_ROUNDING_MS2, rel) {
         Ok(())
     } else {
         Err(format!(
-            "{what}: mean γRMS {got:.5} vs {want} ({:+.3} %)",
+            "{what}: {label} γRMS {got:.5} vs {want} ({:+.3} %)",
             100.0 * (got / want - 1.0)
         ))
     }
 }
 
+/// The mean γRMS of `s` against the printed reference mean.
+pub fn check_mean(what: &str, s: &SweepResult, want: f64) -> Result<(), String> {
+    check_gamma(what, "mean", s.mean_gamma_rms_ms2, want, MEAN_REL)
+}
+
 /// The highest γRMS of `s` against the printed reference, within the rounding plus `rel`.
 pub fn check_max(what: &str, s: &SweepResult, want: f64, rel: f64) -> Result<(), String> {
-    let got = s.max_gamma_rms_ms2;
-    if within(got, want, GAMMA_ROUNDING_MS2, rel) {
-        Ok(())
-    } else {
-        Err(format!(
-            "{what}: max γRMS {got:.5} vs {want} ({:+.3} %)",
-            100.0 * (got / want - 1.0)
-        ))
-    }
+    check_gamma(what, "max", s.max_gamma_rms_ms2, want, rel)
 }
 
 /// The speed of the highest γRMS, exactly.
