@@ -5,6 +5,8 @@
 //! docs/testing/README.md) the text says so within the same sentence. A renamed or deleted test
 //! cannot leave a claim pointing at nothing.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 const REPO: &str = env!("CARGO_MANIFEST_DIR");
@@ -14,13 +16,7 @@ fn pages() -> Vec<PathBuf> {
     let repo = Path::new(REPO);
     let mut pages = vec![repo.join("README.md")];
     for dir in ["docs/guide", "docs/testing"] {
-        let mut in_dir: Vec<PathBuf> = std::fs::read_dir(repo.join(dir))
-            .unwrap_or_else(|e| panic!("{dir}: {e}"))
-            .map(|e| e.unwrap().path())
-            .filter(|p| p.extension().is_some_and(|x| x == "md"))
-            .collect();
-        in_dir.sort();
-        pages.extend(in_dir);
+        pages.extend(common::files_in(&repo.join(dir), "md"));
     }
     pages
 }

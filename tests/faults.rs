@@ -522,12 +522,7 @@ fn every_child_process_starts_from_the_hermetic_helpers() {
     // Spelt in two pieces, so that this test's own source does not match.
     let needles = [concat!("Command", "::new("), concat!("CARGO_BIN", "_EXE_")];
     let tests = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&tests)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "rs"))
-        .collect();
-    files.sort();
+    let files = common::files_in(&tests, "rs");
     assert!(
         files.len() >= 20,
         "{} test files in {}",

@@ -227,13 +227,7 @@ fn check_json_line(root: &serde_json::Value, line: &str) -> Result<(), String> {
 }
 
 fn pages() -> Vec<PathBuf> {
-    let mut p: Vec<PathBuf> = std::fs::read_dir(Path::new(REPO).join("docs/guide"))
-        .expect("docs/guide")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "md"))
-        .collect();
-    p.sort();
-    p
+    common::files_in(&Path::new(REPO).join("docs/guide"), "md")
 }
 
 /// Run every page; `slow`: the slow blocks too. Returns the commands run and skipped.

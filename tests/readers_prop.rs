@@ -5,6 +5,8 @@
 //! panic (proptest fails the case if it does), and must return either a value that validates or
 //! an error naming the file and a position (a line or a field).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -357,12 +359,7 @@ fn study_bases() -> &'static [(String, String)] {
     static BASES: OnceLock<Vec<(String, String)>> = OnceLock::new();
     BASES.get_or_init(|| {
         let studies = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies");
-        let mut files: Vec<PathBuf> = std::fs::read_dir(&studies)
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-            .collect();
-        files.sort();
+        let files = common::files_in(&studies, "toml");
         assert!(
             files.len() >= 12,
             "{} studies in {}",

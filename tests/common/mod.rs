@@ -3,7 +3,7 @@
 // Each test binary uses some of these helpers.
 #![allow(dead_code)]
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output};
 use std::time::{Duration, Instant};
 
@@ -22,6 +22,18 @@ pub const SCHEDULER_VARIABLES: [&str; 9] = [
     "JOB_COMPLETION_INDEX",
     "RAYON_NUM_THREADS",
 ];
+
+/// The files of `dir` whose extension is `ext`, sorted: the tests' scans of the test sources,
+/// the manual's pages and the shipped studies.
+pub fn files_in(dir: &Path, ext: &str) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == ext))
+        .collect();
+    files.sort();
+    files
+}
 
 /// `c` without the scheduler's variables, so that a test runs the same inside a batch task. A
 /// test that wants one sets it on the command after this.
