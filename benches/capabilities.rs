@@ -128,7 +128,7 @@ fn shift(c: &mut Criterion) {
     let AnyStudy::Shift(study) = AnyStudy::load(&repo("studies/shift.toml")).unwrap() else {
         panic!("studies/shift.toml: a shift study")
     };
-    let truck = study.designs[0].2.clone();
+    let truck = study.designs[0].truck.clone();
     let sim = tirelab::sim::SimParams::default();
     let pool = pool(2);
     for method in [

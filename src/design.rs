@@ -3,7 +3,9 @@
 //! tire laws (this module owns it; nothing else converts).
 //!
 //! Per axle the load law is `F(z) = c1 z + c2 z² + c3 z³` with z in cm and F in N (the report's
-//! form), and a viscous damping C in N s/m.
+//! form), and a viscous damping C in N s/m. A design may also set seat parameters
+//! ([`SeatParameter`], docs/model.md#seat), so that a driver's-day study tunes the tires and the
+//! seat together; they enter no tire constraint.
 
 use serde::{Deserialize, Serialize};
 
@@ -12,6 +14,7 @@ use crate::limits::{
     fmt_num, Limit, DAMPING_N_S_PER_M, LAW_C1_N_PER_CM, LAW_C2_N_PER_CM2, LAW_C3_N_PER_CM3,
     SPLIT_RATIO,
 };
+use crate::seat::{Seat, SeatParameter};
 use crate::tire::LoadLaw;
 
 /// Polynomial family of the load law.
@@ -99,6 +102,29 @@ impl Range {
     }
 }
 
+/// The physical quantity a variable sets: the code reads a variable by this, never by its
+/// display name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// Coefficient `c{index + 1}` of the front law (both laws unless the split is
+    /// `independent`), or of the rear law.
+    Coefficient {
+        /// The rear law's (`independent` split only).
+        rear: bool,
+        /// 0, 1, 2 for c1, c2, c3.
+        index: usize,
+    },
+    /// The front (or both axles') viscous damping, or the rear's.
+    Damping {
+        /// The rear axle's (`independent` split only).
+        rear: bool,
+    },
+    /// Rear law = front law × this (`ratio` split).
+    SplitRatio,
+    /// A parameter of the shift's seat.
+    Seat(SeatParameter),
+}
+
 /// One variable of the normalised vector.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Variable {
@@ -111,6 +137,9 @@ pub struct Variable {
     pub lo: f64,
     /// Physical value at x = 1, in `unit`.
     pub hi: f64,
+    /// What it sets.
+    #[serde(skip)]
+    pub quantity: Quantity,
 }
 
 /// Where a physical quantity comes from.
@@ -135,6 +164,9 @@ pub struct DesignSpace {
     pub rear: [Source; 4],
     /// The split ratio (Ratio mode).
     pub ratio: Option<Source>,
+    /// The seat parameters a design sets, in [`SeatParameter::ALL`]'s order (none: the shift's
+    /// seat as it is).
+    pub seat: Vec<(SeatParameter, Source)>,
     /// The free variables, in the order of the normalised vector x: x_i = 0 is `lo`, 1 is `hi`.
     pub variables: Vec<Variable>,
 }
@@ -177,6 +209,123 @@ pub struct RawDesign {
     /// `ratio` mode: bounds of rear/front.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub split_ratio: Option<toml::Value>,
+    /// Bounds (or fixed values) of the shift seat's parameters: the `[design.seat]` table.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub seat: Option<RawSeatDesign>,
+}
+
+/// Bounds `[lo, hi]` or a fixed value of each seat parameter a design sets; the keys are
+/// [`SeatParameter::key`]s. Each needs a seat that has it (a suspension seat has all five, a
+/// cushion the last two).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSeatDesign {
+    /// Suspension spring (N/m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub suspension_stiffness_n_per_m: Option<toml::Value>,
+    /// Suspension damper (N s/m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub suspension_damping_n_s_per_m: Option<toml::Value>,
+    /// Suspension free travel each way (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub suspension_travel_m: Option<toml::Value>,
+    /// Cushion spring (N/m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cushion_stiffness_n_per_m: Option<toml::Value>,
+    /// Cushion damper (N s/m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cushion_damping_n_s_per_m: Option<toml::Value>,
+}
+
+impl RawSeatDesign {
+    fn slot(&mut self, p: SeatParameter) -> &mut Option<toml::Value> {
+        match p {
+            SeatParameter::SuspensionStiffness => &mut self.suspension_stiffness_n_per_m,
+            SeatParameter::SuspensionDamping => &mut self.suspension_damping_n_s_per_m,
+            SeatParameter::SuspensionTravel => &mut self.suspension_travel_m,
+            SeatParameter::CushionStiffness => &mut self.cushion_stiffness_n_per_m,
+            SeatParameter::CushionDamping => &mut self.cushion_damping_n_s_per_m,
+        }
+    }
+
+    /// The bounds of one parameter, if given.
+    pub fn get(&self, p: SeatParameter) -> Option<&toml::Value> {
+        match p {
+            SeatParameter::SuspensionStiffness => self.suspension_stiffness_n_per_m.as_ref(),
+            SeatParameter::SuspensionDamping => self.suspension_damping_n_s_per_m.as_ref(),
+            SeatParameter::SuspensionTravel => self.suspension_travel_m.as_ref(),
+            SeatParameter::CushionStiffness => self.cushion_stiffness_n_per_m.as_ref(),
+            SeatParameter::CushionDamping => self.cushion_damping_n_s_per_m.as_ref(),
+        }
+    }
+
+    /// `self` with the keys of `over` replacing its own.
+    fn merged(&self, over: &RawSeatDesign) -> RawSeatDesign {
+        let mut out = self.clone();
+        for p in SeatParameter::ALL {
+            if let Some(v) = over.get(p) {
+                *out.slot(p) = Some(v.clone());
+            }
+        }
+        out
+    }
+}
+
+/// The seat parameters a design sets (docs/model.md#seat), each `None` when the design leaves
+/// the seat's own value. Its fields are the `[design.seat]` keys.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeatValues {
+    /// Suspension spring (N/m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub suspension_stiffness_n_per_m: Option<f64>,
+    /// Suspension damper (N s/m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub suspension_damping_n_s_per_m: Option<f64>,
+    /// Suspension free travel each way (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub suspension_travel_m: Option<f64>,
+    /// Cushion spring (N/m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cushion_stiffness_n_per_m: Option<f64>,
+    /// Cushion damper (N s/m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cushion_damping_n_s_per_m: Option<f64>,
+}
+
+impl SeatValues {
+    fn slot(&mut self, p: SeatParameter) -> &mut Option<f64> {
+        match p {
+            SeatParameter::SuspensionStiffness => &mut self.suspension_stiffness_n_per_m,
+            SeatParameter::SuspensionDamping => &mut self.suspension_damping_n_s_per_m,
+            SeatParameter::SuspensionTravel => &mut self.suspension_travel_m,
+            SeatParameter::CushionStiffness => &mut self.cushion_stiffness_n_per_m,
+            SeatParameter::CushionDamping => &mut self.cushion_damping_n_s_per_m,
+        }
+    }
+
+    /// The value the design gives a parameter, if any.
+    pub fn get(&self, p: SeatParameter) -> Option<f64> {
+        let mut copy = *self;
+        *copy.slot(p)
+    }
+
+    /// No seat parameter set (a tire-only design).
+    pub fn is_empty(&self) -> bool {
+        SeatParameter::ALL.iter().all(|p| self.get(*p).is_none())
+    }
+
+    /// `seat` with these values: an error naming the parameter when the seat lacks it or the
+    /// value is out of its range ([`Seat::with`]).
+    pub fn apply(&self, seat: &Seat) -> Result<Seat, InputError> {
+        let mut out = seat.clone();
+        for p in SeatParameter::ALL {
+            if let Some(v) = self.get(p) {
+                out = out.with(p, v)?;
+            }
+        }
+        Ok(out)
+    }
 }
 
 impl RawDesign {
@@ -209,8 +358,18 @@ impl RawDesign {
             rear_c2_n_per_cm2,
             rear_c3_n_per_cm3,
             rear_damping_n_s_per_m,
-            split_ratio
+            split_ratio,
+            seat
         )
+        .with_seat(match (&this.seat, &over.seat) {
+            (Some(b), Some(o)) => Some(b.merged(o)),
+            (b, o) => o.clone().or_else(|| b.clone()),
+        })
+    }
+
+    fn with_seat(mut self, seat: Option<RawSeatDesign>) -> RawDesign {
+        self.seat = seat;
+        self
     }
 
     /// Check every bound against the physical range of its quantity ([`crate::limits`]) and build
@@ -223,6 +382,7 @@ impl RawDesign {
         let mut vars = vec![];
         let mut take = |name: String,
                         unit: &'static str,
+                        quantity: Quantity,
                         v: Option<&toml::Value>,
                         default: Option<f64>,
                         field: &str|
@@ -231,7 +391,10 @@ impl RawDesign {
                 (Some(v), _) => {
                     let r = Range::from_toml(v, field)?;
                     // Bounds inside the physical range of the quantity [crate::limits].
-                    let limit = limit_of(field);
+                    let limit = match quantity {
+                        Quantity::Seat(p) => p.limit(),
+                        _ => limit_of(field),
+                    };
                     match r {
                         Range::Fixed(x) => {
                             limit.check(field, x)?;
@@ -263,7 +426,13 @@ impl RawDesign {
             Ok(match r {
                 Range::Fixed(x) => Source::Fixed(x),
                 Range::Free { lo, hi } => {
-                    vars.push(Variable { name, unit, lo, hi });
+                    vars.push(Variable {
+                        name,
+                        unit,
+                        lo,
+                        hi,
+                        quantity,
+                    });
                     Source::Var(vars.len() - 1)
                 }
             })
@@ -286,6 +455,10 @@ impl RawDesign {
                 front[i] = take(
                     format!("{prefix}{n}"),
                     u,
+                    Quantity::Coefficient {
+                        rear: false,
+                        index: i,
+                    },
                     front_vals[i].as_ref(),
                     None,
                     front_fields[i],
@@ -301,6 +474,7 @@ impl RawDesign {
         front[3] = take(
             format!("{prefix}damping"),
             "N s/m",
+            Quantity::Damping { rear: false },
             self.damping_n_s_per_m.as_ref(),
             Some(1600.0),
             "design.damping_n_s_per_m",
@@ -323,7 +497,11 @@ impl RawDesign {
                 for i in 0..deg {
                     let (n, u) = coef(i);
                     let v = rv[i].as_ref().or(front_vals[i].as_ref());
-                    rear[i] = take(format!("rear {n}"), u, v, None, rf[i])?;
+                    let q = Quantity::Coefficient {
+                        rear: true,
+                        index: i,
+                    };
+                    rear[i] = take(format!("rear {n}"), u, q, v, None, rf[i])?;
                 }
                 let v = self
                     .rear_damping_n_s_per_m
@@ -332,6 +510,7 @@ impl RawDesign {
                 rear[3] = take(
                     "rear damping".into(),
                     "N s/m",
+                    Quantity::Damping { rear: true },
                     v,
                     Some(1600.0),
                     "design.rear_damping_n_s_per_m",
@@ -341,10 +520,38 @@ impl RawDesign {
                 ratio = Some(take(
                     "split ratio".into(),
                     "rear/front",
+                    Quantity::SplitRatio,
                     self.split_ratio.as_ref(),
                     None,
                     "design.split_ratio",
                 )?);
+            }
+        }
+        let mut seat = vec![];
+        if let Some(raw) = &self.seat {
+            for p in SeatParameter::ALL {
+                if let Some(v) = raw.get(p) {
+                    let field = format!("design.{}", p.name());
+                    let s = take(
+                        p.label().into(),
+                        p.unit(),
+                        Quantity::Seat(p),
+                        Some(v),
+                        None,
+                        &field,
+                    )?;
+                    seat.push((p, s));
+                }
+            }
+            if seat.is_empty() {
+                return Err(InputError::new(
+                    "design.seat",
+                    "{}",
+                    format!(
+                        "an empty seat table: give bounds of {}",
+                        SeatParameter::ALL.map(|p| p.key()).join(", ")
+                    ),
+                ));
             }
         }
         if split != Split::Independent {
@@ -387,14 +594,14 @@ impl RawDesign {
             ));
         }
         for v in &vars {
-            if v.name.contains("damping") && v.lo < 0.0 {
+            if matches!(v.quantity, Quantity::Damping { .. }) && v.lo < 0.0 {
                 return Err(InputError::new(
                     format!("design ({})", v.name),
                     v.lo,
                     "damping must be >= 0",
                 ));
             }
-            if v.name.contains("ratio") && v.lo <= 0.0 {
+            if v.quantity == Quantity::SplitRatio && v.lo <= 0.0 {
                 return Err(InputError::new(
                     "design.split_ratio",
                     v.lo,
@@ -408,6 +615,7 @@ impl RawDesign {
             front,
             rear,
             ratio,
+            seat,
             variables: vars,
         })
     }
@@ -440,6 +648,9 @@ pub struct Design {
     pub front_damping_n_s_per_m: f64,
     /// Rear viscous damping C (N s/m).
     pub rear_damping_n_s_per_m: f64,
+    /// The seat parameters it sets (none for a tire-only design).
+    #[serde(default, skip_serializing_if = "SeatValues::is_empty")]
+    pub seat: SeatValues,
 }
 
 impl Design {
@@ -484,11 +695,16 @@ impl DesignSpace {
             }
             _ => [0, 1, 2].map(|i| self.value(self.rear[i], x)),
         };
+        let mut seat = SeatValues::default();
+        for &(p, s) in &self.seat {
+            *seat.slot(p) = Some(self.value(s, x));
+        }
         Design {
             front_cm: f,
             rear_cm: r,
             front_damping_n_s_per_m: self.value(self.front[3], x),
             rear_damping_n_s_per_m: self.value(self.rear[3], x),
+            seat,
         }
     }
 
@@ -548,6 +764,71 @@ mod tests {
         let r = raw("family = \"linear\"\nsplit = \"ratio\"\nc1_n_per_cm = [4000, 8000]\nsplit_ratio = [0.5, 1.5]").resolve().unwrap();
         let x = r.decode(&[0.5, 1.0]);
         assert_eq!(x.rear_cm[0], 9000.0);
+    }
+
+    /// Seat variables follow the tire variables in x, decode into the design's seat values, and
+    /// change the seat they are applied to and nothing else.
+    #[test]
+    fn seat_variables_decode_into_the_seat() {
+        let d = raw("family = \"linear\"\nc1_n_per_cm = [4000, 8000]\n[seat]\nsuspension_stiffness_n_per_m = [4000, 20000]\ncushion_damping_n_s_per_m = 500")
+            .resolve()
+            .unwrap();
+        assert_eq!(d.dim(), 2);
+        assert_eq!(
+            d.variables[1].quantity,
+            Quantity::Seat(SeatParameter::SuspensionStiffness)
+        );
+        assert_eq!(d.variables[1].unit, "N/m");
+        let x = d.decode(&[0.5, 0.25]);
+        assert_eq!(x.front_cm[0], 6000.0);
+        assert_eq!(x.seat.suspension_stiffness_n_per_m, Some(8000.0));
+        assert_eq!(x.seat.cushion_damping_n_s_per_m, Some(500.0));
+        assert_eq!(x.seat.suspension_damping_n_s_per_m, None);
+        let base = Seat::builtin("suspension").unwrap();
+        let seat = x.seat.apply(&base).unwrap();
+        assert_eq!(seat.get(SeatParameter::SuspensionStiffness), Some(8000.0));
+        assert_eq!(seat.get(SeatParameter::CushionDamping), Some(500.0));
+        assert_eq!(
+            seat.get(SeatParameter::SuspensionTravel),
+            base.get(SeatParameter::SuspensionTravel)
+        );
+        // A run's seat table overrides the problem's key by key.
+        let over: RawDesign = raw("[seat]\nsuspension_stiffness_n_per_m = [5000, 6000]");
+        let m = raw("family = \"linear\"\nc1_n_per_cm = [4000, 8000]\n[seat]\nsuspension_stiffness_n_per_m = [4000, 20000]\ncushion_damping_n_s_per_m = 500").merged(&over);
+        let seat = m.seat.unwrap();
+        assert_eq!(
+            seat.cushion_damping_n_s_per_m,
+            Some(toml::Value::Integer(500))
+        );
+        assert_eq!(
+            seat.suspension_stiffness_n_per_m,
+            Some(toml::Value::Array(vec![5000.into(), 6000.into()]))
+        );
+        // The seat is the only thing its variables change: a rigid seat has none of them.
+        let e = x.seat.apply(&Seat::builtin("rigid").unwrap()).unwrap_err();
+        assert_eq!(e.field, "seat.suspension_stiffness_n_per_m", "{e}");
+        // A tire-only design serialises as before (no `seat` key).
+        let plain = raw("family = \"linear\"\nc1_n_per_cm = [4000, 8000]")
+            .resolve()
+            .unwrap();
+        let json = serde_json::to_string(&plain.decode(&[0.5])).unwrap();
+        assert!(!json.contains("seat"), "{json}");
+    }
+
+    #[test]
+    fn bad_seat_bounds_are_named() {
+        let e = raw("family = \"linear\"\nc1_n_per_cm = [4000, 8000]\n[seat]\nsuspension_stiffness_n_per_m = [10, 20000]")
+            .resolve()
+            .unwrap_err();
+        assert_eq!(e.field, "design.seat.suspension_stiffness_n_per_m", "{e}");
+        assert!(e.to_string().contains("lower bound"), "{e}");
+        let e = raw("family = \"linear\"\nc1_n_per_cm = [4000, 8000]\n[seat]")
+            .resolve()
+            .unwrap_err();
+        assert_eq!(e.field, "design.seat", "{e}");
+        let e = toml::from_str::<RawDesign>("family = \"linear\"\n[seat]\nspring = [1, 2]")
+            .unwrap_err();
+        assert!(e.to_string().contains("spring"), "{e}");
     }
 
     #[test]

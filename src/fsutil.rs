@@ -246,8 +246,10 @@ pub const STUDY_OUTPUT: OutputKind = OutputKind {
             || in_folder(rel, "journals", ".jsonl")
             || in_folder(rel, "tires", ".toml")
             || in_folder(rel, "tires/pareto", ".toml")
+            || in_folder(rel, "seats", ".toml")
+            || in_folder(rel, "seats/pareto", ".toml")
     },
-    folders: &["journals", "tires", "tires/pareto"],
+    folders: &["journals", "tires", "tires/pareto", "seats", "seats/pareto"],
 };
 
 /// A sensitivity analysis's (and its merge's) outputs: `sensitivity.json` and its chart.

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::constraints::envelope::{assess, total_violation, CaseState, ConstraintValue};
 use crate::constraints::{Constraints, LoadSet};
 use crate::criteria::GammaRmsSettings;
-use crate::design::{Design, DesignSpace};
+use crate::design::{Design, DesignSpace, SeatValues};
 use crate::error::InputError;
 use crate::sim::SimParams;
 use crate::tire::TireSet;
@@ -532,7 +532,7 @@ impl Problem {
         }
         let dose =
             if self.objective.is_shift() || self.objectives.iter().any(|o| o.measure.is_shift()) {
-                match self.shift_dose(&self.truck(&design)) {
+                match self.shift_dose(&self.truck(&design), &design.seat) {
                     Ok(d) => Some(d),
                     Err(e) => return fail(e),
                 }
@@ -542,7 +542,7 @@ impl Problem {
         let objectives = if self.objectives.is_empty() {
             vec![]
         } else {
-            match self.values(&self.truck(&design), &stats, dose.as_ref()) {
+            match self.values(&self.truck(&design), &design.seat, &stats, dose.as_ref()) {
                 Ok(v) => v,
                 Err(e) => return fail(e),
             }
@@ -579,15 +579,39 @@ impl Problem {
         }
     }
 
-    /// The day of `truck` (unladen: the segments add their payloads) on the problem's shift.
-    pub fn shift_dose(&self, truck: &Truck) -> Result<crate::shift::ShiftDose, String> {
+    /// The day of `truck` (unladen: the segments add their payloads) on the problem's shift,
+    /// its seat given the design's `seat` values.
+    pub fn shift_dose(
+        &self,
+        truck: &Truck,
+        seat: &SeatValues,
+    ) -> Result<crate::shift::ShiftDose, String> {
         let shift = self
             .shift
             .as_ref()
             .ok_or("the problem has no [problem.shift] table")?;
+        let own;
+        let shift = if seat.is_empty() {
+            shift
+        } else {
+            own = crate::shift::Shift {
+                seat: self.seat(seat)?,
+                ..shift.clone()
+            };
+            &own
+        };
         shift
             .evaluate(truck, &self.sim)
             .map_err(|e| format!("shift: {e}"))
+    }
+
+    /// The shift's seat with a design's seat values (the seat a design exports).
+    pub fn seat(&self, seat: &SeatValues) -> Result<crate::seat::Seat, String> {
+        let shift = self
+            .shift
+            .as_ref()
+            .ok_or("the problem has no [problem.shift] table")?;
+        seat.apply(&shift.seat).map_err(|e| e.to_string())
     }
 
     /// The objective of the design under each of the robust sample's conditions (in order),
@@ -609,7 +633,7 @@ impl Problem {
             .map(|(i, c)| {
                 let d = c.apply(design);
                 let at = |payload: Option<Payload>| {
-                    self.single_objective(&self.truck_with(&d, payload))
+                    self.single_objective(&self.truck_with(&d, payload), &d.seat)
                         .map_err(|e| format!("robust condition {i}: {e}"))
                 };
                 match c.payload_kg {
@@ -630,9 +654,9 @@ impl Problem {
     }
 
     /// The problem's objective kind on one truck (no constraints).
-    fn single_objective(&self, truck: &Truck) -> Result<f64, String> {
+    fn single_objective(&self, truck: &Truck, seat: &SeatValues) -> Result<f64, String> {
         if self.objective.is_shift() {
-            return self.objective.of_dose(&self.shift_dose(truck)?);
+            return self.objective.of_dose(&self.shift_dose(truck, seat)?);
         }
         if self.objective == ObjectiveKind::En13059 {
             let eq = truck.equilibrium().map_err(|e| e.to_string())?;
@@ -672,13 +696,14 @@ impl Problem {
     /// here), e.g. the reference truck's, which the hypervolume's reference point is built
     /// from. Simulates whatever it needs.
     pub fn objective_values(&self, truck: &Truck) -> Result<Vec<f64>, String> {
-        self.values(truck, &[], None)
+        self.values(truck, &SeatValues::default(), &[], None)
     }
 
     /// The named objectives, reusing what `stats` (per load case, in order) already measured.
     fn values(
         &self,
         truck: &Truck,
+        seat: &SeatValues,
         stats: &[CaseStats],
         dose: Option<&crate::shift::ShiftDose>,
     ) -> Result<Vec<f64>, String> {
@@ -692,7 +717,7 @@ impl Problem {
                     None => {
                         if own_dose.is_none() {
                             own_dose = Some(
-                                self.shift_dose(truck)
+                                self.shift_dose(truck, seat)
                                     .map_err(|e| format!("objective {}: {e}", o.name))?,
                             );
                         }

@@ -75,6 +75,8 @@ impl Condition {
             rear_cm: d.rear_cm.map(|c| c * self.stiffness_factor[1]),
             front_damping_n_s_per_m: d.front_damping_n_s_per_m * self.damping_factor[0],
             rear_damping_n_s_per_m: d.rear_damping_n_s_per_m * self.damping_factor[1],
+            // Tolerances are the tires' manufacturing spread; the seat is built as designed.
+            seat: d.seat,
         }
     }
 }

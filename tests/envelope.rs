@@ -655,42 +655,90 @@ fn the_envelope_studys_cmaes_design_is_the_lab_notes_row_and_holds_its_envelope(
     );
 }
 
-/// The shift-optimised law (`studies/shift-optimise.toml`, docs/guide/shift.md): the committed
-/// `studies/tires/shift-optimised.toml` is the study's output; it holds every constraint of the
-/// envelope at its own equilibria (re-simulated from the file); and the file re-simulates to its
-/// reported day: A(8) and the daily VDV within 5e-4 of the run's, ten times the 4.1e-5 / 6.4e-5
-/// measured (the file's coefficients differ from the run's by an ulp, and the wheels' touchdowns
-/// amplify that).
+/// The shift-optimised laws (`studies/shift-optimise.toml`, docs/guide/shift.md): the committed
+/// `studies/tires/shift-optimised.toml` (tires alone) and `studies/tires/shift-seat-optimised.toml`
+/// with `studies/seats/shift-seat-optimised.toml` (tires and seat together) are the study's
+/// outputs; each holds every constraint of the envelope at its own equilibria (re-simulated from
+/// the file); and the files re-simulate to their reported day: A(8) and the daily VDV within 5e-4
+/// of the run's, ten times the 4.1e-5 / 6.4e-5 measured (the files' numbers differ from the run's
+/// by an ulp, and the wheels' touchdowns amplify that). The shift study, which reads the same
+/// files, reports the same day.
 #[test]
-fn the_shift_optimised_law_holds_its_envelope_and_re_simulates_to_its_reported_dose() {
+fn the_shift_optimised_laws_hold_their_envelope_and_re_simulate_to_their_reported_dose() {
     let d = tempfile::tempdir().unwrap();
     let f = Path::new("studies/shift-optimise.toml");
     let out = d.path().join("out");
     let res = run_study(f, &out);
-    assert_eq!(recheck(f, &out), 1);
-    let committed = std::fs::read_to_string("studies/tires/shift-optimised.toml").unwrap();
-    assert_eq!(
-        std::fs::read_to_string(out.join("tires/shift-cmaes.toml")).unwrap(),
-        committed
-    );
-    let rec = &res["recommended"][0];
-    assert_eq!(rec["feasible"], true);
-    let a8 = rec["shift"]["a8_ms2"].as_f64().unwrap();
-    let vdv = rec["shift"]["vdv_day_ms175"].as_f64().unwrap();
-    assert_eq!(rec["objective"].as_f64().unwrap(), a8);
+    assert_eq!(recheck(f, &out), 2);
     let raw: RawOptimiseStudy = toml::from_str(&std::fs::read_to_string(f).unwrap()).unwrap();
     let study = OptimiseStudy::validate(raw, Path::new("studies")).unwrap();
-    let p = &study.runs[0].problem;
-    let set = TireSet::from_file(Path::new("studies/tires/shift-optimised.toml")).unwrap();
-    let truck = Truck::new(p.vehicle.clone(), set)
-        .unwrap()
-        .with_effects(p.effects.clone());
-    let again = p.shift_dose(&truck).unwrap();
-    let (da, dv) = (again.a8_ms2 / a8 - 1.0, again.vdv_day_ms175 / vdv - 1.0);
-    println!("re-simulated: A(8) {da:+.2e}, VDV {dv:+.2e}");
-    assert!(da.abs() < 5e-4 && dv.abs() < 5e-4, "{da} {dv}");
-    // It beats the reference truck's day it was optimised against.
-    assert!(a8 < res["reference"]["shift"]["a8_ms2"].as_f64().unwrap());
+    let shift_study = d.path().join("shift");
+    let day = run_study(Path::new("studies/shift.toml"), &shift_study);
+    let day_of = |name: &str| {
+        day["shift"]["designs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|x| x["name"] == name)
+            .unwrap()["a8_ms2"]
+            .as_f64()
+            .unwrap()
+    };
+    let runs = [
+        ("shift-optimised", None, "shift-optimised"),
+        (
+            "shift-seat-optimised",
+            Some("studies/seats/shift-seat-optimised.toml"),
+            "tire and seat optimised",
+        ),
+    ];
+    let mut a8s = vec![];
+    for (i, (file, seat_file, in_shift_study)) in runs.into_iter().enumerate() {
+        let rec = &res["recommended"][i];
+        let name = rec["name"].as_str().unwrap();
+        let tire_file = format!("studies/tires/{file}.toml");
+        let committed = std::fs::read_to_string(&tire_file).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(out.join(rec["tire_file"].as_str().unwrap())).unwrap(),
+            committed,
+            "{name}"
+        );
+        assert_eq!(rec["feasible"], true, "{name}");
+        let a8 = rec["shift"]["a8_ms2"].as_f64().unwrap();
+        let vdv = rec["shift"]["vdv_day_ms175"].as_f64().unwrap();
+        assert_eq!(rec["objective"].as_f64().unwrap(), a8, "{name}");
+        let p = &study.runs[i].problem;
+        let set = TireSet::from_file(Path::new(&tire_file)).unwrap();
+        let truck = Truck::new(p.vehicle.clone(), set)
+            .unwrap()
+            .with_effects(p.effects.clone());
+        // The day on the tire file and, for the seat run, the exported seat file.
+        let mut shift = p.shift.clone().unwrap();
+        match seat_file {
+            None => assert!(rec.get("seat_file").is_none(), "{name}"),
+            Some(sf) => {
+                assert_eq!(
+                    std::fs::read_to_string(out.join(rec["seat_file"].as_str().unwrap())).unwrap(),
+                    std::fs::read_to_string(sf).unwrap(),
+                    "{name}"
+                );
+                shift.seat = tirelab::seat::Seat::load(sf).unwrap();
+                assert_ne!(shift.seat, p.shift.as_ref().unwrap().seat);
+            }
+        }
+        let again = shift.evaluate(&truck, &p.sim).unwrap();
+        let (da, dv) = (again.a8_ms2 / a8 - 1.0, again.vdv_day_ms175 / vdv - 1.0);
+        println!("{name} re-simulated: A(8) {da:+.2e}, VDV {dv:+.2e}");
+        assert!(da.abs() < 5e-4 && dv.abs() < 5e-4, "{name}: {da} {dv}");
+        let ds = day_of(in_shift_study) / a8 - 1.0;
+        println!("{name} in studies/shift.toml: A(8) {ds:+.2e}");
+        assert!(ds.abs() < 5e-4, "{name}: {ds}");
+        // It beats the reference truck's day it was optimised against.
+        assert!(a8 < res["reference"]["shift"]["a8_ms2"].as_f64().unwrap());
+        a8s.push(a8);
+    }
+    // Tuning the seat's suspension with the tires gives a lower dose than the tires alone.
+    assert!(a8s[1] < a8s[0], "{a8s:?}");
 }
 
 /// The test of the test above: with the laden static-deflection limit moved from 3.0 to 2.9 cm

@@ -77,6 +77,7 @@ fn robust_figures_re_simulate_from_the_tire_files() {
             rear_cm: set.rear.law.cm_coefficients(),
             front_damping_n_s_per_m: set.front.damping_n_s_per_m,
             rear_damping_n_s_per_m: set.rear.damping_n_s_per_m,
+            seat: Default::default(),
         };
         // The design of results.json gives the reported figures bit for bit.
         let dj: Design = serde_json::from_value(rec["design"].clone()).unwrap();

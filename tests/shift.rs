@@ -42,7 +42,7 @@ fn the_shift_study_prints_each_designs_day_and_its_segments_recompose_it() {
     let d = tempfile::tempdir().unwrap();
     let (stdout, res) = run(&study(), &d.path().join("out"), &["--quiet"]);
     let designs = res["shift"]["designs"].as_array().unwrap();
-    assert_eq!(designs.len(), 5);
+    assert_eq!(designs.len(), 6);
     for x in designs {
         let name = x["name"].as_str().unwrap();
         let line = stdout
@@ -95,6 +95,12 @@ fn the_shift_study_prints_each_designs_day_and_its_segments_recompose_it() {
         }
     }
     assert!(res["ranking"]["kendall_tau"].is_number());
+    // The design with its own seat is left out of the ranking of tire designs.
+    assert_eq!(res["ranking"]["by_a8"].as_array().unwrap().len(), 5);
+    assert_eq!(
+        res["ranking"]["left_out"],
+        serde_json::json!(["tire and seat optimised"])
+    );
     for name in [
         "results.json",
         "shift.csv",
@@ -131,27 +137,36 @@ fn a_shift_study_gives_the_same_bytes_on_one_thread_and_two() {
 fn edited(dir: &Path, from: &str, to: &str) -> PathBuf {
     let text = std::fs::read_to_string(study()).unwrap();
     assert!(text.contains(from), "{from}");
-    // The designs' tire files, where the study finds them.
-    let tires = study().parent().unwrap().join("tires");
+    // The designs' tire and seat files, where the study finds them.
+    let dir = study().parent().unwrap().to_path_buf();
     let text = text
         .replacen(from, to, 1)
-        .replace("\"tires/", &format!("\"{}/", tires.display()));
+        .replace("\"tires/", &format!("\"{}/tires/", dir.display()))
+        .replace("\"seats/", &format!("\"{}/seats/", dir.display()));
     let f = dir.join("s.toml");
     std::fs::write(&f, text).unwrap();
     f
 }
 
 /// On a rigid seat the seat surface is the seat base: SEAT factors 1 and the surface A(8) the
-/// base's.
+/// base's. A design with its own (suspension) seat keeps it, and only its seat-base day is the
+/// others' kind.
 #[test]
 fn on_a_rigid_seat_the_day_is_the_seat_bases() {
     let d = tempfile::tempdir().unwrap();
     let file = edited(d.path(), "seat = \"suspension\"", "seat = \"rigid\"");
     let (_, res) = run(&file, &d.path().join("out"), &["--quiet"]);
+    let mut own = 0;
     for x in res["shift"]["designs"].as_array().unwrap() {
+        if x.get("seat").is_some() {
+            own += 1;
+            assert!(f(&x["seat_factor"]) < 0.5, "{}", x["name"]);
+            continue;
+        }
         assert_eq!(f(&x["a8_ms2"]), f(&x["floor_a8_ms2"]));
         assert_eq!(f(&x["seat_factor"]), 1.0);
     }
+    assert_eq!(own, 1);
 }
 
 #[test]
@@ -226,11 +241,12 @@ fn the_shift_optimisation_optimises_the_shift_studys_day() {
 }
 
 /// A shift measure on a Pareto front: `a8_ms2` against the laden-raised lateral tip angle
-/// (softer tires shake the driver less and tip sooner). The front trades one for the other, and
-/// each front design's exported tire file re-simulates to its reported dose within 5e-4 (the
-/// files' coefficients are the run's to an ulp; the shift-optimised law's measured 4e-5).
+/// (softer tires shake the driver less and tip sooner), the seat's suspension damper a design
+/// variable too. The front trades one for the other, and each front design's exported tire and
+/// seat files re-simulate to its reported dose within 5e-4 (the files' numbers are the run's to
+/// an ulp; the shift-optimised law's measured 4e-5).
 #[test]
-fn a_front_of_dose_against_stability_re_simulates_from_its_tire_files() {
+fn a_front_of_dose_against_stability_re_simulates_from_its_tire_and_seat_files() {
     let d = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(study()).unwrap();
     let day = &text[text.find("[shift]").unwrap()..text.find("[[designs]]").unwrap()];
@@ -250,6 +266,8 @@ tire = "pneumatic"
 family = "linear"
 c1_n_per_cm = [3000, 9000]
 damping_n_s_per_m = [1000, 2000]
+[problem.design.seat]
+suspension_damping_n_s_per_m = [150, 1500]
 [problem.constraints]
 min_stiffness_n_per_cm = 1000
 [[problem.objectives]]
@@ -271,7 +289,7 @@ population = 12
     .unwrap();
     let out = d.path().join("out");
     let (_, res) = run(&file, &out, &["--quiet"]);
-    let mut front: Vec<(f64, f64, String)> = res["pareto"]
+    let mut front: Vec<(f64, f64, String, String)> = res["pareto"]
         .as_array()
         .unwrap()
         .iter()
@@ -280,6 +298,7 @@ population = 12
                 f(&p["objectives"]["dose"]),
                 f(&p["objectives"]["lateral_tip"]),
                 p["tire_file"].as_str().unwrap().to_string(),
+                p["seat_file"].as_str().unwrap().to_string(),
             )
         })
         .collect();
@@ -293,10 +312,13 @@ population = 12
         toml::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
     let s = tirelab::study::optimise::OptimiseStudy::validate(raw, d.path()).unwrap();
     let p = &s.runs[0].problem;
-    for (dose, _, tire) in &front {
+    for (dose, _, tire, seat) in &front {
+        assert!(seat.starts_with("seats/pareto/"), "{seat}");
         let set = tirelab::tire::TireSet::from_file(&out.join(tire)).unwrap();
         let truck = tirelab::Truck::new(p.vehicle.clone(), set).unwrap();
-        let again = p.shift_dose(&truck).unwrap().a8_ms2;
+        let mut shift = p.shift.clone().unwrap();
+        shift.seat = tirelab::seat::Seat::load(out.join(seat)).unwrap();
+        let again = shift.evaluate(&truck, &p.sim).unwrap().a8_ms2;
         assert!(
             (again / dose - 1.0).abs() < 5e-4,
             "{tire}: {again} vs {dose}"
@@ -331,5 +353,195 @@ fn a_shift_objective_without_a_shift_is_refused_by_name() {
         assert_eq!(o.status.code(), Some(2), "{err}");
         assert_eq!(err.lines().count(), 1, "{err}");
         assert!(err.contains(want), "{err}");
+    }
+}
+
+/// Seat variables (`[design.seat]`) that could not act are refused by name at `--check`: without
+/// a `[problem.shift]`, with an objective the seat cannot change, or on a seat that has no such
+/// parameter.
+#[test]
+fn seat_variables_that_cannot_act_are_refused_by_name() {
+    let d = tempfile::tempdir().unwrap();
+    let text =
+        std::fs::read_to_string(study().parent().unwrap().join("shift-optimise.toml")).unwrap();
+    assert!(text.contains("[runs.design.seat]\n"));
+    let mean = text.replace("objective = \"a8_ms2\"\n", "objective = \"mean\"\n");
+    let no_shift = format!(
+        "{}{}",
+        &mean[..mean.find("\n[problem.shift]\n").unwrap() + 1],
+        &mean[mean.find("\n[[runs]]\n").unwrap() + 1..]
+    );
+    for (body, want) in [
+        (
+            no_shift,
+            "runs[1].design.seat: seat variables need a [problem.shift] table",
+        ),
+        (
+            mean,
+            "runs[1].design.seat: seat variables change only the driver's day, and objective mean is not a shift's",
+        ),
+        (
+            text.replace("seat = \"suspension\"\n", "seat = \"cushion\"\n"),
+            "runs[1].design.seat.suspension_stiffness_n_per_m = cushion: a cushion seat has no such parameter",
+        ),
+        (
+            text.replace(
+                "suspension_damping_n_s_per_m = [150, 1500]",
+                "suspension_damping_n_s_per_m = [150, 1e9]",
+            ),
+            "runs[1].design.seat.suspension_damping_n_s_per_m = [150, 1e9]: upper bound must be in",
+        ),
+    ] {
+        let f = d.path().join("o.toml");
+        std::fs::write(&f, body).unwrap();
+        let o = tirelab(&["study", "--check", f.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(want), "{err}");
+    }
+}
+
+/// `studies/shift-optimise.toml`'s tire-and-seat problem (a small budget), with `extra` added to
+/// its `[problem]` tables.
+fn seat_problem(dir: &Path, extra: &str, budget: usize) -> PathBuf {
+    let text =
+        std::fs::read_to_string(study().parent().unwrap().join("shift-optimise.toml")).unwrap();
+    let head = &text[..text.find("\n[[runs]]\n").unwrap() + 1];
+    let f = dir.join("seat.toml");
+    std::fs::write(
+        &f,
+        format!(
+            "{head}{extra}\n[[runs]]\nname = \"tire-and-seat\"\noptimiser = \"cmaes\"\nseed = 1\nbudget = {budget}\n\n\
+             [runs.design.seat]\nsuspension_stiffness_n_per_m = [4000, 20000]\nsuspension_damping_n_s_per_m = [150, 1500]\n"
+        ),
+    )
+    .unwrap();
+    f
+}
+
+/// A robust run on the day's A(8) with seat variables: each robust sample is the day of the
+/// design built under its condition, on the design's own seat, bit for bit (the conditions
+/// scale the tires; the seat is built as designed); on the shift's own seat the samples differ,
+/// so the seat is carried through the conditions, not dropped.
+#[test]
+fn a_robust_day_is_the_day_of_each_condition_on_the_designs_seat() {
+    use tirelab::design::Design;
+    use tirelab::study::optimise::{OptimiseStudy, RawOptimiseStudy};
+    let d = tempfile::tempdir().unwrap();
+    let file = seat_problem(
+        d.path(),
+        "[problem.robust]\nsamples = 3\nseed = 1\nstiffness_tolerance = 0.05\ndamping_tolerance = 0.10\nstatistic = \"mean\"\n",
+        4,
+    );
+    // The convex rows alone (Clarabel's projection makes every design feasible at once): the
+    // black-box rows need some hundred evaluations to meet, and they are not what is tested.
+    let text = std::fs::read_to_string(&file).unwrap();
+    let mut kept = String::new();
+    for line in text.lines() {
+        if ![
+            "tip_floor_fraction",
+            "max_air_time_s",
+            "laden_max_air_time_s",
+            "max_peak_force_factor",
+        ]
+        .iter()
+        .any(|k| line.starts_with(&format!("{k} =")))
+        {
+            kept += line;
+            kept.push('\n');
+        }
+    }
+    assert_eq!(text.lines().count(), kept.lines().count() + 4);
+    std::fs::write(&file, kept).unwrap();
+    let out = d.path().join("out");
+    let (_, res) = run(&file, &out, &["--quiet"]);
+    let raw: RawOptimiseStudy = toml::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let study = OptimiseStudy::validate(raw, d.path()).unwrap();
+    let p = &study.runs[0].problem;
+    let sample = p.robust.as_ref().unwrap();
+    let rec = &res["recommended"][0];
+    let design: Design = serde_json::from_value(rec["design"].clone()).unwrap();
+    assert!(!design.seat.is_empty());
+    let samples: Vec<f64> = rec["robust"]["samples"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(f)
+        .collect();
+    assert_eq!(samples.len(), 3);
+    for (c, want) in sample.conditions.iter().zip(&samples) {
+        let built = c.apply(&design);
+        assert_eq!(built.seat, design.seat);
+        let truck = p.truck(&built);
+        let got = p.shift_dose(&truck, &built.seat).unwrap().a8_ms2;
+        assert_eq!(got, *want);
+        let base = p.shift_dose(&truck, &Default::default()).unwrap().a8_ms2;
+        assert!((base - want).abs() > 1e-3 * want, "{base} {want}");
+    }
+    // The robust objective (the mean) is what the run minimised and reported.
+    let mean = samples.iter().sum::<f64>() / samples.len() as f64;
+    assert!((f(&rec["objective"]) - mean).abs() <= 1e-15 * mean);
+}
+
+/// A sensitivity analysis of the day's A(8) over tire and seat variables (Morris, 3
+/// trajectories over the whole box): the seat's suspension spring and damper are the two most
+/// influential variables (μ* above every tire variable's), with every elementary effect positive
+/// (a softer, less damped suspension passes less of the 2–8 Hz floor vibration in these ranges:
+/// docs/model.md#seat). Were the seat variables not applied, their μ* would be 0.
+#[test]
+fn a_sensitivity_of_the_day_ranks_the_seat_first() {
+    let d = tempfile::tempdir().unwrap();
+    let file = seat_problem(d.path(), "", 4);
+    let out = d.path().join("sens");
+    let o = tirelab(&[
+        "sensitivity",
+        file.to_str().unwrap(),
+        "--method",
+        "morris",
+        "--trajectories",
+        "3",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("sensitivity.json")).unwrap())
+            .unwrap();
+    assert!(
+        r["objective"]
+            .as_str()
+            .unwrap()
+            .starts_with("the shift's A(8)"),
+        "{}",
+        r["objective"]
+    );
+    let names: Vec<&str> = r["variable_names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    let m = &r["analysis"]["morris"];
+    let mu_star: Vec<f64> = m["mu_star"].as_array().unwrap().iter().map(f).collect();
+    let mu: Vec<f64> = m["mu"].as_array().unwrap().iter().map(f).collect();
+    let seat: Vec<usize> = (0..names.len())
+        .filter(|&i| names[i].starts_with("seat "))
+        .collect();
+    assert_eq!(seat.len(), 2, "{names:?}");
+    let best_tire = (0..names.len())
+        .filter(|i| !seat.contains(i))
+        .map(|i| mu_star[i])
+        .fold(0.0, f64::max);
+    for &i in &seat {
+        println!(
+            "{}: μ* {:.4}, μ {:.4}; best tire μ* {best_tire:.4}",
+            names[i], mu_star[i], mu[i]
+        );
+        assert!(mu_star[i] > best_tire, "{}", names[i]);
+        assert_eq!(mu[i], mu_star[i], "{}: an effect of each sign", names[i]);
     }
 }

@@ -447,6 +447,27 @@ impl PyProblem {
         })
     }
 
+    /// The seat of the design ``x`` as a seat file's TOML (the file an optimisation exports as
+    /// ``seats/RUN.toml``), or ``None`` when the problem has no seat variables; projected first
+    /// unless ``project=False``, as ``truck``.
+    #[pyo3(signature = (x, *, project = true))]
+    fn seat_toml(&self, x: &Bound<'_, PyAny>, project: bool) -> PyResult<Option<String>> {
+        let v = self.vector(x)?;
+        let problem = self.problem();
+        if problem.space.seat.is_empty() {
+            return Ok(None);
+        }
+        let p = if project {
+            Objective::project(problem, &v).map_err(py_err)?.0
+        } else {
+            v
+        };
+        let seat = problem
+            .seat(&problem.space.decode(&p).seat)
+            .map_err(pyo3::exceptions::PyValueError::new_err)?;
+        Ok(Some(seat.to_toml()))
+    }
+
     #[staticmethod]
     #[pyo3(signature = (path, run, payload_kg, objective, weights, inputs))]
     fn _from_state(

@@ -243,3 +243,42 @@ def test_exposure_objectives_match_the_cli_shift_study(cli, tmp_path):
     assert day["vdv_day_ms175"] == r["vdv_day_ms175"][0]
     assert day["hours_to_action_h"] == r["hours_to_action_h"][0]
     assert day["hours_to_limit_h"] == r["hours_to_limit_h"][0]
+
+
+def test_seat_variables_give_the_cli_shift_studys_day_on_the_exported_seat(cli, tmp_path):
+    """A problem that tunes the seat with the tires (run ``tire-and-seat`` of
+    studies/shift-optimise.toml): its design's tire file and seat file, written by the Python
+    Problem, give the CLI's shift study the Python day bit for bit; the shift's own seat gives
+    another day, so the seat variables act."""
+    from conftest import STUDIES
+
+    p = tirelab.Problem.from_study(STUDIES / "shift-optimise.toml", run="tire-and-seat")
+    names = p.names
+    assert names[-2:] == ["seat suspension stiffness", "seat suspension damping"]
+    assert p.units[-2:] == ["N/m", "N s/m"]
+    x = np.full(p.dim, 0.5)
+    r = p.evaluate(x[None, :])
+    projected = r["projected"][0]
+    design = p.decode(projected)
+    assert design["seat"]["suspension_stiffness_n_per_m"] == 4000 + projected[-2] * 16000
+    tires_only = tirelab.Problem.from_study(STUDIES / "shift-optimise.toml")
+    assert tires_only.seat_toml(np.full(tires_only.dim, 0.5)) is None
+
+    tire = tmp_path / "x.toml"
+    tire.write_text(p.truck(projected, project=False).tire_toml())
+    seat = tmp_path / "seat.toml"
+    seat.write_text(p.seat_toml(projected, project=False))
+    text = (STUDIES / "shift.toml").read_text()
+    head = text[: text.index("[[designs]]")]
+    study = tmp_path / "shift.toml"
+    study.write_text(
+        head
+        + f'[[designs]]\nname = "x"\ntire = "{tire}"\nseat = "{seat}"\n'
+        + f'[[designs]]\nname = "x on the shift\'s seat"\ntire = "{tire}"\n'
+    )
+    out = tmp_path / "out"
+    run_cli(cli, "study", str(study), "--out", str(out), "--quiet")
+    own, base = json.loads((out / "results.json").read_text())["shift"]["designs"]
+    assert own["a8_ms2"] == r["a8_ms2"][0]
+    assert own["vdv_day_ms175"] == r["vdv_day_ms175"][0]
+    assert abs(base["a8_ms2"] - own["a8_ms2"]) > 1e-3 * own["a8_ms2"]

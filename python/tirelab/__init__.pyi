@@ -207,6 +207,8 @@ class Problem:
         """Physical design of a normalised vector (no projection)."""
     def truck(self, x: npt.ArrayLike, *, project: bool = True) -> Truck:
         """The truck of design ``x``, projected first unless ``project=False``."""
+    def seat_toml(self, x: npt.ArrayLike, *, project: bool = True) -> Optional[str]:
+        """The seat file (TOML) of design ``x``; ``None`` without seat variables."""
     def __reduce__(self) -> Tuple[Any, Tuple[Any, ...]]: ...
 
 def run_study(

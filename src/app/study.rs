@@ -9,7 +9,6 @@ use crate::shard::{self, Merged, Shard, ShardRun, Target};
 use crate::study::optimise::OptimiseResults;
 use crate::study::run::{RunOptions, StudyResults};
 use crate::study::{AnyStudy, Study};
-use crate::tire::TireSet;
 
 use super::{Front, Numerics};
 
@@ -157,7 +156,7 @@ pub enum StudyOutcome {
         /// (docs/reference/outputs.md#optimisation-studies).
         results: Box<OptimiseResults>,
         /// Each run's recommended tire set and its file, relative to `dir` (`tires/...`).
-        tires: Vec<(String, TireSet)>,
+        tires: crate::study::optimise::Exports,
         /// Every file written, under `dir` (the journals are not listed).
         files: Vec<PathBuf>,
         /// The output folder (the request's `out` or `results/<study name>/`).

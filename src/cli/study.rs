@@ -105,8 +105,16 @@ fn study_text(file: &std::path::Path, out: StudyOutcome) -> String {
                 dir.display()
             );
             for r in &res.recommended {
+                let day = r
+                    .shift
+                    .as_ref()
+                    .map_or(String::new(), |f| format!(", A(8) {:.4} m/s²", f.a8_ms2));
+                let seat = r
+                    .seat_file
+                    .as_ref()
+                    .map_or(String::new(), |f| format!(" and {}", dir.join(f).display()));
                 text += &format!(
-                    "  {:<28} mean γRMS {:.4} m/s² ({:+.1} % vs {}), {} evaluations -> {}\n",
+                    "  {:<28} mean γRMS {:.4} m/s² ({:+.1} % vs {}){day}, {} evaluations -> {}{seat}\n",
                     r.name,
                     r.mean_gamma_rms_ms2,
                     -r.improvement * 100.0,
@@ -138,15 +146,26 @@ fn study_text(file: &std::path::Path, out: StudyOutcome) -> String {
                 files.len(),
                 dir.display()
             );
+            let width = res
+                .shift
+                .designs
+                .iter()
+                .map(|d| d.name.chars().count())
+                .max()
+                .unwrap_or(0);
             for d in &res.shift.designs {
                 let x = &d.dose;
+                let seat = d
+                    .seat
+                    .as_ref()
+                    .map_or(String::new(), |s| format!(" (its own seat {s})"));
                 let shares: Vec<String> = x
                     .segments
                     .iter()
                     .map(|g| format!("{} {:.0} %", g.name, 100.0 * g.share))
                     .collect();
                 text += &format!(
-                    "  {:<22} A(8) {:.3} m/s², VDV {:.2} m/s^1.75, hours to action {} / limit {}; shares: {}\n",
+                    "  {:<width$} A(8) {:.3} m/s², VDV {:.2} m/s^1.75, hours to action {} / limit {}; shares: {}{seat}\n",
                     d.name,
                     x.a8_ms2,
                     x.vdv_day_ms175,
@@ -157,9 +176,14 @@ fn study_text(file: &std::path::Path, out: StudyOutcome) -> String {
             }
             let r = &res.ranking;
             text += &format!(
-                "  obstacle criterion and daily dose rank the designs {} (Kendall τ {:.2})\n",
+                "  obstacle criterion and daily dose rank the designs {} (Kendall τ {:.2}){}\n",
                 if r.same_order { "alike" } else { "differently" },
-                r.kendall_tau
+                r.kendall_tau,
+                if r.left_out.is_empty() {
+                    String::new()
+                } else {
+                    format!("; left out, with their own seat: {}", r.left_out.join(", "))
+                }
             );
         }
         StudyOutcome::Shard {

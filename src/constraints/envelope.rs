@@ -394,6 +394,7 @@ mod tests {
             rear_cm: [6000.0, 0.0, 0.0],
             front_damping_n_s_per_m: 1500.0,
             rear_damping_n_s_per_m: 1500.0,
+            seat: Default::default(),
         };
         let case = |name: &str, p: f64, load: [f64; 4], peak: [f64; 4]| CaseState {
             name: name.into(),
@@ -448,6 +449,7 @@ mod tests {
             rear_cm: [6000.0, -600.0, 100.0],
             front_damping_n_s_per_m: 1500.0,
             rear_damping_n_s_per_m: 1500.0,
+            seat: Default::default(),
         };
         let case = CaseState {
             name: "unladen".into(),

@@ -14,22 +14,27 @@ use crate::plot::{self, Chart, Series};
 /// optima against the reference truck, their load curves, and `report.md`.
 pub fn write_optimise(
     res: &crate::study::optimise::OptimiseResults,
-    tires: &[(String, crate::tire::TireSet)],
+    tires: &[(String, crate::study::optimise::Export)],
     dir: &Path,
 ) -> Result<Vec<PathBuf>, Error> {
     crate::fsutil::ensure_dir(&dir.join("tires"))?;
     let mut files = vec![];
-    for (rel, set) in tires {
+    for (rel, file) in tires {
         let p = dir.join(rel);
-        write_file(&p, &set.to_toml())?;
+        if let Some(parent) = p.parent() {
+            crate::fsutil::ensure_dir(parent)?;
+        }
+        write_file(&p, &file.to_toml())?;
         files.push(p);
     }
-    // A rerun's front replaces the previous one: Pareto tire files it no longer has go.
-    if let Ok(old) = std::fs::read_dir(dir.join("tires").join("pareto")) {
-        for e in old.flatten() {
-            let p = e.path();
-            if p.extension().is_some_and(|x| x == "toml") && !files.contains(&p) {
-                std::fs::remove_file(&p).map_err(|err| Error::write(&p, err))?;
+    // A rerun's front replaces the previous one: Pareto tire and seat files it no longer has go.
+    for folder in ["tires", "seats"] {
+        if let Ok(old) = std::fs::read_dir(dir.join(folder).join("pareto")) {
+            for e in old.flatten() {
+                let p = e.path();
+                if p.extension().is_some_and(|x| x == "toml") && !files.contains(&p) {
+                    std::fs::remove_file(&p).map_err(|err| Error::write(&p, err))?;
+                }
             }
         }
     }
@@ -271,4 +276,29 @@ fn shift_md(s: &mut String, res: &crate::study::optimise::OptimiseResults) {
             row(s, &r.name, f);
         }
     }
+    for r in &res.recommended {
+        if let Some(file) = &r.seat_file {
+            let _ = writeln!(
+                s,
+                "\n`{}` tunes the seat too: {} ([{file}]({file})).",
+                r.name,
+                seat_values_text(&r.design.seat)
+            );
+        }
+    }
+}
+
+/// The seat parameters a design sets, with their units (`seat suspension stiffness 4000 N/m, ...`).
+pub(super) fn seat_values_text(seat: &crate::design::SeatValues) -> String {
+    crate::seat::SeatParameter::ALL
+        .iter()
+        .filter_map(|p| {
+            // Four significant digits.
+            seat.get(*p).map(|v| {
+                let d = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+                format!("{} {v:.d$} {}", p.label(), p.unit())
+            })
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }

@@ -113,8 +113,11 @@ fn shift_md(res: &ShiftResults) -> String {
             .unwrap_or_default();
         let _ = writeln!(
             s,
-            "| {} | {:.3} | {:.2} | {} | {} | {} | {} | {:.3} | {:.2} | {:.3} |",
+            "| {}{} | {:.3} | {:.2} | {} | {} | {} | {} | {:.3} | {:.2} | {:.3} |",
             d.name,
+            d.seat
+                .as_ref()
+                .map_or(String::new(), |s| format!(" (seat `{s}`)")),
             x.a8_ms2,
             x.vdv_day_ms175,
             h(x.hours_to_action_h),
@@ -131,11 +134,19 @@ fn shift_md(res: &ShiftResults) -> String {
     let _ = writeln!(
         s,
         "## Do the obstacle criterion and the daily dose rank the designs alike?\n\n{}: by A(8) {}; by the \
-         report's mean γRMS {}. Kendall's τ = {:.2}.\n",
+         report's mean γRMS {}. Kendall's τ = {:.2}.{}\n",
         if r.same_order { "Yes" } else { "No" },
         r.by_a8.join(" < "),
         r.by_gamma_rms.join(" < "),
-        r.kendall_tau
+        r.kendall_tau,
+        if r.left_out.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " Left out of the ranking, with their own seat (the obstacle criterion is taken at the seat base and cannot see a seat): {}.",
+                r.left_out.join(", ")
+            )
+        }
     );
     s.push_str("## Segments\n\n");
     for d in &res.shift.designs {

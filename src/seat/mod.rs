@@ -515,6 +515,31 @@ impl SeatParameter {
         }
     }
 
+    /// Its key inside a `seat` table (`suspension_stiffness_n_per_m`): the name without `seat.`.
+    pub fn key(self) -> &'static str {
+        &self.name()["seat.".len()..]
+    }
+
+    /// Its name among an optimisation's variables (`seat suspension stiffness`).
+    pub fn label(self) -> &'static str {
+        match self {
+            SeatParameter::SuspensionStiffness => "seat suspension stiffness",
+            SeatParameter::SuspensionDamping => "seat suspension damping",
+            SeatParameter::SuspensionTravel => "seat suspension travel",
+            SeatParameter::CushionStiffness => "seat cushion stiffness",
+            SeatParameter::CushionDamping => "seat cushion damping",
+        }
+    }
+
+    /// The unit of its values.
+    pub fn unit(self) -> &'static str {
+        match self {
+            SeatParameter::SuspensionStiffness | SeatParameter::CushionStiffness => "N/m",
+            SeatParameter::SuspensionDamping | SeatParameter::CushionDamping => "N s/m",
+            SeatParameter::SuspensionTravel => "m",
+        }
+    }
+
     /// Where a seat file holds it (`suspension.stiffness_n_per_m`).
     pub fn field(self) -> &'static str {
         match self {

@@ -89,41 +89,39 @@ impl Region {
 }
 
 /// The normalised design of a tire set in `space`: each variable's physical value read from
-/// the set's laws and dampings. A value outside the study's bounds is an error naming it. With
-/// one law for both axles (`split = "same"`) the front law is read (`notes` says so when the
-/// rear differs). Quantities the study fixes keep the study's values.
+/// the set's laws and dampings (and a seat variable's from `seat`, the problem's shift seat). A
+/// value outside the study's bounds is an error naming it. With one law for both axles
+/// (`split = "same"`) the front law is read (`notes` says so when the rear differs). Quantities
+/// the study fixes keep the study's values.
 pub fn centre_of(
     space: &DesignSpace,
     tires: &TireSet,
+    seat: Option<&crate::seat::Seat>,
     field: &str,
     notes: &mut Vec<String>,
 ) -> Result<Vec<f64>, InputError> {
+    use crate::design::Quantity;
     let f = tires.front.law.cm_coefficients();
     let r = tires.rear.law.cm_coefficients();
     let mut x = vec![];
     for v in &space.variables {
-        let coef = |n: &str| -> Option<usize> { ["c1", "c2", "c3"].iter().position(|c| *c == n) };
-        let name = v.name.as_str();
-        let value = if let Some(rest) = name.strip_prefix("rear ") {
-            match rest {
-                "damping" => tires.rear.damping_n_s_per_m,
-                c => r[coef(c).ok_or_else(|| InputError::new(field, name, "unknown variable"))?],
+        let value = match v.quantity {
+            Quantity::Coefficient { rear, index } => [f, r][usize::from(rear)][index],
+            Quantity::Damping { rear: false } => tires.front.damping_n_s_per_m,
+            Quantity::Damping { rear: true } => tires.rear.damping_n_s_per_m,
+            Quantity::SplitRatio => {
+                if f[0] == 0.0 {
+                    return Err(InputError::new(
+                        field,
+                        &tires.name,
+                        "front c1 = 0: no split ratio",
+                    ));
+                }
+                r[0] / f[0]
             }
-        } else if name == "split ratio" {
-            if f[0] == 0.0 {
-                return Err(InputError::new(
-                    field,
-                    &tires.name,
-                    "front c1 = 0: no split ratio",
-                ));
-            }
-            r[0] / f[0]
-        } else {
-            let rest = name.strip_prefix("front ").unwrap_or(name);
-            match rest {
-                "damping" => tires.front.damping_n_s_per_m,
-                c => f[coef(c).ok_or_else(|| InputError::new(field, name, "unknown variable"))?],
-            }
+            Quantity::Seat(p) => seat.and_then(|s| s.get(p)).ok_or_else(|| {
+                InputError::new(field, &tires.name, format!("no seat gives {}", p.name()))
+            })?,
         };
         if !(v.lo..=v.hi).contains(&value) {
             return Err(InputError::new(
@@ -235,6 +233,14 @@ fn objective_text(p: &Problem) -> String {
         .iter()
         .map(|c| format!("{} (weight {})", c.name, c.weight))
         .collect();
+    if p.objective.is_shift() {
+        // The day's segments carry their own payloads and speeds; the sweeps feed only the
+        // envelope's constraints.
+        return format!(
+            "{kind} (docs/model.md#shift); the constraints on the sweeps over {speeds}, load cases {}",
+            cases.join(", ")
+        );
+    }
     format!("{kind} over {speeds}, load cases {}", cases.join(", "))
 }
 
@@ -335,6 +341,7 @@ impl Prepared {
                 })?,
         };
         let space = &study.runs[run].problem.space;
+        let seat = study.runs[run].problem.shift.as_ref().map(|s| &s.seat);
         let dim = space.dim();
         o.settings.validate(dim)?;
         if o.radius.is_some() && o.around.is_none() {
@@ -356,6 +363,7 @@ impl Prepared {
                     "reference" => centre_of(
                         space,
                         &study.reference.tires,
+                        seat,
                         "--around reference",
                         &mut notes,
                     )?,
@@ -364,7 +372,7 @@ impl Prepared {
                             Error::Input(i) => Error::Input(i.in_source("command line")),
                             e => e,
                         })?;
-                        centre_of(space, &tires, "--around", &mut notes)
+                        centre_of(space, &tires, seat, "--around", &mut notes)
                             .map_err(|e| e.in_source("command line"))?
                     }
                 };

@@ -167,7 +167,7 @@ pub fn inputs(target: &Target) -> Result<Vec<InputHash>, Error> {
             let sources = s
                 .designs
                 .iter()
-                .map(|d| &d.1)
+                .flat_map(|d| std::iter::once(&d.tire).chain(d.seat.as_ref().map(|s| &s.0)))
                 .chain(std::iter::once(&s.shift.seat_source));
             for src in sources {
                 let p = Path::new(src);

@@ -56,6 +56,8 @@ pub struct EventDose {
     pub floor_aw_ms2: f64,
     /// One crossing's record (s): 1 m of run-in to 2 s after the rear wheels are clear.
     pub record_s: f64,
+    /// End-stop contacts of a suspension seat in one crossing's record.
+    pub end_stop_contacts: Option<usize>,
 }
 
 /// One segment of the day.
@@ -349,6 +351,7 @@ fn compose_segment(
             vdv_ms175: p.vdv_ms175,
             floor_aw_ms2: m.floor.aw_ms2,
             record_s: m.record_s,
+            end_stop_contacts: m.end_stop_contacts,
         });
         seat_p.push(p);
     }

@@ -159,18 +159,23 @@ pub struct Event {
     pub length_m: f64,
 }
 
+/// A built-in seat or a seat file relative to `dir`, with where it came from (the built-in name
+/// or the resolved path); an error names `field`.
+pub fn resolve_seat(name: &str, dir: &Path, field: &str) -> Result<(Seat, String), InputError> {
+    match Seat::builtin(name) {
+        Some(s) => Ok((s, name.to_string())),
+        None => {
+            let p = dir.join(name);
+            let s = Seat::load(&p).map_err(|e| InputError::new(field, name, e.to_string()))?;
+            Ok((s, p.display().to_string()))
+        }
+    }
+}
+
 impl RawShift {
     /// Validate into a [`Shift`]; the seat file resolves against `dir`.
     pub fn validate(&self, dir: &Path) -> Result<Shift, InputError> {
-        let (seat, seat_source) = match Seat::builtin(&self.seat) {
-            Some(s) => (s, self.seat.clone()),
-            None => {
-                let p = dir.join(&self.seat);
-                let s = Seat::load(&p)
-                    .map_err(|e| InputError::new("seat", &self.seat, e.to_string()))?;
-                (s, p.display().to_string())
-            }
-        };
+        let (seat, seat_source) = resolve_seat(&self.seat, dir, "seat")?;
         let warm_up_s = limits::SHIFT_WARM_UP_S.check("warm_up_s", self.warm_up_s)?;
         let mut floors = BTreeMap::new();
         for (name, spec) in &self.floors {

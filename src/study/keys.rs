@@ -385,6 +385,12 @@ pub const OPTIMISE: &[KeySpec] = &[
     key("problem.design.rear_c3_n_per_cm3", "`[lo, hi]` or number", "N/cm³", "the front bounds", L(limits::LAW_C3_N_PER_CM3), "rear bounds of c3 (only with `split = \"independent\"`)"),
     key("problem.design.rear_damping_n_s_per_m", "`[lo, hi]` or number", "N s/m", "the front bounds", L(limits::DAMPING_N_S_PER_M), "rear bounds of the damping (only with `split = \"independent\"`)"),
     key("problem.design.split_ratio", "`[lo, hi]` or number", "rear/front", "required with `split = \"ratio\"`", L(limits::SPLIT_RATIO), "bounds of the rear law as a multiple of the front law"),
+    key("problem.design.seat", "table", "", "none (the shift's seat as it is)", Any, "seat parameters as design variables, tuned with the tires (needs `problem.shift` and a shift objective or measure; the seat must have each one); the optimum's seat is exported under `seats/`"),
+    key("problem.design.seat.suspension_stiffness_n_per_m", "`[lo, hi]` or number", "N/m", "none", L(limits::SEAT_STIFFNESS_N_PER_M), "bounds of the suspension's spring (suspension seats)"),
+    key("problem.design.seat.suspension_damping_n_s_per_m", "`[lo, hi]` or number", "N s/m", "none", L(limits::SEAT_DAMPING_N_S_PER_M), "bounds of the suspension's damper (suspension seats)"),
+    key("problem.design.seat.suspension_travel_m", "`[lo, hi]` or number", "m", "none", L(limits::SEAT_TRAVEL_M), "bounds of the suspension's free travel each way (suspension seats)"),
+    key("problem.design.seat.cushion_stiffness_n_per_m", "`[lo, hi]` or number", "N/m", "none", L(limits::SEAT_STIFFNESS_N_PER_M), "bounds of the cushion's spring (cushion and suspension seats)"),
+    key("problem.design.seat.cushion_damping_n_s_per_m", "`[lo, hi]` or number", "N s/m", "none", L(limits::SEAT_DAMPING_N_S_PER_M), "bounds of the cushion's damper (cushion and suspension seats)"),
     key("problem.constraints", "table", "", "required (`min_stiffness_n_per_cm`)", Any, "what a design must satisfy to be buildable and safe"),
     key("problem.constraints.min_stiffness_n_per_cm", "number", "N/cm", "required", L(limits::CONSTRAINT_STIFFNESS_N_PER_CM), "stiffness floor k(z) >= k_min on [0, `stiffness_range_cm`], certified exactly"),
     key("problem.constraints.stiffness_range_cm", "number", "cm", "4", L(limits::STIFFNESS_RANGE_CM), "the working range of the stiffness certificate"),
@@ -487,15 +493,16 @@ pub const SHIFT: &[KeySpec] = &{
         key("description", "string", "", "\"\"", Any, "free text, copied into the report"),
     ];
     const DAY: [KeySpec; 27] = shift_keys!("shift");
-    const DESIGNS: [KeySpec; 4] = [
+    const DESIGNS: [KeySpec; 5] = [
         key("designs", "array of tables", "", "required", Rule(at_least_one), "the tire designs compared"),
         key("designs[].name", "string", "", "required", Rule(name_rule), "the design's name (unique)"),
         key("designs[].tire", "string", "", "required", Rule(tire_rule), "its tire set"),
         key("designs[].vehicle", "string", "", "\"fd20\"", Rule(vehicle_rule), "its vehicle"),
+        key("designs[].seat", "string", "", "`shift.seat`", Rule(seat_rule), "its own seat in place of the shift's (e.g. a seat an optimisation exported with its tires); left out of the ranking against the obstacle criterion"),
     ];
-    let mut all = [TOP[0]; 35];
+    let mut all = [TOP[0]; 36];
     let mut i = 0;
-    while i < 35 {
+    while i < 36 {
         all[i] = if i < 4 { TOP[i] } else if i < 31 { DAY[i - 4] } else { DESIGNS[i - 31] };
         i += 1;
     }
@@ -725,6 +732,10 @@ mod tests {
         accepted.extend(paths(
             "problem.design",
             fields_of::<crate::design::RawDesign>(),
+        ));
+        accepted.extend(paths(
+            "problem.design.seat",
+            fields_of::<crate::design::RawSeatDesign>(),
         ));
         accepted.extend(paths(
             "problem.constraints",

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use super::{as_input, resolve_source, SCHEMA_VERSION};
 use crate::criteria::GammaRmsSettings;
 use crate::error::{Error, InputError};
+use crate::seat::Seat;
 use crate::shift::{RawShift, Shift, ShiftDose};
 use crate::sim::{Method, SimParams};
 use crate::tire::{TireSet, BUILTIN_TIRE_SETS};
@@ -46,6 +47,23 @@ pub struct RawDesign {
     /// `fd20` (default) or a vehicle file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub vehicle: Option<String>,
+    /// Its own seat (a built-in seat or a seat file, e.g. one an optimisation exported) in
+    /// place of the shift's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seat: Option<String>,
+}
+
+/// One validated design of a shift study.
+#[derive(Debug, Clone)]
+pub struct ShiftDesign {
+    /// Name in reports.
+    pub name: String,
+    /// Its tire set (built-in name or resolved path).
+    pub tire: String,
+    /// The unladen truck on its tires.
+    pub truck: Truck,
+    /// Its own seat and where it came from, if it has one (else the shift's).
+    pub seat: Option<(String, Seat)>,
 }
 
 /// A validated shift study.
@@ -57,8 +75,8 @@ pub struct ShiftStudy {
     pub raw: RawShiftStudy,
     /// The day.
     pub shift: Shift,
-    /// (name, tire source, truck) of each design.
-    pub designs: Vec<(String, String, Truck)>,
+    /// The designs, in the file's order.
+    pub designs: Vec<ShiftDesign>,
 }
 
 impl ShiftStudy {
@@ -88,10 +106,7 @@ impl ShiftStudy {
         let mut designs = vec![];
         for (i, d) in raw.designs.iter().enumerate() {
             let field = format!("designs[{i}]");
-            if designs
-                .iter()
-                .any(|(n, _, _): &(String, String, Truck)| *n == d.name)
-            {
+            if designs.iter().any(|o: &ShiftDesign| o.name == d.name) {
                 return Err(InputError::new(
                     format!("{field}.name"),
                     &d.name,
@@ -111,7 +126,20 @@ impl ShiftStudy {
             let vehicle = Vehicle::load_as(&vsrc, "").map_err(|e| as_input(e, &vfield))?;
             let truck = Truck::new(vehicle, tires).map_err(|e| e.under(&field))?;
             shift.check_event_time(truck.vehicle.wheelbase_m)?;
-            designs.push((d.name.clone(), tsrc, truck));
+            let seat = match &d.seat {
+                None => None,
+                Some(s) => {
+                    let sfield = format!("{field}.seat");
+                    let (seat, source) = crate::shift::resolve_seat(s, dir, &sfield)?;
+                    Some((source, seat))
+                }
+            };
+            designs.push(ShiftDesign {
+                name: d.name.clone(),
+                tire: tsrc,
+                truck,
+                seat,
+            });
         }
         Ok(ShiftStudy {
             path: None,
@@ -134,6 +162,9 @@ pub struct DesignDose {
     pub name: String,
     /// Its tire set (built-in name or file).
     pub tire: String,
+    /// Its own seat (built-in name or file), when it has one; else the shift's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seat: Option<String>,
     /// The day at the seat.
     #[serde(flatten)]
     pub dose: ShiftDose,
@@ -152,6 +183,10 @@ pub struct Ranking {
     pub same_order: bool,
     /// Kendall's τ between the two orders (1: the same, −1: reversed).
     pub kendall_tau: f64,
+    /// Designs left out: those with their own seat (they differ by more than their tires, and
+    /// the obstacle criterion, at the seat base, cannot see a seat).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub left_out: Vec<String>,
 }
 
 /// The shift table of `results.json`.
@@ -216,7 +251,7 @@ pub fn run(study: &ShiftStudy, sim: &SimParams, progress: bool) -> Result<ShiftR
 
 /// The canonical key of design `i` (the unit a shard deals): `design|<name>`.
 pub fn design_key(study: &ShiftStudy, i: usize) -> String {
-    format!("design|{}", study.designs[i].0)
+    format!("design|{}", study.designs[i].name)
 }
 
 /// Design `i`'s day and obstacle sweep, calling `done` after each run.
@@ -226,7 +261,12 @@ pub fn evaluate_design(
     sim: &SimParams,
     done: &(dyn Fn() + Sync),
 ) -> Result<DesignDose, Error> {
-    let (name, tire, truck) = &study.designs[i];
+    let ShiftDesign {
+        name,
+        tire,
+        truck,
+        seat,
+    } = &study.designs[i];
     let file = study
         .path
         .as_ref()
@@ -235,8 +275,19 @@ pub fn evaluate_design(
         context: format!("{file}: design '{name}'"),
         error,
     };
-    let dose = study
-        .shift
+    let own;
+    let shift = match seat {
+        None => &study.shift,
+        Some((source, seat)) => {
+            own = Shift {
+                seat: seat.clone(),
+                seat_source: source.clone(),
+                ..study.shift.clone()
+            };
+            &own
+        }
+    };
+    let dose = shift
         .evaluate_observed(truck, sim, done)
         .map_err(|e| match e {
             Error::Sim(s) => fail(s),
@@ -248,6 +299,7 @@ pub fn evaluate_design(
     Ok(DesignDose {
         name: name.clone(),
         tire: tire.clone(),
+        seat: seat.as_ref().map(|s| s.0.clone()),
         dose,
         mean_gamma_rms_ms2: sweep.mean_gamma_rms_ms2,
     })
@@ -286,10 +338,11 @@ pub fn assemble(
 
 /// The two orders and Kendall's τ between them (ties count as neither concordant nor
 /// discordant).
-pub fn ranking(designs: &[DesignDose]) -> Ranking {
+pub fn ranking(all: &[DesignDose]) -> Ranking {
+    let designs: Vec<&DesignDose> = all.iter().filter(|d| d.seat.is_none()).collect();
     let order = |key: &dyn Fn(&DesignDose) -> f64| {
         let mut idx: Vec<usize> = (0..designs.len()).collect();
-        idx.sort_by(|&a, &b| key(&designs[a]).total_cmp(&key(&designs[b])));
+        idx.sort_by(|&a, &b| key(designs[a]).total_cmp(&key(designs[b])));
         idx
     };
     let a8 = order(&|d| d.dose.a8_ms2);
@@ -323,5 +376,10 @@ pub fn ranking(designs: &[DesignDose]) -> Ranking {
         } else {
             1.0
         },
+        left_out: all
+            .iter()
+            .filter(|d| d.seat.is_some())
+            .map(|d| d.name.clone())
+            .collect(),
     }
 }

@@ -15,7 +15,6 @@ use crate::error::{Error, InputError};
 use crate::objective::{NamedObjective, Sense};
 use crate::optimise::JournalEntry;
 use crate::pareto;
-use crate::tire::TireSet;
 
 /// How much worse than the reference truck the default reference point lies (fraction of the
 /// reference truck's value): every design at least 10 % better than the reference truck's
@@ -34,6 +33,9 @@ pub struct ParetoDesign {
     pub name: String,
     /// Exported tire set (relative to the output folder); `--tire` accepts it.
     pub tire_file: String,
+    /// Exported seat when the design sets seat parameters; a shift study's `seat` accepts it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub seat_file: Option<String>,
     /// Every named objective's value, as measured (not negated).
     pub objectives: BTreeMap<String, f64>,
     pub run: String,
@@ -132,15 +134,14 @@ fn named(objectives: &[NamedObjective], v: &[f64]) -> BTreeMap<String, f64> {
         .collect()
 }
 
-/// Exported tire sets: (path relative to the output folder, set).
-pub type TireFiles = Vec<(String, TireSet)>;
+use super::results::{exported_seat, Export, Exports};
 
 /// The front of a finished study (`None` for a single-objective study) and the tire sets of
 /// its designs.
 pub fn select(
     study: &OptimiseStudy,
     outcomes: &[(&Run, Vec<JournalEntry>)],
-) -> Result<Option<(Front, TireFiles)>, Error> {
+) -> Result<Option<(Front, Exports)>, Error> {
     let Some((first, _)) = outcomes.first() else {
         return Ok(None);
     };
@@ -237,10 +238,20 @@ pub fn select(
             values.join(", ")
         );
         let tire_file = format!("tires/pareto/{name}.toml");
-        (
+        let mut files = vec![(tire_file.clone(), Export::Tires(Box::new(set)))];
+        let seat_file = if design.seat.is_empty() {
+            None
+        } else {
+            let f = format!("seats/pareto/{name}.toml");
+            let seat = exported_seat(run, &design, format!("{}-{}", study.name, name))?;
+            files.push((f.clone(), Export::Seat(seat)));
+            Some(f)
+        };
+        Ok::<_, Error>((
             ParetoDesign {
                 name,
                 tire_file: tire_file.clone(),
+                seat_file,
                 objectives: named(&objectives, v),
                 run: run.name.clone(),
                 evaluation: *index,
@@ -249,14 +260,14 @@ pub fn select(
                 certified_range_cm: range,
                 constraints: e.constraints.clone().unwrap_or_default(),
             },
-            (tire_file, set),
-        )
+            files,
+        ))
     };
     let mut designs = vec![];
     let mut tires = vec![];
     for &i in &front {
-        let (d, t) = export(i);
-        tires.push(t);
+        let (d, t) = export(i)?;
+        tires.extend(t);
         designs.push(d);
     }
     // Fronts per group: the groups in the order of their first run, and each group's front
@@ -285,10 +296,10 @@ pub fn select(
     for (g, st) in stats.iter().enumerate() {
         let mut members = vec![];
         for &i in &st.front {
-            let (d, t) = export(i);
+            let (d, t) = export(i)?;
             let on_study = front.contains(&i);
             if !on_study {
-                tires.push(t);
+                tires.extend(t);
             }
             members.push(GroupDesign {
                 name: d.name,

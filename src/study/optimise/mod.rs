@@ -15,7 +15,8 @@ mod study;
 mod validation;
 
 pub use results::{
-    assemble, CaseResult, OptimiseResults, Recommended, ReferenceResult, RunItem, RunReport,
+    assemble, CaseResult, Export, Exports, OptimiseResults, Recommended, ReferenceResult, RunItem,
+    RunReport,
 };
 pub use run::{reference, run, run_one, truck_stability};
 pub use schema::{RawObjective, RawOptimiseStudy, RawProblem, RawRun};

@@ -18,6 +18,29 @@ use crate::sim::Method;
 use crate::study::results::Timing;
 use crate::tire::TireSet;
 
+/// A file an optimisation study exports: a design's tire set, or the seat its seat variables
+/// set (docs/model.md#seat).
+#[derive(Debug, Clone)]
+pub enum Export {
+    /// A tire-set file (`tires/...`).
+    Tires(Box<TireSet>),
+    /// A seat file (`seats/...`).
+    Seat(crate::seat::Seat),
+}
+
+impl Export {
+    /// The file's text.
+    pub fn to_toml(&self) -> String {
+        match self {
+            Export::Tires(t) => t.to_toml(),
+            Export::Seat(s) => s.to_toml(),
+        }
+    }
+}
+
+/// Exported files: (path relative to the output folder, what it holds).
+pub type Exports = Vec<(String, Export)>;
+
 /// A recommended design with everything a tire maker needs.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Recommended {
@@ -26,6 +49,10 @@ pub struct Recommended {
     pub seed: u64,
     /// Exported tire set (relative to the output folder); `--tire` accepts it.
     pub tire_file: String,
+    /// Exported seat (relative to the output folder) when the design sets seat parameters; a
+    /// shift study's `seat` accepts it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seat_file: Option<String>,
     pub objective: f64,
     pub mean_gamma_rms_ms2: f64,
     pub gamma_rms_ms2: Vec<f64>,
@@ -165,6 +192,20 @@ fn recommended_tires(study: &OptimiseStudy, run: &Run, rec: &Recommended) -> Tir
     set
 }
 
+/// The seat of a design that sets seat parameters, named `name`.
+pub(super) fn exported_seat(
+    run: &Run,
+    design: &Design,
+    name: String,
+) -> Result<crate::seat::Seat, Error> {
+    let mut seat = run
+        .problem
+        .seat(&design.seat)
+        .map_err(|e| crate::error::InputError::new(format!("runs.{}", run.name), "seat", e))?;
+    seat.name = name;
+    Ok(seat)
+}
+
 /// The results of `study` from its reference and one [`RunItem`] per run, in the study's order
 /// (a whole run's, or a merge of shards'); with the exported tire sets.
 ///
@@ -177,7 +218,7 @@ pub fn assemble(
     items: Vec<RunItem>,
     timing: Timing,
     dir: &Path,
-) -> Result<(OptimiseResults, Vec<(String, TireSet)>), Error> {
+) -> Result<(OptimiseResults, Exports), Error> {
     let params = study.sim;
     let mut recommended = vec![];
     let mut reports = vec![];
@@ -189,7 +230,14 @@ pub fn assemble(
                 .laden_mean_gamma_rms_ms2
                 .zip(reference.laden_mean_gamma_rms_ms2)
                 .map(|(a, b)| 1.0 - a / b);
-            tires.push((rec.tire_file.clone(), recommended_tires(study, run, &rec)));
+            tires.push((
+                rec.tire_file.clone(),
+                Export::Tires(Box::new(recommended_tires(study, run, &rec))),
+            ));
+            if let Some(f) = &rec.seat_file {
+                let seat = exported_seat(run, &rec.design, format!("{}-{}", study.name, run.name))?;
+                tires.push((f.clone(), Export::Seat(seat)));
+            }
             recommended.push(rec);
         }
         reports.push(RunReport {

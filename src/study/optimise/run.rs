@@ -14,7 +14,6 @@ use crate::error::{Error, InputError};
 use crate::optimise::{self, JournalHeader, RunOutcome};
 use crate::sim::SimParams;
 use crate::study::results::Timing;
-use crate::tire::TireSet;
 use crate::truck::Truck;
 use crate::vehicle::Payload;
 
@@ -175,6 +174,7 @@ pub fn run_one(
             optimiser: run.optimiser.clone(),
             seed: run.seed,
             tire_file: format!("tires/{}.toml", run.name),
+            seat_file: (!design.seat.is_empty()).then(|| format!("seats/{}.toml", run.name)),
             objective: e.objective.unwrap_or(f64::INFINITY),
             mean_gamma_rms_ms2: sweep.mean_gamma_rms_ms2,
             gamma_rms_ms2: sweep.gamma_rms_ms2.clone(),
@@ -234,7 +234,7 @@ pub fn run(
     dir: &Path,
     resume: bool,
     progress: bool,
-) -> Result<(OptimiseResults, Vec<(String, TireSet)>), Error> {
+) -> Result<(OptimiseResults, super::results::Exports), Error> {
     let t0 = Instant::now();
     let reference = reference(study)?;
     let mut items = vec![];

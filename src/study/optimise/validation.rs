@@ -668,6 +668,44 @@ impl OptimiseStudy {
                     ));
                 }
             }
+            if !space.seat.is_empty() {
+                let at = origin("design.seat", &p.design, &r.design, "design").of(&f);
+                let field = format!("{at}.design.seat");
+                let Some(sh) = &shift else {
+                    return Err(InputError::new(
+                        field,
+                        "",
+                        "seat variables need a [problem.shift] table with the seat they tune (docs/reference/study-files.md#shift)",
+                    ));
+                };
+                if !objective.is_shift() && !objectives.iter().any(|o| o.measure.is_shift()) {
+                    return Err(InputError::new(
+                        field,
+                        "",
+                        format!(
+                            "seat variables change only the driver's day, and objective {objective_name} is not a shift's: use a8_ms2, vdv_day_ms175 or hours_to_action_h"
+                        ),
+                    ));
+                }
+                // The shift's seat must have each parameter, over the whole of its bounds.
+                for &(q, src) in &space.seat {
+                    let values = match src {
+                        crate::design::Source::Fixed(x) => vec![x],
+                        crate::design::Source::Var(i) => {
+                            vec![space.variables[i].lo, space.variables[i].hi]
+                        }
+                    };
+                    for x in values {
+                        sh.seat.with(q, x).map_err(|e| {
+                            InputError::new(
+                                format!("{at}.design.seat.{}", q.key()),
+                                &sh.seat_source,
+                                e.reason,
+                            )
+                        })?;
+                    }
+                }
+            }
             if let Err((status, culprits)) = check_feasible(&space, &cons) {
                 return Err(InputError::new(
                     format!("{f}.constraints"),
