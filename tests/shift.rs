@@ -138,11 +138,11 @@ fn edited(dir: &Path, from: &str, to: &str) -> PathBuf {
     let text = std::fs::read_to_string(study()).unwrap();
     assert!(text.contains(from), "{from}");
     // The designs' tire and seat files, where the study finds them.
-    let dir = study().parent().unwrap().to_path_buf();
+    let studies = study().parent().unwrap().to_path_buf();
     let text = text
         .replacen(from, to, 1)
-        .replace("\"tires/", &format!("\"{}/tires/", dir.display()))
-        .replace("\"seats/", &format!("\"{}/seats/", dir.display()));
+        .replace("\"tires/", &format!("\"{}/tires/", studies.display()))
+        .replace("\"seats/", &format!("\"{}/seats/", studies.display()));
     let f = dir.join("s.toml");
     std::fs::write(&f, text).unwrap();
     f
