@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+use super::export::{exported_seat, Export, Exports};
 use super::study::{OptimiseStudy, Run};
 use crate::constraints::envelope::{certified_range_cm, ConstraintValue};
 use crate::design::Design;
@@ -134,7 +135,6 @@ fn named(objectives: &[NamedObjective], v: &[f64]) -> BTreeMap<String, f64> {
         .collect()
 }
 
-use super::results::{exported_seat, Export, Exports};
 
 /// The front of a finished study (`None` for a single-objective study) and the tire sets of
 /// its designs.

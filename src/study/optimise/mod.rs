@@ -5,8 +5,10 @@
 //! One way through the files: the study file as written (`schema.rs`) is validated
 //! (`validation.rs`) into an [`OptimiseStudy`] (`study.rs`); running it (`run.rs`) gives the
 //! reference's figures and one [`RunItem`] per run, which [`assemble`] (`results.rs`) turns into
-//! the [`OptimiseResults`], with a multi-objective study's Pareto front ([`front`]).
+//! the [`OptimiseResults`], with a multi-objective study's Pareto front ([`front`]) and the
+//! files it exports (`export.rs`).
 
+mod export;
 pub mod front;
 mod results;
 mod run;
@@ -14,9 +16,9 @@ mod schema;
 mod study;
 mod validation;
 
+pub use export::{Export, Exports};
 pub use results::{
-    assemble, CaseResult, Export, Exports, OptimiseResults, Recommended, ReferenceResult, RunItem,
-    RunReport,
+    assemble, CaseResult, OptimiseResults, Recommended, ReferenceResult, RunItem, RunReport,
 };
 pub use run::{reference, run, run_one, truck_stability};
 pub use schema::{RawObjective, RawOptimiseStudy, RawProblem, RawRun};

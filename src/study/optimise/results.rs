@@ -7,6 +7,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::export::{exported_seat, Export, Exports};
 use super::schema::RawOptimiseStudy;
 use super::study::{OptimiseStudy, Run};
 use crate::constraints::envelope::ConstraintValue;
@@ -17,29 +18,6 @@ use crate::error::Error;
 use crate::sim::Method;
 use crate::study::results::Timing;
 use crate::tire::TireSet;
-
-/// A file an optimisation study exports: a design's tire set, or the seat its seat variables
-/// set (docs/model.md#seat).
-#[derive(Debug, Clone)]
-pub enum Export {
-    /// A tire-set file (`tires/...`).
-    Tires(Box<TireSet>),
-    /// A seat file (`seats/...`).
-    Seat(crate::seat::Seat),
-}
-
-impl Export {
-    /// The file's text.
-    pub fn to_toml(&self) -> String {
-        match self {
-            Export::Tires(t) => t.to_toml(),
-            Export::Seat(s) => s.to_toml(),
-        }
-    }
-}
-
-/// Exported files: (path relative to the output folder, what it holds).
-pub type Exports = Vec<(String, Export)>;
 
 /// A recommended design with everything a tire maker needs.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -190,20 +168,6 @@ fn recommended_tires(study: &OptimiseStudy, run: &Run, rec: &Recommended) -> Tir
         rec.speeds_kmh.len()
     );
     set
-}
-
-/// The seat of a design that sets seat parameters, named `name`.
-pub(super) fn exported_seat(
-    run: &Run,
-    design: &Design,
-    name: String,
-) -> Result<crate::seat::Seat, Error> {
-    let mut seat = run
-        .problem
-        .seat(&design.seat)
-        .map_err(|e| crate::error::InputError::new(format!("runs.{}", run.name), "seat", e))?;
-    seat.name = name;
-    Ok(seat)
 }
 
 /// The results of `study` from its reference and one [`RunItem`] per run, in the study's order
