@@ -409,3 +409,24 @@ fn every_subcommand_has_help() {
         assert!(stdout(&o).contains("Usage"), "{sub}");
     }
 }
+
+/// The flags agree: every command that runs long enough to show a progress bar (on a terminal;
+/// never in pipes) takes `--quiet` to turn it off.
+#[test]
+fn every_long_command_takes_quiet() {
+    for cmd in [
+        "study",
+        "sensitivity",
+        "discrepancy",
+        "synth",
+        "discrepancy-benchmark",
+    ] {
+        let o = tirelab(&[cmd, "--help"]);
+        assert!(o.status.success(), "{cmd}: {}", stderr(&o));
+        assert!(
+            stdout(&o).contains("--quiet"),
+            "{cmd} --help has no --quiet:\n{}",
+            stdout(&o)
+        );
+    }
+}

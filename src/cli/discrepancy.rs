@@ -19,7 +19,7 @@ pub fn discrepancy(a: DiscrepancyArgs) -> Result<(), Error> {
         run_speeds: app_d::run_speeds(FRONT, &a.run_speeds)?,
         seed: a.seed,
         numerics: threads_only(a.threads),
-        progress: true,
+        progress: !a.quiet,
     };
     let out = app_d::discrepancy(&req)?;
     super::warn(&out.warnings);
@@ -45,7 +45,7 @@ pub fn synth(a: SynthArgs) -> Result<(), Error> {
         speed_jitter: a.jitter,
         traces: !a.no_traces,
         out: a.out.clone(),
-        progress: true,
+        progress: !a.quiet,
     };
     app_d::synth(&req)?;
     console::out(&format!("measurement set written to {}\n", a.out.display()))
@@ -67,7 +67,7 @@ pub fn benchmark(a: BenchmarkArgs) -> Result<(), Error> {
         run_speeds: app_d::run_speeds(FRONT, &a.run_speeds)?,
         out: a.out.clone(),
         numerics: threads_only(a.threads),
-        progress: true,
+        progress: !a.quiet,
     };
     let out = app_d::benchmark(&req)?;
     console::out(&format!(
