@@ -56,3 +56,19 @@ def test_salib_sobol_indices():
     # The laws matter (a constant or broken objective gives indices near 0 or NaN); with 64
     # base samples the rear law's c2 and c1 lead (ST 0.46, 0.26), the dampings come last (< 0.03).
     assert st.max() > 0.05
+
+
+def test_dask_workers_score_as_one_serial_call():
+    """Batches scored in chunks on two Dask worker processes give every row's cost as one serial
+    ``Problem.evaluate`` does, bit for bit; so the seeded sampler asks the same trials on one
+    worker with one chunk per batch."""
+    example = load("dask_optuna")
+    two = example.main(trials=16, batch=8, chunks=4, workers=2)
+    assert two["trials"] == 16 and two["workers"] == 2
+    x = np.array([row[0] for row in two["rows"]])
+    serial = two["problem"].evaluate(x)
+    assert np.array_equal(serial["cost"], np.array([row[1] for row in two["rows"]]))
+    one = example.main(trials=16, batch=8, chunks=1, workers=1)
+    assert one["workers"] == 1
+    for a, b in zip(two["rows"], one["rows"]):
+        assert np.array_equal(a[0], b[0]) and a[1] == b[1]
