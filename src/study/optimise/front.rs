@@ -135,7 +135,6 @@ fn named(objectives: &[NamedObjective], v: &[f64]) -> BTreeMap<String, f64> {
         .collect()
 }
 
-
 /// The front of a finished study (`None` for a single-objective study) and the tire sets of
 /// its designs.
 pub fn select(

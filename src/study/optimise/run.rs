@@ -234,7 +234,7 @@ pub fn run(
     dir: &Path,
     resume: bool,
     progress: bool,
-) -> Result<(OptimiseResults, super::results::Exports), Error> {
+) -> Result<(OptimiseResults, super::export::Exports), Error> {
     let t0 = Instant::now();
     let reference = reference(study)?;
     let mut items = vec![];
