@@ -11,6 +11,9 @@ repo="$(cd "$(dirname "$0")/../.." && pwd)"
 bin="$(realpath "${1:-$repo/target/release/tirelab}")"
 [ -x "$bin" ] || { echo "slurm.sh: no tirelab binary at $bin" >&2; exit 2; }
 t0=$(date +%s)
+# Run from inside a batch job, its variables would make the unsharded runs below shards.
+unset SLURM_ARRAY_TASK_ID SLURM_ARRAY_TASK_MIN SLURM_ARRAY_TASK_MAX SLURM_ARRAY_TASK_STEP \
+    SLURM_ARRAY_TASK_COUNT SLURM_ARRAY_JOB_ID SLURM_JOB_ID JOB_COMPLETION_INDEX
 
 if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
     apt-get update -qq
