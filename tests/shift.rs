@@ -33,6 +33,11 @@ fn run(file: &Path, out: &Path, extra: &[&str]) -> (String, serde_json::Value) {
     )
 }
 
+/// The text of `studies/shift-optimise.toml`.
+fn shift_optimise() -> String {
+    std::fs::read_to_string(study().parent().unwrap().join("shift-optimise.toml")).unwrap()
+}
+
 fn f(v: &serde_json::Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
 }
@@ -330,9 +335,7 @@ population = 12
 /// a load case, is one line naming the key (exit 2), not a failure at the first evaluation.
 #[test]
 fn a_shift_objective_without_a_shift_is_refused_by_name() {
-    let d = tempfile::tempdir().unwrap();
-    let text =
-        std::fs::read_to_string(study().parent().unwrap().join("shift-optimise.toml")).unwrap();
+    let text = shift_optimise();
     let no_shift = &text[..text.find("\n[problem.shift]\n").unwrap() + 1];
     let runs = &text[text.find("\n[[runs]]\n").unwrap() + 1..];
     let with_measure = text.replace(
@@ -346,13 +349,7 @@ fn a_shift_objective_without_a_shift_is_refused_by_name() {
         ),
         (with_measure, "load_case = laden: a8_ms2 is the shift's"),
     ] {
-        let f = d.path().join("o.toml");
-        std::fs::write(&f, body).unwrap();
-        let o = tirelab(&["study", "--check", f.to_str().unwrap()]);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{err}");
-        assert_eq!(err.lines().count(), 1, "{err}");
-        assert!(err.contains(want), "{err}");
+        common::check_fails(&body, &[want]);
     }
 }
 
@@ -361,9 +358,7 @@ fn a_shift_objective_without_a_shift_is_refused_by_name() {
 /// parameter.
 #[test]
 fn seat_variables_that_cannot_act_are_refused_by_name() {
-    let d = tempfile::tempdir().unwrap();
-    let text =
-        std::fs::read_to_string(study().parent().unwrap().join("shift-optimise.toml")).unwrap();
+    let text = shift_optimise();
     assert!(text.contains("[runs.design.seat]\n"));
     let mean = text.replace("objective = \"a8_ms2\"\n", "objective = \"mean\"\n");
     let no_shift = format!(
@@ -392,21 +387,14 @@ fn seat_variables_that_cannot_act_are_refused_by_name() {
             "runs[1].design.seat.suspension_damping_n_s_per_m = [150, 1e9]: upper bound must be in",
         ),
     ] {
-        let f = d.path().join("o.toml");
-        std::fs::write(&f, body).unwrap();
-        let o = tirelab(&["study", "--check", f.to_str().unwrap()]);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{err}");
-        assert_eq!(err.lines().count(), 1, "{err}");
-        assert!(err.contains(want), "{err}");
+        common::check_fails(&body, &[want]);
     }
 }
 
 /// `studies/shift-optimise.toml`'s tire-and-seat problem (a small budget), with `extra` added to
 /// its `[problem]` tables.
 fn seat_problem(dir: &Path, extra: &str, budget: usize) -> PathBuf {
-    let text =
-        std::fs::read_to_string(study().parent().unwrap().join("shift-optimise.toml")).unwrap();
+    let text = shift_optimise();
     let head = &text[..text.find("\n[[runs]]\n").unwrap() + 1];
     let f = dir.join("seat.toml");
     std::fs::write(
