@@ -214,31 +214,54 @@ pub struct RawDesign {
     pub seat: Option<RawSeatDesign>,
 }
 
-/// Bounds `[lo, hi]` or a fixed value of each seat parameter a design sets; the keys are
-/// [`SeatParameter::key`]s. Each needs a seat that has it (a suspension seat has all five, a
-/// cushion the last two).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+/// One optional value per seat parameter ([`SeatParameter`]); its fields are the
+/// `[design.seat]` keys ([`SeatParameter::key`]). [`RawSeatDesign`] holds a study's bounds as
+/// written, [`SeatValues`] the values a design sets.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawSeatDesign {
+pub struct PerSeatParameter<T> {
     /// Suspension spring (N/m).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub suspension_stiffness_n_per_m: Option<toml::Value>,
+    pub suspension_stiffness_n_per_m: Option<T>,
     /// Suspension damper (N s/m).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub suspension_damping_n_s_per_m: Option<toml::Value>,
+    pub suspension_damping_n_s_per_m: Option<T>,
     /// Suspension free travel each way (m).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub suspension_travel_m: Option<toml::Value>,
+    pub suspension_travel_m: Option<T>,
     /// Cushion spring (N/m).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub cushion_stiffness_n_per_m: Option<toml::Value>,
+    pub cushion_stiffness_n_per_m: Option<T>,
     /// Cushion damper (N s/m).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub cushion_damping_n_s_per_m: Option<toml::Value>,
+    pub cushion_damping_n_s_per_m: Option<T>,
 }
 
-impl RawSeatDesign {
-    fn slot(&mut self, p: SeatParameter) -> &mut Option<toml::Value> {
+impl<T> Default for PerSeatParameter<T> {
+    fn default() -> Self {
+        PerSeatParameter {
+            suspension_stiffness_n_per_m: None,
+            suspension_damping_n_s_per_m: None,
+            suspension_travel_m: None,
+            cushion_stiffness_n_per_m: None,
+            cushion_damping_n_s_per_m: None,
+        }
+    }
+}
+
+impl<T> PerSeatParameter<T> {
+    /// The field of one parameter.
+    pub fn field(&self, p: SeatParameter) -> &Option<T> {
+        match p {
+            SeatParameter::SuspensionStiffness => &self.suspension_stiffness_n_per_m,
+            SeatParameter::SuspensionDamping => &self.suspension_damping_n_s_per_m,
+            SeatParameter::SuspensionTravel => &self.suspension_travel_m,
+            SeatParameter::CushionStiffness => &self.cushion_stiffness_n_per_m,
+            SeatParameter::CushionDamping => &self.cushion_damping_n_s_per_m,
+        }
+    }
+
+    fn field_mut(&mut self, p: SeatParameter) -> &mut Option<T> {
         match p {
             SeatParameter::SuspensionStiffness => &mut self.suspension_stiffness_n_per_m,
             SeatParameter::SuspensionDamping => &mut self.suspension_damping_n_s_per_m,
@@ -248,15 +271,20 @@ impl RawSeatDesign {
         }
     }
 
+    /// No parameter given.
+    pub fn is_empty(&self) -> bool {
+        SeatParameter::ALL.iter().all(|p| self.field(*p).is_none())
+    }
+}
+
+/// Bounds `[lo, hi]` or a fixed value of each seat parameter a design sets. Each needs a seat
+/// that has it (a suspension seat has all five, a cushion the last two).
+pub type RawSeatDesign = PerSeatParameter<toml::Value>;
+
+impl RawSeatDesign {
     /// The bounds of one parameter, if given.
     pub fn get(&self, p: SeatParameter) -> Option<&toml::Value> {
-        match p {
-            SeatParameter::SuspensionStiffness => self.suspension_stiffness_n_per_m.as_ref(),
-            SeatParameter::SuspensionDamping => self.suspension_damping_n_s_per_m.as_ref(),
-            SeatParameter::SuspensionTravel => self.suspension_travel_m.as_ref(),
-            SeatParameter::CushionStiffness => self.cushion_stiffness_n_per_m.as_ref(),
-            SeatParameter::CushionDamping => self.cushion_damping_n_s_per_m.as_ref(),
-        }
+        self.field(p).as_ref()
     }
 
     /// `self` with the keys of `over` replacing its own.
@@ -264,7 +292,7 @@ impl RawSeatDesign {
         let mut out = self.clone();
         for p in SeatParameter::ALL {
             if let Some(v) = over.get(p) {
-                *out.slot(p) = Some(v.clone());
+                *out.field_mut(p) = Some(v.clone());
             }
         }
         out
@@ -272,47 +300,13 @@ impl RawSeatDesign {
 }
 
 /// The seat parameters a design sets (docs/model.md#seat), each `None` when the design leaves
-/// the seat's own value. Its fields are the `[design.seat]` keys.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SeatValues {
-    /// Suspension spring (N/m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub suspension_stiffness_n_per_m: Option<f64>,
-    /// Suspension damper (N s/m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub suspension_damping_n_s_per_m: Option<f64>,
-    /// Suspension free travel each way (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub suspension_travel_m: Option<f64>,
-    /// Cushion spring (N/m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub cushion_stiffness_n_per_m: Option<f64>,
-    /// Cushion damper (N s/m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub cushion_damping_n_s_per_m: Option<f64>,
-}
+/// the seat's own value.
+pub type SeatValues = PerSeatParameter<f64>;
 
 impl SeatValues {
-    fn slot(&mut self, p: SeatParameter) -> &mut Option<f64> {
-        match p {
-            SeatParameter::SuspensionStiffness => &mut self.suspension_stiffness_n_per_m,
-            SeatParameter::SuspensionDamping => &mut self.suspension_damping_n_s_per_m,
-            SeatParameter::SuspensionTravel => &mut self.suspension_travel_m,
-            SeatParameter::CushionStiffness => &mut self.cushion_stiffness_n_per_m,
-            SeatParameter::CushionDamping => &mut self.cushion_damping_n_s_per_m,
-        }
-    }
-
     /// The value the design gives a parameter, if any.
     pub fn get(&self, p: SeatParameter) -> Option<f64> {
-        let mut copy = *self;
-        *copy.slot(p)
-    }
-
-    /// No seat parameter set (a tire-only design).
-    pub fn is_empty(&self) -> bool {
-        SeatParameter::ALL.iter().all(|p| self.get(*p).is_none())
+        *self.field(p)
     }
 
     /// `seat` with these values: an error naming the parameter when the seat lacks it or the
@@ -697,7 +691,7 @@ impl DesignSpace {
         };
         let mut seat = SeatValues::default();
         for &(p, s) in &self.seat {
-            *seat.slot(p) = Some(self.value(s, x));
+            *seat.field_mut(p) = Some(self.value(s, x));
         }
         Design {
             front_cm: f,
