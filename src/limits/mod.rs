@@ -62,6 +62,14 @@ pub fn fmt_num(v: f64) -> String {
     }
 }
 
+/// `v` rounded to `digits` significant digits, then written as [`fmt_num`] writes it (a value
+/// carrying the round-off of a normalised map, 74.00000000000045, reads 74).
+pub fn fmt_significant(v: f64, digits: usize) -> String {
+    let precision = digits.max(1) - 1;
+    let r: f64 = format!("{v:.precision$e}").parse().unwrap_or(v);
+    fmt_num(r)
+}
+
 impl Limit {
     /// `value` if it is finite and inside `[lo, hi]`, else an error naming `field`.
     pub fn check(&self, field: &str, value: f64) -> Result<f64, InputError> {
@@ -243,6 +251,16 @@ pub fn markdown_table() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Rounded to its significant digits, a map's round-off goes and zero stays zero.
+    #[test]
+    fn significant_digits_round_and_keep_zero() {
+        assert_eq!(fmt_significant(74.00000000000045, 6), "74");
+        assert_eq!(fmt_significant(4000.000000364245, 4), "4000");
+        assert_eq!(fmt_significant(299.66341398821385, 4), "299.7");
+        assert_eq!(fmt_significant(0.0, 4), "0");
+        assert_eq!(fmt_significant(-0.0123456, 3), "-0.0123");
+    }
 
     /// Every `pub const NAME: Limit` of this folder is in [`ALL`] (so in the reference table),
     /// and docs/reference/limits.md carries the table generated from [`ALL`]: documented and

@@ -293,10 +293,9 @@ pub(super) fn seat_values_text(seat: &crate::design::SeatValues) -> String {
     crate::seat::SeatParameter::ALL
         .iter()
         .filter_map(|p| {
-            // Four significant digits.
             seat.get(*p).map(|v| {
-                let d = (3 - v.abs().log10().floor() as i32).max(0) as usize;
-                format!("{} {v:.d$} {}", p.label(), p.unit())
+                let v = crate::limits::fmt_significant(v, 4);
+                format!("{} {v} {}", p.label(), p.unit())
             })
         })
         .collect::<Vec<_>>()

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::Error;
-use crate::limits::fmt_num;
+use crate::limits::fmt_significant;
 use crate::plot::{self, BarChart, BarGroup};
 
 use super::problem::Report;
@@ -15,10 +15,9 @@ pub fn to_json(r: &Report) -> String {
 }
 
 /// A bound as the table prints it: 6 significant digits (a neighbourhood's ends carry the
-/// round-off of the normalised map, 74.00000000000045), then [`fmt_num`].
+/// round-off of the normalised map).
 fn num(v: f64) -> String {
-    let r: f64 = format!("{v:.5e}").parse().unwrap_or(v);
-    fmt_num(r)
+    fmt_significant(v, 6)
 }
 
 fn pct(x: f64) -> String {
