@@ -209,6 +209,12 @@ fn bad_shift_input_is_one_line_naming_the_field() {
             "shift.segments[2].speeds_kmh = 40",
         ),
         ("warm_up_s = 5.0", "warm_up_s = 5.0\nwarmup = 1", "warmup"),
+        // A design's own seat is resolved like the shift's.
+        (
+            "seat = \"seats/shift-seat-optimised.toml\"",
+            "seat = \"armchair\"",
+            "designs[5].seat = armchair",
+        ),
         // 3000 crossings an hour, each record several seconds long, take more than the hour.
         (
             "per_hour = 40",
