@@ -29,6 +29,9 @@ pub struct ConstraintValue {
     /// `stiffness_floor_rear`, `peak_force_unladen_FL`...).
     pub name: String,
     /// The assessed quantity, in the constraint's own unit (cm, N/cm, s, a force ratio, degrees).
+    /// JSON has no infinity: a non-finite value (no deflection carries the load, no tip angle)
+    /// is written as `null` and read back as NaN, so that a journal holding one can be resumed.
+    #[serde(deserialize_with = "null_as_nan")]
     pub value: f64,
     /// The bound it is held to, in the same unit.
     pub limit: f64,
@@ -38,6 +41,11 @@ pub struct ConstraintValue {
     /// Whether the constraint is active: its margin is below [`ACTIVE_MARGIN`] (1 %), violated
     /// constraints included.
     pub active: bool,
+}
+
+/// A number, or `null` (what serde_json writes for a non-finite one) as NaN.
+fn null_as_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 impl ConstraintValue {
@@ -322,6 +330,24 @@ pub fn assess(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// An infinite value (a law that never carries the capacity load) goes to a journal as
+    /// `null` and comes back as NaN with its margin, so that the run can be resumed.
+    #[test]
+    fn a_non_finite_value_survives_a_journal_round_trip() {
+        let c = ConstraintValue::make("capacity_deflection_front".into(), f64::INFINITY, 5.0, -1.0);
+        let text = serde_json::to_string(&c).unwrap();
+        assert!(text.contains(r#""value":null"#), "{text}");
+        let back: ConstraintValue = serde_json::from_str(&text).unwrap();
+        assert!(back.value.is_nan());
+        assert_eq!((back.limit, back.margin, back.active), (5.0, -1.0, true));
+        assert!(back.violated());
+        let finite: ConstraintValue = serde_json::from_str(
+            r#"{"name":"a","value":1.5,"limit":2,"margin":0.25,"active":false}"#,
+        )
+        .unwrap();
+        assert_eq!(finite.value, 1.5);
+    }
 
     /// Constraints from a `[constraints]` table at unladen design loads (front, rear; N) alone.
     fn resolved(text: &str, unladen: [f64; 2]) -> Constraints {
