@@ -226,7 +226,8 @@ fn figure(rel: &str) -> bool {
     !rel.contains('/') && rel.ends_with(".svg") && rel.len() > ".svg".len()
 }
 
-/// A study's (and a merge's) outputs: `results.json`, the CSV tables, `report.md`, the figures,
+/// A study's (and a merge's) outputs: `results.json`, the CSV tables, `report.md`,
+/// `report.html`, the figures,
 /// an optimisation's `journals/RUN.jsonl` and `tires/` (docs/reference/outputs.md).
 pub const STUDY_OUTPUT: OutputKind = OutputKind {
     what: "study",
@@ -241,7 +242,12 @@ pub const STUDY_OUTPUT: OutputKind = OutputKind {
     owns: |rel| {
         matches!(
             rel,
-            "results.json" | "gamma_rms.csv" | "summary.csv" | "shift.csv" | "report.md"
+            "results.json"
+                | "gamma_rms.csv"
+                | "summary.csv"
+                | "shift.csv"
+                | "report.md"
+                | "report.html"
         ) || figure(rel)
             || in_folder(rel, "journals", ".jsonl")
             || in_folder(rel, "tires", ".toml")
@@ -252,7 +258,7 @@ pub const STUDY_OUTPUT: OutputKind = OutputKind {
     folders: &["journals", "tires", "tires/pareto", "seats", "seats/pareto"],
 };
 
-/// A sensitivity analysis's (and its merge's) outputs: `sensitivity.json` and its chart.
+/// A sensitivity analysis's (and its merge's) outputs: `sensitivity.json`, its chart and page.
 pub const SENSITIVITY_OUTPUT: OutputKind = OutputKind {
     what: "sensitivity analysis",
     recognise: |dir| {
@@ -261,7 +267,7 @@ pub const SENSITIVITY_OUTPUT: OutputKind = OutputKind {
             &["tirelab_version", "study", "settings"],
         )
     },
-    owns: |rel| matches!(rel, "sensitivity.json" | "sensitivity.svg"),
+    owns: |rel| matches!(rel, "sensitivity.json" | "sensitivity.svg" | "report.html"),
     folders: &[],
 };
 
@@ -273,8 +279,8 @@ pub const SHARD_OUTPUT: OutputKind = OutputKind {
     folders: &["journals"],
 };
 
-/// The discrepancy workflow's outputs: `results.json`, `report.md`, the augmented model file
-/// and the figures.
+/// The discrepancy workflow's outputs: `results.json`, `report.md`, `report.html`, the
+/// augmented model file and the figures.
 pub const DISCREPANCY_OUTPUT: OutputKind = OutputKind {
     what: "discrepancy analysis",
     recognise: |dir| {
@@ -283,7 +289,12 @@ pub const DISCREPANCY_OUTPUT: OutputKind = OutputKind {
             &["tirelab_version", "measurement_set", "verdict"],
         )
     },
-    owns: |rel| matches!(rel, "results.json" | "report.md" | "augmented-model.toml") || figure(rel),
+    owns: |rel| {
+        matches!(
+            rel,
+            "results.json" | "report.md" | "report.html" | "augmented-model.toml"
+        ) || figure(rel)
+    },
     folders: &[],
 };
 

@@ -175,6 +175,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(runs::discrepancy, m)?)?;
     m.add_function(wrap_pyfunction!(runs::sensitivity, m)?)?;
     m.add_function(wrap_pyfunction!(runs::merge, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::report, m)?)?;
     m.add("InputError", py.get_type::<exc::InputError>())?;
     m.add("SimulationError", py.get_type::<exc::SimulationError>())?;
     m.add("BUILTIN_TIRE_SETS", BUILTIN_TIRE_SETS.to_vec())?;

@@ -1,4 +1,4 @@
-//! The module functions: studies (whole or sharded), discrepancy, sensitivity, merge.
+//! The module functions: studies (whole or sharded), discrepancy, sensitivity, merge, report.
 
 use std::path::{Path, PathBuf};
 
@@ -192,6 +192,16 @@ pub(crate) fn sensitivity<'py>(
             json_to_py(py, &tirelab::sensitivity::output::to_json(&report))
         }
     }
+}
+
+/// Write ``report.html`` again from a finished (or merged) results folder, exactly as
+/// ``tirelab report DIR`` does, without simulating; returns the page's path.
+#[pyfunction]
+#[pyo3(signature = (dir))]
+pub(crate) fn report(py: Python<'_>, dir: PathBuf) -> PyResult<String> {
+    py.detach(|| app::report::report(FRONT, &dir))
+        .map(|p| p.display().to_string())
+        .map_err(py_err)
 }
 
 /// Merge shard folders exactly as ``tirelab merge DIR... --out OUT`` does: it checks that they

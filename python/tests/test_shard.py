@@ -83,3 +83,26 @@ def test_bad_shards_raise_the_clis_message(tmp_path: Path, small_study, cli):
         tirelab.merge([d0], out=tmp_path / "m")
     assert str(e.value) == p.stderr.strip()[len("error: "):]
     assert "shard 1 of 2 not given" in str(e.value)
+
+
+def test_report_rewrites_the_page_a_run_wrote_and_refuses_a_folder_without_results(
+    tmp_path: Path, small_study, cli
+):
+    """`tirelab.report` is `tirelab report DIR`: the page a study (or merge) wrote, the same
+    bytes, made from the folder alone; a folder without results is one clear InputError."""
+    out = tmp_path / "study"
+    tirelab.run_study(small_study, out=out)
+    page = out / "report.html"
+    written = page.read_bytes()
+    assert b'id="tirelab-data"' in written
+    page.unlink()
+    assert Path(tirelab.report(out)) == page
+    assert page.read_bytes() == written
+    run_cli(cli, "report", str(out))
+    assert page.read_bytes() == written
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(tirelab.InputError) as e:
+        tirelab.report(empty)
+    assert str(e.value).startswith(f"dir = {empty}: expected a results folder"), str(e.value)
+    assert list(empty.iterdir()) == []

@@ -30,6 +30,7 @@ from ._native import (
     __version__,
     discrepancy,
     merge,
+    report,
     run_study,
     sensitivity,
 )
@@ -46,6 +47,7 @@ __all__ = [
     "__version__",
     "discrepancy",
     "merge",
+    "report",
     "run_study",
     "sensitivity",
 ]

@@ -18,6 +18,7 @@ __all__ = [
     "__version__",
     "discrepancy",
     "merge",
+    "report",
     "run_study",
     "sensitivity",
 ]
@@ -262,6 +263,11 @@ def merge(dirs: Sequence[_Path], out: _Path) -> Dict[str, Any]:
     one analysis's), each shard once, every item present; write the outputs of the unsharded
     run; return its results.json (the same apart from timing) or sensitivity.json (the same
     bytes)."""
+
+def report(dir: _Path) -> str:
+    """Run ``tirelab report DIR``: write ``report.html`` again from a finished (or merged)
+    results folder of a study, sensitivity analysis or discrepancy run, without simulating;
+    return the page's path. The same bytes as the page the run wrote."""
 
 def discrepancy(
     path: _Path,

@@ -18,6 +18,7 @@
 //! | merging shard folders | [`study::merge`] | folders |
 //! | the design problem of a study run | [`problem::load`], [`problem::score`] | [`problem::ProblemRequest`] |
 //! | global sensitivity | [`sensitivity::sensitivity`] | [`sensitivity::SensitivityRequest`] |
+//! | the browser report of a results folder | [`report::report`] | a folder |
 //! | model discrepancy, synthetic sets, the benchmark | [`discrepancy::discrepancy`], [`discrepancy::synth`], [`discrepancy::benchmark`] | their requests |
 //!
 //! A request names its fields the way its front end spells them ([`Front`]): an error about
@@ -36,6 +37,7 @@
 pub mod discrepancy;
 pub mod numerics;
 pub mod problem;
+pub mod report;
 pub mod sensitivity;
 pub mod simulate;
 pub mod statics;

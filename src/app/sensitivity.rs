@@ -191,7 +191,8 @@ pub fn sensitivity(
     if !report.pinned_variables.is_empty() {
         warnings.push(problem::pinned_note(&report.pinned_variables));
     }
-    let files = sensitivity::output::write(&report, &dir)?;
+    let mut files = sensitivity::output::write(&report, &dir)?;
+    files.push(crate::report::write_page(&dir)?);
     claim.replace(&files)?;
     Ok(SensitivityOutcome::Report {
         report: Box::new(report),

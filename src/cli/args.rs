@@ -38,6 +38,9 @@ pub enum Cmd {
     /// Merge the shard folders of a sharded study (`study --shard`) or sensitivity analysis
     /// (`sensitivity --shard`) into the outputs of an unsharded run.
     Merge(MergeArgs),
+    /// Make report.html again from a finished (or merged) results folder, without simulating:
+    /// the page a study, merge, sensitivity or discrepancy run writes, to open in a browser.
+    Report(ReportArgs),
     /// Global sensitivity of an optimisation study's objective to its design variables (Sobol
     /// indices with bootstrap intervals, or Morris screening), over the box or around a design.
     Sensitivity(SensitivityArgs),
@@ -333,6 +336,13 @@ pub struct MergeArgs {
     /// Output folder of the merged study.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+}
+
+#[derive(Args)]
+pub struct ReportArgs {
+    /// The results folder (of `tirelab study`, `merge`, `sensitivity` or `discrepancy`).
+    #[arg(value_name = "DIR")]
+    pub dir: PathBuf,
 }
 
 #[derive(Args)]

@@ -28,6 +28,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
         Cmd::Stability(a) => runs::stability(a),
         Cmd::Study(a) => study::study(a),
         Cmd::Merge(a) => study::merge(a),
+        Cmd::Report(a) => study::report(a),
         Cmd::Sensitivity(a) => study::sensitivity(a),
         Cmd::Discrepancy(a) => discrepancy::discrepancy(a),
         Cmd::Synth(a) => discrepancy::synth(a),

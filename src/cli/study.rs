@@ -8,7 +8,7 @@ use tirelab::limits;
 use tirelab::sensitivity::{self, parse_count, Method};
 use tirelab::shard::Target;
 
-use super::args::{threads_only, MergeArgs, SensitivityArgs, StudyArgs, FRONT};
+use super::args::{threads_only, MergeArgs, ReportArgs, SensitivityArgs, StudyArgs, FRONT};
 use super::warn;
 
 fn shard_request(shard: &Option<String>, count: Option<usize>) -> ShardRequest {
@@ -233,6 +233,11 @@ pub fn merge(a: MergeArgs) -> Result<(), Error> {
         m.files.len(),
         a.out.display()
     ))
+}
+
+pub fn report(a: ReportArgs) -> Result<(), Error> {
+    let page = tirelab::app::report::report(FRONT, &a.dir)?;
+    console::out(&format!("wrote {}\n", page.display()))
 }
 
 pub fn sensitivity(a: SensitivityArgs) -> Result<(), Error> {

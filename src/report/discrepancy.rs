@@ -314,6 +314,8 @@ pub fn write_discrepancy(
     let _ = writeln!(s, "\n## Add\n\nThe augmented model (base + the named effects with their parameters refitted jointly on every speed; the base model alone when nothing is named or the discrepancy is unexplained) is [`{model_name}`]({model_name}); every command accepts it with `--model {model_name}`.");
     write_file(&dir.join("report.md"), &s)?;
     files.push(dir.join("report.md"));
+    // Last: the page reads the results just written.
+    files.push(super::html::write_page(dir)?);
     Ok(files)
 }
 

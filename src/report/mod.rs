@@ -1,11 +1,13 @@
 //! Study reports: `results.json` (every number with its inputs and provenance), CSV tables, SVG
-//! figures and a human-readable `report.md` that shows them. One file per study kind
+//! figures, a human-readable `report.md` that shows them and `report.html`, the same results to
+//! explore in a browser ([`html`]). One file per study kind
 //! (parametric studies, optimisations and their operating envelope, shift studies, the discrepancy
 //! workflow);
 //! the helpers they share live here.
 
 mod discrepancy;
 mod envelope;
+pub mod html;
 mod optimise;
 mod parametric;
 mod pareto;
@@ -17,6 +19,7 @@ use std::path::{Path, PathBuf};
 use crate::error::Error;
 
 pub use discrepancy::write_discrepancy;
+pub use html::write_page;
 pub use optimise::write_optimise;
 pub use parametric::{results_json, runs_csv, summary_csv, write_study};
 pub use shift::{shift_csv, write_shift};

@@ -120,6 +120,8 @@ pub fn write_optimise(
     files.extend(super::pareto::write_figures(res, dir)?);
     write_file(&dir.join("report.md"), &optimise_md(res))?;
     files.push(dir.join("report.md"));
+    // Last: the page reads the results and journals just written.
+    files.push(super::html::write_page(dir)?);
     Ok(files)
 }
 

@@ -38,6 +38,8 @@ pub fn write_study(study: &Study, res: &StudyResults, dir: &Path) -> Result<Vec<
     for f in figure_files {
         files.push(dir.join(f));
     }
+    // Last: the page reads the results just written.
+    files.push(super::html::write_page(dir)?);
     Ok(files)
 }
 

@@ -23,6 +23,8 @@ pub fn write_shift(res: &ShiftResults, dir: &Path) -> Result<Vec<PathBuf>, Error
     let chart = dir.join("a8_by_segment.svg");
     plot::draw_bars(&chart, &a8_chart(res))?;
     files.push(chart);
+    // Last: the page reads the results just written.
+    files.push(super::html::write_page(dir)?);
     Ok(files)
 }
 

@@ -358,7 +358,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, Error> {
                 parts.push(ev);
             }
             let report = p.report(&Evaluated::join(parts))?;
-            let files = crate::sensitivity::output::write(&report, out)?;
+            let mut files = crate::sensitivity::output::write(&report, out)?;
+            files.push(crate::report::write_page(out)?);
             sensitivity = Some(Box::new(report));
             files
         }
