@@ -104,6 +104,27 @@
     rec.append(el("p", { class: "note" }, `Reference truck: ${R.reference.name}, mean γRMS ${fmt(R.reference.mean_gamma_rms_ms2)} m/s²` +
       (R.reference.laden_mean_gamma_rms_ms2 ? `, laden ${fmt(R.reference.laden_mean_gamma_rms_ms2)} m/s² (${fmt(R.reference.laden_payload_kg)} kg)` : "") + "."));
 
+    // A robust study: each recommended design's objective over the sample of tolerances and
+    // payloads, beside its nominal value.
+    const robust = (R.recommended || []).filter((r) => r.robust && r.robust.samples);
+    if (robust.length) {
+      const rb = T.section(root, "robust", "Robustness",
+        "Each recommended design's objective over the robust sample (tolerances and payloads, results.json's robust.samples): one point per sample member; the bar marks its mean, the diamond the quantile the robust objective uses, the triangle the nominal value.");
+      const names = robust.map((r) => r.name);
+      T.chart(rb, "robust", {
+        grid: T.grid({ left: 110 }), legend: { top: 0 }, tooltip: T.tooltip((p) => `${p.seriesName}: ${fmt(p.value[0])}`),
+        xAxis: T.axis("objective"), yAxis: { type: "category", data: names, inverse: true },
+        series: [
+          { name: "sample", type: "scatter", symbolSize: 6, itemStyle: { opacity: 0.6 }, data: robust.flatMap((r) => r.robust.samples.map((v) => [v, r.name])) },
+          { name: "mean", type: "scatter", symbol: "rect", symbolSize: [3, 18], data: robust.map((r) => [r.robust.mean, r.name]) },
+          { name: "quantile " + fmt(robust[0].robust.quantile), type: "scatter", symbol: "diamond", symbolSize: 12, data: robust.map((r) => [r.robust.quantile_value, r.name]) },
+          { name: "nominal", type: "scatter", symbol: "triangle", symbolSize: 12, itemStyle: { color: "#000" }, data: robust.map((r) => [r.robust.nominal, r.name]) },
+        ],
+      }, "short");
+      rb.append(T.table(["design", "nominal", "mean", "quantile", "q value", "samples"],
+        robust.map((r) => [r.name, r.robust.nominal, r.robust.mean, r.robust.quantile, r.robust.quantile_value, r.robust.samples.length])));
+    }
+
     // Every evaluation and the best so far.
     const evs = T.section(root, "evaluations", "Evaluations and best so far",
       "Every simulated design of every run: filled points are feasible, hollow ones break a constraint; the line is the run's best feasible objective so far. Click a point for its drill-down.");
