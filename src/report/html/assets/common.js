@@ -31,8 +31,8 @@
     if (x === 0) return "0";
     const d = digits || 4;
     const a = Math.abs(x);
-    if (a >= 1e6 || a < 1e-3) return x.toExponential(d - 1).replace("-", "−");
-    return String(Number(x.toPrecision(d))).replace("-", "−");
+    if (a >= 1e6 || a < 1e-3) return x.toExponential(d - 1).replace(/-/g, "−");
+    return String(Number(x.toPrecision(d))).replace(/-/g, "−");
   };
   const fmt = T.fmt;
   T.pct = (x) => (x === null || x === undefined ? "—" : fmt(100 * x, 3) + " %");
@@ -234,7 +234,7 @@
       el("h1", {}, title),
       r.description ? el("p", {}, r.description) : null,
       el("p", {}, `tirelab ${r.tirelab_version || ""} · ${data.kind} report · from ${data.results_file}` +
-        (r.study_file ? ` · study file ${r.study_file}` : "") + (r.seed !== undefined ? ` · seed ${r.seed}` : ""))));
+        (r.study_file ? ` · study file ${r.study_file}` : "") + (r.seed !== undefined && r.seed !== null ? ` · seed ${r.seed}` : ""))));
   }
 
   function main() {
