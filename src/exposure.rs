@@ -28,6 +28,28 @@ pub const VDV_ACTION_MS175: f64 = 9.1;
 /// Daily exposure limit value expressed as a VDV (m/s^1.75): Directive 2002/44/EC Art. 3.2(b).
 pub const VDV_LIMIT_MS175: f64 = 21.0;
 
+/// The Directive's four whole-body values, as one record a results file carries beside the
+/// exposures judged against them (so that a reader, or the browser report, never restates them).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DirectiveValues {
+    /// [`A8_ACTION_MS2`].
+    pub a8_action_ms2: f64,
+    /// [`A8_LIMIT_MS2`].
+    pub a8_limit_ms2: f64,
+    /// [`VDV_ACTION_MS175`].
+    pub vdv_action_ms175: f64,
+    /// [`VDV_LIMIT_MS175`].
+    pub vdv_limit_ms175: f64,
+}
+
+/// Directive 2002/44/EC Art. 3.2, whole body: the values above.
+pub const DIRECTIVE: DirectiveValues = DirectiveValues {
+    a8_action_ms2: A8_ACTION_MS2,
+    a8_limit_ms2: A8_LIMIT_MS2,
+    vdv_action_ms175: VDV_ACTION_MS175,
+    vdv_limit_ms175: VDV_LIMIT_MS175,
+};
+
 /// One period of the day: its duration and the weighted values over that duration.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Period {

@@ -48,6 +48,12 @@ fn the_shift_study_prints_each_designs_day_and_its_segments_recompose_it() {
     let (stdout, res) = run(&study(), &d.path().join("out"), &["--quiet"]);
     let designs = res["shift"]["designs"].as_array().unwrap();
     assert_eq!(designs.len(), 6);
+    // The values the hours count to are stated beside them (Directive 2002/44/EC Art. 3.2).
+    assert_eq!(
+        res["directive"],
+        serde_json::json!({"a8_action_ms2": 0.5, "a8_limit_ms2": 1.15,
+            "vdv_action_ms175": 9.1, "vdv_limit_ms175": 21.0})
+    );
     for x in designs {
         let name = x["name"].as_str().unwrap();
         let line = stdout

@@ -223,6 +223,8 @@ pub struct ShiftResults {
     pub inputs: RawShiftStudy,
     /// Every design's day.
     pub shift: ShiftTable,
+    /// The values each day is judged against (its hours to each).
+    pub directive: crate::exposure::DirectiveValues,
     /// The two criteria's orders.
     pub ranking: Ranking,
     /// Wall time and threads: the only part that changes between runs.
@@ -331,6 +333,7 @@ pub fn assemble(
         seat: study.shift.seat_source.clone(),
         inputs: study.raw.clone(),
         shift: ShiftTable { designs },
+        directive: crate::exposure::DIRECTIVE,
         ranking,
         timing,
     }

@@ -7,10 +7,6 @@
   const T = window.tirelab, el = T.el, fmt = T.fmt;
   const WHEELS = ["FL", "FR", "RL", "RR"];
 
-  // results.json gives the hours to each value but not the values: these are the Directive
-  // 2002/44/EC whole-body values the hours are computed against (src/shift/evaluate.rs).
-  const DIRECTIVE = { a8_action: 0.5, a8_limit: 1.15, vdv_action: 9.1, vdv_limit: 21 };
-
   /** A round axis end above x (1, 1.5, 2, 2.5, 5 × a power of ten), so the top tick is a round number. */
   const niceCeil = (x) => {
     const p = Math.pow(10, Math.floor(Math.log10(x)));
@@ -29,6 +25,11 @@
   T.render.shift = function (data, root) {
     const R = data.results;
     const D = (R.shift && R.shift.designs) || [];
+    // The Directive 2002/44/EC whole-body values the hours are computed against, as results.json
+    // states them (src/exposure.rs): the page never restates them.
+    const V = R.directive;
+    if (!V) throw new Error(data.results_file + " holds no directive values: rerun the shift study with this tirelab");
+    const DIRECTIVE = { a8_action: V.a8_action_ms2, a8_limit: V.a8_limit_ms2, vdv_action: V.vdv_action_ms175, vdv_limit: V.vdv_limit_ms175 };
     const names = D.map((d) => d.name);
     const rk = R.ranking || null;
     const leftOut = new Set((rk && rk.left_out) || []);
