@@ -126,6 +126,91 @@ fn robust_figures_re_simulate_from_the_tire_files() {
 }
 
 #[test]
+fn a_robust_run_recommends_the_best_design_the_study_put_through_its_sample() {
+    // All four runs (two seeds of each kind), short budgets, the sample of 4: a robust search
+    // this short ends worse on the sample than another run's design (robust-2 here).
+    let d = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string("studies/robust.toml").unwrap();
+    let mut v: toml::Value = toml::from_str(&text).unwrap();
+    v["problem"]["robust"]["samples"] = toml::Value::Integer(4);
+    for r in v["runs"].as_array_mut().unwrap().iter_mut() {
+        r["budget"] = toml::Value::Integer(100);
+    }
+    let f = d.path().join("robust.toml");
+    std::fs::write(&f, toml::to_string(&v).unwrap()).unwrap();
+    let out = d.path().join("out");
+    let o = tirelab(&["study", f.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let res: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let c = &res["robust_comparison"];
+    let runs = c["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 4);
+    let val = |r: &serde_json::Value, k: &str| r[k].as_f64().unwrap();
+    let mut pooled = 0;
+    for rec in res["recommended"].as_array().unwrap() {
+        let name = rec["name"].as_str().unwrap();
+        let row = runs.iter().find(|r| r["name"] == name).unwrap();
+        let mean = val(&rec["robust"], "mean");
+        assert_eq!(val(row, "recommended_value"), mean, "{name}");
+        if !row["robust_objective"].as_bool().unwrap() {
+            assert!(
+                rec.get("design_from").is_none(),
+                "{name}: a nominal run keeps its own"
+            );
+            continue;
+        }
+        // At least as good on its own statistic as every design the study put through the
+        // sample, and exactly the best of them (the pool's choice, not merely a good one).
+        let best = runs
+            .iter()
+            .map(|r| val(r, "own_value"))
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(mean, best, "{name}");
+        assert_eq!(val(rec, "objective"), mean, "{name}");
+        if let Some(from) = rec["design_from"].as_str() {
+            pooled += 1;
+            // The design is that run's, and the figures are its (nothing re-scored).
+            let src = res["recommended"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|r| r["name"] == from)
+                .unwrap();
+            assert_eq!(rec["design"], src["design"], "{name}");
+            assert_eq!(rec["robust"], src["robust"], "{name}");
+            assert!(
+                val(row, "own_value") > mean,
+                "{name}: its own search was worse"
+            );
+            assert_eq!(val(rec, "own_search_objective"), val(row, "own_value"));
+            let stdout = String::from_utf8_lossy(&o.stdout);
+            assert!(stdout.contains(&format!("({from}'s design)")), "{stdout}");
+        }
+    }
+    // The figures of this study (seeds 1 and 2, budget 100) do pool: else the test shows nothing.
+    assert!(pooled >= 1, "{c}");
+    // The verdict compares the kinds' difference with the seed spread, as stated.
+    let own = |robust: bool| -> Vec<f64> {
+        runs.iter()
+            .filter(|r| r["robust_objective"].as_bool().unwrap() == robust)
+            .map(|r| val(r, "own_value"))
+            .collect()
+    };
+    let (n, r) = (own(false), own(true));
+    let diff = (n[0] + n[1]) / 2.0 - (r[0] + r[1]) / 2.0;
+    let spread = (n[0] - n[1]).abs().max((r[0] - r[1]).abs());
+    assert!((val(c, "difference") - diff).abs() < 1e-12);
+    assert!((val(c, "seed_spread") - spread).abs() < 1e-12);
+    assert_eq!(
+        c["within_seed_spread"].as_bool().unwrap(),
+        diff.abs() <= spread
+    );
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains(c["verdict"].as_str().unwrap()));
+}
+
+#[test]
 fn robust_figures_do_not_depend_on_the_thread_count() {
     let d = tempfile::tempdir().unwrap();
     let f = small(d.path());

@@ -113,8 +113,12 @@ fn study_text(file: &std::path::Path, out: StudyOutcome) -> String {
                     .seat_file
                     .as_ref()
                     .map_or(String::new(), |f| format!(" and {}", dir.join(f).display()));
+                let from = r
+                    .design_from
+                    .as_ref()
+                    .map_or(String::new(), |f| format!(" ({f}'s design)"));
                 text += &format!(
-                    "  {:<28} mean γRMS {:.4} m/s² ({:+.1} % vs {}){day}, {} evaluations -> {}{seat}\n",
+                    "  {:<28} mean γRMS {:.4} m/s² ({:+.1} % vs {}){day}, {} evaluations{from} -> {}{seat}\n",
                     r.name,
                     r.mean_gamma_rms_ms2,
                     -r.improvement * 100.0,
@@ -123,11 +127,20 @@ fn study_text(file: &std::path::Path, out: StudyOutcome) -> String {
                     dir.join(&r.tire_file).display()
                 );
             }
-            for r in res.runs.iter().filter(|r| r.feasible_evaluations == 0) {
+            // A robust run without a feasible design of its own may recommend another run's.
+            let recommends = |n: &str| res.recommended.iter().any(|r| r.name == n);
+            for r in res
+                .runs
+                .iter()
+                .filter(|r| r.feasible_evaluations == 0 && !recommends(&r.name))
+            {
                 text += &format!(
                     "  {:<28} no feasible design in {} evaluations: nothing recommended\n",
                     r.name, r.evaluations
                 );
+            }
+            if let Some(c) = &res.robust_comparison {
+                text += &format!("  {}\n", c.verdict);
             }
         }
         StudyOutcome::Shift {

@@ -237,15 +237,18 @@ fn robust_md(s: &mut String, res: &crate::study::optimise::OptimiseResults) {
     );
     let _ = writeln!(
         s,
-        "| run | nominal | mean | {q:.0} % quantile | worst | quantile vs nominal |\n|---|---|---|---|---|---|",
+        "| run | design | nominal | mean | {q:.0} % quantile | worst | quantile vs nominal |\n|---|---|---|---|---|---|---|",
         q = first.quantile * 100.0
     );
     for (r, st) in rows {
         let worst = st.samples.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         let _ = writeln!(
             s,
-            "| {} | {:.4} | {:.4} | {:.4} | {:.4} | {:+.2} % |",
+            "| {} | {} | {:.4} | {:.4} | {:.4} | {:.4} | {:+.2} % |",
             r.name,
+            r.design_from
+                .as_ref()
+                .map_or("its own search's".to_string(), |f| format!("{f}'s")),
             st.nominal,
             st.mean,
             st.quantile_value,
@@ -253,6 +256,34 @@ fn robust_md(s: &mut String, res: &crate::study::optimise::OptimiseResults) {
             (st.quantile_value / st.nominal - 1.0) * 100.0
         );
     }
+    let Some(c) = &res.robust_comparison else {
+        return;
+    };
+    let _ = writeln!(
+        s,
+        "\nA robust run recommends the best design on its sample {} among its own search's and every other run's recommendation put through the same sample, the nominal optima included.\n\n| run | seed | objective | own search's design | recommended |\n|---|---|---|---|---|",
+        c.statistic
+    );
+    let v = |x: Option<f64>| x.map_or("none feasible".to_string(), |x| format!("{x:.4}"));
+    for r in &c.runs {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {}{} |",
+            r.name,
+            r.seed,
+            if r.robust_objective {
+                "robust"
+            } else {
+                "nominal"
+            },
+            v(r.own_value),
+            v(r.recommended_value),
+            r.design_from
+                .as_ref()
+                .map_or(String::new(), |f| format!(" ({f}'s)"))
+        );
+    }
+    let _ = writeln!(s, "\n{}", c.verdict);
 }
 
 /// The day of the reference and of each recommended design on the study's shift, when it has one.

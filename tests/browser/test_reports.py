@@ -610,6 +610,33 @@ def test_page_plots_its_results(name, session, opened):
         assert got == want, chart
 
 
+def test_shift_page_draws_the_directive_values_its_results_state(session, opened):
+    """The action and limit lines of the A(8) and VDV charts are the values results.json states
+    its hours against, not values the page keeps."""
+    folder = session.folder("shift")
+    d = results(folder)["directive"]
+    o = opened(folder)
+    assert o.ready and not o.problems, o.problems
+    draw_all(o.page)
+    lines = o.page.evaluate("""() => Object.fromEntries(["a8", "vdv"].map((id) => [id,
+        window.tirelab.charts[id].getOption().series[0].markLine.data.map((x) => x.yAxis)]))""")
+    assert lines == {"a8": [d["a8_action_ms2"], d["a8_limit_ms2"]],
+                     "vdv": [d["vdv_action_ms175"], d["vdv_limit_ms175"]]}
+
+
+def test_robust_page_states_the_comparison_results_json_holds(session, opened):
+    """A robust study's page shows each run's own and recommended sample statistic and the
+    verdict against the seed spread, as results.json's robust_comparison states them."""
+    folder = session.folder("robust")
+    c = results(folder)["robust_comparison"]
+    o = opened(folder)
+    assert o.ready and not o.problems, o.problems
+    assert o.page.inner_text("#robust-verdict") == c["verdict"]
+    shown = o.page.evaluate("""() => [...document.getElementById("robust-verdict")
+        .previousElementSibling.querySelectorAll("tbody tr")].map((tr) => tr.cells[0].textContent)""")
+    assert shown == [r["name"] for r in c["runs"]]
+
+
 # --- the optimisation page ---------------------------------------------------------------------
 
 

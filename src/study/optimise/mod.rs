@@ -18,7 +18,8 @@ mod validation;
 
 pub use export::{Export, Exports};
 pub use results::{
-    assemble, CaseResult, OptimiseResults, Recommended, ReferenceResult, RunItem, RunReport,
+    assemble, pool_robust, CaseResult, OptimiseResults, Recommended, ReferenceResult,
+    RobustComparison, RobustRun, RunItem, RunReport,
 };
 pub use run::{reference, run, run_one, truck_stability};
 pub use schema::{RawObjective, RawOptimiseStudy, RawProblem, RawRun};

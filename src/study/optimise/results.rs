@@ -63,6 +63,14 @@ pub struct Recommended {
     /// Its day on the study's `[problem.shift]` (docs/model.md#shift), when it has one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shift: Option<crate::objective::ShiftFigures>,
+    /// The run whose search found this design, when it is not this run's own: a robust run
+    /// recommends the best design the study put through its sample ([`pool_robust`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub design_from: Option<String>,
+    /// With `design_from`: the robust statistic of this run's own search's best design (absent
+    /// when its search found no feasible design).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub own_search_objective: Option<f64>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -112,6 +120,42 @@ pub struct RunReport {
     pub wall_time_s: f64,
 }
 
+/// How the nominal and robust runs of a robust study compare on the robust statistic, against
+/// the spread the seed alone gives (docs/guide/robust.md).
+#[derive(Debug, Clone, Serialize)]
+pub struct RobustComparison {
+    /// What the robust runs minimise over the sample: `mean` or `quantile 0.9`.
+    pub statistic: String,
+    /// Every run that scores designs under the sample alike, in the study's order.
+    pub runs: Vec<RobustRun>,
+    /// Mean over the nominal runs of their own designs' statistic, less the same over the robust
+    /// runs' own searches (positive: the robust searches found better designs for the sample).
+    pub difference: Option<f64>,
+    /// The larger range (max − min) of the statistic over the seeds of one kind of run: what the
+    /// seed alone changes. Absent with fewer than two runs of each kind.
+    pub seed_spread: Option<f64>,
+    /// `|difference| ≤ seed_spread`: the seed changes the answer as much as the objective does.
+    pub within_seed_spread: Option<bool>,
+    /// The comparison in one sentence, as the reports print it.
+    pub verdict: String,
+}
+
+/// One run in a [`RobustComparison`].
+#[derive(Debug, Clone, Serialize)]
+pub struct RobustRun {
+    pub name: String,
+    pub seed: u64,
+    /// Whether the run minimised the robust statistic (else the nominal objective).
+    pub robust_objective: bool,
+    /// The statistic of the design its own search recommends (absent: none feasible).
+    pub own_value: Option<f64>,
+    /// The statistic of the design the study recommends for the run (a robust run's may be
+    /// another run's design: `design_from`).
+    pub recommended_value: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub design_from: Option<String>,
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct OptimiseResults {
     pub study: String,
@@ -130,6 +174,9 @@ pub struct OptimiseResults {
     /// A multi-objective study's `objectives`, `pareto` front, `hypervolume` and `knee`.
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub front: Option<super::front::Front>,
+    /// A study with robust runs: how they compare with its nominal runs under the sample.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robust_comparison: Option<RobustComparison>,
     pub timing: Timing,
 }
 
@@ -167,7 +214,173 @@ fn recommended_tires(study: &OptimiseStudy, run: &Run, rec: &Recommended) -> Tir
         rec.mean_gamma_rms_ms2,
         rec.speeds_kmh.len()
     );
+    if let Some(from) = &rec.design_from {
+        set.description.push_str(&format!(
+            "; the design of run {from}, the study's best under run {}'s sample",
+            run.name
+        ));
+    }
     set
+}
+
+/// The statistic a run's robust objective takes of a design's robust figures (None: the run
+/// has no robust sample).
+fn statistic_of(run: &Run, rec: &Recommended) -> Option<f64> {
+    let r = run.problem.robust.as_ref()?;
+    rec.robust.as_ref().map(|st| r.objective(st))
+}
+
+/// Whether `run` minimises the robust statistic over its sample (a single objective).
+fn is_robust(run: &Run) -> bool {
+    run.problem.robust_objective && run.problem.objectives.is_empty()
+}
+
+/// A robust run recommends the best design, on its own statistic, of those the study put through
+/// its sample: its own search's and every feasible recommendation of a run that scores designs
+/// alike ([`Run::sample_key`]), the nominal optima included. A search of a few hundred
+/// evaluations over a noisy, flat statistic can end worse than a nominal optimum; the study's
+/// answer for the sample must not. Ties keep the run's own design. Reads only the runs' items, so
+/// a merge of shards pools exactly as a whole run does.
+pub fn pool_robust(study: &OptimiseStudy, items: &mut [RunItem]) {
+    let own: Vec<Option<Recommended>> = items.iter().map(|i| i.recommended.clone()).collect();
+    for (i, run) in study.runs.iter().enumerate() {
+        if !is_robust(run) {
+            continue;
+        }
+        let mut best: Option<(f64, usize)> = own[i]
+            .as_ref()
+            .and_then(|r| statistic_of(run, r))
+            .map(|v| (v, i));
+        for (j, other) in study.runs.iter().enumerate() {
+            let Some(rec) = own[j].as_ref().filter(|r| r.feasible) else {
+                continue;
+            };
+            if j == i || other.sample_key != run.sample_key {
+                continue;
+            }
+            if let Some(v) = statistic_of(run, rec) {
+                if best.is_none_or(|(b, _)| v < b) {
+                    best = Some((v, j));
+                }
+            }
+        }
+        let Some((value, j)) = best.filter(|&(_, j)| j != i) else {
+            continue;
+        };
+        let mut rec = own[j].clone().expect("a candidate has a recommendation");
+        rec.own_search_objective = own[i].as_ref().map(|r| r.objective);
+        rec.design_from = Some(study.runs[j].name.clone());
+        rec.name = run.name.clone();
+        rec.optimiser = run.optimiser.clone();
+        rec.seed = run.seed;
+        rec.tire_file = format!("tires/{}.toml", run.name);
+        rec.seat_file = rec.seat_file.map(|_| format!("seats/{}.toml", run.name));
+        rec.objective = value;
+        rec.evaluations = items[i].evaluations;
+        rec.failed_evaluations = own[i].as_ref().map_or(0, |r| r.failed_evaluations);
+        items[i].recommended = Some(rec);
+    }
+}
+
+/// The nominal and robust runs of the study's first robust sample, compared on its statistic
+/// against the seed spread; `own` are the runs' own searches' recommendations (before
+/// [`pool_robust`]), `items` the pooled ones.
+fn robust_comparison(
+    study: &OptimiseStudy,
+    own: &[Option<Recommended>],
+    items: &[RunItem],
+) -> Option<RobustComparison> {
+    let first = study.runs.iter().find(|r| is_robust(r))?;
+    let rb = first.problem.robust.as_ref()?;
+    let statistic = match rb.statistic {
+        crate::robust::Statistic::Mean => "mean".to_string(),
+        crate::robust::Statistic::Quantile => format!("quantile {}", rb.quantile),
+    };
+    let runs: Vec<RobustRun> = study
+        .runs
+        .iter()
+        .zip(own.iter().zip(items))
+        .filter(|(r, _)| r.sample_key == first.sample_key && r.problem.objectives.is_empty())
+        .map(|(r, (o, item))| RobustRun {
+            name: r.name.clone(),
+            seed: r.seed,
+            robust_objective: is_robust(r),
+            own_value: o.as_ref().and_then(|x| statistic_of(r, x)),
+            recommended_value: item.recommended.as_ref().and_then(|x| statistic_of(r, x)),
+            design_from: item
+                .recommended
+                .as_ref()
+                .and_then(|x| x.design_from.clone()),
+        })
+        .collect();
+    let kind = |robust: bool| -> Vec<f64> {
+        runs.iter()
+            .filter(|r| r.robust_objective == robust)
+            .filter_map(|r| r.own_value)
+            .collect()
+    };
+    let (nominal, robust) = (kind(false), kind(true));
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let range = |v: &[f64]| {
+        v.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+            - v.iter().cloned().fold(f64::INFINITY, f64::min)
+    };
+    let difference =
+        (!nominal.is_empty() && !robust.is_empty()).then(|| mean(&nominal) - mean(&robust));
+    let seed_spread =
+        (nominal.len() >= 2 && robust.len() >= 2).then(|| range(&nominal).max(range(&robust)));
+    let within = difference.zip(seed_spread).map(|(d, s)| d.abs() <= s);
+    let sig = |x: f64| crate::limits::fmt_significant(x, 3);
+    let better_or_worse = |d: f64| {
+        if d > 0.0 {
+            format!("score better by {}", sig(d))
+        } else if d < 0.0 {
+            format!("score worse by {}", sig(-d))
+        } else {
+            "score no better and no worse".to_string()
+        }
+    };
+    let pooled: Vec<String> = runs
+        .iter()
+        .filter_map(|r| {
+            r.design_from
+                .as_ref()
+                .map(|f| format!("{} recommends {f}'s design", r.name))
+        })
+        .collect();
+    let mut verdict = match (difference, seed_spread) {
+        (None, _) => format!(
+            "No nominal and robust run both found a feasible design to compare on the sample {statistic}."
+        ),
+        (Some(d), None) => format!(
+            "The robust searches' designs {} on the sample {statistic} than the nominal runs'; with fewer than two seeds of each kind the seed's own spread is unknown, so this difference may be the seed's: run more seeds.",
+            better_or_worse(d)
+        ),
+        (Some(d), Some(sp)) if d.abs() <= sp => format!(
+            "The robust searches' designs {} on the sample {statistic} than the nominal runs', within the {} the seed alone changes it: on this sample and budget the robust objective does not tell its designs from the nominal ones.",
+            better_or_worse(d),
+            sig(sp)
+        ),
+        (Some(d), Some(sp)) => format!(
+            "The robust searches' designs {} on the sample {statistic} than the nominal runs', beyond the {} the seed alone changes it.",
+            better_or_worse(d),
+            sig(sp)
+        ),
+    };
+    if !pooled.is_empty() {
+        verdict.push_str(&format!(
+            " A robust search ended worse on the sample than another run's design, so {}.",
+            pooled.join("; ")
+        ));
+    }
+    Some(RobustComparison {
+        statistic,
+        runs,
+        difference,
+        seed_spread,
+        within_seed_spread: within,
+        verdict,
+    })
 }
 
 /// The results of `study` from its reference and one [`RunItem`] per run, in the study's order
@@ -184,6 +397,10 @@ pub fn assemble(
     dir: &Path,
 ) -> Result<(OptimiseResults, Exports), Error> {
     let params = study.sim;
+    let own: Vec<Option<Recommended>> = items.iter().map(|i| i.recommended.clone()).collect();
+    let mut items = items;
+    pool_robust(study, &mut items);
+    let robust_comparison = robust_comparison(study, &own, &items);
     let mut recommended = vec![];
     let mut reports = vec![];
     let mut tires = vec![];
@@ -258,6 +475,7 @@ pub fn assemble(
             recommended,
             runs: reports,
             front,
+            robust_comparison,
             timing,
         },
         tires,

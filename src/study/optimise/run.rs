@@ -197,6 +197,8 @@ pub fn run_one(
                 .unwrap_or_default(),
             robust,
             shift: ev.shift,
+            design_from: None,
+            own_search_objective: None,
             load_cases: run
                 .problem
                 .load_cases

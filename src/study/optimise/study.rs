@@ -25,6 +25,9 @@ pub struct Run {
     pub problem: Problem,
     /// Fingerprint of the resolved problem and run settings (journal ownership).
     pub fingerprint: String,
+    /// Fingerprint of what scores a design under the robust sample (the problem less the run's
+    /// own settings and `robust_objective`): runs that share it can compare their designs.
+    pub sample_key: String,
 }
 
 /// A validated optimisation study: the reference truck, one resolved problem per run, the

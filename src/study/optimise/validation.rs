@@ -749,6 +749,17 @@ impl OptimiseStudy {
                 )
             })
                 .as_bytes());
+            // Runs with the same key score any design alike under the robust sample: the same
+            // space, constraints, objective, speeds, load cases, conditions and shift (what a
+            // run's own settings and `robust_objective` do not change).
+            let sample_key = fnv(format!(
+                "{}|{}|{objective:?}|{speeds_kmh:?}|{}|{}|{shift:?}",
+                serde_json::to_string(&design).unwrap_or_default(),
+                serde_json::to_string(&cons).unwrap_or_default(),
+                serde_json::to_string(&load_cases).unwrap_or_default(),
+                serde_json::to_string(&robust).unwrap_or_default(),
+            )
+            .as_bytes());
             runs.push(Run {
                 name: r.name.clone(),
                 optimiser: r.optimiser.clone(),
@@ -778,6 +789,7 @@ impl OptimiseStudy {
                     shift: shift.clone(),
                 },
                 fingerprint,
+                sample_key,
             });
         }
         Ok(OptimiseStudy {

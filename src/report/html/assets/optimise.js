@@ -121,8 +121,19 @@
           { name: "nominal", type: "scatter", symbol: "triangle", symbolSize: 12, itemStyle: { color: "#000" }, data: robust.map((r) => [r.robust.nominal, r.name]) },
         ],
       }, "short");
-      rb.append(T.table(["design", "nominal", "mean", "quantile", "q value", "samples"],
-        robust.map((r) => [r.name, r.robust.nominal, r.robust.mean, r.robust.quantile, r.robust.quantile_value, r.robust.samples.length])));
+      rb.append(T.table(["design", "from", "nominal", "mean", "quantile", "q value", "samples"],
+        robust.map((r) => [r.name, r.design_from ? r.design_from + "'s design" : "its own search", r.robust.nominal, r.robust.mean, r.robust.quantile, r.robust.quantile_value, r.robust.samples.length]),
+        { text: [0, 1] }));
+      // Nominal against robust runs on the sample statistic, beside what the seed alone changes.
+      const C = R.robust_comparison;
+      if (C) {
+        const v = (x) => (x === null || x === undefined ? "none feasible" : x);
+        rb.append(el("h3", {}, "Nominal and robust runs on the sample " + C.statistic));
+        rb.append(T.table(["run", "seed", "objective", "own search's design", "recommended", "from"],
+          C.runs.map((r) => [r.name, r.seed, r.robust_objective ? "robust" : "nominal", v(r.own_value), v(r.recommended_value), r.design_from || ""]),
+          { text: [0, 2, 5] }));
+        rb.append(el("p", { class: "verdict", id: "robust-verdict" }, C.verdict));
+      }
     }
 
     // Every evaluation and the best so far.
