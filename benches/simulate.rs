@@ -1,6 +1,8 @@
 //! Performance targets: one speed, the 14-speed sweep on one and two threads,
 //! a batch of sweeps (`sweep_batch`, longest run first) on one and two threads, the chapter-5
-//! study and the cost of one right-hand-side call. Run with `cargo bench --bench simulate`.
+//! study, the cost of one right-hand-side call, and the sweep's floor (its recorded
+//! right-hand-side calls replayed with nothing else, plus the γRMS criterion) with the sweep's
+//! ratio to it. Run with `cargo bench --bench simulate`.
 
 use std::hint::black_box;
 
@@ -8,7 +10,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use tirelab::criteria::GammaRmsSettings;
 use tirelab::road::Course;
 use tirelab::sim::integrate::OdeSystem;
-use tirelab::sim::SimParams;
+use tirelab::sim::{RhsCalls, SimParams};
 use tirelab::tire::TireSet;
 use tirelab::truck::{default_speeds, sweep_batch, Truck};
 use tirelab::vehicle::Vehicle;
@@ -59,8 +61,8 @@ fn benches(c: &mut Criterion) {
             })
         });
     }
-    // Issue #13: a batch of sweeps (the three built-in sets at two damping values, 84 runs), as
-    // a design study or an optimiser generation evaluates them.
+    // A batch of sweeps (the three built-in sets at two damping values, 84 runs), as a design
+    // study or an optimiser generation evaluates them.
     let batch: Vec<Truck> = ["pneumatic", "solid", "mixed"]
         .iter()
         .flat_map(|n| {
@@ -105,7 +107,7 @@ fn benches(c: &mut Criterion) {
         })
     });
 
-    // Issue #3: the whole chapter 5 (24 configurations x 14 speeds + 24 EN 13059 runs).
+    // The whole chapter 5 (24 configurations x 14 speeds + 24 EN 13059 runs).
     let study = tirelab::study::Study::load(std::path::Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/studies/chapter5.toml"
@@ -136,6 +138,82 @@ fn benches(c: &mut Criterion) {
     c.bench_function("RHS call, flat ground", |b| {
         b.iter(|| model.rhs(black_box(2.5), black_box(&y)))
     });
+
+    floor(c, &t, &speeds, &p, &g);
+}
+
+/// The floor of a sweep: the right-hand-side calls its tolerance needs, recorded from the real
+/// runs and replayed on the model alone, plus the γRMS filter and criterion on each run's
+/// samples; no integrator, no sampling, no events. The sweep's time over it is what the
+/// integrator and the output add.
+fn floor(c: &mut Criterion, t: &Truck, speeds: &[f64], p: &SimParams, g: &GammaRmsSettings) {
+    let eq = t.equilibrium().unwrap();
+    let models: Vec<_> = speeds
+        .iter()
+        .map(|&v| t.model(&Course::single_obstacle(), v))
+        .collect();
+    let recs: Vec<RhsCalls> = models
+        .iter()
+        .map(|m| RhsCalls::record(m, &eq, p).unwrap())
+        .collect();
+    let sweep = t.sweep(speeds, p, g).unwrap();
+    // The recorded runs are the sweep's own: same samples, same calls (plus the one call at the
+    // static pose of each run that starts at rest).
+    for (r, run) in recs.iter().zip(&sweep.runs) {
+        let (gr, _) =
+            tirelab::criteria::gamma_rms(&r.response().seat_accel_ms2, r.response().dt_s, g);
+        assert_eq!(gr, run.gamma_rms_ms2);
+    }
+    let calls: usize = recs.iter().map(|r| r.len()).sum();
+    eprintln!(
+        "floor: {calls} recorded RHS calls against the sweep's {} RHS evaluations",
+        sweep.rhs_evals
+    );
+    let floor_once = || {
+        recs.iter()
+            .map(|r| {
+                let resp = r.response();
+                r.replay() + tirelab::criteria::gamma_rms(&resp.seat_accel_ms2, resp.dt_s, g).0
+            })
+            .sum::<f64>()
+    };
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let sweep_once = || one.install(|| t.sweep(speeds, p, g).unwrap().mean_gamma_rms_ms2);
+    c.bench_function(
+        "14-speed sweep floor (RHS calls replayed + γRMS criterion), 1 thread",
+        |b| b.iter(|| black_box(floor_once())),
+    );
+    // The ratio, from interleaved rounds: each round times 10 sweeps, then (after one untimed
+    // replay, so that the recorded calls are in cache as a run's states are in registers) 10
+    // floors; medians of 21 rounds' means.
+    let (mut ts, mut tf) = (vec![], vec![]);
+    for _ in 0..21 {
+        let t0 = std::time::Instant::now();
+        for _ in 0..10 {
+            black_box(sweep_once());
+        }
+        ts.push(t0.elapsed().as_secs_f64() / 10.0);
+        black_box(floor_once());
+        let t1 = std::time::Instant::now();
+        for _ in 0..10 {
+            black_box(floor_once());
+        }
+        tf.push(t1.elapsed().as_secs_f64() / 10.0);
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let (s, f) = (median(&mut ts), median(&mut tf));
+    eprintln!(
+        "sweep / floor: {:.2} (sweep {:.2} ms, floor {:.2} ms, medians of 21 rounds, 1 thread)",
+        s / f,
+        s * 1e3,
+        f * 1e3
+    );
 }
 
 criterion_group! {

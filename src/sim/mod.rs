@@ -14,4 +14,4 @@ pub mod spectral;
 pub use equilibrium::Equilibrium;
 pub use integrate::{IntegrationStats, Method};
 pub use model::TruckModel;
-pub use run::{simulate, simulate_from, Response, SimParams, TAIL_TOLERANCE_FACTOR};
+pub use run::{simulate, simulate_from, Response, RhsCalls, SimParams, TAIL_TOLERANCE_FACTOR};

@@ -1,5 +1,7 @@
 //! One run over the course at constant speed: the outcome is a [`Response`].
 
+use std::cell::RefCell;
+
 use serde::{Deserialize, Serialize};
 
 use super::equilibrium::Equilibrium;
@@ -169,7 +171,7 @@ pub fn simulate(
     eq: &Equilibrium,
     params: &SimParams,
 ) -> Result<Response, SimError> {
-    run(model, eq.state(), params.skip_rest, params)
+    run(model, eq.state(), params.skip_rest, params, None)
 }
 
 /// Simulate one run of `model` from an arbitrary initial state `y0` (no rest-phase skipping:
@@ -179,7 +181,98 @@ pub fn simulate_from(
     y0: State,
     params: &SimParams,
 ) -> Result<Response, SimError> {
-    run(model, y0, false, params)
+    run(model, y0, false, params, None)
+}
+
+/// The right-hand-side calls of one run, recorded in order, with the run's response: replayed
+/// on the model alone ([`RhsCalls::replay`]) they are the run's cost with no integrator around
+/// it, the floor a sweep's time is measured against (benches/simulate.rs).
+pub struct RhsCalls<'a> {
+    sys: TailRelaxed<'a>,
+    calls: Vec<(f64, State)>,
+    response: Response,
+}
+
+impl<'a> RhsCalls<'a> {
+    /// Run `model` from `eq` as [`simulate`] does (same steps, same bits), recording every
+    /// right-hand-side call the integrator makes.
+    pub fn record(
+        model: &'a TruckModel,
+        eq: &Equilibrium,
+        params: &SimParams,
+    ) -> Result<Self, SimError> {
+        let calls = RefCell::new(vec![]);
+        let response = run(model, eq.state(), params.skip_rest, params, Some(&calls))?;
+        Ok(RhsCalls {
+            sys: tail_relaxed(model, params),
+            calls: calls.into_inner(),
+            response,
+        })
+    }
+
+    /// The calls recorded (the integrator's; the run's `rhs_evals` adds the static pose's one
+    /// call when the run starts at rest).
+    pub fn len(&self) -> usize {
+        self.calls.len()
+    }
+
+    /// No call recorded (a run that never left its static pose).
+    pub fn is_empty(&self) -> bool {
+        self.calls.is_empty()
+    }
+
+    /// The run's response (its samples are those of [`simulate`]).
+    pub fn response(&self) -> &Response {
+        &self.response
+    }
+
+    /// Every recorded call again, on the model alone; returns the sum of the derivatives'
+    /// heave-rate components, so that no call can be optimised away.
+    pub fn replay(&self) -> f64 {
+        self.calls
+            .iter()
+            .map(|(t, y)| self.sys.rhs(*t, std::hint::black_box(y))[3])
+            .sum()
+    }
+}
+
+/// `sys` with every right-hand-side call recorded.
+struct Tapped<'a, S> {
+    sys: &'a S,
+    calls: &'a RefCell<Vec<(f64, State)>>,
+}
+
+impl<S: OdeSystem<N_STATE>> OdeSystem<N_STATE> for Tapped<'_, S> {
+    fn rhs(&self, t: f64, y: &State) -> State {
+        self.calls.borrow_mut().push((t, *y));
+        self.sys.rhs(t, y)
+    }
+    fn switches(&self, t: f64, y: &State, g: &mut [f64; super::integrate::MAX_SWITCHES]) -> usize {
+        self.sys.switches(t, y, g)
+    }
+    fn switch(&self, t: f64, y: &State, j: usize) -> f64 {
+        self.sys.switch(t, y, j)
+    }
+    fn tolerance_factor(&self, t: f64) -> f64 {
+        self.sys.tolerance_factor(t)
+    }
+}
+
+/// The system a run integrates: the model, its wheels as lanes, the relaxed tail.
+fn tail_relaxed<'a>(model: &'a TruckModel, params: &SimParams) -> TailRelaxed<'a> {
+    let v = model.speed_m_s;
+    let tail_from_s = model.clear_of_obstacles_s().unwrap_or(f64::INFINITY);
+    TailRelaxed {
+        model,
+        lanes: WheelLanes::new(model),
+        tail_from_s,
+        flat_from_s: if v > 0.0 {
+            tail_from_s + 1e-6 / v
+        } else {
+            f64::INFINITY
+        },
+        factor: params.tail_tolerance_factor,
+    }
 }
 
 fn run(
@@ -187,6 +280,7 @@ fn run(
     y_eq: State,
     skip_rest: bool,
     params: &SimParams,
+    tap: Option<&RefCell<Vec<(f64, State)>>>,
 ) -> Result<Response, SimError> {
     let v = model.speed_m_s;
     let speed_kmh = v * 3.6;
@@ -387,28 +481,29 @@ fn run(
                 rec.min_d = lo;
             }
         };
-        let tail_from_s = model.clear_of_obstacles_s().unwrap_or(f64::INFINITY);
-        let sys = TailRelaxed {
-            model,
-            lanes: WheelLanes::new(model),
-            tail_from_s,
-            flat_from_s: if v > 0.0 {
-                tail_from_s + 1e-6 / v
-            } else {
-                f64::INFINITY
-            },
-            factor: params.tail_tolerance_factor,
-        };
-        let st = integrate(
-            &sys,
-            t_start,
-            y_eq,
-            t_end,
-            params.method,
-            &STATE_SCALE,
-            check,
-            on_step,
-        )
+        let sys = tail_relaxed(model, params);
+        let st = match tap {
+            None => integrate(
+                &sys,
+                t_start,
+                y_eq,
+                t_end,
+                params.method,
+                &STATE_SCALE,
+                check,
+                on_step,
+            ),
+            Some(calls) => integrate(
+                &Tapped { sys: &sys, calls },
+                t_start,
+                y_eq,
+                t_end,
+                params.method,
+                &STATE_SCALE,
+                check,
+                on_step,
+            ),
+        }
         .map_err(|e| integration_error(e, speed_kmh))?;
         stats += st;
         stats.rhs_evals += extra;
