@@ -23,8 +23,13 @@ pub fn discrepancy(a: DiscrepancyArgs) -> Result<(), Error> {
     };
     let out = app_d::discrepancy(&req)?;
     super::warn(&out.warnings);
+    let doubt = out
+        .outcome
+        .status_reason
+        .as_ref()
+        .map_or(String::new(), |why| format!("  doubtful: {why}\n"));
     console::out(&format!(
-        "{}\n  {} files in {} ({:.1} s)\n",
+        "{}\n{doubt}  {} files in {} ({:.1} s)\n",
         out.outcome.verdict,
         out.files.len(),
         out.dir.display(),

@@ -184,6 +184,9 @@ pub struct CaseResult {
     /// The named set equals the truth exactly (a mix completely, or a correct abstention or
     /// "unexplained", with no spurious name).
     pub correct: bool,
+    /// The workflow called its own verdict doubtful (a named parameter on a limit:
+    /// [`super::Status::Doubtful`]).
+    pub doubtful: bool,
     pub coverage: Vec<Coverage>,
     pub gap_before: f64,
     pub gap_after: f64,
@@ -201,6 +204,8 @@ pub struct Row {
     pub top1: (usize, usize),
     pub all_found: (usize, usize),
     pub covered: (usize, usize),
+    /// Doubtful verdicts: (right, count).
+    pub doubtful: (usize, usize),
 }
 
 /// The whole matrix.
@@ -436,6 +441,7 @@ pub fn score(case: &Case, outcome: &Value) -> CaseResult {
         top1,
         all_found,
         correct,
+        doubtful: outcome["status"] == "doubtful",
         coverage,
         gap_before: outcome["gap_before"].as_f64().unwrap_or(f64::NAN),
         gap_after: outcome["gap_after"].as_f64().unwrap_or(f64::NAN),
@@ -504,6 +510,7 @@ fn summarise(results: &[CaseResult]) -> Vec<Row> {
                     top1: (0, 0),
                     all_found: (0, 0),
                     covered: (0, 0),
+                    doubtful: (0, 0),
                 });
                 rows.len() - 1
             }
@@ -518,6 +525,10 @@ fn summarise(results: &[CaseResult]) -> Vec<Row> {
         if let Some(t) = r.all_found {
             row.all_found.0 += t as usize;
             row.all_found.1 += 1;
+        }
+        if r.doubtful {
+            row.doubtful.0 += r.correct as usize;
+            row.doubtful.1 += 1;
         }
         row.covered.0 += r.coverage.iter().filter(|c| c.covered).count();
         row.covered.1 += r.coverage.len();
@@ -590,7 +601,7 @@ pub fn run_cases(all: &[Case], o: &Options, progress: bool) -> Result<Vec<CaseRe
 pub fn markdown(b: &Benchmark) -> String {
     use std::fmt::Write as _;
     let mut s = format!(
-        "Seeds {:?}, speed jitter {} %, speeds 2–15 km/h, two runs per speed, {} speeds.\n\n| cell | traces | noise (m/s²) | cases | correct verdict | top-1 | all effects found | intervals cover the truth (95 %) |\n|---|---|---|---|---|---|---|---|\n",
+        "Seeds {:?}, speed jitter {} %, speeds 2–15 km/h, two runs per speed, {} speeds.\n\n| cell | traces | noise (m/s²) | cases | correct verdict | top-1 | all effects found | intervals cover the truth (95 %) | doubtful verdicts right |\n|---|---|---|---|---|---|---|---|---|\n",
         b.seeds,
         b.speed_jitter * 100.0,
         b.run_speeds.name()
@@ -598,7 +609,7 @@ pub fn markdown(b: &Benchmark) -> String {
     for r in &b.summary {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.kind.name(),
             if r.traces { "yes" } else { "no" },
             r.noise_ms2,
@@ -606,7 +617,8 @@ pub fn markdown(b: &Benchmark) -> String {
             frac((r.correct, r.cases)),
             frac(r.top1),
             frac(r.all_found),
-            frac(r.covered)
+            frac(r.covered),
+            frac(r.doubtful)
         );
     }
     for traces in [true, false] {
@@ -617,19 +629,19 @@ pub fn markdown(b: &Benchmark) -> String {
         }
         let _ = writeln!(
             s,
-            "| **all** | {} | | {} | {} | | | {} |",
+            "| **all** | {} | | {} | {} | | | {} | |",
             if traces { "yes" } else { "no" },
             r.cases,
             frac((r.correct, r.cases)),
             frac((r.covered, r.intervals))
         );
     }
-    s.push_str("\n| cell | effect | seed | noise | traces | hidden | named | correct |\n|---|---|---|---|---|---|---|---|\n");
+    s.push_str("\n| cell | effect | seed | noise | traces | hidden | named | correct | status |\n|---|---|---|---|---|---|---|---|---|\n");
     for r in &b.results {
         let c = &r.case;
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | `{}` | {} | {} |",
+            "| {} | {} | {} | {} | {} | `{}` | {} | {} | {} |",
             c.kind.name(),
             c.effect,
             c.seed,
@@ -645,7 +657,8 @@ pub fn markdown(b: &Benchmark) -> String {
             } else {
                 r.named.join(" + ")
             },
-            if r.correct { "yes" } else { "no" }
+            if r.correct { "yes" } else { "no" },
+            if r.doubtful { "doubtful" } else { "firm" }
         );
     }
     s

@@ -164,6 +164,62 @@ pub struct Outcome {
     /// box, a value on the limit of its plausible range (a bound, not an estimate), a
     /// calibration whose best two starts disagree.
     pub warnings: Vec<String>,
+    /// Whether the verdict rests on settled fits ([`Status`]); `status_reason` says why not.
+    pub status: Status,
+    pub status_reason: Option<String>,
+    /// Wall time of each stage (s), in order: timing, not a result (`results.json`'s
+    /// `timing.stages`).
+    #[serde(skip)]
+    pub stage_times: Vec<(&'static str, f64)>,
+}
+
+/// The workflow's stages, named on the progress bar as they start and timed.
+struct Stages<'a> {
+    bar: &'a indicatif::ProgressBar,
+    current: Option<(&'static str, std::time::Instant)>,
+    done: Vec<(&'static str, f64)>,
+}
+
+impl<'a> Stages<'a> {
+    fn new(bar: &'a indicatif::ProgressBar) -> Self {
+        Stages {
+            bar,
+            current: None,
+            done: vec![],
+        }
+    }
+
+    /// End the current stage and start `name`.
+    fn enter(&mut self, name: &'static str) {
+        self.close();
+        self.bar.set_message(name);
+        self.current = Some((name, std::time::Instant::now()));
+    }
+
+    fn close(&mut self) {
+        if let Some((n, t)) = self.current.take() {
+            self.done.push((n, t.elapsed().as_secs_f64()));
+        }
+    }
+
+    fn finish(mut self) -> Vec<(&'static str, f64)> {
+        self.close();
+        self.done
+    }
+}
+
+/// How far a verdict can be trusted on what the fits themselves show.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Every parameter of the named model was estimated inside its range.
+    Firm,
+    /// A parameter of the named model stopped on a limit of its plausible range (or of the
+    /// calibration box): the data would have it beyond what the catalogue's form allows, so
+    /// the effect named may be a stand-in for another, and its size is a bound, not an
+    /// estimate. The benchmark counts how often such verdicts are right
+    /// ([`benchmark::CaseResult::doubtful`]).
+    Doubtful,
 }
 
 fn candidate(f: &Fitted, bic_base: f64) -> Candidate {
@@ -224,9 +280,12 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         "calibrations",
         o.progress,
     );
+    let mut stages = Stages::new(&bar);
+    stages.enter("runs' speeds and noise");
     let base = Truck::new(set.vehicle.clone(), set.tires.clone())?;
     let data = Data::new(set, o, &base)?;
     let with_bands = !data.traces.is_empty();
+    stages.enter("compare");
     let base_pred = predict(&base, &data.sim_speeds, with_bands)?;
     let compare = compare_step(set, o, &base, &data, &base_pred)?;
     let ctx = Ctx {
@@ -238,6 +297,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     let base_fit = ctx.score(vec![], false, &[], 0)?;
     let consistent = within_noise(base_fit.chi2_fit, base_fit.n_fit);
     let (gap_before, gap_before_fit) = (base_fit.gap_held, base_fit.gap_fit);
+    stages.enter("catalogue fits");
     let singles: Vec<Fitted> = CATALOGUE
         .iter()
         .map(|n| {
@@ -245,7 +305,9 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
             ctx.flexible_form(plain)
         })
         .collect::<Result<_, Error>>()?;
+    stages.enter("settle");
     let (singles, unsettled) = ctx.settle(singles)?;
+    stages.enter("selection");
     let generic = generic::fit(&data, &base_pred);
     let sel = select::select(&ctx, &base_fit, &singles)?;
     let generic_fit = as_fitted(&generic);
@@ -295,6 +357,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
             .map_or(f64::NAN, |m| m.bic_weight);
     }
     ranking.sort_by(|a, b| a.bic.total_cmp(&b.bic));
+    stages.enter("inclusion bootstrap");
     let inclusion =
         evidence::inclusion(&ctx, &sel.tests, &sel.chosen, o.seed, INCLUSION_RESAMPLES)?;
 
@@ -327,6 +390,9 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         second_pass: false,
         cost: Cost::default(),
         warnings: vec![],
+        status: Status::Firm,
+        status_reason: None,
+        stage_times: vec![],
     };
     let mut data2: Option<Data> = None;
     let best_single = singles
@@ -334,6 +400,11 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         .min_by(|a, b| a.bic.total_cmp(&b.bic))
         .expect("a catalogue");
     let second_pass = o.run_speeds != RunSpeeds::Nominal && with_bands;
+    stages.enter(if second_pass {
+        "second pass and the named model"
+    } else {
+        "the named model"
+    });
     if consistent {
         out.verdict =
             "no significant missing effect: the base model explains the data within the noise"
@@ -406,7 +477,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     } else {
         named(&ctx, &sel, &sel.model, &singles, &base_fit, o, &mut out)?;
     }
-    bar.finish_and_clear();
+    stages.enter("augmented model and overlays");
     let last = data2.as_ref().unwrap_or(&data);
     let augmented = base.clone().with_effects(out.effects.clone());
     // At the nominal speeds: what `sweep --model` on the written model file gives.
@@ -419,6 +490,8 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         out.overlays = overlays(set, &base, &augmented, &last.run_speeds)?;
     }
     out.compare.run_speeds = last.run_speeds.clone();
+    out.stage_times = stages.finish();
+    bar.finish_and_clear();
     out.warnings = warnings(&out.ranking, &out.intervals);
     out.warnings.extend(unsettled);
     out.cost = Cost {
@@ -631,19 +704,9 @@ fn named(
     );
     // A value the fit could not leave is a bound, not an estimate: the verdict
     // says so, it does not report it silently.
-    let stuck: Vec<String> = iv
-        .params
-        .iter()
-        .filter(|(_, p)| p.on_bound)
-        .map(|(e, p)| format!("{e}.{}", p.name))
-        .collect();
-    if !stuck.is_empty() {
-        let _ = write!(
-            out.verdict,
-            "; {} stopped on the limit of {} range: a bound, not an estimate",
-            stuck.join(", "),
-            if stuck.len() == 1 { "its" } else { "their" }
-        );
+    if let Some(stuck) = stuck_text(&iv.params) {
+        let _ = write!(out.verdict, "; {stuck}");
+        (out.status, out.status_reason) = status_of(&iv.params);
     }
     out.named_effect = Some(chosen[0].to_string());
     out.second_effect = chosen.get(1).map(|s| s.to_string());
@@ -651,6 +714,37 @@ fn named(
     out.interval_inflation = Some(iv.inflation);
     out.identifiability = Some(ident);
     Ok(())
+}
+
+/// "a.x, b.y stopped on the limit of their range: …" for the named model's parameters that sit on
+/// a limit of the box they were fitted in, or None.
+fn stuck_text(params: &[(String, ParamValue)]) -> Option<String> {
+    let stuck: Vec<String> = params
+        .iter()
+        .filter(|(_, p)| p.on_bound)
+        .map(|(e, p)| format!("{e}.{}", p.name))
+        .collect();
+    (!stuck.is_empty()).then(|| {
+        format!(
+            "{} stopped on the limit of {} range: a bound, not an estimate",
+            stuck.join(", "),
+            if stuck.len() == 1 { "its" } else { "their" }
+        )
+    })
+}
+
+/// A verdict whose named model has a parameter on a limit is doubtful ([`Status::Doubtful`]),
+/// with the reason; otherwise firm.
+fn status_of(params: &[(String, ParamValue)]) -> (Status, Option<String>) {
+    match stuck_text(params) {
+        Some(stuck) => (
+            Status::Doubtful,
+            Some(format!(
+                "{stuck}; the data would take it beyond what the form allows, so the named effect may stand in for another"
+            )),
+        ),
+        None => (Status::Firm, None),
+    }
 }
 
 /// The compare step: the base model's residuals per speed, per band and per part of the crossing.
@@ -695,4 +789,39 @@ fn compare_step(
         },
         run_speeds: data.run_speeds.clone(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn param(name: &str, on_bound: bool) -> (String, ParamValue) {
+        (
+            "mast-mode".to_string(),
+            ParamValue {
+                on_bound,
+                ..ParamValue::point(name, 1.0)
+            },
+        )
+    }
+
+    #[test]
+    fn a_named_parameter_on_a_limit_makes_the_verdict_doubtful_and_says_which() {
+        let free = [param("mass_kg", false), param("freq_hz", false)];
+        assert_eq!(status_of(&free), (Status::Firm, None));
+        let (status, why) = status_of(&[param("mass_kg", false), param("freq_hz", true)]);
+        assert_eq!(status, Status::Doubtful);
+        let why = why.unwrap();
+        assert!(
+            why.starts_with("mast-mode.freq_hz stopped on the limit of its range"),
+            "{why}"
+        );
+        assert!(!why.contains("mass_kg"), "{why}");
+        let (_, why) = status_of(&[param("mass_kg", true), param("freq_hz", true)]);
+        assert!(why
+            .unwrap()
+            .contains("mast-mode.mass_kg, mast-mode.freq_hz stopped on the limit of their range"));
+        let json = serde_json::to_value(Status::Doubtful).unwrap();
+        assert_eq!(json, "doubtful");
+    }
 }

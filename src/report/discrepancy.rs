@@ -36,6 +36,8 @@ pub fn write_discrepancy(
         "named_effect": out.named_effect,
         "second_effect": out.second_effect,
         "verdict": out.verdict,
+        "status": out.status,
+        "status_reason": out.status_reason,
         "indistinguishable": out.indistinguishable,
         "evidence_margin": out.evidence_margin,
         "ranking": out.ranking,
@@ -64,7 +66,13 @@ pub fn write_discrepancy(
         "run_speeds": out.run_speeds,
         "second_pass": out.second_pass,
         "cost": out.cost,
-        "timing": { "wall_time_s": wall_time_s, "threads": rayon::current_num_threads() },
+        "timing": {
+            "wall_time_s": wall_time_s,
+            "threads": rayon::current_num_threads(),
+            "stages": out.stage_times.iter().map(|(stage, s)| serde_json::json!({
+                "stage": stage, "wall_time_s": s
+            })).collect::<Vec<_>>(),
+        },
     });
     write_file(
         &dir.join("results.json"),
@@ -171,6 +179,9 @@ pub fn write_discrepancy(
         set.dir.display(),
         out.verdict
     );
+    if let Some(why) = &out.status_reason {
+        let _ = writeln!(s, "**Doubtful verdict**: {why}.\n");
+    }
     if !out.warnings.is_empty() {
         s.push_str("**Warnings** (what the fits could not settle):\n\n");
         for w in &out.warnings {

@@ -637,6 +637,22 @@ def test_robust_page_states_the_comparison_results_json_holds(session, opened):
     assert shown == [r["name"] for r in c["runs"]]
 
 
+def test_discrepancy_page_states_the_verdicts_status(session, opened):
+    """The verdict's status (firm or doubtful) is on the page as results.json states it, and a
+    doubtful verdict's reason is shown beside the verdict."""
+    folder = session.folder("discrepancy-stiffer-tires")
+    r = results(folder)
+    o = opened(folder)
+    assert o.ready and not o.problems, o.problems
+    facts = o.page.evaluate("""() => Object.fromEntries([...document.querySelectorAll("#verdict dt")]
+        .map((dt) => [dt.textContent, dt.nextElementSibling.textContent]))""")
+    assert facts["status"] == r["status"]
+    shown = o.page.query_selector("#doubtful")
+    assert (shown is not None) == (r["status"] == "doubtful")
+    if shown is not None:
+        assert r["status_reason"] in shown.inner_text()
+
+
 # --- the optimisation page ---------------------------------------------------------------------
 
 

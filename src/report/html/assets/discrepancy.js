@@ -49,7 +49,10 @@
     const vs = T.section(root, "verdict", "Verdict",
       "What the workflow concludes about the base model against the measurement set, and the figures the conclusion rests on.");
     vs.append(el("p", { class: "verdict" }, R.verdict));
+    // A verdict the workflow itself doubts says so before its figures.
+    if (R.status === "doubtful") vs.append(el("p", { class: "verdict doubtful", id: "doubtful" }, "Doubtful verdict: " + R.status_reason + "."));
     vs.append(T.facts([
+      ["status", R.status || "(not stated: results of an older tirelab)"],
       ["measurement set", R.measurement_set],
       ["named effect", R.named_effect || "none: no significant missing effect"],
       R.second_effect ? ["second effect", R.second_effect] : null,
