@@ -226,13 +226,43 @@ impl<'a> RhsCalls<'a> {
         &self.response
     }
 
-    /// Every recorded call again, on the model alone; returns the sum of the derivatives'
-    /// heave-rate components, so that no call can be optimised away.
+    /// Every recorded call again, on the model alone, in order; returns the sum of the
+    /// derivatives' heave-rate components. In the integrator each call waits for the one before
+    /// (a stage's state is built from the previous stages' derivatives), so here too each
+    /// call's state is made to depend on the previous call's result, by adding zero times it
+    /// (the same state, bit for bit up to the sign of a zero): the replay is as latency-bound
+    /// as the integration, not the throughput of independent calls.
     pub fn replay(&self) -> f64 {
-        self.calls
-            .iter()
-            .map(|(t, y)| self.sys.rhs(*t, std::hint::black_box(y))[3])
-            .sum()
+        // On the vector width a run uses (see `run`).
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { self.replay_avx2() };
+        }
+        self.replay_body()
+    }
+
+    /// [`Self::replay_body`] compiled with AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn replay_avx2(&self) -> f64 {
+        self.replay_body()
+    }
+
+    #[inline(always)]
+    fn replay_body(&self) -> f64 {
+        let mut prev = 0.0;
+        let mut sum = 0.0;
+        for (t, y) in &self.calls {
+            let dep = 0.0 * prev;
+            let y = y.map(|v| v + dep);
+            prev = self.sys.rhs(*t, &y)[3];
+            sum += prev;
+        }
+        sum
     }
 }
 
@@ -275,12 +305,53 @@ fn tail_relaxed<'a>(model: &'a TruckModel, params: &SimParams) -> TailRelaxed<'a
     }
 }
 
+/// The recorded right-hand-side calls of a run, when they are being recorded.
+type Tap<'a> = Option<&'a RefCell<Vec<(f64, State)>>>;
+
+/// One run, on the widest vector unit the CPU has: the same code ([`run_body`]) compiled for
+/// the baseline x86-64 (SSE2, two lanes) and with AVX2 (the four wheel lanes in one register),
+/// chosen at run time by the CPU's features. Floating-point results are the same bits on both
+/// (no operation is fused or reordered: Rust does not contract `a * b + c`), which
+/// `tests::both_vector_widths_give_the_same_bits` holds; only the speed differs.
 fn run(
     model: &TruckModel,
     y_eq: State,
     skip_rest: bool,
     params: &SimParams,
-    tap: Option<&RefCell<Vec<(f64, State)>>>,
+    tap: Tap,
+) -> Result<Response, SimError> {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        return unsafe { run_avx2(model, y_eq, skip_rest, params, tap) };
+    }
+    run_body(model, y_eq, skip_rest, params, tap)
+}
+
+/// [`run_body`] compiled with AVX2: the integrator and the right-hand side are inlined into it
+/// (`#[inline(always)]` down to the wheel lanes), so they are compiled with AVX2 too.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn run_avx2(
+    model: &TruckModel,
+    y_eq: State,
+    skip_rest: bool,
+    params: &SimParams,
+    tap: Tap,
+) -> Result<Response, SimError> {
+    run_body(model, y_eq, skip_rest, params, tap)
+}
+
+#[inline(always)]
+fn run_body(
+    model: &TruckModel,
+    y_eq: State,
+    skip_rest: bool,
+    params: &SimParams,
+    tap: Tap,
 ) -> Result<Response, SimError> {
     let v = model.speed_m_s;
     let speed_kmh = v * 3.6;
@@ -621,6 +692,55 @@ impl Recorder {
         if let Some(tr) = self.traces.as_mut() {
             tr.deflection_m[k] = [0, 1, 2, 3].map(|i| -w[i]);
             tr.force_n[k] = [0, 1, 2, 3].map(|i| ev[i].force_n);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX2 compilation of a run and the baseline one give the same response bit for bit:
+    /// every built-in tire set at low, middle and high speed, on the fast γRMS path and on the
+    /// full path with contact statistics and wheel traces.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn both_vector_widths_give_the_same_bits() {
+        use crate::road::Course;
+        use crate::tire::TireSet;
+        use crate::truck::Truck;
+        use crate::vehicle::Vehicle;
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("this CPU has no AVX2: only the baseline compilation runs");
+            return;
+        }
+        let fast = SimParams {
+            contact_stats: false,
+            ..Default::default()
+        };
+        let full = SimParams {
+            record_wheels: true,
+            ..Default::default()
+        };
+        for name in ["pneumatic", "solid", "mixed"] {
+            let t = Truck::new(Vehicle::fd20(), TireSet::builtin(name).unwrap()).unwrap();
+            let eq = t.equilibrium().unwrap();
+            for params in [fast, full] {
+                for v in [2.0, 7.0, 15.0] {
+                    let m = t.model(&Course::single_obstacle(), v);
+                    let y = eq.state();
+                    let a = run_body(&m, y, params.skip_rest, &params, None).unwrap();
+                    // SAFETY: the CPU has AVX2, checked above.
+                    let b = unsafe { run_avx2(&m, y, params.skip_rest, &params, None) }.unwrap();
+                    let bits = |r: &Response| -> Vec<u64> {
+                        r.seat_accel_ms2.iter().map(|x| x.to_bits()).collect()
+                    };
+                    assert_eq!(bits(&a), bits(&b), "{name} at {v} km/h");
+                    assert!(!a.seat_accel_ms2.is_empty());
+                    // Every other field, to the last digit Debug prints (shortest round trip).
+                    assert_eq!(format!("{a:?}"), format!("{b:?}"), "{name} at {v} km/h");
+                }
+            }
         }
     }
 }

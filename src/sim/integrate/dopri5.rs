@@ -66,6 +66,7 @@ fn fill_dense<const N: usize>(
 }
 
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub(super) fn dopri5<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     t_start: f64,

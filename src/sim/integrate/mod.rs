@@ -232,6 +232,9 @@ pub fn horner<const M: usize>(p: &[f64; M], x: f64) -> f64 {
 /// accepted step (in order, covering `[t_start, t_end]`) and `check(t, y)` after it.
 /// `scale[i]` is the characteristic magnitude of component i (error control of DOPRI5).
 #[allow(clippy::too_many_arguments)]
+// Inlined so that a caller compiled for a wider vector unit (`sim::run`'s AVX2 path) compiles
+// the integrator for it too.
+#[inline(always)]
 pub fn integrate<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     t_start: f64,
