@@ -210,6 +210,49 @@ fn an_optimisation_as_3_and_7_shards_merges_to_the_unsharded_run() {
     }
 }
 
+/// A robust study's pooling (a robust run recommending another run's design) is made when the
+/// results are assembled, from the runs' results alone: as two shards (each with some of the four
+/// runs) and merged, the study gives the whole run's results and tire files, pooled
+/// recommendations included.
+#[test]
+fn a_robust_studys_pooled_recommendations_merge_to_the_unsharded_run() {
+    let d = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string("studies/robust.toml").unwrap();
+    let mut v: toml::Value = toml::from_str(&text).unwrap();
+    v["problem"]["robust"]["samples"] = toml::Value::Integer(4);
+    for r in v["runs"].as_array_mut().unwrap().iter_mut() {
+        r["budget"] = toml::Value::Integer(100);
+    }
+    let f = d.path().join("robust.toml");
+    std::fs::write(&f, toml::to_string(&v).unwrap()).unwrap();
+    let whole = d.path().join("whole");
+    ok(&tirelab(&["study", s(&f), "--out", s(&whole)], &[]));
+    let res: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(whole.join("results.json")).unwrap())
+            .unwrap();
+    let pooled: Vec<&str> = res["recommended"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r.get("design_from").is_some())
+        .map(|r| r["name"].as_str().unwrap())
+        .collect();
+    assert!(
+        !pooled.is_empty(),
+        "this study pools no design: the test shows nothing"
+    );
+    let merged = shard_and_merge(s(&f), d.path(), 2);
+    assert_eq!(masked(&merged), masked(&whole));
+    for run in ["nominal-1", "robust-1", "nominal-2", "robust-2"] {
+        let t = format!("tires/{run}.toml");
+        assert_eq!(
+            std::fs::read_to_string(merged.join(&t)).unwrap(),
+            std::fs::read_to_string(whole.join(&t)).unwrap(),
+            "{t}"
+        );
+    }
+}
+
 /// Chapter 5 as 3 shards in `root/3-I`.
 fn three_shards(root: &Path, study: &str) -> Vec<PathBuf> {
     (0..3)
