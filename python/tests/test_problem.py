@@ -143,35 +143,40 @@ def test_two_concurrent_evaluates_run_side_by_side(problem):
     assert min(_apart(call) for _ in range(2)) < 0.1
 
 
-def _speedup(call):
-    """Best over 3 rounds of (two calls side by side) / (two calls in a row)."""
+def _speedup_once(call):
+    """(two calls side by side) / (two calls in a row), once."""
+    t0 = time.perf_counter()
     call()
-    best = np.inf
-    for _ in range(3):
-        t0 = time.perf_counter()
-        call()
-        call()
-        sequential = time.perf_counter() - t0
-        (a0, a1), (b0, b1) = _pair(call)
-        best = min(best, (max(a1, b1) - min(a0, b0)) / sequential)
-        if best < 0.8:
-            break
-    return best
+    call()
+    sequential = time.perf_counter() - t0
+    (a0, a1), (b0, b1) = _pair(call)
+    return (max(a1, b1) - min(a0, b0)) / sequential
 
 
 def test_two_concurrent_evaluates_take_less_than_twice_one(problem):
-    # The speed-up needs two free cores. A control that is known to release the lock (hashing
-    # a large buffer) tells whether the machine has them right now; only then is the
-    # comparison meaningful.
+    # The speed-up needs two free cores, and whether the machine has them changes from one
+    # moment to the next. So each round measures a control known to release the lock (hashing a
+    # large buffer) right beside the evaluations: a round counts only when the control shows
+    # two free cores, and the evaluations must then run side by side too.
     import hashlib
 
     blob = b"\0" * (64 << 20)
-    control = _speedup(lambda: hashlib.sha256(blob).digest())
-    if control >= 0.8:
-        pytest.skip(f"no two free cores now (GIL-free control: {control:.2f} of sequential)")
+    control_call = lambda: hashlib.sha256(blob).digest()
     x = np.random.default_rng(3).random((16, problem.dim))
-    ratio = _speedup(lambda: problem.evaluate(x, threads=1))
-    assert ratio < 0.8, (ratio, control)
+    call = lambda: problem.evaluate(x, threads=1)
+    control_call()
+    call()
+    rounds = []
+    for _ in range(6):
+        control = _speedup_once(control_call)
+        ratio = _speedup_once(call)
+        rounds.append((round(control, 2), round(ratio, 2)))
+        if control < 0.8 and ratio < 0.8:
+            return
+    free = [r for r in rounds if r[0] < 0.8]
+    if not free:
+        pytest.skip(f"no two free cores now (GIL-free control, evaluate: {rounds})")
+    assert False, f"rounds with two free cores, yet no speed-up (control, evaluate): {rounds}"
 
 
 def test_a_multi_objective_study_returns_its_objective_vectors(problem):
