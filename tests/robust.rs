@@ -4,7 +4,7 @@
 //! robust settings are one-line errors naming the key.
 
 mod common;
-use common::{check_fails, tirelab};
+use common::{check_fails, short_robust_study, tirelab};
 
 use std::path::Path;
 
@@ -18,19 +18,9 @@ use tirelab::tire::TireSet;
 use tirelab::truck::Truck;
 use tirelab::vehicle::Payload;
 
-/// `studies/robust.toml` with small budgets and a small sample (CI time).
+/// `studies/robust.toml` with its first two runs, small budgets and a small sample (CI time).
 fn small(dir: &Path) -> std::path::PathBuf {
-    let text = std::fs::read_to_string("studies/robust.toml").unwrap();
-    let mut v: toml::Value = toml::from_str(&text).unwrap();
-    v["problem"]["robust"]["samples"] = toml::Value::Integer(4);
-    let runs = v["runs"].as_array_mut().unwrap();
-    runs.truncate(2);
-    for r in runs.iter_mut() {
-        r["budget"] = toml::Value::Integer(30);
-    }
-    let f = dir.join("robust.toml");
-    std::fs::write(&f, toml::to_string(&v).unwrap()).unwrap();
-    f
+    short_robust_study(dir, 2, 30)
 }
 
 #[test]
@@ -130,14 +120,7 @@ fn a_robust_run_recommends_the_best_design_the_study_put_through_its_sample() {
     // All four runs (two seeds of each kind), short budgets, the sample of 4: a robust search
     // this short ends worse on the sample than another run's design (robust-2 here).
     let d = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string("studies/robust.toml").unwrap();
-    let mut v: toml::Value = toml::from_str(&text).unwrap();
-    v["problem"]["robust"]["samples"] = toml::Value::Integer(4);
-    for r in v["runs"].as_array_mut().unwrap().iter_mut() {
-        r["budget"] = toml::Value::Integer(100);
-    }
-    let f = d.path().join("robust.toml");
-    std::fs::write(&f, toml::to_string(&v).unwrap()).unwrap();
+    let f = short_robust_study(d.path(), 4, 100);
     let out = d.path().join("out");
     let o = tirelab(&["study", f.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

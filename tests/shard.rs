@@ -217,14 +217,7 @@ fn an_optimisation_as_3_and_7_shards_merges_to_the_unsharded_run() {
 #[test]
 fn a_robust_studys_pooled_recommendations_merge_to_the_unsharded_run() {
     let d = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string("studies/robust.toml").unwrap();
-    let mut v: toml::Value = toml::from_str(&text).unwrap();
-    v["problem"]["robust"]["samples"] = toml::Value::Integer(4);
-    for r in v["runs"].as_array_mut().unwrap().iter_mut() {
-        r["budget"] = toml::Value::Integer(100);
-    }
-    let f = d.path().join("robust.toml");
-    std::fs::write(&f, toml::to_string(&v).unwrap()).unwrap();
+    let f = common::short_robust_study(d.path(), 4, 100);
     let whole = d.path().join("whole");
     ok(&tirelab(&["study", s(&f), "--out", s(&whole)], &[]));
     let res: serde_json::Value =

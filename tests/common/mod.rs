@@ -160,3 +160,24 @@ pub fn assert_printed(text: &str, what: &str, value: f64, figure: &str) {
     });
     assert!(stands_alone, "{what}: the text does not print {figure}");
 }
+
+/// `studies/robust.toml` with a sample of 4, its first `runs` runs and `budget` evaluations each,
+/// written to `dir/robust.toml` (CI time): the same robust problem, conditions and pool.
+pub fn short_robust_study(dir: &Path, runs: usize, budget: i64) -> PathBuf {
+    let text = std::fs::read_to_string("studies/robust.toml").unwrap();
+    let mut v: toml::Value = toml::from_str(&text).unwrap();
+    v["problem"]["robust"]["samples"] = toml::Value::Integer(4);
+    let all = v["runs"].as_array_mut().unwrap();
+    assert!(
+        all.len() >= runs,
+        "studies/robust.toml has {} runs",
+        all.len()
+    );
+    all.truncate(runs);
+    for r in all.iter_mut() {
+        r["budget"] = toml::Value::Integer(budget);
+    }
+    let f = dir.join("robust.toml");
+    std::fs::write(&f, toml::to_string(&v).unwrap()).unwrap();
+    f
+}

@@ -239,10 +239,10 @@ fn is_robust(run: &Run) -> bool {
 /// its sample: its own search's and every feasible recommendation of a run that scores designs
 /// alike ([`Run::sample_key`]), the nominal optima included. A search of a few hundred
 /// evaluations over a noisy, flat statistic can end worse than a nominal optimum; the study's
-/// answer for the sample must not. Ties keep the run's own design. Reads only the runs' items, so
-/// a merge of shards pools exactly as a whole run does.
-pub fn pool_robust(study: &OptimiseStudy, items: &mut [RunItem]) {
-    let own: Vec<Option<Recommended>> = items.iter().map(|i| i.recommended.clone()).collect();
+/// answer for the sample must not. Ties keep the run's own design. `own` are the runs' own
+/// searches' recommendations (the items' before pooling). Reads only the runs' results, so a
+/// merge of shards pools exactly as a whole run does.
+pub fn pool_robust(study: &OptimiseStudy, own: &[Option<Recommended>], items: &mut [RunItem]) {
     for (i, run) in study.runs.iter().enumerate() {
         if !is_robust(run) {
             continue;
@@ -399,7 +399,7 @@ pub fn assemble(
     let params = study.sim;
     let own: Vec<Option<Recommended>> = items.iter().map(|i| i.recommended.clone()).collect();
     let mut items = items;
-    pool_robust(study, &mut items);
+    pool_robust(study, &own, &mut items);
     let robust_comparison = robust_comparison(study, &own, &items);
     let mut recommended = vec![];
     let mut reports = vec![];

@@ -717,24 +717,26 @@ impl OptimiseStudy {
                     },
                 ));
             }
+            let design_json = serde_json::to_string(&design).unwrap_or_default();
+            let cons_json = serde_json::to_string(&cons).unwrap_or_default();
+            let cases_json = serde_json::to_string(&load_cases).unwrap_or_default();
+            // "null" without conditions.
+            let robust_json = serde_json::to_string(&robust).unwrap_or_default();
             let fingerprint = fnv((format!(
                 "{}|{}|{:?}|{:?}|{:?}|{:?}|{}|{}|{}|{}|{}",
                 env!("CARGO_PKG_VERSION"),
                 raw.name,
-                serde_json::to_string(&design).unwrap_or_default(),
-                serde_json::to_string(&cons).unwrap_or_default(),
+                design_json,
+                cons_json,
                 objective,
                 speeds_kmh,
                 r.optimiser,
                 r.seed,
                 r.budget,
                 batch,
-                serde_json::to_string(&load_cases).unwrap_or_default()
+                cases_json
             ) + &match (&robust, r.robust_objective.unwrap_or(true)) {
-                (Some(rb), on) => format!(
-                    "|robust {}|{on}",
-                    serde_json::to_string(rb).unwrap_or_default()
-                ),
+                (Some(_), on) => format!("|robust {robust_json}|{on}"),
                 (None, _) => String::new(),
             } + &match &shift {
                 Some(sh) => format!("|shift {sh:?}"),
@@ -753,11 +755,7 @@ impl OptimiseStudy {
             // space, constraints, objective, speeds, load cases, conditions and shift (what a
             // run's own settings and `robust_objective` do not change).
             let sample_key = fnv(format!(
-                "{}|{}|{objective:?}|{speeds_kmh:?}|{}|{}|{shift:?}",
-                serde_json::to_string(&design).unwrap_or_default(),
-                serde_json::to_string(&cons).unwrap_or_default(),
-                serde_json::to_string(&load_cases).unwrap_or_default(),
-                serde_json::to_string(&robust).unwrap_or_default(),
+                "{design_json}|{cons_json}|{objective:?}|{speeds_kmh:?}|{cases_json}|{robust_json}|{shift:?}"
             )
             .as_bytes());
             runs.push(Run {
