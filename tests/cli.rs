@@ -420,6 +420,7 @@ fn every_long_command_takes_quiet() {
         "discrepancy",
         "synth",
         "discrepancy-benchmark",
+        "discrepancy-calibration",
     ] {
         let o = tirelab(&[cmd, "--help"]);
         assert!(o.status.success(), "{cmd}: {}", stderr(&o));

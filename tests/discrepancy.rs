@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Output;
+use tirelab::discrepancy::uncertainty::SIGMA_SCALE;
 
 mod common;
 
@@ -44,11 +45,12 @@ fn the_independent_example_names_the_stiffness_error_and_the_model_file_works() 
         v["gap_after"].as_f64().unwrap(),
     );
     assert!(after < 0.3 * before, "held-out gap {before} -> {after}");
-    // Held to its intervals. The README discloses 1.08 front and rear. This build gives front
-    // 1.0813 [1.0776, 1.0850] and rear 1.0785 [1.0726, 1.0844]: both cover 1.08, each factor
-    // within 0.4 of its half-width of it. The half-widths (0.0037, 0.0059) are held below 0.008,
-    // so that a widened σ cannot cover by being wide; and a truth 1 % off (1.07 or 1.09) lies
-    // outside both: the intervals tell 1.08 from its neighbours.
+    // Held to its intervals. The README discloses 1.08 front and rear. Before the σ scale
+    // calibrated on the prior's sets (SIGMA_SCALE, 1.511), front was 1.0813 [1.0776, 1.0850]
+    // and rear 1.0785 [1.0726, 1.0844]; the scale widens the half-widths to 0.0056 and 0.0089.
+    // Both cover 1.08, each factor within its half-width of it. The half-widths are held below
+    // 0.008 × the scale, so that a σ widened beyond it cannot cover by being wide; and a truth
+    // 1.5 % off (1.065 or 1.095) lies outside both: the intervals tell 1.08 from its neighbours.
     let intervals = v["intervals"].as_array().unwrap();
     let names: Vec<&str> = intervals
         .iter()
@@ -63,9 +65,12 @@ fn the_independent_example_names_the_stiffness_error_and_the_model_file_works() 
         let half = (hi - lo) / 2.0;
         let show = format!("{} {x} [{lo}, {hi}]", p["name"]);
         assert!(lo <= 1.08 && 1.08 <= hi, "does not cover 1.08: {show}");
-        assert!(half > 0.0 && half < 0.008, "half-width {half}: {show}");
+        assert!(
+            half > 0.0 && half < 0.008 * SIGMA_SCALE,
+            "half-width {half}: {show}"
+        );
         assert!((x - 1.08).abs() <= half, "{show}");
-        for off in [1.07, 1.09] {
+        for off in [1.065, 1.095] {
             assert!(!(lo <= off && off <= hi), "also covers {off}: {show}");
         }
     }
@@ -515,6 +520,7 @@ fn what_synth_writes_the_reader_accepts() {
             traces: true,
             sample_rate_hz: 1000.0,
             forms: vec![],
+            coloured_noise: None,
         };
         let out = d.path().join(format!("set{i}"));
         synth(&spec, &out).unwrap_or_else(|e| panic!("case {i}: {e}"));
@@ -534,6 +540,7 @@ fn what_synth_writes_the_reader_accepts() {
         traces: true,
         sample_rate_hz: 300.0,
         forms: vec![],
+        coloured_noise: None,
     };
     let out = d.path().join("rate300");
     synth(&spec, &out).unwrap();

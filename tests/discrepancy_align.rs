@@ -30,6 +30,7 @@ fn set(effects: &[&str], jitter: f64, seed: u64, dir: &std::path::Path) -> Measu
         traces: true,
         sample_rate_hz: 1000.0,
         forms: vec![],
+        coloured_noise: None,
     };
     synth(&spec, dir).unwrap();
     MeasuredSet::load(dir).unwrap()

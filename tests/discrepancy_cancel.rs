@@ -22,6 +22,7 @@ fn an_interrupted_run_stops_with_a_message_and_no_result() {
         traces: false,
         sample_rate_hz: 1000.0,
         forms: vec![],
+        coloured_noise: None,
     };
     synth(&spec, d.path()).unwrap();
     let set = MeasuredSet::load(d.path()).unwrap();

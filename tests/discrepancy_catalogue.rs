@@ -11,7 +11,7 @@
 use tirelab::discrepancy::forms::Form;
 use tirelab::discrepancy::measured::MeasuredSet;
 use tirelab::discrepancy::synth::{synth, SynthSpec};
-use tirelab::discrepancy::uncertainty::ParamValue;
+use tirelab::discrepancy::uncertainty::{ParamValue, SIGMA_SCALE};
 use tirelab::discrepancy::{run, Options};
 use tirelab::effects::{params, Effect, Effects};
 
@@ -43,6 +43,7 @@ fn case_with_forms(
         traces,
         sample_rate_hz: 1000.0,
         forms,
+        coloured_noise: None,
     };
     synth(&spec, d.path()).unwrap();
     let set = MeasuredSet::load(d.path()).unwrap();
@@ -61,13 +62,16 @@ fn case_with_forms(
 /// rear slope) for the parameters of the default, 15 % for the lateral sensor offset, which acts
 /// through the roll term only, the weakest in the seat signal, and 27 % for the damping law's
 /// curvature, whose front/rear split is the least identifiable part of the law (README,
-/// "Closing the gap to measurement"). A fit that has lost a parameter spans its box.
+/// "Closing the gap to measurement"). Those widths were measured before every σ was widened by
+/// the scale calibrated on the prior's sets ([`SIGMA_SCALE`]); the limits widen with it. A fit
+/// that has lost a parameter spans its box.
 fn max_width(param: &str) -> f64 {
-    match param {
-        "dy_m" => 0.25,
-        "front_curv" | "rear_curv" => 0.4,
-        _ => 0.15,
-    }
+    SIGMA_SCALE
+        * match param {
+            "dy_m" => 0.25,
+            "front_curv" | "rear_curv" => 0.4,
+            _ => 0.15,
+        }
 }
 
 /// Every reported parameter belongs to a hidden effect, is off its box, its interval holds the
@@ -154,9 +158,9 @@ fn the_truth_check_fails_when_the_fit_is_wrong() {
     )
     .unwrap_err();
     assert!(e.contains("mass_kg") && !e.contains("freq_hz"), "{e}");
-    // An interval over a sixth of the frequency's box.
+    // An interval over a quarter of the frequency's box (the limit: 0.15 × the σ scale, 23 %).
     let mut wide = fitted.clone();
-    wide[1].1 = iv("freq_hz", 6.0, 0.6);
+    wide[1].1 = iv("freq_hz", 6.0, 0.9);
     assert!(truth_check(&wide, &[truth])
         .unwrap_err()
         .contains("freq_hz"));

@@ -11,6 +11,7 @@ use serde_json::Value;
 use tirelab::discrepancy::benchmark::{
     benchmark, cases, covers, markdown, run_outcome, score, Benchmark, Case, Kind, Rates, Spec,
 };
+use tirelab::discrepancy::uncertainty::SIGMA_SCALE;
 use tirelab::discrepancy::Options;
 use tirelab::effects::CATALOGUE;
 
@@ -52,7 +53,7 @@ fn the_matrix_has_its_cells_and_rejects_bad_specs() {
         ),
         (
             Spec {
-                speed_jitter: 0.5,
+                speed_jitter: vec![0.02, 0.5],
                 ..Spec::default()
             },
             "--jitter",
@@ -316,10 +317,12 @@ fn intervals_scaled(v: &Value, factor: f64) -> Value {
 /// coverage rate against [`CI_CORRECT`] and [`CI_COVERED`]. The same outcomes with the selection
 /// broken (the first-ranked effect named alone: the two pairs lose their second effect, no effect
 /// and the pitch-inertia error get a name, at most 4/8 right) or the intervals shrunk to
-/// a fifth of their width (measured 15/21 cover) must fail the same check. The intervals are
-/// wide on these sets (median |error| 0.12 of the half-width, 0.23 σ against 0.67 for a right
-/// σ; the largest 0.83, the obstacle height), so the coverage threshold catches a σ shrunk
-/// about four times or more, not twice (halved: 20/21 still cover).
+/// a fifth of their width before the σ scale calibrated on the prior's sets
+/// (`uncertainty::SIGMA_SCALE`; measured 15/21 cover) must fail the same check. Before that
+/// scale the intervals were already wide on these sets (median |error| 0.12 of the half-width,
+/// 0.23 σ against 0.67 for a right σ; the largest 0.83, the obstacle height), so the coverage
+/// threshold catches a σ shrunk about four times or more below its uncalibrated value, about six
+/// below the calibrated one (a fifth of the calibrated width: 19/21 still cover).
 #[test]
 fn ci_matrix_rates() {
     let cs = ci_cases();
@@ -368,8 +371,8 @@ fn ci_matrix_rates() {
         )
     };
     let broken_selection = rescored(&first_ranked_alone);
-    let narrow = rescored(&|v| intervals_scaled(v, 0.2));
-    eprintln!("first-ranked alone: {broken_selection:?}; intervals a fifth as wide: {narrow:?}");
+    let narrow = rescored(&|v| intervals_scaled(v, 0.2 / SIGMA_SCALE));
+    eprintln!("first-ranked alone: {broken_selection:?}; intervals a fifth as wide as before the σ scale: {narrow:?}");
     assert!(ci_holds(&broken_selection).is_err(), "{broken_selection:?}");
     assert!(ci_holds(&narrow).is_err(), "{narrow:?}");
     // The rescoring is the scoring: unchanged outcomes give the same rates.

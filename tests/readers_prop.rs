@@ -293,6 +293,7 @@ fn base_set() -> &'static (tempfile::TempDir, Vec<(String, String)>) {
             traces: true,
             sample_rate_hz: 1000.0,
             forms: vec![],
+            coloured_noise: None,
         };
         tirelab::discrepancy::synth::synth(&spec, &out).unwrap();
         let mut files = vec![];

@@ -10,6 +10,7 @@ use crate::discrepancy::benchmark::{self as bench, Kind};
 use crate::discrepancy::forms::Form;
 use crate::discrepancy::measured::MeasuredSet;
 use crate::discrepancy::synth::SynthSpec;
+use crate::discrepancy::{confidence, reliability};
 use crate::discrepancy::{Options, Outcome, RunSpeeds};
 use crate::effects::{Effect, Effects};
 use crate::error::Error;
@@ -186,6 +187,7 @@ pub fn synth(req: &SynthRequest) -> Result<(), Error> {
         traces: req.traces,
         sample_rate_hz: 1000.0,
         forms,
+        coloured_noise: None,
     };
     let _lock = fsutil::lock_dir(&req.out)?;
     crate::discrepancy::synth::synth_with_progress(&spec, &req.out, req.progress)
@@ -218,8 +220,8 @@ pub struct BenchmarkRequest {
     pub effects: Vec<String>,
     /// Cells (empty: all): `--kinds`.
     pub kinds: Vec<Kind>,
-    /// Speed jitter of every set (fraction): `--jitter`.
-    pub speed_jitter: f64,
+    /// Speed jitter levels (fractions): every cell runs at each: `--jitter`.
+    pub speed_jitter: Vec<f64>,
     /// The workflow's run-speed mode (as `discrepancy --run-speeds`): `--run-speeds`.
     pub run_speeds: RunSpeeds,
     /// Output folder (benchmark.json, benchmark.md;
@@ -264,7 +266,7 @@ pub fn benchmark(req: &BenchmarkRequest) -> Result<BenchmarkOutcome, Error> {
                 .filter(|k| req.kinds.contains(k))
                 .collect()
         },
-        speed_jitter: req.speed_jitter,
+        speed_jitter: req.speed_jitter.clone(),
         progress: req.progress,
     };
     // Every argument is checked before the first (slow) case runs.
@@ -299,6 +301,209 @@ pub fn benchmark(req: &BenchmarkRequest) -> Result<BenchmarkOutcome, Error> {
     fsutil::write_atomic(&req.out.join("benchmark.md"), md.as_bytes())?;
     Ok(BenchmarkOutcome {
         cases: b.results.len(),
+        wall_time_s: wall,
+    })
+}
+
+/// `tirelab discrepancy-calibration`: the calibration check of the verdicts' confidence and
+/// of the intervals on sets drawn from the prior (docs/guide/discrepancy.md#confidence).
+#[derive(Debug, Clone)]
+pub struct CalibrationRequest {
+    /// The front end the request comes from: how its fields are named in errors ([`Front`]).
+    pub front: Front,
+    /// Seed of the prior's sequence of sets: `--seed`.
+    pub seed: u64,
+    /// Sets drawn (the first `sets` of the seed's sequence): `--sets`.
+    pub sets: usize,
+    /// Also fit the confidence map on these sets and write it (`confidence_map.json`): `--fit`.
+    pub fit: bool,
+    /// Output folder (calibration.json, calibration.md, reliability.svg, sets.jsonl;
+    /// docs/reference/outputs.md#tirelab-discrepancy-calibration): `--out`.
+    pub out: PathBuf,
+    /// Continue from the sets already in the folder's `sets.jsonl`: `--resume`.
+    pub resume: bool,
+    /// Only `threads` is used (`--threads`).
+    pub numerics: Numerics,
+    /// Show a progress bar on standard error when it is a terminal (the CLI always asks).
+    pub progress: bool,
+}
+
+/// What the calibration check found and wrote.
+#[derive(Debug)]
+pub struct CalibrationOutcome {
+    /// The bins, rates and every set's result.
+    pub check: reliability::Check,
+    /// The map fitted on these sets (`fit`).
+    pub fitted: Option<confidence::Map>,
+    /// Sets run now (the others were read back from `sets.jsonl`).
+    pub ran: usize,
+    /// Wall time of this invocation (s), as `calibration.json`'s `timing.wall_time_s`.
+    pub wall_time_s: f64,
+}
+
+/// The journal of finished sets: a first line naming the seed, then one result per line.
+const SETS_FILE: &str = "sets.jsonl";
+
+/// The sets of `seed` already in the journal at `path`, each checked against the prior's
+/// draw of its index (a journal of another seed or version is refused, not mixed in).
+fn read_sets(path: &std::path::Path, seed: u64) -> Result<Vec<reliability::SetResult>, Error> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let bad = |line: usize, why: String| -> Error {
+        crate::error::InputError::new(format!("line {line}"), "", why)
+            .in_source(path.display().to_string())
+            .into()
+    };
+    let mut lines = text.lines();
+    let head: serde_json::Value = lines
+        .next()
+        .and_then(|l| serde_json::from_str(l).ok())
+        .ok_or_else(|| bad(1, "expected the journal's header".into()))?;
+    let want = serde_json::json!({ "seed": seed, "version": env!("CARGO_PKG_VERSION") });
+    if head != want {
+        return Err(bad(
+            1,
+            format!("the journal is of {head}, not of {want}: give its own --seed, or a new --out"),
+        ));
+    }
+    let mut out = vec![];
+    for (i, l) in lines.enumerate() {
+        // A line cut short by an interrupt is the last one: it is run again.
+        let Ok(r) = serde_json::from_str::<reliability::SetResult>(l) else {
+            break;
+        };
+        let d = crate::discrepancy::prior::draw(seed, i);
+        if r.index != i || r.hidden != d.hidden {
+            return Err(bad(
+                i + 2,
+                format!("set {} is not the prior's set {i} of seed {seed}", r.index),
+            ));
+        }
+        out.push(r);
+    }
+    Ok(out)
+}
+
+/// Run the calibration check and write its files.
+pub fn calibration(req: &CalibrationRequest) -> Result<CalibrationOutcome, Error> {
+    use std::io::Write as _;
+    if req.sets == 0 {
+        return Err(req
+            .front
+            .bad("sets", 0, "at least one set (100 or more for the check)"));
+    }
+    req.numerics.threads(req.front)?;
+    let _lock = fsutil::lock_dir(&req.out)?;
+    let journal = req.out.join(SETS_FILE);
+    let mut done = if req.resume && journal.exists() {
+        read_sets(&journal, req.seed)?
+    } else if journal.exists() {
+        return Err(req.front.bad(
+            "out",
+            req.out.display(),
+            format!(
+                "holds a {SETS_FILE} already: add --resume to continue it, or give a new folder"
+            ),
+        ));
+    } else {
+        vec![]
+    };
+    done.truncate(req.sets);
+    fsutil::ensure_dir(&req.out)?;
+    // Rewritten whole (header and the sets kept), then appended to set by set.
+    let mut text = serde_json::json!({ "seed": req.seed, "version": env!("CARGO_PKG_VERSION") })
+        .to_string()
+        + "\n";
+    for r in &done {
+        text += &(serde_json::to_string(r).expect("serialisable") + "\n");
+    }
+    fsutil::write_atomic(&journal, text.as_bytes())?;
+    let mut file = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&journal)
+        .map_err(|e| Error::io(&journal, e))?;
+    let t0 = Instant::now();
+    let bar = crate::progress::bar_with_message(
+        req.sets as u64,
+        "discrepancy-calibration",
+        "sets",
+        req.progress,
+    );
+    bar.set_position(done.len() as u64);
+    let first = done.len();
+    let (ran, _) = req.numerics.with_pool(req.front, || -> Result<(), Error> {
+        for i in first..req.sets {
+            crate::cancel::check("the calibration check", Some("run it again with --resume"))?;
+            let r = reliability::run_set(req.seed, i)?;
+            bar.set_message(format!(
+                "set {i}: {} ({})",
+                if r.named.is_empty() {
+                    "no effect".to_string()
+                } else {
+                    r.named.join(" + ")
+                },
+                if r.right { "right" } else { "wrong" }
+            ));
+            writeln!(file, "{}", serde_json::to_string(&r).expect("serialisable"))
+                .and_then(|()| file.sync_data())
+                .map_err(|e| Error::io(&journal, e))?;
+            done.push(r);
+            bar.inc(1);
+        }
+        Ok(())
+    })?;
+    ran?;
+    bar.finish_and_clear();
+    let wall = t0.elapsed().as_secs_f64();
+    let check = reliability::check(req.seed, confidence::MAP, done, 0.95);
+    let fitted = req.fit.then(|| reliability::refit(&check.results));
+    let sigma_scale = req
+        .fit
+        .then(|| reliability::refit_sigma_scale(&check.results))
+        .flatten();
+    let mut json = serde_json::to_value(&check).expect("serialisable");
+    json["inputs"] = serde_json::json!({ "seed": req.seed, "sets": req.sets });
+    json["version"] = env!("CARGO_PKG_VERSION").into();
+    json["timing"] = serde_json::json!({ "wall_time_s": wall });
+    fsutil::write_atomic(
+        &req.out.join("calibration.json"),
+        (serde_json::to_string_pretty(&json).expect("serialisable") + "\n").as_bytes(),
+    )?;
+    reliability::diagram(&check, &req.out.join("reliability.svg"))?;
+    let mut md = format!(
+        "# Calibration of the discrepancy verdicts' confidence\n\n![reliability diagram](reliability.svg)\n\n{}",
+        reliability::markdown(&check)
+    );
+    if let Some(m) = &fitted {
+        let again = reliability::check(req.seed, *m, reliability::restate(&check.results, m), 0.95);
+        let _ = std::fmt::Write::write_fmt(
+            &mut md,
+            format_args!(
+                "\n## The map fitted on these sets\n\nCoefficients (intercept, stability log-odds, doubtful, unexplained, no effect, no effect × best ΔBIC/10, named × margin/10): {:?}. On its own training sets: Brier {:.4} against {:.4} at the base rate. The σ scale that makes their 90 % intervals cover 90 %: {}.\n",
+                m.coefficients,
+                again.brier,
+                again.brier_base_rate,
+                sigma_scale.map_or("none (no parameter scored)".to_string(), |k| format!("{k:.4}"))
+            ),
+        );
+        fsutil::write_atomic(
+            &req.out.join("confidence_map.json"),
+            (serde_json::to_string_pretty(&serde_json::json!({
+                "map": m,
+                "sigma_scale": sigma_scale,
+                "seed": req.seed,
+                "sets": req.sets,
+                "version": env!("CARGO_PKG_VERSION"),
+            }))
+            .expect("serialisable")
+                + "\n")
+                .as_bytes(),
+        )?;
+    }
+    fsutil::write_atomic(&req.out.join("calibration.md"), md.as_bytes())?;
+    Ok(CalibrationOutcome {
+        ran: req.sets - first.min(req.sets),
+        check,
+        fitted,
         wall_time_s: wall,
     })
 }

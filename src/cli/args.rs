@@ -51,6 +51,10 @@ pub enum Cmd {
     /// The discrepancy benchmark matrix: generated sets (exact, alternative, paired, absent,
     /// unexplained) through the workflow, scored; writes benchmark.json and benchmark.md.
     DiscrepancyBenchmark(BenchmarkArgs),
+    /// The calibration check of the discrepancy verdicts' confidence and intervals: sets drawn
+    /// from the stated prior through the workflow; writes calibration.json, calibration.md and
+    /// the reliability diagram (with --fit: the confidence map fitted on these sets).
+    DiscrepancyCalibration(CalibrationArgs),
     /// Built-in tire sets.
     #[command(subcommand)]
     Tire(TireCmd),
@@ -231,15 +235,40 @@ pub struct BenchmarkArgs {
     /// Cells (comma-separated): exact, alternative, paired, absent, unexplained (default all).
     #[arg(long, value_delimiter = ',', value_parser = ["exact", "alternative", "paired", "absent", "unexplained"])]
     pub kinds: Vec<String>,
-    /// Speed jitter of every set (fraction).
-    #[arg(long, default_value_t = 0.02)]
-    pub jitter: f64,
+    /// Speed jitter levels (fractions, comma-separated): every cell runs at each.
+    #[arg(long, value_delimiter = ',', default_values_t = [0.02])]
+    pub jitter: Vec<f64>,
     /// The workflow's `discrepancy --run-speeds`.
     #[arg(long, default_value = "simulated", value_parser = tirelab::discrepancy::RunSpeeds::NAMES)]
     pub run_speeds: String,
     /// Output folder (benchmark.json, benchmark.md).
     #[arg(long)]
     pub out: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Args)]
+pub struct CalibrationArgs {
+    /// Seed of the prior's sequence of sets (the shipped map was fitted on seed 1).
+    #[arg(long, default_value_t = 2)]
+    pub seed: u64,
+    /// Sets drawn: the first SETS of the seed's sequence.
+    #[arg(long, default_value_t = 200)]
+    pub sets: usize,
+    /// Also fit the confidence map on these sets (confidence_map.json).
+    #[arg(long)]
+    pub fit: bool,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Continue the folder's sets.jsonl (same seed) instead of refusing it.
+    #[arg(long)]
+    pub resume: bool,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,

@@ -1,14 +1,16 @@
 //! `discrepancy`, `synth` and `discrepancy-benchmark`: requests and printing.
 
 use tirelab::app::discrepancy::{
-    self as app_d, BenchmarkRequest, DiscrepancyRequest, SynthRequest,
+    self as app_d, BenchmarkRequest, CalibrationRequest, DiscrepancyRequest, SynthRequest,
 };
 use tirelab::app::simulate::Speeds;
 use tirelab::console;
 use tirelab::discrepancy::benchmark::Kind;
 use tirelab::error::Error;
 
-use super::args::{threads_only, BenchmarkArgs, DiscrepancyArgs, SynthArgs, FRONT};
+use super::args::{
+    threads_only, BenchmarkArgs, CalibrationArgs, DiscrepancyArgs, SynthArgs, FRONT,
+};
 
 pub fn discrepancy(a: DiscrepancyArgs) -> Result<(), Error> {
     let req = DiscrepancyRequest {
@@ -28,8 +30,14 @@ pub fn discrepancy(a: DiscrepancyArgs) -> Result<(), Error> {
         .status_reason
         .as_ref()
         .map_or(String::new(), |why| format!("  doubtful: {why}\n"));
+    let confidence = out.outcome.confidence.map_or(String::new(), |p| {
+        format!(
+            "  confidence that the verdict is right: {:.0} % (calibrated on the prior's sets)\n",
+            100.0 * p
+        )
+    });
     console::out(&format!(
-        "{}\n{doubt}  {} files in {} ({:.1} s)\n",
+        "{}\n{confidence}{doubt}  {} files in {} ({:.1} s)\n",
         out.outcome.verdict,
         out.files.len(),
         out.dir.display(),
@@ -68,7 +76,7 @@ pub fn benchmark(a: BenchmarkArgs) -> Result<(), Error> {
             .copied()
             .filter(|k| a.kinds.iter().any(|n| n == k.name()))
             .collect(),
-        speed_jitter: a.jitter,
+        speed_jitter: a.jitter.clone(),
         run_speeds: app_d::run_speeds(FRONT, &a.run_speeds)?,
         out: a.out.clone(),
         numerics: threads_only(a.threads),
@@ -81,4 +89,42 @@ pub fn benchmark(a: BenchmarkArgs) -> Result<(), Error> {
         a.out.display(),
         out.wall_time_s
     ))
+}
+
+pub fn calibration(a: CalibrationArgs) -> Result<(), Error> {
+    let req = CalibrationRequest {
+        front: FRONT,
+        seed: a.seed,
+        sets: a.sets,
+        fit: a.fit,
+        out: a.out.clone(),
+        resume: a.resume,
+        numerics: threads_only(a.threads),
+        progress: !a.quiet,
+    };
+    let out = app_d::calibration(&req)?;
+    let c = &out.check;
+    let mut s = format!(
+        "{} sets of seed {} ({} run now, {:.0} s): {} verdicts right, mean stated confidence {:.3}; Brier {:.4} against {:.4} at the base rate; calibrated: {}\n  90 % intervals cover the truth {}/{} ({:.1} %)\n",
+        c.sets,
+        c.seed,
+        out.ran,
+        out.wall_time_s,
+        c.right,
+        c.mean_confidence,
+        c.brier,
+        c.brier_base_rate,
+        if c.calibrated { "yes" } else { "no" },
+        c.intervals_covered,
+        c.intervals,
+        100.0 * c.coverage_90
+    );
+    if let Some(m) = out.fitted {
+        s += &format!("  fitted map: {:?}\n", m.coefficients);
+    }
+    s += &format!(
+        "  calibration.json, calibration.md and reliability.svg in {}\n",
+        a.out.display()
+    );
+    console::out(&s)
 }

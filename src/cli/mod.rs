@@ -33,6 +33,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
         Cmd::Discrepancy(a) => discrepancy::discrepancy(a),
         Cmd::Synth(a) => discrepancy::synth(a),
         Cmd::DiscrepancyBenchmark(a) => discrepancy::benchmark(a),
+        Cmd::DiscrepancyCalibration(a) => discrepancy::calibration(a),
         Cmd::Simulate(a) => runs::simulate(a),
         Cmd::Sweep(a) => runs::sweep(a),
     }
@@ -83,6 +84,7 @@ impl Cmd {
                 | Cmd::Discrepancy(_)
                 | Cmd::Synth(_)
                 | Cmd::DiscrepancyBenchmark(_)
+                | Cmd::DiscrepancyCalibration(_)
         )
     }
 }

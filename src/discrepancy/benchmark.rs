@@ -114,8 +114,10 @@ pub struct Spec {
     /// Catalogue effects of the exact / alternative / paired cells.
     pub effects: Vec<String>,
     pub kinds: Vec<Kind>,
-    /// Speed jitter of every set (the real speeds differ from nominal).
-    pub speed_jitter: f64,
+    /// Speed jitter levels (fractions; the real speeds differ from nominal): every cell runs at
+    /// each, on the same generator seed (the same noise and the same relative jitter draws,
+    /// scaled), so that the levels compare like with like.
+    pub speed_jitter: Vec<f64>,
     /// Show one line per case on standard error.
     pub progress: bool,
 }
@@ -128,7 +130,7 @@ impl Default for Spec {
             traces: vec![true, false],
             effects: CATALOGUE.iter().map(|s| s.to_string()).collect(),
             kinds: Kind::ALL.to_vec(),
-            speed_jitter: 0.02,
+            speed_jitter: vec![0.02],
             progress: false,
         }
     }
@@ -198,6 +200,7 @@ pub struct Row {
     pub kind: Kind,
     pub traces: bool,
     pub noise_ms2: f64,
+    pub speed_jitter: f64,
     pub cases: usize,
     pub correct: usize,
     /// Over the cases where it applies.
@@ -214,7 +217,8 @@ pub struct Benchmark {
     pub seeds: Vec<u64>,
     /// The workflow's [`Options::run_speeds`].
     pub run_speeds: super::RunSpeeds,
-    pub speed_jitter: f64,
+    /// The jitter levels of the matrix.
+    pub speed_jitter: Vec<f64>,
     pub results: Vec<CaseResult>,
     pub summary: Vec<Row>,
 }
@@ -230,9 +234,14 @@ type Cell = (Kind, String, Vec<Effect>, Vec<Form>, Vec<String>);
 
 /// Every case of the spec, in a fixed order.
 pub fn cases(spec: &Spec) -> Result<Vec<Case>, Error> {
-    crate::limits::SPEED_JITTER
-        .check("--jitter", spec.speed_jitter)
-        .map_err(|e| Error::from(e.in_source("command line")))?;
+    for &j in &spec.speed_jitter {
+        crate::limits::SPEED_JITTER
+            .check("--jitter", j)
+            .map_err(|e| Error::from(e.in_source("command line")))?;
+    }
+    if spec.speed_jitter.is_empty() {
+        return Err(bad("--jitter", "", "at least one jitter level"));
+    }
     if spec.seeds.is_empty() {
         return Err(bad("--seeds", "", "at least one seed"));
     }
@@ -294,29 +303,31 @@ pub fn cases(spec: &Spec) -> Result<Vec<Case>, Error> {
                     .check("--noise", noise)
                     .map_err(|e| Error::from(e.in_source("command line")))?;
                 for (ci, (kind, effect, effects, forms, truth)) in cells.iter().enumerate() {
-                    let hidden = effects
+                    let hidden: Vec<String> = effects
                         .iter()
                         .map(|e| e.describe())
                         .chain(forms.iter().map(|f| f.describe()))
                         .collect();
-                    out.push(Case {
-                        kind: *kind,
-                        effect: effect.clone(),
-                        seed,
-                        // One set per cell and seed, shared by the noise levels and trace
-                        // settings only through the seed: every set is its own draw.
-                        synth_seed: seed
-                            .wrapping_mul(1_000_003)
-                            .wrapping_add(ci as u64 * 101 + (noise * 1000.0) as u64)
-                            .wrapping_add(traces as u64 * 7),
-                        noise_ms2: noise,
-                        speed_jitter: spec.speed_jitter,
-                        traces,
-                        hidden,
-                        truth: truth.clone(),
-                        effects: effects.clone(),
-                        forms: forms.clone(),
-                    });
+                    for &speed_jitter in &spec.speed_jitter {
+                        out.push(Case {
+                            kind: *kind,
+                            effect: effect.clone(),
+                            seed,
+                            // One set per cell and seed, shared by the noise levels and trace
+                            // settings only through the seed: every set is its own draw.
+                            synth_seed: seed
+                                .wrapping_mul(1_000_003)
+                                .wrapping_add(ci as u64 * 101 + (noise * 1000.0) as u64)
+                                .wrapping_add(traces as u64 * 7),
+                            noise_ms2: noise,
+                            speed_jitter,
+                            traces,
+                            hidden: hidden.clone(),
+                            truth: truth.clone(),
+                            effects: effects.clone(),
+                            forms: forms.clone(),
+                        });
+                    }
                 }
             }
         }
@@ -468,6 +479,7 @@ pub fn run_outcome(case: &Case, o: &Options) -> Result<Value, Error> {
         traces: case.traces,
         sample_rate_hz: 1000.0,
         forms: case.forms.clone(),
+        coloured_noise: None,
     };
     synth(&spec, d.path())?;
     let set = MeasuredSet::load(d.path())?;
@@ -495,16 +507,19 @@ fn summarise(results: &[CaseResult]) -> Vec<Row> {
     let mut rows: Vec<Row> = vec![];
     for r in results {
         let c = &r.case;
-        let i = match rows
-            .iter()
-            .position(|x| x.kind == c.kind && x.traces == c.traces && x.noise_ms2 == c.noise_ms2)
-        {
+        let i = match rows.iter().position(|x| {
+            x.kind == c.kind
+                && x.traces == c.traces
+                && x.noise_ms2 == c.noise_ms2
+                && x.speed_jitter == c.speed_jitter
+        }) {
             Some(i) => i,
             None => {
                 rows.push(Row {
                     kind: c.kind,
                     traces: c.traces,
                     noise_ms2: c.noise_ms2,
+                    speed_jitter: c.speed_jitter,
                     cases: 0,
                     correct: 0,
                     top1: (0, 0),
@@ -566,7 +581,7 @@ pub fn benchmark(spec: &Spec, o: &Options) -> Result<Benchmark, Error> {
     Ok(Benchmark {
         seeds: spec.seeds.clone(),
         run_speeds: o.run_speeds,
-        speed_jitter: spec.speed_jitter,
+        speed_jitter: spec.speed_jitter.clone(),
         results,
         summary,
     })
@@ -597,22 +612,81 @@ pub fn run_cases(all: &[Case], o: &Options, progress: bool) -> Result<Vec<CaseRe
     Ok(results)
 }
 
+/// `items` joined by " + ", or `empty` when there is none (a table cell).
+pub(crate) fn joined(items: &[String], empty: &str) -> String {
+    if items.is_empty() {
+        empty.to_string()
+    } else {
+        items.join(" + ")
+    }
+}
+
+/// How a case's verdict went: right, wrong (a name where another, or none, was right), or
+/// abstained (no name where an effect is hidden).
+fn outcome_class(r: &CaseResult) -> usize {
+    if r.correct {
+        0
+    } else if r.named.is_empty() {
+        2
+    } else {
+        1
+    }
+}
+
+/// Per cell effect and jitter level: right / wrong / abstained, the jitter levels as columns.
+pub fn jitter_table(b: &Benchmark) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::from("| cell | effect |");
+    for j in &b.speed_jitter {
+        let _ = write!(s, " jitter {} % |", j * 100.0);
+    }
+    s.push_str("\n|---|---|");
+    s.push_str(&"---|".repeat(b.speed_jitter.len()));
+    s.push('\n');
+    let mut rows: Vec<(Kind, &str)> = vec![];
+    for r in &b.results {
+        let key = (r.case.kind, r.case.effect.as_str());
+        if !rows.contains(&key) {
+            rows.push(key);
+        }
+    }
+    for (kind, effect) in rows {
+        let _ = write!(s, "| {} | {effect} |", kind.name());
+        for &j in &b.speed_jitter {
+            let mut n = [0usize; 3];
+            for r in b.results.iter().filter(|r| {
+                r.case.kind == kind && r.case.effect == effect && r.case.speed_jitter == j
+            }) {
+                n[outcome_class(r)] += 1;
+            }
+            let _ = write!(s, " {} / {} / {} |", n[0], n[1], n[2]);
+        }
+        s.push('\n');
+    }
+    s
+}
+
 /// The matrix as a Markdown table (one row per kind × traces × noise) and the totals.
 pub fn markdown(b: &Benchmark) -> String {
     use std::fmt::Write as _;
     let mut s = format!(
-        "Seeds {:?}, speed jitter {} %, speeds 2–15 km/h, two runs per speed, {} speeds.\n\n| cell | traces | noise (m/s²) | cases | correct verdict | top-1 | all effects found | intervals cover the truth (95 %) | doubtful verdicts right |\n|---|---|---|---|---|---|---|---|---|\n",
+        "Seeds {:?}, speed jitter {} %, speeds 2–15 km/h, two runs per speed, {} speeds.\n\n| cell | traces | noise (m/s²) | jitter (%) | cases | correct verdict | top-1 | all effects found | intervals cover the truth (95 %) | doubtful verdicts right |\n|---|---|---|---|---|---|---|---|---|---|\n",
         b.seeds,
-        b.speed_jitter * 100.0,
+        b.speed_jitter
+            .iter()
+            .map(|j| format!("{}", j * 100.0))
+            .collect::<Vec<_>>()
+            .join(", "),
         b.run_speeds.name()
     );
     for r in &b.summary {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.kind.name(),
             if r.traces { "yes" } else { "no" },
             r.noise_ms2,
+            r.speed_jitter * 100.0,
             r.cases,
             frac((r.correct, r.cases)),
             frac(r.top1),
@@ -629,34 +703,32 @@ pub fn markdown(b: &Benchmark) -> String {
         }
         let _ = writeln!(
             s,
-            "| **all** | {} | | {} | {} | | | {} | |",
+            "| **all** | {} | | | {} | {} | | | {} | |",
             if traces { "yes" } else { "no" },
             r.cases,
             frac((r.correct, r.cases)),
             frac((r.covered, r.intervals))
         );
     }
-    s.push_str("\n| cell | effect | seed | noise | traces | hidden | named | correct | status |\n|---|---|---|---|---|---|---|---|---|\n");
+    let _ = write!(
+        s,
+        "\nPer cell and jitter level: verdicts right / wrong / abstained (no name where an effect is hidden).\n\n{}",
+        jitter_table(b)
+    );
+    s.push_str("\n| cell | effect | seed | noise | traces | jitter (%) | hidden | named | correct | status |\n|---|---|---|---|---|---|---|---|---|---|\n");
     for r in &b.results {
         let c = &r.case;
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | `{}` | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | `{}` | {} | {} | {} |",
             c.kind.name(),
             c.effect,
             c.seed,
             c.noise_ms2,
             if c.traces { "yes" } else { "no" },
-            if c.hidden.is_empty() {
-                "none".to_string()
-            } else {
-                c.hidden.join(" + ")
-            },
-            if r.named.is_empty() {
-                "—".to_string()
-            } else {
-                r.named.join(" + ")
-            },
+            c.speed_jitter * 100.0,
+            joined(&c.hidden, "none"),
+            joined(&r.named, "—"),
             if r.correct { "yes" } else { "no" },
             if r.doubtful { "doubtful" } else { "firm" }
         );

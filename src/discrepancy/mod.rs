@@ -8,8 +8,11 @@
 
 pub mod align;
 pub mod benchmark;
+pub mod confidence;
 pub mod forms;
 pub mod measured;
+pub mod prior;
+pub mod reliability;
 pub mod synth;
 
 mod calibrate;
@@ -37,7 +40,7 @@ use calibrate::Calibration;
 use compare::{overlays, phase_residuals};
 pub use compare::{Compare, Overlay, PhaseResidual};
 use data::{nominal, predict, Data};
-use evidence::{Inclusion, ModelScore};
+use evidence::{Inclusion, ModelScore, Stability};
 use generic::{Generic, Location};
 use identifiability::Identifiability;
 use measured::MeasuredSet;
@@ -136,6 +139,11 @@ pub struct Outcome {
     pub unexplained: Option<Location>,
     /// Bootstrap inclusion probability of each effect the final decision tested.
     pub inclusion: Vec<Inclusion>,
+    /// How often the selection's whole decision replays over the same resamples.
+    pub verdict_stability: Stability,
+    /// The probability that the verdict is right, calibrated on synthetic sets drawn from a
+    /// stated prior ([`confidence`]; docs/guide/discrepancy.md#confidence).
+    pub confidence: Option<f64>,
     /// The named model's parameters with their intervals, `effect.parameter`-ordered as `effects`.
     pub intervals: Vec<(String, ParamValue)>,
     /// The factor √(χ²/ν) the intervals are inflated by (1 when the fit is within the noise).
@@ -358,8 +366,15 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     }
     ranking.sort_by(|a, b| a.bic.total_cmp(&b.bic));
     stages.enter("inclusion bootstrap");
-    let inclusion =
-        evidence::inclusion(&ctx, &sel.tests, &sel.chosen, o.seed, INCLUSION_RESAMPLES)?;
+    let boot = evidence::inclusion(
+        &ctx,
+        &base_fit,
+        &singles,
+        &sel.tests,
+        &sel.chosen,
+        o.seed,
+        INCLUSION_RESAMPLES,
+    )?;
 
     let mut out = Outcome {
         named_effect: None,
@@ -372,7 +387,9 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         models,
         generic: generic.clone(),
         unexplained: None,
-        inclusion,
+        inclusion: boot.inclusion,
+        verdict_stability: boot.stability,
+        confidence: None,
         intervals: vec![],
         interval_inflation: None,
         identifiability: None,
@@ -494,6 +511,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     bar.finish_and_clear();
     out.warnings = warnings(&out.ranking, &out.intervals);
     out.warnings.extend(unsettled);
+    out.confidence = Some(confidence::of(&out));
     out.cost = Cost {
         first_pass_simulations: data.sim_speeds.simulations(),
         second_pass_simulations: data2.as_ref().map_or(0, |d| d.sim_speeds.simulations()),

@@ -118,7 +118,7 @@ pub(crate) fn pays(cur: &Fitted, new: &Fitted) -> bool {
 
 /// On the held-out speeds `new` predicts clearly better than `cur`: χ² lower by 30 % and by
 /// more than 10 (the test of [`pays`] and [`form_pays`]).
-fn predicts_better(cur: &Fitted, new: &Fitted) -> bool {
+pub(crate) fn predicts_better(cur: &Fitted, new: &Fitted) -> bool {
     new.chi2_held < 0.7 * cur.chi2_held && cur.chi2_held - new.chi2_held > 10.0
 }
 

@@ -37,6 +37,18 @@ pub struct SynthSpec {
     /// Alternative forms hidden with (or instead of) the catalogue effects (so that the workflow is
     /// tested on shapes it was not built around).
     pub forms: Vec<Form>,
+    /// Low-frequency sensor noise added to the white noise (a drifting sensor or a mount's
+    /// slow motion), or none.
+    pub coloured_noise: Option<ColouredNoise>,
+}
+
+/// Sensor noise with its power below a corner frequency: white noise through a first-order
+/// low-pass (an AR(1) sequence, x ← a x + √(1 − a²) σ w with a = exp(−2π f_c Δt)), of RMS
+/// `rms_ms2` on the raw trace.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ColouredNoise {
+    pub rms_ms2: f64,
+    pub corner_hz: f64,
 }
 
 /// What a generated set hides, written beside it as `truth.json` (the measured-data reader
@@ -47,6 +59,7 @@ pub struct Truth {
     pub effects: Effects,
     pub forms: Vec<Form>,
     pub noise_ms2: f64,
+    pub coloured_noise: Option<ColouredNoise>,
     pub speed_jitter: f64,
     /// (nominal km/h, run from 1, actual km/h) in the order the runs were made.
     pub runs: Vec<(f64, usize, f64)>,
@@ -76,6 +89,18 @@ pub fn validate(spec: &SynthSpec) -> Result<(), Error> {
     limits::NOISE_MS2
         .check("--noise", spec.noise_ms2)
         .map_err(in_cli)?;
+    if let Some(c) = spec.coloured_noise {
+        limits::NOISE_MS2
+            .check("coloured noise", c.rms_ms2)
+            .map_err(in_cli)?;
+        if !(c.corner_hz > 0.0 && c.corner_hz * 4.0 <= spec.sample_rate_hz) {
+            return Err(arg(
+                "coloured noise corner",
+                c.corner_hz,
+                "a corner frequency (Hz) above 0 and at most a quarter of the sample rate",
+            ));
+        }
+    }
     limits::RUNS_PER_SPEED
         .check("--runs", spec.runs_per_speed as f64)
         .map_err(in_cli)?;
@@ -214,11 +239,21 @@ pub fn synth_with_progress(spec: &SynthSpec, out: &Path, progress: bool) -> Resu
             for f in &spec.forms {
                 f.apply_signal(&mut r.seat_accel_ms2, r.dt_s);
             }
-            let a: Vec<f64> = r
+            let mut a: Vec<f64> = r
                 .seat_accel_ms2
                 .iter()
                 .map(|x| x + spec.noise_ms2 * normal(&mut rng))
                 .collect();
+            if let Some(c) = spec.coloured_noise {
+                let k = (-2.0 * std::f64::consts::PI * c.corner_hz * r.dt_s).exp();
+                let gain = (1.0 - k * k).sqrt() * c.rms_ms2;
+                // Started from its stationary distribution: no transient at the trace's start.
+                let mut x = c.rms_ms2 * normal(&mut rng);
+                for v in a.iter_mut() {
+                    *v += x;
+                    x = k * x + gain * normal(&mut rng);
+                }
+            }
             let g = criteria::gamma_rms(&a, r.dt_s, &GammaRmsSettings::default()).0;
             csv += &format!("{},{g:.6}\n", speed_name(v));
             let t0 = (rng.random::<f64>() * 1000.0 * 1000.0).round() / 1000.0;
@@ -262,6 +297,7 @@ pub fn synth_with_progress(spec: &SynthSpec, out: &Path, progress: bool) -> Resu
         effects: spec.effects.clone(),
         forms: spec.forms.clone(),
         noise_ms2: spec.noise_ms2,
+        coloured_noise: spec.coloured_noise,
         speed_jitter: spec.speed_jitter,
         runs,
     };
@@ -270,12 +306,16 @@ pub fn synth_with_progress(spec: &SynthSpec, out: &Path, progress: bool) -> Resu
         serde_json::to_string_pretty(&truth).expect("serialisable") + "\n",
     ));
     let mt = format!(
-        "{tire_line}\nnoise_ms2 = {}\ndescription = \"synthetic set by tirelab {} (seed {}): hidden effect {}; noise {} m/s2; speed jitter {} %; {} run(s) per speed\"\n",
+        "{tire_line}\nnoise_ms2 = {}\ndescription = \"synthetic set by tirelab {} (seed {}): hidden effect {}; noise {} m/s2{}; speed jitter {} %; {} run(s) per speed\"\n",
         spec.noise_ms2,
         env!("CARGO_PKG_VERSION"),
         spec.seed,
         if hidden.is_empty() { "none".to_string() } else { hidden.join(" + ") },
         spec.noise_ms2,
+        spec.coloured_noise.map_or(String::new(), |c| format!(
+            " white and {} m/s2 below {} Hz",
+            c.rms_ms2, c.corner_hz
+        )),
         spec.speed_jitter * 100.0,
         spec.runs_per_speed
     );

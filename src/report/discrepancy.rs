@@ -29,7 +29,7 @@ pub fn write_discrepancy(
     write_file(&dir.join(model_name), &model_text)?;
     files.push(dir.join(model_name));
     let c = &out.compare;
-    let json = serde_json::json!({
+    let mut json = serde_json::json!({
         "measurement_set": set.dir.display().to_string(),
         "tirelab_version": env!("CARGO_PKG_VERSION"),
         "git_revision": crate::output::GIT_REVISION,
@@ -74,6 +74,9 @@ pub fn write_discrepancy(
             })).collect::<Vec<_>>(),
         },
     });
+    // Beside the verdict (the macro's recursion limit holds no more keys above).
+    json["confidence"] = serde_json::json!(out.confidence);
+    json["verdict_stability"] = serde_json::json!(out.verdict_stability);
     write_file(
         &dir.join("results.json"),
         &(serde_json::to_string_pretty(&json).expect("serialisable") + "\n"),
@@ -179,6 +182,15 @@ pub fn write_discrepancy(
         set.dir.display(),
         out.verdict
     );
+    if let Some(p) = out.confidence {
+        let _ = writeln!(
+            s,
+            "Confidence that the verdict is right: **{:.0} %** (for sets like the prior's, docs/guide/discrepancy.md#confidence; the decision replays in {} of {} bootstrap resamples).\n",
+            100.0 * p,
+            out.verdict_stability.replayed,
+            out.verdict_stability.resamples
+        );
+    }
     if let Some(why) = &out.status_reason {
         let _ = writeln!(s, "**Doubtful verdict**: {why}.\n");
     }

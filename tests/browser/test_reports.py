@@ -638,8 +638,8 @@ def test_robust_page_states_the_comparison_results_json_holds(session, opened):
 
 
 def test_discrepancy_page_states_the_verdicts_status(session, opened):
-    """The verdict's status (firm or doubtful) is on the page as results.json states it, and a
-    doubtful verdict's reason is shown beside the verdict."""
+    """The verdict's status (firm or doubtful) and its confidence are on the page as results.json
+    states them, and a doubtful verdict's reason is shown beside the verdict."""
     folder = session.folder("discrepancy-stiffer-tires")
     r = results(folder)
     o = opened(folder)
@@ -647,6 +647,8 @@ def test_discrepancy_page_states_the_verdicts_status(session, opened):
     facts = o.page.evaluate("""() => Object.fromEntries([...document.querySelectorAll("#verdict dt")]
         .map((dt) => [dt.textContent, dt.nextElementSibling.textContent]))""")
     assert facts["status"] == r["status"]
+    assert 0.0 <= r["confidence"] <= 1.0
+    assert o.page.inner_text("#verdict-confidence") == f"{100 * r['confidence']:.0f} %"
     shown = o.page.query_selector("#doubtful")
     assert (shown is not None) == (r["status"] == "doubtful")
     if shown is not None:

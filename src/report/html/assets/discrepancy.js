@@ -53,6 +53,8 @@
     if (R.status === "doubtful") vs.append(el("p", { class: "verdict doubtful", id: "doubtful" }, "Doubtful verdict: " + R.status_reason + "."));
     vs.append(T.facts([
       ["status", R.status || "(not stated: results of an older tirelab)"],
+      ["confidence that the verdict is right (calibrated on the prior's sets)", R.confidence == null ? "(not stated: results of an older tirelab)" : el("span", { id: "verdict-confidence" }, (100 * R.confidence).toFixed(0) + " %")],
+      R.verdict_stability ? ["decision replayed in bootstrap resamples", `${R.verdict_stability.replayed} of ${R.verdict_stability.resamples}`] : null,
       ["measurement set", R.measurement_set],
       ["named effect", R.named_effect || "none: no significant missing effect"],
       R.second_effect ? ["second effect", R.second_effect] : null,
