@@ -317,7 +317,7 @@ pub struct CalibrationRequest {
     pub sets: usize,
     /// Also fit the confidence map on these sets and write it (`confidence_map.json`): `--fit`.
     pub fit: bool,
-    /// Output folder (calibration.json, calibration.md, reliability.svg, sets.jsonl;
+    /// Output folder (calibration.json, calibration.md, reliability.svg, report.html, sets.jsonl;
     /// docs/reference/outputs.md#tirelab-discrepancy-calibration): `--out`.
     pub out: PathBuf,
     /// Continue from the sets already in the folder's `sets.jsonl`: `--resume`.
@@ -500,6 +500,7 @@ pub fn calibration(req: &CalibrationRequest) -> Result<CalibrationOutcome, Error
         )?;
     }
     fsutil::write_atomic(&req.out.join("calibration.md"), md.as_bytes())?;
+    crate::report::write_page(&req.out)?;
     Ok(CalibrationOutcome {
         ran: req.sets - first.min(req.sets),
         check,

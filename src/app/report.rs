@@ -8,7 +8,7 @@ use crate::error::{Error, InputError};
 use super::Front;
 
 /// Write `dir/report.html` from the results folder `dir` (a study's, a merge's, a sensitivity
-/// analysis's or a discrepancy run's); returns its path.
+/// analysis's, a discrepancy run's or a calibration check's); returns its path.
 pub fn report(front: Front, dir: &Path) -> Result<PathBuf, Error> {
     let field = match front {
         Front::Cli => "DIR",
@@ -24,7 +24,7 @@ pub fn report(front: Front, dir: &Path) -> Result<PathBuf, Error> {
     }
     // Not while a run writes the folder: its results and journals would be half-way. (A folder
     // without results gets no lock file: the page's own check refuses it.)
-    let results = ["results.json", "sensitivity.json"];
+    let results = ["results.json", "sensitivity.json", "calibration.json"];
     let _lock = if results.iter().any(|f| dir.join(f).is_file()) {
         Some(crate::fsutil::lock_dir(dir)?)
     } else {

@@ -39,7 +39,8 @@ pub enum Cmd {
     /// (`sensitivity --shard`) into the outputs of an unsharded run.
     Merge(MergeArgs),
     /// Make report.html again from a finished (or merged) results folder, without simulating:
-    /// the page a study, merge, sensitivity or discrepancy run writes, to open in a browser.
+    /// the page a study, merge, sensitivity, discrepancy or calibration run writes, to open in a
+    /// browser.
     Report(ReportArgs),
     /// Global sensitivity of an optimisation study's objective to its design variables (Sobol
     /// indices with bootstrap intervals, or Morris screening), over the box or around a design.

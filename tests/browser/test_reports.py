@@ -108,6 +108,8 @@ def jobs() -> list[Job]:
          "--out", "{out}", "--quiet"]], seconds_hint=1))
     out.append(Job("discrepancy-stiffer-tires", "discrepancy", [
         ["discrepancy", "examples/measured/stiffer-tires", "--out", "{out}", "--quiet"]], seconds_hint=35))
+    out.append(Job("calibration", "calibration", [
+        ["discrepancy-calibration", "--seed", "3", "--sets", "4", "--out", "{out}", "--quiet"]], seconds_hint=25))
     return out
 
 
@@ -425,6 +427,10 @@ def results(folder: Path) -> dict:
     return json.loads((folder / "results.json").read_text())
 
 
+def calibration(folder: Path) -> dict:
+    return json.loads((folder / "calibration.json").read_text())
+
+
 def click_at(page, chart_id: str, px) -> None:
     """A real mouse click on a chart at a pixel of its box (convertToPixel's coordinates)."""
     canvas = page.locator(f"#chart-{chart_id} canvas").first
@@ -575,6 +581,9 @@ def test_merged_page_is_the_unsharded_page(session):
 def expected_points(job: Job, folder: Path) -> dict[str, dict[str, int]]:
     """{chart id: {series name: points}} read from the folder's results, for the charts whose
     layout is known (the other kinds' renderers are young; these are the series they draw now)."""
+    if job.kind == "calibration":
+        n = sum(1 for b in calibration(folder)["bins"] if b["sets"] > 0)
+        return {"reliability": {"fraction right": n, "its interval": n}}
     if job.kind == "sensitivity":
         s = json.loads((folder / "sensitivity.json").read_text())
         n = len(s["variable_names"])
@@ -635,6 +644,26 @@ def test_robust_page_states_the_comparison_results_json_holds(session, opened):
     shown = o.page.evaluate("""() => [...document.getElementById("robust-verdict")
         .previousElementSibling.querySelectorAll("tbody tr")].map((tr) => tr.cells[0].textContent)""")
     assert shown == [r["name"] for r in c["runs"]]
+
+
+def test_calibration_page_draws_each_bin_where_calibration_json_puts_it(session, opened):
+    """The reliability diagram's points are the occupied bins' (mean stated confidence, fraction
+    right) and its whiskers their intervals, in calibration.json's order; the page says whether the
+    check found the confidence calibrated, as calibration.json does."""
+    folder = session.folder("calibration")
+    c = calibration(folder)
+    o = opened(folder)
+    assert o.ready and not o.problems, o.problems
+    draw_all(o.page)
+    series = o.page.evaluate("""() => Object.fromEntries(window.tirelab.charts.reliability.getOption()
+        .series.map((s) => [s.name, s.data]))""")
+    bins = [b for b in c["bins"] if b["sets"] > 0]
+    assert series["fraction right"] == [[b["mean_confidence"], b["observed"]] for b in bins]
+    assert series["its interval"] == [[b["mean_confidence"], b["observed_lo"], b["observed_hi"]] for b in bins]
+    said = o.page.inner_text("#calibrated")
+    assert said.startswith("Calibrated" if c["calibrated"] else "Not calibrated"), said
+    rows = o.page.query_selector_all("table.sets tbody tr")
+    assert len(rows) == c["sets"]
 
 
 def test_discrepancy_page_states_the_verdicts_status(session, opened):

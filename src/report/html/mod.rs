@@ -31,6 +31,8 @@ pub enum PageKind {
     Discrepancy,
     /// `tirelab sensitivity`.
     Sensitivity,
+    /// `tirelab discrepancy-calibration`.
+    Calibration,
 }
 
 impl PageKind {
@@ -41,6 +43,7 @@ impl PageKind {
             PageKind::Shift => "shift",
             PageKind::Discrepancy => "discrepancy",
             PageKind::Sensitivity => "sensitivity",
+            PageKind::Calibration => "calibration",
         }
     }
 }
@@ -52,30 +55,34 @@ const ECHARTS: &str = include_str!("../../../vendor/echarts/echarts.min.js");
 const TEMPLATE: &str = include_str!("assets/page.html");
 const CSS: &str = include_str!("assets/report.css");
 /// The renderer: shared helpers first, then one file per page kind.
-const SCRIPTS: [&str; 6] = [
+const SCRIPTS: [&str; 7] = [
     include_str!("assets/common.js"),
     include_str!("assets/parametric.js"),
     include_str!("assets/optimise.js"),
     include_str!("assets/shift.js"),
     include_str!("assets/discrepancy.js"),
     include_str!("assets/sensitivity.js"),
+    include_str!("assets/calibration.js"),
 ];
 
 /// Which results file a folder holds, and its kind.
 fn find_results(dir: &Path) -> Result<(PageKind, PathBuf, Value), Error> {
     let results = dir.join("results.json");
     let sensitivity = dir.join("sensitivity.json");
+    let calibration = dir.join("calibration.json");
     let (path, kind) = if results.is_file() {
         (results, None)
     } else if sensitivity.is_file() {
         (sensitivity, Some(PageKind::Sensitivity))
+    } else if calibration.is_file() {
+        (calibration, Some(PageKind::Calibration))
     } else {
         return Err(InputError::new(
             "DIR",
             dir.display(),
             "expected a results folder: one with the results.json of `tirelab study`, \
-             `tirelab merge` or `tirelab discrepancy`, or the sensitivity.json of \
-             `tirelab sensitivity`",
+             `tirelab merge` or `tirelab discrepancy`, the sensitivity.json of \
+             `tirelab sensitivity` or the calibration.json of `tirelab discrepancy-calibration`",
         )
         .into());
     };
@@ -184,8 +191,11 @@ pub fn page(dir: &Path) -> Result<String, Error> {
                 .get("measurement_set")
                 .and_then(Value::as_str)
         })
-        .unwrap_or("tirelab")
-        .to_string();
+        .map(str::to_string)
+        .or_else(|| {
+            (data["kind"] == "calibration").then(|| format!("seed {}", data["results"]["seed"]))
+        })
+        .unwrap_or_else(|| "tirelab".to_string());
     let kind = data["kind"].as_str().unwrap_or("").to_string();
     let title = html_escape(&format!("{title} · tirelab {kind} report"));
     let renderer = SCRIPTS.join("\n");
