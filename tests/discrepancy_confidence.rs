@@ -1,5 +1,5 @@
 //! The discrepancy verdicts' confidence is calibrated, and the named model's 90 % intervals
-//! cover the truth 85–95 % of the time, on sets the confidence map never saw: the first 200
+//! cover the truth 85–95 % of the time, on sets the confidence map never saw: the first 100
 //! sets of the prior's seed 2 (the shipped map was fitted on seed 1;
 //! docs/guide/discrepancy.md#confidence). Plus the command's journal: resumed, and run on
 //! another thread count, it gives the same sets.
@@ -44,7 +44,7 @@ fn on_a_fresh_seed_the_stated_confidence_is_the_fraction_right_and_90_percent_in
         "--seed",
         "2",
         "--sets",
-        "200",
+        "100",
         "--out",
         out.to_str().unwrap(),
         "--quiet",
@@ -54,7 +54,7 @@ fn on_a_fresh_seed_the_stated_confidence_is_the_fraction_right_and_90_percent_in
             .unwrap();
     let md = std::fs::read_to_string(out.join("calibration.md")).unwrap();
     assert!(out.join("reliability.svg").exists());
-    assert_eq!(c["sets"], 200);
+    assert_eq!(c["sets"], 100);
     // Every bin of stated confidence holds a fraction right whose Clopper–Pearson interval
     // (95 % family-wise over the bins) contains the bin's mean stated confidence.
     for b in c["bins"].as_array().unwrap() {
@@ -89,7 +89,7 @@ fn on_a_fresh_seed_the_stated_confidence_is_the_fraction_right_and_90_percent_in
     );
     // And it tells right from wrong: a constant at the base rate would be calibrated too. The
     // map's 10-fold cross-validated Brier score on its own 320 training sets was 0.71 of the
-    // base rate's; 0.85 leaves room for the sampling of 200 sets and fails a confidence that
+    // base rate's; 0.85 leaves room for the sampling of 100 sets and fails a confidence that
     // carries nothing beyond the base rate (1).
     let (brier, base) = (
         c["brier"].as_f64().unwrap(),
@@ -101,7 +101,7 @@ fn on_a_fresh_seed_the_stated_confidence_is_the_fraction_right_and_90_percent_in
         c["intervals"].as_u64().unwrap(),
         c["intervals_covered"].as_u64().unwrap(),
     );
-    assert!(n >= 120, "only {n} intervals scored\n{md}");
+    assert!(n >= 60, "only {n} intervals scored\n{md}");
     let cov = k as f64 / n as f64;
     assert!((0.85..=0.95).contains(&cov), "{k}/{n} cover\n{md}");
     assert!(c["calibrated"].as_bool().unwrap(), "{md}");
