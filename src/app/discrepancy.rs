@@ -341,8 +341,14 @@ pub struct CalibrationOutcome {
     pub wall_time_s: f64,
 }
 
-/// The journal of finished sets: a first line naming the seed, then one result per line.
+/// The journal of finished sets: a first line naming the seed ([`journal_header`]), then one
+/// result per line.
 const SETS_FILE: &str = "sets.jsonl";
+
+/// The journal's first line: the seed and the version whose sets it holds.
+fn journal_header(seed: u64) -> serde_json::Value {
+    serde_json::json!({ "seed": seed, "version": env!("CARGO_PKG_VERSION") })
+}
 
 /// The sets of `seed` already in the journal at `path`, each checked against the prior's
 /// draw of its index (a journal of another seed or version is refused, not mixed in).
@@ -358,7 +364,7 @@ fn read_sets(path: &std::path::Path, seed: u64) -> Result<Vec<reliability::SetRe
         .next()
         .and_then(|l| serde_json::from_str(l).ok())
         .ok_or_else(|| bad(1, "expected the journal's header".into()))?;
-    let want = serde_json::json!({ "seed": seed, "version": env!("CARGO_PKG_VERSION") });
+    let want = journal_header(seed);
     if head != want {
         return Err(bad(
             1,
@@ -410,9 +416,7 @@ pub fn calibration(req: &CalibrationRequest) -> Result<CalibrationOutcome, Error
     done.truncate(req.sets);
     fsutil::ensure_dir(&req.out)?;
     // Rewritten whole (header and the sets kept), then appended to set by set.
-    let mut text = serde_json::json!({ "seed": req.seed, "version": env!("CARGO_PKG_VERSION") })
-        .to_string()
-        + "\n";
+    let mut text = journal_header(req.seed).to_string() + "\n";
     for r in &done {
         text += &(serde_json::to_string(r).expect("serialisable") + "\n");
     }
@@ -430,17 +434,13 @@ pub fn calibration(req: &CalibrationRequest) -> Result<CalibrationOutcome, Error
     );
     bar.set_position(done.len() as u64);
     let first = done.len();
-    let (ran, _) = req.numerics.with_pool(req.front, || -> Result<(), Error> {
+    let (finished, _) = req.numerics.with_pool(req.front, || -> Result<(), Error> {
         for i in first..req.sets {
             crate::cancel::check("the calibration check", Some("run it again with --resume"))?;
             let r = reliability::run_set(req.seed, i)?;
             bar.set_message(format!(
                 "set {i}: {} ({})",
-                if r.named.is_empty() {
-                    "no effect".to_string()
-                } else {
-                    r.named.join(" + ")
-                },
+                bench::joined(&r.named, "no effect"),
                 if r.right { "right" } else { "wrong" }
             ));
             writeln!(file, "{}", serde_json::to_string(&r).expect("serialisable"))
@@ -451,7 +451,7 @@ pub fn calibration(req: &CalibrationRequest) -> Result<CalibrationOutcome, Error
         }
         Ok(())
     })?;
-    ran?;
+    finished?;
     bar.finish_and_clear();
     let wall = t0.elapsed().as_secs_f64();
     let check = reliability::check(req.seed, confidence::MAP, done, 0.95);
@@ -502,7 +502,7 @@ pub fn calibration(req: &CalibrationRequest) -> Result<CalibrationOutcome, Error
     fsutil::write_atomic(&req.out.join("calibration.md"), md.as_bytes())?;
     crate::report::write_page(&req.out)?;
     Ok(CalibrationOutcome {
-        ran: req.sets - first.min(req.sets),
+        ran: req.sets - first,
         check,
         fitted,
         wall_time_s: wall,

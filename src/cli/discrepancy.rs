@@ -123,7 +123,7 @@ pub fn calibration(a: CalibrationArgs) -> Result<(), Error> {
         s += &format!("  fitted map: {:?}\n", m.coefficients);
     }
     s += &format!(
-        "  calibration.json, calibration.md and reliability.svg in {}\n",
+        "  calibration.json, calibration.md, reliability.svg and report.html in {}\n",
         a.out.display()
     );
     console::out(&s)

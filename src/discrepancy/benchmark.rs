@@ -303,11 +303,7 @@ pub fn cases(spec: &Spec) -> Result<Vec<Case>, Error> {
                     .check("--noise", noise)
                     .map_err(|e| Error::from(e.in_source("command line")))?;
                 for (ci, (kind, effect, effects, forms, truth)) in cells.iter().enumerate() {
-                    let hidden: Vec<String> = effects
-                        .iter()
-                        .map(|e| e.describe())
-                        .chain(forms.iter().map(|f| f.describe()))
-                        .collect();
+                    let hidden = described(effects, forms);
                     for &speed_jitter in &spec.speed_jitter {
                         out.push(Case {
                             kind: *kind,
@@ -610,6 +606,15 @@ pub fn run_cases(all: &[Case], o: &Options, progress: bool) -> Result<Vec<CaseRe
         results.push(r);
     }
     Ok(results)
+}
+
+/// What a set hides, as `synth --effect` / `--form` write it: the effects, then the forms.
+pub(crate) fn described(effects: &[Effect], forms: &[Form]) -> Vec<String> {
+    effects
+        .iter()
+        .map(|e| e.describe())
+        .chain(forms.iter().map(|f| f.describe()))
+        .collect()
 }
 
 /// `items` joined by " + ", or `empty` when there is none (a table cell).

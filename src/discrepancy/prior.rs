@@ -9,7 +9,7 @@ use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::Serialize;
 
-use super::benchmark::{alternative, Kind};
+use super::benchmark::{alternative, described, Kind};
 use super::forms::Form;
 use super::synth::{ColouredNoise, SynthSpec};
 use crate::effects::{Effect, Effects, CATALOGUE};
@@ -200,11 +200,7 @@ pub fn draw(seed: u64, index: usize) -> Draw {
     let runs_per_speed = rng.random_range(RUNS.0..=RUNS.1);
     let speeds_kmh = GRIDS[rng.random_range(0..GRIDS.len())].to_vec();
     let traces = rng.random::<f64>() < TRACES;
-    let hidden = effects
-        .iter()
-        .map(|e| e.describe())
-        .chain(forms.iter().map(|f| f.describe()))
-        .collect();
+    let hidden = described(&effects, &forms);
     let drawn = Effects(if matches!(kind, Kind::Exact | Kind::Paired) {
         effects.clone()
     } else {

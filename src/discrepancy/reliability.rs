@@ -74,6 +74,7 @@ pub fn named(out: &Outcome) -> Vec<String> {
 /// Score an outcome against the draw it came from.
 pub fn score(d: &Draw, out: &Outcome, wall_time_s: f64) -> SetResult {
     let names = named(out);
+    let features = Features::of(out);
     let right = names.len() == d.truth.len() && d.truth.iter().all(|t| names.contains(t));
     let mut coverage = vec![];
     for e in &d.drawn.0 {
@@ -110,15 +111,10 @@ pub fn score(d: &Draw, out: &Outcome, wall_time_s: f64) -> SetResult {
         named: names,
         right,
         confidence: out.confidence.unwrap_or(f64::NAN),
-        features: Features::of(out),
+        features,
         replayed: out.verdict_stability.replayed,
         evidence_margin: out.evidence_margin,
-        best_delta_bic: out
-            .ranking
-            .iter()
-            .filter(|c| c.name != "none")
-            .map(|c| c.delta_bic)
-            .fold(f64::NEG_INFINITY, f64::max),
+        best_delta_bic: features.best_delta_bic,
         status: serde_json::to_value(out.status)
             .ok()
             .and_then(|v| v.as_str().map(String::from))
