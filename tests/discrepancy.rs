@@ -46,7 +46,7 @@ fn the_independent_example_names_the_stiffness_error_and_the_model_file_works() 
     );
     assert!(after < 0.3 * before, "held-out gap {before} -> {after}");
     // Held to its intervals. The README discloses 1.08 front and rear. Before the σ scale
-    // calibrated on the prior's sets (SIGMA_SCALE, 1.511), front was 1.0813 [1.0776, 1.0850]
+    // calibrated on the prior's sets (SIGMA_SCALE), front was 1.0813 [1.0776, 1.0850]
     // and rear 1.0785 [1.0726, 1.0844]; the scale widens the half-widths to 0.0056 and 0.0089.
     // Both cover 1.08, each factor within its half-width of it. The half-widths are held below
     // 0.008 × the scale, so that a σ widened beyond it cannot cover by being wide; and a truth

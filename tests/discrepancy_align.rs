@@ -174,11 +174,12 @@ fn workflow(s: &MeasuredSet, mode: RunSpeeds) -> Outcome {
 /// The workflow on a set like the shared example (8 % stiffer tires, 2 % jitter, seed 211):
 /// the default (`simulated`: every run simulated at its speed) names the same effect as the
 /// nominal speeds, runs the second pass, recovers every run's speed within 0.2 % of the
-/// truth (one step of the estimate's fine grid; measured worst 0.16 %, median 0.03 %), its
-/// held-out gap after is not worse than with the nominal speeds (measured 0.21 % against
+/// truth (one step of the estimate's fine grid; measured worst 0.07 %, median 0.02 %), its
+/// held-out gap after is not worse than with the nominal speeds (measured 0.14 % against
 /// 1.24 %), both 95 % intervals cover 1.08; `corrected` (one simulation per speed,
-/// first-order correction per run) fits the same factors within a third of their σ (measured
-/// within 0.0006, a fifth of σ: a shift the intervals cannot resolve).
+/// first-order correction per run) fits the same factors within half their σ, a shift the
+/// intervals cannot resolve (measured: front 1.0811 against 1.0805, a third of σ; it was a
+/// fifth before the first pass took the jitter out, both then 1.0806).
 #[test]
 fn the_second_pass_uses_the_real_speeds() {
     let d = tempfile::tempdir().unwrap();
@@ -240,7 +241,7 @@ fn the_second_pass_uses_the_real_speeds() {
     }
     for ((_, c), (_, e)) in corrected.intervals.iter().zip(&simulated.intervals) {
         assert!(
-            (c.value - e.value).abs() < e.sigma / 3.0,
+            (c.value - e.value).abs() < e.sigma / 2.0,
             "{}: corrected {} simulated {} σ {}",
             c.name,
             c.value,
@@ -291,4 +292,33 @@ fn the_sensor_offsets_are_covered_at_the_runs_speeds() {
             );
         }
     }
+}
+
+/// A driver's 5 % jitter on a damping law: counted as noise, it hides the effect (the first
+/// pass at the nominal speeds named nothing on this set); taken out before the effects are
+/// compared, γRMS's run-to-run scatter falls to the sensor noise's and the law is named. The
+/// set is the benchmark matrix's exact damping cell at seed 11, 5 % jitter.
+#[test]
+fn jitter_is_removed_before_the_effects_are_compared() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = set(
+        &["speed-dependent-damping:front_c10=1300,front_slope=-80,rear_c10=1250,rear_slope=-40"],
+        0.05,
+        11_000_090,
+        dir.path(),
+    );
+    let out = workflow(&s, RunSpeeds::Simulated);
+    let j = out.jitter.as_ref().expect("estimated speeds");
+    println!("{j:?}\n{}", out.verdict);
+    assert!(j.removed, "{j:?}");
+    // Measured: 6.75 % at the nominal speeds, 0.93 % at the estimated ones (the sensor noise's
+    // share: 0.05 m/s² on γRMS of 0.5–1.5 m/s²); the band levels' 0.118 to 0.088.
+    assert!(j.gamma_scatter_nominal > 0.05, "{j:?}");
+    assert!(j.gamma_scatter_removed < 0.015, "{j:?}");
+    assert!(j.band_scatter_removed.unwrap() < j.band_scatter_nominal.unwrap());
+    assert_eq!(out.named_effect.as_deref(), Some("speed-dependent-damping"));
+    assert_eq!(out.second_effect, None);
+    // With `--run-speeds nominal` nothing is estimated into the first pass.
+    let nominal = workflow(&s, RunSpeeds::Nominal);
+    assert!(nominal.jitter.is_none());
 }

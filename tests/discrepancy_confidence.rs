@@ -88,9 +88,10 @@ fn on_a_fresh_seed_the_stated_confidence_is_the_fraction_right_and_90_percent_in
         "stated {sum:.1} right against {right} (σ {sd:.2})\n{md}"
     );
     // And it tells right from wrong: a constant at the base rate would be calibrated too. The
-    // map's 10-fold cross-validated Brier score on its own 320 training sets was 0.71 of the
-    // base rate's; 0.85 leaves room for the sampling of 100 sets and fails a confidence that
-    // carries nothing beyond the base rate (1).
+    // previous map's 10-fold cross-validated Brier score on its 320 training sets was 0.71 of
+    // the base rate's, and the shipped map's on these 100 sets is 0.61; 0.85 leaves room for
+    // the sampling of 100 sets and fails a confidence that carries nothing beyond the base
+    // rate (1).
     let (brier, base) = (
         c["brier"].as_f64().unwrap(),
         c["brier_base_rate"].as_f64().unwrap(),

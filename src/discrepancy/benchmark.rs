@@ -192,6 +192,11 @@ pub struct CaseResult {
     pub coverage: Vec<Coverage>,
     pub gap_before: f64,
     pub gap_after: f64,
+    /// The form that won the named effect's residual test (`results.json` `residual.form`;
+    /// `None` when nothing was named).
+    pub residual_form: Option<String>,
+    /// Its held-out gap with the smooth residual on top, when tried.
+    pub gap_after_flexible: Option<f64>,
 }
 
 /// Aggregates over a group of cases.
@@ -452,6 +457,8 @@ pub fn score(case: &Case, outcome: &Value) -> CaseResult {
         coverage,
         gap_before: outcome["gap_before"].as_f64().unwrap_or(f64::NAN),
         gap_after: outcome["gap_after"].as_f64().unwrap_or(f64::NAN),
+        residual_form: outcome["residual"]["form"].as_str().map(str::to_string),
+        gap_after_flexible: outcome["residual"]["gap_held_out_flexible"].as_f64(),
     }
 }
 
@@ -720,12 +727,12 @@ pub fn markdown(b: &Benchmark) -> String {
         "\nPer cell and jitter level: verdicts right / wrong / abstained (no name where an effect is hidden).\n\n{}",
         jitter_table(b)
     );
-    s.push_str("\n| cell | effect | seed | noise | traces | jitter (%) | hidden | named | correct | status |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("\n| cell | effect | seed | noise | traces | jitter (%) | hidden | named | correct | status | held-out gap: base → named (→ flexible) | form |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in &b.results {
         let c = &r.case;
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | `{}` | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | `{}` | {} | {} | {} | {:.2} → {:.2}{} % | {} |",
             c.kind.name(),
             c.effect,
             c.seed,
@@ -735,7 +742,12 @@ pub fn markdown(b: &Benchmark) -> String {
             joined(&c.hidden, "none"),
             joined(&r.named, "—"),
             if r.correct { "yes" } else { "no" },
-            if r.doubtful { "doubtful" } else { "firm" }
+            if r.doubtful { "doubtful" } else { "firm" },
+            100.0 * r.gap_before,
+            100.0 * r.gap_after,
+            r.gap_after_flexible
+                .map_or(String::new(), |g| format!(" → {:.2}", 100.0 * g)),
+            r.residual_form.as_deref().unwrap_or("–")
         );
     }
     s

@@ -99,18 +99,18 @@ pub struct Map {
     pub coefficients: [f64; N],
 }
 
-/// The shipped map: fitted by `tirelab discrepancy-calibration --seed 1 --sets 320 --fit`
+/// The shipped map: fitted by `tirelab discrepancy-calibration --seed 1 --sets 200 --fit`
 /// (its `confidence_map.json`; docs/guide/discrepancy.md#confidence), checked on seed 2 by
 /// tests/discrepancy_confidence.rs.
 pub const MAP: Map = Map {
     coefficients: [
-        -0.729_445_675_862_269_9,
-        0.194_869_149_753_479_71,
-        -3.373_851_903_105_868,
-        -1.210_541_175_618_409_5,
-        0.865_177_986_099_154_4,
-        -0.601_639_224_864_074_3,
-        0.536_075_428_426_952,
+        -0.562_171_943_540_171_1,
+        0.220_140_754_270_960_2,
+        -2.848_777_380_319_495_6,
+        -1.195_038_246_028_504_7,
+        0.655_647_633_663_805_6,
+        -0.836_215_853_106_972_7,
+        0.477_798_693_170_491_1,
     ],
 };
 

@@ -6,7 +6,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
-use super::align::{estimate_all, RunSpeed};
+use serde::Serialize;
+
+use super::align::{estimate_all, RunSpeed, SEARCH_AGAIN_BELOW};
 use super::measured::MeasuredSet;
 use super::spectra::{fingerprint_lowpassed, fingerprint_quiet, BANDS};
 use super::{Options, RunSpeeds};
@@ -70,6 +72,87 @@ pub(crate) struct Data {
     pub(crate) run_speeds: Vec<RunSpeed>,
     /// Simulations of the first-order speed slopes ([`RunSpeeds::Corrected`]).
     pub(crate) slope_simulations: usize,
+    /// Whether the first pass took each run to its nominal speed ([`Data::remove_jitter`]).
+    pub(crate) jitter: Option<Jitter>,
+}
+
+/// The first pass's removal of the runs' speed jitter ([`Data::remove_jitter`];
+/// docs/guide/discrepancy.md#speed-jitter).
+#[derive(Debug, Clone, Serialize)]
+pub struct Jitter {
+    /// Each run's γRMS and band levels were compared with the base model's at its estimated
+    /// speed (to first order in ln(speed) from the nominal one) before the effects were
+    /// compared, and the noise pooled from what scatter that left.
+    pub removed: bool,
+    /// Why it was, or was not.
+    pub reason: String,
+    /// The pooled relative run-to-run scatter of γRMS, and of the log band levels (`None`
+    /// without repeated traced runs), at the nominal speeds and with the runs' speeds removed.
+    pub gamma_scatter_nominal: f64,
+    pub gamma_scatter_removed: f64,
+    pub band_scatter_nominal: Option<f64>,
+    pub band_scatter_removed: Option<f64>,
+    /// Per nominal speed: the range of the base model's γRMS at the runs' estimated speeds
+    /// over its γRMS at the nominal speed (what the removal divides the runs' rows by).
+    pub gamma_ratio_range: Vec<(f64, f64)>,
+    /// Simulations of the slopes.
+    pub simulations: usize,
+}
+
+/// The pooled run-to-run scatter of `rows` and `traces` after each is divided by its
+/// prediction factor `exp(row_dlog)` (rows, relative) or has `trace_dlog` taken off (log bands,
+/// the sensor noise's share kept out of it through `model_bands`): (Σ squares, degrees of
+/// freedom) for the rows, then for the bands.
+fn scatter(
+    d: &Data,
+    row_dlog: &[f64],
+    trace_dlog: &[Vec<f64>],
+    model_bands: &[Vec<f64>],
+) -> ((f64, usize), (f64, usize)) {
+    let (mut ss, mut dof) = (0.0, 0usize);
+    for i in 0..d.speeds.len() {
+        let q: Vec<f64> = d
+            .rows
+            .iter()
+            .zip(row_dlog)
+            .filter(|(r, _)| r.0 == i)
+            .map(|(r, dl)| r.1 * (-dl).exp())
+            .collect();
+        if q.len() > 1 {
+            let m = q.iter().sum::<f64>() / q.len() as f64;
+            ss += q.iter().map(|x| (x / m - 1.0).powi(2)).sum::<f64>();
+            dof += q.len() - 1;
+        }
+    }
+    let (mut sb, mut db) = (0.0, 0usize);
+    for i in 0..d.speeds.len() {
+        let tr: Vec<usize> = (0..d.traces.len())
+            .filter(|&t| d.traces[t].0 == i)
+            .collect();
+        if tr.len() < 2 {
+            continue;
+        }
+        for b in 0..d.bands_used {
+            let (lo, hi) = BANDS[b];
+            let res: Vec<f64> = tr
+                .iter()
+                .map(|&t| {
+                    let (_, lb, noise, dt) = &d.traces[t];
+                    let pn = noise * noise * (hi - lo) / (0.5 / dt);
+                    let m = model_bands[i][b] * trace_dlog[t][b].exp();
+                    lb[b] - (m * m + pn).sqrt().max(1e-9).ln()
+                })
+                .collect();
+            let m = res.iter().sum::<f64>() / res.len() as f64;
+            sb += res.iter().map(|x| (x - m).powi(2)).sum::<f64>();
+        }
+        db += (tr.len() - 1) * d.bands_used;
+    }
+    ((ss, dof), (sb, db))
+}
+
+fn rms((ss, dof): (f64, usize)) -> f64 {
+    (ss / dof.max(1) as f64).sqrt()
 }
 
 /// Which measured run a residual comes from: a γRMS row or a trace (indices into
@@ -248,8 +331,12 @@ impl Data {
             trace_dlog: vec![],
             run_speeds,
             slope_simulations: 0,
+            jitter: None,
         };
         d.assign(set, RunSpeeds::Nominal, base)?;
+        if o.run_speeds != RunSpeeds::Nominal {
+            d.remove_jitter(set, base)?;
+        }
         Ok(d)
     }
 
@@ -268,23 +355,168 @@ impl Data {
         Ok(d)
     }
 
-    /// Which speeds the model is simulated at, and which each row and trace is compared with.
-    /// A γRMS row takes the speed of the trace of the same run: the rows of one speed pair
-    /// with its traces in run order when there are as many of each (the files a set's writer
-    /// makes per run), else every row of that speed takes the mean of its traces' speeds.
-    /// Speeds without traces keep the nominal one.
-    fn assign(
-        &mut self,
-        set: &MeasuredSet,
-        mode: RunSpeeds,
-        model: &Truck,
-    ) -> Result<(), SimError> {
-        for r in self.run_speeds.iter_mut() {
-            r.used = mode != RunSpeeds::Nominal && r.estimated;
+    /// Take the runs' speed jitter out of the first pass: each run's γRMS row and band levels
+    /// are compared with the model's at the run's estimated speed, taken as the model at the
+    /// nominal speed times the base model's ratio between the two speeds (one simulation of
+    /// the base model per run, once; the effects change that ratio by a small fraction over a
+    /// few per cent of speed, where a first-order slope does not hold: γRMS against speed turns
+    /// within a per cent or two, d ln γRMS / d ln v ranging from −5 to +7 on the pneumatic
+    /// set), and the noise is pooled from the run-to-run scatter that leaves. Without it a
+    /// driver's jitter is counted as noise every effect must beat.
+    ///
+    /// Estimated against the base model, a run's speed can err where a hidden effect reshapes
+    /// the transients (docs/lab/discrepancy-run-speeds.md): only estimates that correlate at
+    /// [`SEARCH_AGAIN_BELOW`] or more are taken, and the removal is kept only when it lowers
+    /// the run-to-run scatter it should explain: the mean, over γRMS and the band
+    /// levels, of the pooled variance's ratio (removed / nominal) below 1. Without repeated
+    /// runs nothing can check it, and the runs stay at their nominal speeds.
+    fn remove_jitter(&mut self, set: &MeasuredSet, base: &Truck) -> Result<(), SimError> {
+        // A run's estimate is taken where its trace lines up with the base model's response:
+        // below the correlation at which a trace is searched again over the whole speed range
+        // (`align::SEARCH_AGAIN_BELOW`), the hidden effect has reshaped the transients the
+        // estimate correlates, and the speed it gives is the effect's as much as the driver's.
+        let trusted = |r: &RunSpeed| r.estimated && r.correlation >= SEARCH_AGAIN_BELOW;
+        let (row_v, trace_v) = self.runs_speeds(set, trusted);
+        let nb = self.bands_used;
+        let with_bands = nb > 0 && !self.traces.is_empty();
+        let zero_rows = vec![0.0; self.rows.len()];
+        let zero_traces = vec![vec![0.0; nb]; self.traces.len()];
+        let not = |reason: &str| Jitter {
+            removed: false,
+            reason: reason.into(),
+            gamma_scatter_nominal: self.s_rel,
+            gamma_scatter_removed: self.s_rel,
+            band_scatter_nominal: None,
+            band_scatter_removed: None,
+            gamma_ratio_range: vec![],
+            simulations: 0,
+        };
+        if !self.run_speeds.iter().any(trusted) {
+            self.jitter = Some(not(if self.run_speeds.is_empty() {
+                "no traces: the runs' speeds are not estimated"
+            } else {
+                "no run's speed could be estimated"
+            }));
+            return Ok(());
         }
+        let model_free = vec![vec![1.0; nb]; self.speeds.len()];
+        let ((_, dof), (_, db)) = scatter(self, &zero_rows, &zero_traces, &model_free);
+        if dof == 0 && db == 0 {
+            self.jitter = Some(not(
+                "one run per speed: no run-to-run scatter can show whether the estimated speeds explain it",
+            ));
+            return Ok(());
+        }
+        // The base model at each nominal speed (first) and at every run's estimated speed.
+        let mut at: Vec<Vec<f64>> = self.speeds.iter().map(|&v| vec![v]).collect();
+        for (&(i, _), &v) in self.rows.iter().zip(&row_v) {
+            if !at[i].contains(&v) {
+                at[i].push(v);
+            }
+        }
+        for (t, &v) in self.traces.iter().zip(&trace_v) {
+            if !at[t.0].contains(&v) {
+                at[t.0].push(v);
+            }
+        }
+        let sims = SimSpeeds::new(at);
+        let pr = predict(base, &sims, with_bands)?;
+        let slot = |i: usize, v: f64| {
+            sims.per_speed[i]
+                .iter()
+                .position(|w| *w == v)
+                .expect("simulated")
+        };
+        let model_bands: Vec<Vec<f64>> = pr.iter().map(|p| p.runs[0].1.clone()).collect();
+        let row_dlog: Vec<f64> = self
+            .rows
+            .iter()
+            .zip(&row_v)
+            .map(|(&(i, _), &v)| {
+                let p = &pr[i].runs;
+                (p[slot(i, v)].0.max(1e-12) / p[0].0.max(1e-12)).ln()
+            })
+            .collect();
+        let trace_dlog: Vec<Vec<f64>> = self
+            .traces
+            .iter()
+            .zip(&trace_v)
+            .map(|(t, &v)| {
+                let p = &pr[t.0].runs;
+                let k = slot(t.0, v);
+                (0..nb)
+                    .map(|b| (p[k].1[b].max(1e-12) / p[0].1[b].max(1e-12)).ln())
+                    .collect()
+            })
+            .collect();
+        let gamma_ratio_range: Vec<(f64, f64)> = (0..self.speeds.len())
+            .map(|i| {
+                let q = pr[i].runs[1..].iter().map(|r| r.0 / pr[i].runs[0].0);
+                match q.clone().next() {
+                    None => (1.0, 1.0),
+                    Some(_) => (
+                        q.clone().fold(f64::INFINITY, f64::min),
+                        q.fold(f64::NEG_INFINITY, f64::max),
+                    ),
+                }
+            })
+            .collect();
+        let (rows0, bands0) = scatter(self, &zero_rows, &zero_traces, &model_bands);
+        let (rows1, bands1) = scatter(self, &row_dlog, &trace_dlog, &model_bands);
+        let ratios: Vec<f64> = [(rows0, rows1), (bands0, bands1)]
+            .iter()
+            .filter(|(a, _)| a.1 > 0 && a.0 > 0.0)
+            .map(|(a, b)| b.0 / a.0)
+            .collect();
+        let ratio = ratios.iter().sum::<f64>() / ratios.len().max(1) as f64;
+        let removed = !ratios.is_empty() && ratio < 1.0;
+        let band = |x: (f64, usize)| (x.1 > 0).then(|| rms(x));
+        let j = Jitter {
+            removed,
+            reason: if removed {
+                format!(
+                    "the runs' estimated speeds explain part of their scatter (pooled variance {:.0} % of the nominal speeds')",
+                    100.0 * ratio
+                )
+            } else {
+                format!(
+                    "the runs' estimated speeds do not lower their scatter (pooled variance {:.0} % of the nominal speeds'): the runs stay at their nominal speeds",
+                    100.0 * ratio
+                )
+            },
+            gamma_scatter_nominal: rms(rows0),
+            gamma_scatter_removed: rms(rows1),
+            band_scatter_nominal: band(bands0),
+            band_scatter_removed: band(bands1),
+            gamma_ratio_range,
+            simulations: sims.simulations(),
+        };
+        if removed {
+            self.row_dlog = row_dlog;
+            self.trace_dlog = trace_dlog;
+            if rows1.1 > 0 {
+                self.s_rel = rms(rows1).max(0.01);
+            }
+            if bands1.1 > 0 {
+                self.s_band = rms(bands1).max(0.03);
+            }
+        }
+        self.jitter = Some(j);
+        Ok(())
+    }
+
+    /// Per row and per trace: the speed of its run, the estimate of each trace `take` accepts
+    /// and the nominal speed of the others. A γRMS row takes the speed of the trace of the same
+    /// run: the rows of one speed pair with its traces in run order when there are as many of
+    /// each (the files a set's writer makes per run), else every row of that speed takes the
+    /// mean of its traces' speeds. Speeds without traces keep the nominal one.
+    fn runs_speeds(
+        &self,
+        set: &MeasuredSet,
+        take: impl Fn(&RunSpeed) -> bool,
+    ) -> (Vec<f64>, Vec<f64>) {
         let speeds = &self.speeds;
         let idx = |v: f64| speeds.iter().position(|s| *s == v).expect("speed listed");
-        // Per row and per trace: the speed of its run.
         let mut row_v: Vec<f64> = self.rows.iter().map(|r| speeds[r.0]).collect();
         let mut trace_v: Vec<f64> = vec![0.0; self.traces.len()];
         for i in 0..speeds.len() {
@@ -296,7 +528,7 @@ impl Data {
                 .enumerate()
                 .filter(|(_, (_, t))| idx(t.speed_kmh) == i)
                 .map(|(k, (r, t))| {
-                    let v = if r.used { r.speed_kmh } else { t.speed_kmh };
+                    let v = if take(r) { r.speed_kmh } else { t.speed_kmh };
                     (t.run, t.file.as_str(), k, v)
                 })
                 .collect();
@@ -316,6 +548,22 @@ impl Data {
                 row_ids.iter().for_each(|&r| row_v[r] = m);
             }
         }
+        (row_v, trace_v)
+    }
+
+    /// Which speeds the model is simulated at, and which each row and trace is compared with
+    /// (each run at its speed from [`Data::runs_speeds`]).
+    fn assign(
+        &mut self,
+        set: &MeasuredSet,
+        mode: RunSpeeds,
+        model: &Truck,
+    ) -> Result<(), SimError> {
+        for r in self.run_speeds.iter_mut() {
+            r.used = mode != RunSpeeds::Nominal && r.estimated;
+        }
+        let (row_v, trace_v) = self.runs_speeds(set, |r| r.used);
+        let speeds = &self.speeds;
         let row_i: Vec<usize> = self.rows.iter().map(|r| r.0).collect();
         let trace_i: Vec<usize> = self.traces.iter().map(|t| t.0).collect();
         let mut sim: Vec<Vec<f64>> = vec![vec![]; speeds.len()];

@@ -12,6 +12,7 @@ use serde::Serialize;
 
 use super::compare::Compare;
 use super::data::{Data, Prediction};
+use super::select::{form_pays, within_noise, Fitted};
 use super::spectra::BANDS;
 
 /// Highest polynomial degree in speed of the γRMS and of the band terms: cubic is as much
@@ -74,6 +75,13 @@ fn lsq(rows: &[(Vec<f64>, f64, f64)]) -> Option<Vec<f64>> {
 
 /// Fit the generic hypothesis on top of the base model's predictions `base`.
 pub(crate) fn fit(data: &Data, base: &[Prediction]) -> Generic {
+    fit_with(data, base, false)
+}
+
+/// [`fit`], with (`gamma_only`) the choice of no band terms at all among the degrees BIC
+/// chooses from: on top of a named model whose spectra already fit, the band terms are
+/// parameters the residual need not pay for.
+fn fit_with(data: &Data, base: &[Prediction], gamma_only: bool) -> Generic {
     let (lo, hi) = data
         .speeds
         .iter()
@@ -153,7 +161,11 @@ pub(crate) fn fit(data: &Data, base: &[Prediction]) -> Generic {
     };
     let with_bands = !data.traces.is_empty() && data.bands_used > 0;
     let band_degrees: Vec<Option<usize>> = if with_bands {
-        (0..=MAX_BAND_DEGREE).map(Some).collect()
+        let mut d: Vec<Option<usize>> = (0..=MAX_BAND_DEGREE).map(Some).collect();
+        if gamma_only {
+            d.insert(0, None);
+        }
+        d
     } else {
         vec![None]
     };
@@ -191,6 +203,92 @@ pub(crate) fn fit(data: &Data, base: &[Prediction]) -> Generic {
         }
     }
     best.expect("a constant fits whenever there are more fitted rows than one")
+}
+
+/// A smooth discrepancy fitted on top of the named model: whether the catalogue's form of the
+/// named effect leaves a structured residual, and whether the flexible form (the named model
+/// times the generic discrepancy of [`fit`], its coefficients counted) beats the catalogue's
+/// form by the held-out rule a flexible form must pass ([`super::select::form_pays`]).
+#[derive(Debug, Clone, Serialize)]
+pub struct Residual {
+    /// The noise floor of the held-out gap: the relative γRMS noise of a speed's mean
+    /// (`noise_rel_gamma` / √(runs per speed)).
+    pub gap_noise_floor: f64,
+    /// The named model's held-out χ² is beyond the noise and its held-out gap above twice that
+    /// floor: the residual has structure, and the flexible form is tried.
+    pub structured: bool,
+    /// The form that won: `"catalogue"` or `"catalogue + smooth residual"`.
+    pub form: String,
+    /// BIC of the catalogue's form minus the flexible form's (`None` when not tried).
+    pub delta_bic: Option<f64>,
+    pub chi2_held_out_catalogue: f64,
+    pub chi2_held_out_flexible: Option<f64>,
+    /// Held-out γRMS gap of the base model, of the named effect in the catalogue's form, and
+    /// with the smooth residual on top.
+    pub gap_held_out_base: f64,
+    pub gap_held_out_catalogue: f64,
+    pub gap_held_out_flexible: Option<f64>,
+    /// The share of the base model's held-out gap the catalogue's form leaves:
+    /// gap (catalogue) / gap (base).
+    pub unexplained_fraction: f64,
+}
+
+impl Residual {
+    /// The smooth residual won: the named effect explains only part of the discrepancy.
+    pub fn flexible_won(&self) -> bool {
+        self.form != "catalogue"
+    }
+}
+
+/// The named model's residual test ([`Residual`]): `named` is its fit on the fitted speeds of
+/// `data`, `pred` its predictions there, `gap_base` the base model's held-out gap.
+pub(crate) fn residual(
+    data: &Data,
+    named: &Fitted,
+    pred: &[Prediction],
+    gap_base: f64,
+) -> Residual {
+    let runs = data.rows.len() as f64 / data.speeds.len().max(1) as f64;
+    let floor = data.s_rel / runs.max(1.0).sqrt();
+    // Beyond the noise on both counts: the held-out χ² (rows and bands) above n + 3√(2n), and
+    // the held-out γRMS gap above twice the RMS a speed's mean errs by from noise alone.
+    let (chi2_held, n_held) = data.chi2(pred, false);
+    let structured = !within_noise(chi2_held, n_held) && named.gap_held > 2.0 * floor;
+    let mut r = Residual {
+        gap_noise_floor: floor,
+        structured,
+        form: "catalogue".into(),
+        delta_bic: None,
+        chi2_held_out_catalogue: named.chi2_held,
+        chi2_held_out_flexible: None,
+        gap_held_out_base: gap_base,
+        gap_held_out_catalogue: named.gap_held,
+        gap_held_out_flexible: None,
+        unexplained_fraction: if gap_base > 0.0 {
+            named.gap_held / gap_base
+        } else {
+            0.0
+        },
+    };
+    if !structured {
+        return r;
+    }
+    let g = fit_with(data, pred, true);
+    let flex = Fitted {
+        chi2_fit: g.chi2_fit,
+        bic: g.chi2_fit + (named.x.len() + g.n_params) as f64 * (g.n_fit as f64).ln(),
+        chi2_held: g.chi2_held_out,
+        gap_fit: g.gap_fit,
+        gap_held: g.gap_held_out,
+        ..named.clone()
+    };
+    r.delta_bic = Some(named.bic - flex.bic);
+    r.chi2_held_out_flexible = Some(flex.chi2_held);
+    r.gap_held_out_flexible = Some(flex.gap_held);
+    if form_pays(named, &flex) {
+        r.form = "catalogue + smooth residual".into();
+    }
+    r
 }
 
 /// Where the base model's residuals exceed their noise: speeds (the mean of a speed's rows),
@@ -234,6 +332,111 @@ pub(crate) fn locate(data: &Data, c: &Compare) -> Location {
 #[cfg(test)]
 mod tests {
     use super::legendre;
+    use super::{residual, Data, Fitted, Prediction};
+    use crate::discrepancy::data::SimSpeeds;
+
+    /// Twelve speeds, two γRMS rows each (no traces), every third held out from the second; the
+    /// rows are the model's γRMS 1 + 0.1 i times `shape(u)` (u the speed on [−1, 1]) times
+    /// 1 ± 0.5 %, with a relative noise of 1 %.
+    fn set(shape: impl Fn(f64) -> f64) -> (Data, Vec<Prediction>) {
+        let speeds: Vec<f64> = (2..14).map(f64::from).collect();
+        let n = speeds.len();
+        let model = |i: usize| 1.0 + 0.1 * i as f64;
+        let u = |i: usize| 2.0 * i as f64 / (n - 1) as f64 - 1.0;
+        let rows: Vec<(usize, f64)> = (0..n)
+            .flat_map(|i| [0.995, 1.005].map(|e| (i, model(i) * shape(u(i)) * e)))
+            .collect();
+        let data = Data {
+            held: (0..n).map(|i| i % 3 == 1).collect(),
+            row_sim: vec![0; rows.len()],
+            row_dlog: vec![0.0; rows.len()],
+            rows,
+            traces: vec![],
+            s_rel: 0.01,
+            s_band: 0.1,
+            bands_used: 0,
+            sim_speeds: std::sync::Arc::new(SimSpeeds::new(
+                speeds.iter().map(|&v| vec![v]).collect(),
+            )),
+            trace_sim: vec![],
+            trace_dlog: vec![],
+            run_speeds: vec![],
+            slope_simulations: 0,
+            jitter: None,
+            speeds,
+        };
+        let pred = (0..n)
+            .map(|i| Prediction {
+                gamma: model(i),
+                bands: vec![],
+                runs: vec![(model(i), vec![])],
+            })
+            .collect();
+        (data, pred)
+    }
+
+    /// The named model as the selection scores it (two parameters).
+    fn named(data: &Data, pred: &[Prediction]) -> Fitted {
+        let (c, n) = data.chi2(pred, true);
+        Fitted {
+            names: vec!["stiffness-error"],
+            x: vec![0.5, 0.5],
+            chi2_fit: c,
+            n_fit: n,
+            bic: c + 2.0 * (n as f64).ln(),
+            chi2_held: data.chi2(pred, false).0,
+            gap_fit: data.gap(pred, false),
+            gap_held: data.gap(pred, true),
+            evaluations: 0,
+            wide: false,
+            starts: vec![],
+            flexible: false,
+            form: None,
+        }
+    }
+
+    #[test]
+    fn a_smooth_residual_the_named_form_leaves_is_found_and_wins() {
+        // ln(measured / named) = 0.08 P2(u): a bend in speed the named form does not have.
+        let (data, pred) = set(|u| (0.08 * (1.5 * u * u - 0.5)).exp());
+        let r = residual(&data, &named(&data, &pred), &pred, 0.1);
+        assert!(r.structured, "{r:?}");
+        assert!(r.flexible_won(), "{r:?}");
+        // The smooth residual takes the held-out gap from about 4 % to the rows' own ±0.5 %
+        // (zero in a speed's mean).
+        assert!(r.gap_held_out_catalogue > 0.03, "{r:?}");
+        assert!(r.gap_held_out_flexible.unwrap() < 1e-3, "{r:?}");
+        assert!((r.unexplained_fraction - r.gap_held_out_catalogue / 0.1).abs() < 1e-12);
+        assert!((r.gap_noise_floor - 0.01 / 2f64.sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_residual_within_the_noise_is_not_structured() {
+        // Speed means off by at most 0.4 %: under twice the noise floor (1.4 %).
+        let (data, pred) = set(|u| 1.0 + 0.004 * (7.0 * u).sin());
+        let r = residual(&data, &named(&data, &pred), &pred, 0.1);
+        assert!(!r.structured, "{r:?}");
+        assert_eq!(r.form, "catalogue");
+        assert_eq!(r.gap_held_out_flexible, None);
+    }
+
+    #[test]
+    fn a_structured_residual_no_smooth_form_predicts_stays_with_the_catalogue() {
+        // Every held-out speed 5 % high, the fitted ones exact: no function smooth in speed
+        // fitted on the fitted speeds predicts it.
+        let (data, pred) = set(|u| {
+            let i = ((u + 1.0) * 5.5).round() as usize;
+            if i % 3 == 1 {
+                1.05
+            } else {
+                1.0
+            }
+        });
+        let r = residual(&data, &named(&data, &pred), &pred, 0.1);
+        assert!(r.structured, "{r:?}");
+        assert!(!r.flexible_won(), "{r:?}");
+        assert!(r.gap_held_out_flexible.unwrap() > 0.04, "{r:?}");
+    }
 
     #[test]
     fn legendre_polynomials() {

@@ -27,6 +27,7 @@ pub mod select;
 pub mod spectra;
 pub mod uncertainty;
 
+pub use data::Jitter;
 pub use passes::{Cost, RunSpeeds};
 
 use std::fmt::Write as _;
@@ -41,7 +42,7 @@ use compare::{overlays, phase_residuals};
 pub use compare::{Compare, Overlay, PhaseResidual};
 use data::{nominal, predict, Data};
 use evidence::{Inclusion, ModelScore, Stability};
-use generic::{Generic, Location};
+use generic::{Generic, Location, Residual};
 use identifiability::Identifiability;
 use measured::MeasuredSet;
 use select::{pays, within_noise, Ctx, Fitted, Step};
@@ -144,6 +145,9 @@ pub struct Outcome {
     /// The probability that the verdict is right, calibrated on synthetic sets drawn from a
     /// stated prior ([`confidence`]; docs/guide/discrepancy.md#confidence).
     pub confidence: Option<f64>,
+    /// Whether the named effect's catalogue form leaves a structured residual on the held-out
+    /// speeds, and which form won against a smooth residual on top of it ([`Residual`]).
+    pub residual: Option<Residual>,
     /// The named model's parameters with their intervals, `effect.parameter`-ordered as `effects`.
     pub intervals: Vec<(String, ParamValue)>,
     /// The factor √(χ²/ν) the intervals are inflated by (1 when the fit is within the noise).
@@ -167,6 +171,9 @@ pub struct Outcome {
     /// second pass ran (a model named, with traces, not [`RunSpeeds::Nominal`]).
     pub run_speeds: RunSpeeds,
     pub second_pass: bool,
+    /// Whether the first pass compared the effects with the runs' speed jitter removed
+    /// (`None` with [`RunSpeeds::Nominal`]).
+    pub jitter: Option<Jitter>,
     pub cost: Cost,
     /// What the fits could not settle: a fit refitted beyond its calibration
     /// box, a value on the limit of its plausible range (a bound, not an estimate), a
@@ -390,6 +397,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         inclusion: boot.inclusion,
         verdict_stability: boot.stability,
         confidence: None,
+        residual: None,
         intervals: vec![],
         interval_inflation: None,
         identifiability: None,
@@ -405,6 +413,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         overlays: vec![],
         run_speeds: o.run_speeds,
         second_pass: false,
+        jitter: data.jitter.clone(),
         cost: Cost::default(),
         warnings: vec![],
         status: Status::Firm,
@@ -412,6 +421,8 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         stage_times: vec![],
     };
     let mut data2: Option<Data> = None;
+    // The simulations and speed estimates of a second pass's extra round (below).
+    let mut extra_rounds = (0usize, 0usize);
     let best_single = singles
         .iter()
         .min_by(|a, b| a.bic.total_cmp(&b.bic))
@@ -472,21 +483,41 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         // The second pass: every run's speed estimated against the model the
         // selection named (fitted on the fitted speeds), and that model refitted at them.
         let cal = ctx.cal_of(&sel.model, true);
-        let fitted_model = base.clone().with_effects(cal.effects(&sel.model.x));
+        let mut fitted_model = base.clone().with_effects(cal.effects(&sel.model.x));
         let against = format!("fitted: {}", sel.chosen.join(" + "));
-        let mut runs = align::estimate_all(&fitted_model, &set.traces, &against)?;
-        for (r, first) in runs.iter_mut().zip(&data.run_speeds) {
-            r.base_model_speed_kmh = first.speed_kmh;
+        // With the jitter taken out of the first pass by speeds estimated against the base
+        // model, the first pass's fit carries the base model's bias in them (a common shift
+        // of a speed's runs, which the scatter test cannot see): the runs' speeds are
+        // estimated against it, the model refitted at them, and the speeds estimated again
+        // against that refit before the final fit.
+        let rounds = if data.jitter.as_ref().is_some_and(|j| j.removed) {
+            2
+        } else {
+            1
+        };
+        let mut x = sel.model.x.clone();
+        for round in 0..rounds {
+            let mut runs = align::estimate_all(&fitted_model, &set.traces, &against)?;
+            for (r, first) in runs.iter_mut().zip(&data.run_speeds) {
+                r.base_model_speed_kmh = first.speed_kmh;
+            }
+            let d = data.at_speeds(set, runs, o.run_speeds, &fitted_model)?;
+            if round + 1 < rounds {
+                let (ctx_r, _) = second_pass_ctx(&base, &d, o, &bar)?;
+                let f = ctx_r.fit(sel.chosen.clone(), sel.model.flexible, Some(x), 0)?;
+                fitted_model = base
+                    .clone()
+                    .with_effects(ctx_r.cal_of(&f, true).effects(&f.x));
+                x = f.x;
+                extra_rounds.0 += d.sim_speeds.simulations();
+                extra_rounds.1 += d.run_speeds.iter().map(|r| r.simulations).sum::<usize>();
+            } else {
+                data2 = Some(d);
+            }
         }
-        data2 = Some(data.at_speeds(set, runs, o.run_speeds, &fitted_model)?);
         let d2 = data2.as_ref().expect("just set");
         let (ctx2, base2) = second_pass_ctx(&base, d2, o, &bar)?;
-        let refit = ctx2.fit(
-            sel.chosen.clone(),
-            sel.model.flexible,
-            Some(sel.model.x.clone()),
-            0,
-        )?;
+        let refit = ctx2.fit(sel.chosen.clone(), sel.model.flexible, Some(x), 0)?;
         out.gap_before = base2.gap_held;
         out.gap_before_fit = base2.gap_fit;
         out.second_pass = true;
@@ -514,12 +545,15 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     out.confidence = Some(confidence::of(&out));
     out.cost = Cost {
         first_pass_simulations: data.sim_speeds.simulations(),
-        second_pass_simulations: data2.as_ref().map_or(0, |d| d.sim_speeds.simulations()),
-        speed_estimate_simulations: data.run_speeds.iter().map(|r| r.simulations).sum::<usize>()
+        second_pass_simulations: data2.as_ref().map_or(0, |d| d.sim_speeds.simulations())
+            + extra_rounds.0,
+        speed_estimate_simulations: extra_rounds.1
+            + data.run_speeds.iter().map(|r| r.simulations).sum::<usize>()
             + data2
                 .as_ref()
                 .map_or(0, |d| d.run_speeds.iter().map(|r| r.simulations).sum()),
         other_simulations: at_nominal.simulations()
+            + data.jitter.as_ref().map_or(0, |j| j.simulations)
             + data.slope_simulations
             + data2.as_ref().map_or(0, |d| d.slope_simulations),
     };
@@ -720,6 +754,29 @@ fn named(
         out.gap_before * 100.0,
         out.gap_after * 100.0
     );
+    // The catalogue's form may name the effect and still not be the data's: a smooth
+    // residual on top of it is tried where the held-out gap stays above the noise floor.
+    let (_, _, pred) = ctx.cal_of(model, true).chi2_at(&model.x)?;
+    let res = generic::residual(ctx.data, model, &pred, base_fit.gap_held);
+    if res.structured {
+        let _ = write!(
+            out.verdict,
+            "; its catalogue form leaves a structured residual: {:.0} % of the held-out gap is left (held-out gap {:.1} % against a noise floor of {:.1} %), {}",
+            100.0 * res.unexplained_fraction,
+            100.0 * res.gap_held_out_catalogue,
+            100.0 * res.gap_noise_floor,
+            if res.flexible_won() {
+                format!(
+                    "and a smooth discrepancy on top of it predicts the held-out speeds better (χ² {:.1} → {:.1}): the data's form of the effect is not the catalogue's",
+                    res.chi2_held_out_catalogue,
+                    res.chi2_held_out_flexible.unwrap_or(f64::NAN)
+                )
+            } else {
+                "and no smooth discrepancy on top of it predicts the held-out speeds better: the rest is unexplained".to_string()
+            }
+        );
+    }
+    out.residual = Some(res);
     // A value the fit could not leave is a bound, not an estimate: the verdict
     // says so, it does not report it silently.
     if let Some(stuck) = stuck_text(&iv.params) {

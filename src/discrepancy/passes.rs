@@ -3,10 +3,12 @@
 
 use serde::Serialize;
 
-/// How the runs' actual speeds enter the fit. The selection (first pass) runs at
+/// How the runs' actual speeds enter the fit. The selection (first pass) simulates at
 /// the nominal speeds whatever the mode: estimated against the base model, a run's speed errs
 /// by up to 4 % where a hidden effect reshapes the transients the estimate correlates (the
-/// shared stiffer-tires example at 6 km/h), more than a driver's jitter. Once a model is
+/// shared stiffer-tires example at 6 km/h), more than a driver's jitter; the jitter is taken
+/// out of its comparison only where the estimates lower the runs' scatter (the data's
+/// `remove_jitter`; not with [`RunSpeeds::Nominal`]). Once a model is
 /// named, every run's speed is estimated again against it (its transients are then the
 /// data's: on that example every correlation rises from 0.77–0.99 to 0.99–1.00 above 2 km/h)
 /// and the named model is refitted at those speeds (second pass).

@@ -18,12 +18,12 @@ use crate::error::SimError;
 /// The factor every σ is widened by, so that the 90 % interval value ± 1.645 σ covers the
 /// truth 90 % of the time on sets drawn from the prior (docs/guide/discrepancy.md#confidence):
 /// the 90th percentile of |value − truth| / σ over the named effects' parameters of seed 1's
-/// sets, divided by 1.645 (`tirelab discrepancy-calibration --seed 1 --sets 320 --fit`: 1.5107
-/// over 335 parameters; checked on seed 2 by tests/discrepancy_confidence.rs). The bootstrap
+/// sets, divided by 1.645 (`tirelab discrepancy-calibration --seed 1 --sets 200 --fit`: 1.5586
+/// over 233 parameters; checked on seed 2 by tests/discrepancy_confidence.rs). The bootstrap
 /// and Fisher σ see the scatter of the runs; they do not see what the prior adds beyond it
 /// (speed jitter the second pass leaves, low-frequency sensor noise, a sparse grid), and the
 /// fits' bias under them.
-pub const SIGMA_SCALE: f64 = 1.511;
+pub const SIGMA_SCALE: f64 = 1.559;
 
 /// One reported parameter: value, σ and the 95 % interval value ± 1.96 σ.
 #[derive(Debug, Clone, Serialize)]

@@ -77,6 +77,8 @@ pub fn write_discrepancy(
     // Beside the verdict (the macro's recursion limit holds no more keys above).
     json["confidence"] = serde_json::json!(out.confidence);
     json["verdict_stability"] = serde_json::json!(out.verdict_stability);
+    json["jitter"] = serde_json::json!(out.jitter);
+    json["residual"] = serde_json::json!(out.residual);
     write_file(
         &dir.join("results.json"),
         &(serde_json::to_string_pretty(&json).expect("serialisable") + "\n"),
@@ -253,6 +255,16 @@ pub fn write_discrepancy(
         );
     }
     s.push_str(&run_speeds_table(&c.run_speeds));
+    if let Some(j) = &out.jitter {
+        let _ = writeln!(
+            s,
+            "\nSpeed jitter {} before the effects were compared: {} (γRMS scatter between runs {:.2} % at the nominal speeds, {:.2} % at the estimated ones).",
+            if j.removed { "removed" } else { "not removed" },
+            j.reason,
+            100.0 * j.gamma_scatter_nominal,
+            100.0 * j.gamma_scatter_removed
+        );
+    }
     if !c.run_speeds.is_empty() {
         let k = &out.cost;
         let _ = writeln!(

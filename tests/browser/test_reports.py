@@ -682,6 +682,12 @@ def test_discrepancy_page_states_the_verdicts_status(session, opened):
     assert (shown is not None) == (r["status"] == "doubtful")
     if shown is not None:
         assert r["status_reason"] in shown.inner_text()
+    # The jitter removal and the named form's residual test, as results.json states them.
+    jitter = o.page.inner_text("#jitter-removed")
+    assert jitter == ("yes" if r["jitter"]["removed"] else "no") + ": " + r["jitter"]["reason"], jitter
+    form = o.page.inner_text("#residual-form")
+    assert form.startswith(r["residual"]["form"] + ": "), form
+    assert ("structured residual" in form) == r["residual"]["structured"], form
 
 
 # --- the optimisation page ---------------------------------------------------------------------

@@ -65,6 +65,10 @@
       ["fitted-speed γRMS gap, base → augmented", `${T.pct(R.gap_before_fit)} → ${T.pct(R.gap_after_fit)}`],
       ["interval inflation √(χ²/ν)", R.interval_inflation],
       ["traces used", yes(R.used_traces)],
+      R.residual ? ["the named effect's form", el("span", { id: "residual-form" }, R.residual.structured
+        ? `${R.residual.form}: a structured residual, ${(100 * R.residual.unexplained_fraction).toFixed(0)} % of the held-out gap left (noise floor ${T.pct(R.residual.gap_noise_floor)})`
+        : `${R.residual.form}: the held-out residual is within the noise`)] : null,
+      R.jitter ? ["speed jitter removed before the effects were compared", el("span", { id: "jitter-removed" }, `${R.jitter.removed ? "yes" : "no"}: ${R.jitter.reason}`)] : null,
       ["run speeds in the final fit", R.run_speeds],
       ["second pass", yes(R.second_pass)],
       ["augmented model file", R.model_file ? el("code", {}, R.model_file) : "—"],
