@@ -76,7 +76,7 @@ pub(crate) struct Data {
     pub(crate) jitter: Option<Jitter>,
 }
 
-/// The first pass's removal of the runs' speed jitter ([`Data::remove_jitter`];
+/// The first pass's removal of the runs' speed jitter (`Data::remove_jitter`;
 /// docs/guide/discrepancy.md#speed-jitter).
 #[derive(Debug, Clone, Serialize)]
 pub struct Jitter {

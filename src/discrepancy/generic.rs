@@ -207,8 +207,8 @@ fn fit_with(data: &Data, base: &[Prediction], gamma_only: bool) -> Generic {
 
 /// A smooth discrepancy fitted on top of the named model: whether the catalogue's form of the
 /// named effect leaves a structured residual, and whether the flexible form (the named model
-/// times the generic discrepancy of [`fit`], its coefficients counted) beats the catalogue's
-/// form by the held-out rule a flexible form must pass ([`super::select::form_pays`]).
+/// times the generic discrepancy of `fit`, its coefficients counted) beats the catalogue's
+/// form by the held-out rule a flexible form must pass (`select::form_pays`).
 #[derive(Debug, Clone, Serialize)]
 pub struct Residual {
     /// The noise floor of the held-out gap: the relative γRMS noise of a speed's mean
