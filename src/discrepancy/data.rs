@@ -72,7 +72,7 @@ pub(crate) struct Data {
     pub(crate) run_speeds: Vec<RunSpeed>,
     /// Simulations of the first-order speed slopes ([`RunSpeeds::Corrected`]).
     pub(crate) slope_simulations: usize,
-    /// Whether the first pass took each run to its nominal speed ([`Data::remove_jitter`]).
+    /// Whether the first pass compared each run at its estimated speed ([`Data::remove_jitter`]).
     pub(crate) jitter: Option<Jitter>,
 }
 
@@ -80,9 +80,9 @@ pub(crate) struct Data {
 /// docs/guide/discrepancy.md#speed-jitter).
 #[derive(Debug, Clone, Serialize)]
 pub struct Jitter {
-    /// Each run's γRMS and band levels were compared with the base model's at its estimated
-    /// speed (to first order in ln(speed) from the nominal one) before the effects were
-    /// compared, and the noise pooled from what scatter that left.
+    /// Each run's γRMS and band levels were compared with the model's at its estimated speed
+    /// (the model at the nominal speed times the base model's ratio between the two speeds)
+    /// before the effects were compared, and the noise pooled from what scatter that left.
     pub removed: bool,
     /// Why it was, or was not.
     pub reason: String,
@@ -95,7 +95,7 @@ pub struct Jitter {
     /// Per nominal speed: the range of the base model's γRMS at the runs' estimated speeds
     /// over its γRMS at the nominal speed (what the removal divides the runs' rows by).
     pub gamma_ratio_range: Vec<(f64, f64)>,
-    /// Simulations of the slopes.
+    /// Simulations of the base model at the nominal and the runs' speeds.
     pub simulations: usize,
 }
 
