@@ -88,11 +88,15 @@ pub(crate) fn fingerprint_lowpassed(a: &[f64], lp: &[f64], dt: f64) -> (Vec<f64>
     let bands = BANDS
         .iter()
         .map(|&(lo, hi)| {
+            // Only the bins near the band are visited (the bands end at 80 Hz, a sixth of the
+            // spectrum); the test on each is the same, so the sum is too.
+            let first = ((lo / df).floor() as usize).saturating_sub(1).max(1);
+            let last = ((hi / df).ceil() as usize + 1).min(n / 2);
             let mut p = 0.0;
-            for (k, (r, i)) in re.iter().zip(&im).enumerate().take(n / 2).skip(1) {
+            for k in first..last {
                 let f = k as f64 * df;
                 if f >= lo && f < hi {
-                    p += r * r + i * i;
+                    p += re[k] * re[k] + im[k] * im[k];
                 }
             }
             // Parseval: mean power over the window from the one-sided spectrum.

@@ -3,7 +3,8 @@
 //! (the mass's displacement and velocity); its weight is a static point load on the chassis.
 
 use super::equilibrium::Equilibrium;
-use super::integrate::{integrate_sampled, OdeSystem, SampleGrid, MAX_SWITCHES};
+use super::integrate::{integrate, Dense, OdeSystem, SampleGrid, MAX_SWITCHES};
+use super::lanes::WheelLanes;
 use super::model::{State, TruckModel};
 use super::run::{Response, SimParams, STATE_SCALE};
 use crate::error::SimError;
@@ -20,6 +21,12 @@ pub struct MastTruck<'a> {
     pub damping_n_s_per_m: f64,
     /// Attachment forward of the CoG (m), on the centre line.
     pub position_m: f64,
+    /// The rigid truck's wheels as lanes: its right-hand side 4-wide, the same bits
+    /// (`tests/fast_paths.rs`).
+    lanes: WheelLanes,
+    /// From here on no print is in reach of an obstacle (one micrometre of travel past the
+    /// last one's reach, as in `sim::run`): the flat-ground evaluation gives the same bits.
+    flat_from_s: f64,
 }
 
 impl<'a> MastTruck<'a> {
@@ -32,23 +39,34 @@ impl<'a> MastTruck<'a> {
         position_m: f64,
     ) -> Self {
         let w = 2.0 * std::f64::consts::PI * freq_hz;
+        let v = inner.speed_m_s;
         MastTruck {
             inner,
             mass_kg,
             stiffness_n_per_m: mass_kg * w * w,
             damping_n_s_per_m: 2.0 * damping_ratio * mass_kg * w,
             position_m,
+            lanes: WheelLanes::new(inner),
+            flat_from_s: match inner.clear_of_obstacles_s() {
+                Some(t) if v > 0.0 => t + 1e-6 / v,
+                _ => f64::INFINITY,
+            },
         }
     }
 
+    #[inline(always)]
     fn chassis(y: &[f64; 8]) -> State {
         [y[0], y[1], y[2], y[4], y[5], y[6]]
     }
 }
 
+// Inlined so that `simulate`'s AVX2 compilation compiles them for it too.
 impl OdeSystem<8> for MastTruck<'_> {
+    #[inline(always)]
     fn rhs(&self, t: f64, y: &[f64; 8]) -> [f64; 8] {
-        let f = self.inner.rhs(t, &Self::chassis(y));
+        let f = self
+            .lanes
+            .rhs(self.inner, t, &Self::chassis(y), t >= self.flat_from_s);
         let a = self.position_m;
         let rel = y[3] - (y[0] + a * y[1]);
         let relv = y[7] - (y[4] + a * y[5]);
@@ -67,18 +85,54 @@ impl OdeSystem<8> for MastTruck<'_> {
         ]
     }
 
+    #[inline(always)]
     fn switches(&self, t: f64, y: &[f64; 8], g: &mut [f64; MAX_SWITCHES]) -> usize {
-        self.inner.switches(t, &Self::chassis(y), g)
+        if t >= self.flat_from_s {
+            self.inner.switches_flat(&Self::chassis(y), g)
+        } else {
+            self.inner.switches(t, &Self::chassis(y), g)
+        }
     }
 
+    #[inline(always)]
     fn switch(&self, t: f64, y: &[f64; 8], j: usize) -> f64 {
         self.inner.switch(t, &Self::chassis(y), j)
     }
 }
 
 /// One run of the truck with its mast mass, from rest at `eq` (solved with the mast's weight as
-/// a static load on the chassis, the mass at rest on its mast).
+/// a static load on the chassis, the mass at rest on its mast). On the widest vector unit the
+/// CPU has, as `sim::run` does: the same code compiled for the baseline and with AVX2, the same
+/// bits (`tests::both_vector_widths_give_the_same_bits`).
 pub fn simulate(m: &MastTruck, eq: &Equilibrium, params: &SimParams) -> Result<Response, SimError> {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        return unsafe { simulate_avx2(m, eq, params) };
+    }
+    simulate_body(m, eq, params)
+}
+
+/// [`simulate_body`] compiled with AVX2 (the integrator and the right-hand side inlined into it).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn simulate_avx2(
+    m: &MastTruck,
+    eq: &Equilibrium,
+    params: &SimParams,
+) -> Result<Response, SimError> {
+    simulate_body(m, eq, params)
+}
+
+#[inline(always)]
+fn simulate_body(
+    m: &MastTruck,
+    eq: &Equilibrium,
+    params: &SimParams,
+) -> Result<Response, SimError> {
     let model = m.inner;
     let v = model.speed_m_s;
     let fs = params.sample_rate_hz;
@@ -123,12 +177,20 @@ pub fn simulate(m: &MastTruck, eq: &Equilibrium, params: &SimParams) -> Result<R
     scale[4..7].copy_from_slice(&STATE_SCALE[3..]);
     scale[7] = STATE_SCALE[3];
     let speed_kmh = v * 3.6;
-    let stats = integrate_sampled(
+    // The samples of each accepted step, as `integrate_sampled` takes them, but only the
+    // components the record needs (the chassis positions for the wheels, the chassis
+    // accelerations for the seat), each by the expression the whole state's would use.
+    let exact = params.method.exact_output();
+    let seat = |a: [f64; 3]| {
+        a[0] + model.vehicle.seat_forward_of_cog_m * a[1] + model.vehicle.seat_left_of_cog_m * a[2]
+    };
+    let mut k = k0;
+    let mut extra = 0u64;
+    let stats = integrate(
         m,
         t_start,
         y0,
         t_end,
-        grid,
         params.method,
         &scale,
         |_, y| {
@@ -138,17 +200,40 @@ pub fn simulate(m: &MastTruck, eq: &Equilibrium, params: &SimParams) -> Result<R
                 Err("state left the small-angle domain or became non-finite".into())
             }
         },
-        |k, _t, y, d| {
-            accel[k] = d[4]
-                + model.vehicle.seat_forward_of_cog_m * d[5]
-                + model.vehicle.seat_left_of_cog_m * d[6];
-            let w = model.wheel_displacements_m(&MastTruck::chassis(y));
-            for i in 0..4 {
-                max_d[i] = max_d[i].max(-w[i]);
-                min_d[i] = min_d[i].min(-w[i]);
+        |d: &Dense<8>| {
+            let t1 = d.t1();
+            while k < grid.count {
+                let ts = grid.time(k);
+                if ts > t1 + 1e-12 * t1.abs().max(1.0) {
+                    break;
+                }
+                let th = ((ts - d.t0) / d.h).clamp(0.0, 1.0);
+                accel[k] = if exact {
+                    extra += 1;
+                    let dy = m.rhs(ts, &d.state(th));
+                    seat([dy[4], dy[5], dy[6]])
+                } else {
+                    // Written out: `[4, 5, 6].map(..)` was left as a call (perf).
+                    seat([
+                        d.derivative_of(th, 4),
+                        d.derivative_of(th, 5),
+                        d.derivative_of(th, 6),
+                    ])
+                };
+                let (z, p, r) = (d.state_of(th, 0), d.state_of(th, 1), d.state_of(th, 2));
+                let w = model.wheel_displacements_m(&[z, p, r, 0.0, 0.0, 0.0]);
+                for i in 0..4 {
+                    max_d[i] = max_d[i].max(-w[i]);
+                    min_d[i] = min_d[i].min(-w[i]);
+                }
+                k += 1;
             }
         },
     )
+    .map(|mut st| {
+        st.rhs_evals += extra;
+        st
+    })
     .map_err(|e| SimError::Diverged {
         speed_kmh,
         time_s: match e {
@@ -171,4 +256,41 @@ pub fn simulate(m: &MastTruck, eq: &Equilibrium, params: &SimParams) -> Result<R
         stats,
         integration_start_s: t_start,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX2 compilation of a mast run and the baseline one give the same response bit for
+    /// bit, at low, middle and high speed on every built-in tire set.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn both_vector_widths_give_the_same_bits() {
+        use crate::road::Course;
+        use crate::tire::TireSet;
+        use crate::truck::Truck;
+        use crate::vehicle::Vehicle;
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("this CPU has no AVX2: only the baseline compilation runs");
+            return;
+        }
+        let params = SimParams::default();
+        for name in ["pneumatic", "solid", "mixed"] {
+            let t = Truck::new(Vehicle::fd20(), TireSet::builtin(name).unwrap()).unwrap();
+            let eq = t.equilibrium().unwrap();
+            for v in [2.0, 7.0, 15.0] {
+                let model = t.model(&Course::single_obstacle(), v);
+                let m = MastTruck::new(&model, 300.0, 4.0, 0.1, 1.3);
+                let a = simulate_body(&m, &eq, &params).unwrap();
+                // SAFETY: the CPU has AVX2, checked above.
+                let b = unsafe { simulate_avx2(&m, &eq, &params) }.unwrap();
+                let bits = |r: &Response| -> Vec<u64> {
+                    r.seat_accel_ms2.iter().map(|x| x.to_bits()).collect()
+                };
+                assert_eq!(bits(&a), bits(&b), "{name} at {v} km/h");
+                assert_eq!(format!("{a:?}"), format!("{b:?}"), "{name} at {v} km/h");
+            }
+        }
+    }
 }

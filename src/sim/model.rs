@@ -328,6 +328,8 @@ impl OdeSystem<N_STATE> for TruckModel {
     /// and near an obstacle the obstacle-top contact (δ_o = 0), the four print-edge /
     /// virtual-obstacle-edge coincidences of the ground print, the four print-edge / obstacle-edge
     /// coincidences of the upper print, and the ratios where the shape factors reach their clamps.
+    // Inlined, like `rhs`, so that a run's AVX2 compilation (`sim::run`) compiles them for it.
+    #[inline(always)]
     fn switches(&self, t: f64, y: &State, g: &mut [f64; MAX_SWITCHES]) -> usize {
         for i in 0..4 {
             let o = &mut g[i * SWITCHES_PER_WHEEL..(i + 1) * SWITCHES_PER_WHEEL];
@@ -338,6 +340,7 @@ impl OdeSystem<N_STATE> for TruckModel {
 
     /// One function alone, computing only the print it depends on (the root finder calls this
     /// a few times per located kink); the same expressions as [`Self::switches`], bit for bit.
+    #[inline(always)]
     fn switch(&self, t: f64, y: &State, j: usize) -> f64 {
         use crate::tire::contact::{lower_ratio, print_length_m, upper_ratio};
         let (i, k) = (j / SWITCHES_PER_WHEEL, j % SWITCHES_PER_WHEEL);

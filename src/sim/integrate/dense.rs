@@ -31,26 +31,30 @@ impl<const N: usize> Dense<N> {
     /// Interpolated state at θ ∈ [0, 1].
     #[inline(always)]
     pub fn state(&self, th: f64) -> [f64; N] {
+        std::array::from_fn(|i| self.state_of(th, i))
+    }
+
+    /// Component `i` of [`Self::state`] alone (the same expression, the same bits).
+    #[inline(always)]
+    pub fn state_of(&self, th: f64, i: usize) -> f64 {
         let th1 = 1.0 - th;
-        let mut y = [0.0; N];
-        for i in 0..N {
-            let g = self.r3[i] + th * (self.r4[i] + th1 * self.r5[i]);
-            y[i] = self.y0[i] + th * (self.r2[i] + th1 * g);
-        }
-        y
+        let g = self.r3[i] + th * (self.r4[i] + th1 * self.r5[i]);
+        self.y0[i] + th * (self.r2[i] + th1 * g)
     }
 
     /// Time derivative of the interpolant at θ.
     #[inline(always)]
     pub fn derivative(&self, th: f64) -> [f64; N] {
+        std::array::from_fn(|i| self.derivative_of(th, i))
+    }
+
+    /// Component `i` of [`Self::derivative`] alone (the same expression, the same bits).
+    #[inline(always)]
+    pub fn derivative_of(&self, th: f64, i: usize) -> f64 {
         let th1 = 1.0 - th;
-        let mut d = [0.0; N];
-        for i in 0..N {
-            let g = self.r3[i] + th * (self.r4[i] + th1 * self.r5[i]);
-            let gp = self.r4[i] + (th1 - th) * self.r5[i];
-            d[i] = (self.r2[i] + (th1 - th) * g + th * th1 * gp) / self.h;
-        }
-        d
+        let g = self.r3[i] + th * (self.r4[i] + th1 * self.r5[i]);
+        let gp = self.r4[i] + (th1 - th) * self.r5[i];
+        (self.r2[i] + (th1 - th) * g + th * th1 * gp) / self.h
     }
 
     fn combine(&self, c: &[f64; N]) -> [f64; 5] {

@@ -279,6 +279,8 @@ impl Method {
 /// Integrate and deliver uniformly spaced samples `on_sample(k, t, y, y')` for every grid
 /// sample in `[t_start, t_end]`, with exact or interpolated derivatives per the method.
 #[allow(clippy::too_many_arguments)]
+// Inlined for the same reason as `integrate` (`sim::mast`'s AVX2 path).
+#[inline(always)]
 pub fn integrate_sampled<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     t_start: f64,
