@@ -181,27 +181,31 @@ fn floor(c: &mut Criterion, t: &Truck, speeds: &[f64], p: &SimParams, g: &GammaR
         .num_threads(1)
         .build()
         .unwrap();
-    let sweep_once = || one.install(|| t.sweep(speeds, p, g).unwrap().mean_gamma_rms_ms2);
     c.bench_function(
         "14-speed sweep floor (RHS calls replayed + γRMS criterion), 1 thread",
         |b| b.iter(|| black_box(floor_once())),
     );
-    // The ratio, from interleaved rounds: each round times 10 sweeps, then (after one untimed
-    // replay, so that the recorded calls are in cache as a run's states are in registers) 10
-    // floors; medians of 21 rounds' means.
+    // The ratio, from interleaved rounds on the pool's one thread (both on the same core and
+    // its caches): each round times 10 sweeps, then (after one untimed replay, so that the
+    // recorded calls are in cache as a run's states are in registers) 10 floors; medians of 41
+    // rounds' means.
     let (mut ts, mut tf) = (vec![], vec![]);
-    for _ in 0..21 {
-        let t0 = std::time::Instant::now();
-        for _ in 0..10 {
-            black_box(sweep_once());
-        }
-        ts.push(t0.elapsed().as_secs_f64() / 10.0);
-        black_box(floor_once());
-        let t1 = std::time::Instant::now();
-        for _ in 0..10 {
+    for _ in 0..41 {
+        let (s, f) = one.install(|| {
+            let t0 = std::time::Instant::now();
+            for _ in 0..10 {
+                black_box(t.sweep(speeds, p, g).unwrap().mean_gamma_rms_ms2);
+            }
+            let s = t0.elapsed().as_secs_f64() / 10.0;
             black_box(floor_once());
-        }
-        tf.push(t1.elapsed().as_secs_f64() / 10.0);
+            let t1 = std::time::Instant::now();
+            for _ in 0..10 {
+                black_box(floor_once());
+            }
+            (s, t1.elapsed().as_secs_f64() / 10.0)
+        });
+        ts.push(s);
+        tf.push(f);
     }
     let median = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
@@ -209,7 +213,7 @@ fn floor(c: &mut Criterion, t: &Truck, speeds: &[f64], p: &SimParams, g: &GammaR
     };
     let (s, f) = (median(&mut ts), median(&mut tf));
     eprintln!(
-        "sweep / floor: {:.2} (sweep {:.2} ms, floor {:.2} ms, medians of 21 rounds, 1 thread)",
+        "sweep / floor: {:.2} (sweep {:.2} ms, floor {:.2} ms, medians of 41 rounds, 1 thread)",
         s / f,
         s * 1e3,
         f * 1e3

@@ -222,9 +222,12 @@ fn simulate_body(
                 };
                 let (z, p, r) = (d.state_of(th, 0), d.state_of(th, 1), d.state_of(th, 2));
                 let w = model.wheel_displacements_m(&[z, p, r, 0.0, 0.0, 0.0]);
+                // Plain comparisons (one `maxsd` each, not `f64::max`'s NaN-aware sequence):
+                // a non-finite state fails the step's check and the run with it.
                 for i in 0..4 {
-                    max_d[i] = max_d[i].max(-w[i]);
-                    min_d[i] = min_d[i].min(-w[i]);
+                    let d = -w[i];
+                    max_d[i] = if d > max_d[i] { d } else { max_d[i] };
+                    min_d[i] = if d < min_d[i] { d } else { min_d[i] };
                 }
                 k += 1;
             }
