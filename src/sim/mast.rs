@@ -3,7 +3,7 @@
 //! (the mass's displacement and velocity); its weight is a static point load on the chassis.
 
 use super::equilibrium::Equilibrium;
-use super::integrate::{integrate, Dense, OdeSystem, SampleGrid, MAX_SWITCHES};
+use super::integrate::{integrate_on_grid, Dense, OdeSystem, SampleGrid, MAX_SWITCHES};
 use super::lanes::WheelLanes;
 use super::model::{State, TruckModel};
 use super::run::{Response, SimParams, STATE_SCALE};
@@ -177,20 +177,19 @@ fn simulate_body(
     scale[4..7].copy_from_slice(&STATE_SCALE[3..]);
     scale[7] = STATE_SCALE[3];
     let speed_kmh = v * 3.6;
-    // The samples of each accepted step, as `integrate_sampled` takes them, but only the
-    // components the record needs (the chassis positions for the wheels, the chassis
+    // Only the components the record needs (the chassis positions for the wheels, the chassis
     // accelerations for the seat), each by the expression the whole state's would use.
     let exact = params.method.exact_output();
     let seat = |a: [f64; 3]| {
         a[0] + model.vehicle.seat_forward_of_cog_m * a[1] + model.vehicle.seat_left_of_cog_m * a[2]
     };
-    let mut k = k0;
     let mut extra = 0u64;
-    let stats = integrate(
+    let stats = integrate_on_grid(
         m,
         t_start,
         y0,
         t_end,
+        grid,
         params.method,
         &scale,
         |_, y| {
@@ -200,36 +199,27 @@ fn simulate_body(
                 Err("state left the small-angle domain or became non-finite".into())
             }
         },
-        |d: &Dense<8>| {
-            let t1 = d.t1();
-            while k < grid.count {
-                let ts = grid.time(k);
-                if ts > t1 + 1e-12 * t1.abs().max(1.0) {
-                    break;
-                }
-                let th = ((ts - d.t0) / d.h).clamp(0.0, 1.0);
-                accel[k] = if exact {
-                    extra += 1;
-                    let dy = m.rhs(ts, &d.state(th));
-                    seat([dy[4], dy[5], dy[6]])
-                } else {
-                    // Written out: `[4, 5, 6].map(..)` was left as a call (perf).
-                    seat([
-                        d.derivative_of(th, 4),
-                        d.derivative_of(th, 5),
-                        d.derivative_of(th, 6),
-                    ])
-                };
-                let (z, p, r) = (d.state_of(th, 0), d.state_of(th, 1), d.state_of(th, 2));
-                let w = model.wheel_displacements_m(&[z, p, r, 0.0, 0.0, 0.0]);
-                // Plain comparisons (one `maxsd` each, not `f64::max`'s NaN-aware sequence):
-                // a non-finite state fails the step's check and the run with it.
-                for i in 0..4 {
-                    let d = -w[i];
-                    max_d[i] = if d > max_d[i] { d } else { max_d[i] };
-                    min_d[i] = if d < min_d[i] { d } else { min_d[i] };
-                }
-                k += 1;
+        |k, ts, d: &Dense<8>, th| {
+            accel[k] = if exact {
+                extra += 1;
+                let dy = m.rhs(ts, &d.state(th));
+                seat([dy[4], dy[5], dy[6]])
+            } else {
+                // Written out: `[4, 5, 6].map(..)` was left as a call (perf).
+                seat([
+                    d.derivative_of(th, 4),
+                    d.derivative_of(th, 5),
+                    d.derivative_of(th, 6),
+                ])
+            };
+            let (z, p, r) = (d.state_of(th, 0), d.state_of(th, 1), d.state_of(th, 2));
+            let w = model.wheel_displacements_m(&[z, p, r, 0.0, 0.0, 0.0]);
+            // Plain comparisons (one `maxsd` each, not `f64::max`'s NaN-aware sequence): a
+            // non-finite state fails the step's check and the run with it.
+            for i in 0..4 {
+                let d = -w[i];
+                max_d[i] = if d > max_d[i] { d } else { max_d[i] };
+                min_d[i] = if d < min_d[i] { d } else { min_d[i] };
             }
         },
     )
@@ -270,30 +260,18 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn both_vector_widths_give_the_same_bits() {
-        use crate::road::Course;
-        use crate::tire::TireSet;
-        use crate::truck::Truck;
-        use crate::vehicle::Vehicle;
-        if !std::is_x86_feature_detected!("avx2") {
-            eprintln!("this CPU has no AVX2: only the baseline compilation runs");
-            return;
-        }
         let params = SimParams::default();
-        for name in ["pneumatic", "solid", "mixed"] {
-            let t = Truck::new(Vehicle::fd20(), TireSet::builtin(name).unwrap()).unwrap();
-            let eq = t.equilibrium().unwrap();
-            for v in [2.0, 7.0, 15.0] {
-                let model = t.model(&Course::single_obstacle(), v);
-                let m = MastTruck::new(&model, 300.0, 4.0, 0.1, 1.3);
-                let a = simulate_body(&m, &eq, &params).unwrap();
-                // SAFETY: the CPU has AVX2, checked above.
-                let b = unsafe { simulate_avx2(&m, &eq, &params) }.unwrap();
-                let bits = |r: &Response| -> Vec<u64> {
-                    r.seat_accel_ms2.iter().map(|x| x.to_bits()).collect()
-                };
-                assert_eq!(bits(&a), bits(&b), "{name} at {v} km/h");
-                assert_eq!(format!("{a:?}"), format!("{b:?}"), "{name} at {v} km/h");
-            }
+        let cases = super::super::avx2_bit_cases();
+        for (case, model, eq) in &cases {
+            let m = MastTruck::new(model, 300.0, 4.0, 0.1, 1.3);
+            let a = simulate_body(&m, eq, &params).unwrap();
+            // SAFETY: the CPU has AVX2 (the cases are empty otherwise).
+            let b = unsafe { simulate_avx2(&m, eq, &params) }.unwrap();
+            let bits = |r: &Response| -> Vec<u64> {
+                r.seat_accel_ms2.iter().map(|x| x.to_bits()).collect()
+            };
+            assert_eq!(bits(&a), bits(&b), "{case}");
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "{case}");
         }
     }
 }

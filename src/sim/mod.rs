@@ -15,3 +15,31 @@ pub use equilibrium::Equilibrium;
 pub use integrate::{IntegrationStats, Method};
 pub use model::TruckModel;
 pub use run::{simulate, simulate_from, Response, RhsCalls, SimParams, TAIL_TOLERANCE_FACTOR};
+
+/// The cases of the tests that hold a run's AVX2 compilation to the baseline's bits
+/// (`run`, `mast`): each built-in tire set's truck with its equilibrium, each at low, middle and
+/// high speed. Empty on a CPU without AVX2 (said on stderr): only the baseline then runs.
+#[cfg(all(test, target_arch = "x86_64"))]
+pub(crate) fn avx2_bit_cases() -> Vec<(String, TruckModel, Equilibrium)> {
+    use crate::road::Course;
+    use crate::tire::TireSet;
+    use crate::truck::Truck;
+    use crate::vehicle::Vehicle;
+    if !std::is_x86_feature_detected!("avx2") {
+        eprintln!("this CPU has no AVX2: only the baseline compilation runs");
+        return vec![];
+    }
+    let mut cases = vec![];
+    for name in ["pneumatic", "solid", "mixed"] {
+        let t = Truck::new(Vehicle::fd20(), TireSet::builtin(name).unwrap()).unwrap();
+        let eq = t.equilibrium().unwrap();
+        for v in [2.0, 7.0, 15.0] {
+            cases.push((
+                format!("{name} at {v} km/h"),
+                t.model(&Course::single_obstacle(), v),
+                eq,
+            ));
+        }
+    }
+    cases
+}

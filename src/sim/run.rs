@@ -706,14 +706,6 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn both_vector_widths_give_the_same_bits() {
-        use crate::road::Course;
-        use crate::tire::TireSet;
-        use crate::truck::Truck;
-        use crate::vehicle::Vehicle;
-        if !std::is_x86_feature_detected!("avx2") {
-            eprintln!("this CPU has no AVX2: only the baseline compilation runs");
-            return;
-        }
         let fast = SimParams {
             contact_stats: false,
             ..Default::default()
@@ -722,24 +714,20 @@ mod tests {
             record_wheels: true,
             ..Default::default()
         };
-        for name in ["pneumatic", "solid", "mixed"] {
-            let t = Truck::new(Vehicle::fd20(), TireSet::builtin(name).unwrap()).unwrap();
-            let eq = t.equilibrium().unwrap();
+        let cases = super::super::avx2_bit_cases();
+        for (case, m, eq) in &cases {
             for params in [fast, full] {
-                for v in [2.0, 7.0, 15.0] {
-                    let m = t.model(&Course::single_obstacle(), v);
-                    let y = eq.state();
-                    let a = run_body(&m, y, params.skip_rest, &params, None).unwrap();
-                    // SAFETY: the CPU has AVX2, checked above.
-                    let b = unsafe { run_avx2(&m, y, params.skip_rest, &params, None) }.unwrap();
-                    let bits = |r: &Response| -> Vec<u64> {
-                        r.seat_accel_ms2.iter().map(|x| x.to_bits()).collect()
-                    };
-                    assert_eq!(bits(&a), bits(&b), "{name} at {v} km/h");
-                    assert!(!a.seat_accel_ms2.is_empty());
-                    // Every other field, to the last digit Debug prints (shortest round trip).
-                    assert_eq!(format!("{a:?}"), format!("{b:?}"), "{name} at {v} km/h");
-                }
+                let y = eq.state();
+                let a = run_body(m, y, params.skip_rest, &params, None).unwrap();
+                // SAFETY: the CPU has AVX2 (the cases are empty otherwise).
+                let b = unsafe { run_avx2(m, y, params.skip_rest, &params, None) }.unwrap();
+                let bits = |r: &Response| -> Vec<u64> {
+                    r.seat_accel_ms2.iter().map(|x| x.to_bits()).collect()
+                };
+                assert_eq!(bits(&a), bits(&b), "{case}");
+                assert!(!a.seat_accel_ms2.is_empty());
+                // Every other field, to the last digit Debug prints (shortest round trip).
+                assert_eq!(format!("{a:?}"), format!("{b:?}"), "{case}");
             }
         }
     }

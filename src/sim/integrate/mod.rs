@@ -276,10 +276,42 @@ impl Method {
     }
 }
 
+/// Integrate and call `on_sample(k, t, d, θ)` for every grid sample k (time t) in
+/// `[t_start, t_end]`, with the dense output `d` of the accepted step it lies in and its θ on
+/// that step: the caller evaluates as much of the state as it records ([`Dense::state_of`],
+/// [`Dense::derivative_of`]). [`integrate_sampled`] is this with the whole state.
+#[allow(clippy::too_many_arguments)]
+// Inlined for the same reason as `integrate` (`sim::mast`'s AVX2 path).
+#[inline(always)]
+pub fn integrate_on_grid<const N: usize, S: OdeSystem<N>>(
+    sys: &S,
+    t_start: f64,
+    y0: [f64; N],
+    t_end: f64,
+    grid: SampleGrid,
+    method: Method,
+    scale: &[f64; N],
+    check: impl FnMut(f64, &[f64; N]) -> Result<(), String>,
+    mut on_sample: impl FnMut(usize, f64, &Dense<N>, f64),
+) -> Result<IntegrationStats, IntegrationError> {
+    let mut k = grid.first_at_or_after(t_start);
+    integrate(sys, t_start, y0, t_end, method, scale, check, |d| {
+        let t1 = d.t1();
+        while k < grid.count {
+            let ts = grid.time(k);
+            if ts > t1 + 1e-12 * t1.abs().max(1.0) {
+                break;
+            }
+            let th = ((ts - d.t0) / d.h).clamp(0.0, 1.0);
+            on_sample(k, ts, d, th);
+            k += 1;
+        }
+    })
+}
+
 /// Integrate and deliver uniformly spaced samples `on_sample(k, t, y, y')` for every grid
 /// sample in `[t_start, t_end]`, with exact or interpolated derivatives per the method.
 #[allow(clippy::too_many_arguments)]
-// Inlined for the same reason as `integrate` (`sim::mast`'s AVX2 path).
 #[inline(always)]
 pub fn integrate_sampled<const N: usize, S: OdeSystem<N>>(
     sys: &S,
@@ -293,16 +325,17 @@ pub fn integrate_sampled<const N: usize, S: OdeSystem<N>>(
     mut on_sample: impl FnMut(usize, f64, &[f64; N], &[f64; N]),
 ) -> Result<IntegrationStats, IntegrationError> {
     let exact = method.exact_output();
-    let mut k = grid.first_at_or_after(t_start);
     let mut extra = 0u64;
-    let mut st = integrate(sys, t_start, y0, t_end, method, scale, check, |d| {
-        let t1 = d.t1();
-        while k < grid.count {
-            let ts = grid.time(k);
-            if ts > t1 + 1e-12 * t1.abs().max(1.0) {
-                break;
-            }
-            let th = ((ts - d.t0) / d.h).clamp(0.0, 1.0);
+    let mut st = integrate_on_grid(
+        sys,
+        t_start,
+        y0,
+        t_end,
+        grid,
+        method,
+        scale,
+        check,
+        |k, ts, d, th| {
             let y = d.state(th);
             let dy = if exact {
                 extra += 1;
@@ -311,9 +344,8 @@ pub fn integrate_sampled<const N: usize, S: OdeSystem<N>>(
                 d.derivative(th)
             };
             on_sample(k, ts, &y, &dy);
-            k += 1;
-        }
-    })?;
+        },
+    )?;
     st.rhs_evals += extra;
     Ok(st)
 }
