@@ -212,13 +212,28 @@ impl Truck {
             }
             None => sim::simulate(&model, eq, params)?,
         };
+        self.measure(&mut r.seat_accel_ms2, r.dt_s);
+        Ok(r)
+    }
+
+    /// The truck whose equations of motion this one's are: the same, without the effects that
+    /// act on the measured signal alone (the accelerometer mount's resonance). Its runs'
+    /// records, passed through [`Truck::measure`], are this truck's runs' records, bit for bit.
+    pub fn dynamics(&self) -> Truck {
+        let mut t = self.clone();
+        t.effects.0.retain(|e| e.name != "sensor-mount-resonance");
+        t
+    }
+
+    /// What the accelerometer reads of a seat-acceleration record sampled every `dt_s`: the
+    /// record itself, or, with the mount's resonance, the absolute acceleration of a mass on a
+    /// spring-damper driven by it, (2ζω s + ω²) / (s² + 2ζω s + ω²), in place.
+    pub fn measure(&self, seat_accel_ms2: &mut [f64], dt_s: f64) {
         if let Some(e) = self.effects.find("sensor-mount-resonance") {
             let f = e.get("freq_hz");
             let w = 2.0 * std::f64::consts::PI * f;
             let z = e.get("damping_ratio");
-            // Absolute acceleration of a mass on a spring-damper driven by the base:
-            // (2ζω s + ω²) / (s² + 2ζω s + ω²).
-            let fs = 1.0 / r.dt_s;
+            let fs = 1.0 / dt_s;
             if f < 0.45 * fs {
                 let bq = crate::criteria::filter::Biquad::bilinear(
                     [w * w, 2.0 * z * w, 0.0],
@@ -226,11 +241,10 @@ impl Truck {
                     fs,
                     f,
                 );
-                let x0 = r.seat_accel_ms2.first().copied().unwrap_or(0.0);
-                bq.run(&mut r.seat_accel_ms2, x0);
+                let x0 = seat_accel_ms2.first().copied().unwrap_or(0.0);
+                bq.run(seat_accel_ms2, x0);
             }
         }
-        Ok(r)
     }
 
     /// The truck's static equilibrium at rest on flat ground: the pose a run starts from, and the

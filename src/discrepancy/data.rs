@@ -2,7 +2,10 @@
 //! band spectra, noise levels, each run's actual speed), the model's predictions at the runs'
 //! speeds, and the scores: χ² over fitted or held-out speeds and the held-out γRMS gap.
 
+use std::collections::hash_map::Entry;
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
 
@@ -18,19 +21,43 @@ use crate::road::Course;
 use crate::sim::SimParams;
 use crate::truck::Truck;
 
-/// The speeds a model is simulated at, per nominal speed, and a count of the simulations
-/// [`predict`] ran at them (the cost of the fits that use them).
+/// The speeds a model is simulated at, per nominal speed, a count of the simulations
+/// [`predict`] ran at them (the cost of the fits that use them), and the predictions made so
+/// far.
 pub(crate) struct SimSpeeds {
     pub(crate) per_speed: Vec<Vec<f64>>,
     simulations: AtomicUsize,
+    /// Every prediction made at these speeds, by the model's full description (its `Debug`
+    /// form, which prints every number so that it reads back to the same bits) and whether it
+    /// has the band levels. The fits ask for the same model again (a polish starts where the
+    /// global calibration's best point was simulated, a fit is scored at its polished point,
+    /// clamped starts meet on the box's corners, the residual test repeats the named fit): a
+    /// run is deterministic, so the stored prediction is the one a new run would make.
+    made: Mutex<HashMap<(String, bool), Vec<Prediction>>>,
+    /// The base model's seat records at these speeds, by its description ([`base_records`]).
+    base: Mutex<Option<(String, Arc<Records>)>>,
 }
+
+/// One seat-acceleration record and its sample step (s) per simulated run.
+type Records = Vec<(Vec<f64>, f64)>;
 
 impl SimSpeeds {
     pub(crate) fn new(per_speed: Vec<Vec<f64>>) -> SimSpeeds {
         SimSpeeds {
             per_speed,
             simulations: AtomicUsize::new(0),
+            made: Mutex::new(HashMap::new()),
+            base: Mutex::new(None),
         }
+    }
+
+    fn base(&self) -> std::sync::MutexGuard<'_, Option<(String, Arc<Records>)>> {
+        self.base.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn made(&self) -> std::sync::MutexGuard<'_, HashMap<(String, bool), Vec<Prediction>>> {
+        // A panic elsewhere cannot leave a half-inserted prediction: insertion is one call.
+        self.made.lock().unwrap_or_else(|e| e.into_inner())
     }
 
     /// Simulations run at these speeds so far.
@@ -179,33 +206,60 @@ pub(crate) fn predict(
     sim: &SimSpeeds,
     want_bands: bool,
 ) -> Result<Vec<Prediction>, SimError> {
+    let key = (format!("{truck:?}"), want_bands);
+    if let Some(p) = sim.made().get(&key) {
+        return Ok(p.clone());
+    }
     let speeds = &sim.per_speed;
-    let eq = truck.equilibrium()?;
-    let p = SimParams {
-        contact_stats: false,
-        ..Default::default()
-    };
     let flat: Vec<f64> = speeds.iter().flatten().copied().collect();
-    sim.simulations.fetch_add(flat.len(), Ordering::Relaxed);
-    let mut one: Vec<(f64, Vec<f64>)> = flat
-        .par_iter()
+    // The base model's equations of motion (the base model itself, or it with the mount's
+    // resonance alone) are run once at these speeds; every such model reads its records.
+    let dynamics = truck.dynamics();
+    let shared = if dynamics.effects.0.is_empty() {
+        Some(base_records(&dynamics, sim, &flat)?)
+    } else {
+        None
+    };
+    let eq = match shared {
+        Some(_) => None,
+        None => Some(truck.equilibrium()?),
+    };
+    let criteria_of = |a: &[f64], dt_s: f64| {
+        let (g, lp) = criteria::gamma_rms(a, dt_s, &GammaRmsSettings::default());
+        let bands = if want_bands {
+            fingerprint_lowpassed(a, &lp, dt_s).0
+        } else {
+            vec![]
+        };
+        (g, bands)
+    };
+    let mut one: Vec<(f64, Vec<f64>)> = (0..flat.len())
+        .into_par_iter()
         .with_max_len(1)
-        .map(|&v| {
-            let r = truck.simulate(&Course::single_obstacle(), v, &eq, &p)?;
-            let (g, lp) =
-                criteria::gamma_rms(&r.seat_accel_ms2, r.dt_s, &GammaRmsSettings::default());
-            let bands = if want_bands {
-                fingerprint_lowpassed(&r.seat_accel_ms2, &lp, r.dt_s).0
-            } else {
-                vec![]
-            };
-            Ok((g, bands))
+        .map(|i| match (&shared, &eq) {
+            (Some(records), _) => {
+                let (a, dt_s) = &records[i];
+                if truck.effects.0.is_empty() {
+                    return Ok(criteria_of(a, *dt_s));
+                }
+                let mut a = a.clone();
+                truck.measure(&mut a, *dt_s);
+                Ok(criteria_of(&a, *dt_s))
+            }
+            (None, Some(eq)) => {
+                let r = truck.simulate(&Course::single_obstacle(), flat[i], eq, &run_params())?;
+                Ok(criteria_of(&r.seat_accel_ms2, r.dt_s))
+            }
+            (None, None) => unreachable!("the equilibrium is solved when the runs are not shared"),
         })
-        .collect::<Result<Vec<_>, SimError>>()?
+        .collect::<Result<Vec<_>, SimError>>()
+        .inspect_err(|_| {
+            sim.simulations.fetch_add(flat.len(), Ordering::Relaxed);
+        })?
         .into_iter()
         .rev()
         .collect();
-    Ok(speeds
+    let out: Vec<Prediction> = speeds
         .iter()
         .map(|vs| {
             let runs: Vec<(f64, Vec<f64>)> = (0..vs.len())
@@ -219,7 +273,60 @@ pub(crate) fn predict(
                 .collect();
             Prediction { gamma, bands, runs }
         })
-        .collect())
+        .collect();
+    // Counted once per model: two threads that made the same prediction at once (two points
+    // of one batch clamped to the same corner) count it once, so the count does not depend on
+    // the threads' timing.
+    if let Entry::Vacant(e) = sim.made().entry(key) {
+        if shared.is_none() {
+            sim.simulations.fetch_add(flat.len(), Ordering::Relaxed);
+        }
+        e.insert(out.clone());
+    }
+    Ok(out)
+}
+
+/// The settings of every run a prediction makes (no contact statistics: the scores do not use
+/// them).
+fn run_params() -> SimParams {
+    SimParams {
+        contact_stats: false,
+        ..Default::default()
+    }
+}
+
+/// The seat records (and sample steps) of the model `dynamics`, which has no effects, at the
+/// speeds `flat` (`sim`'s, flattened): simulated the first time, read after.
+fn base_records(dynamics: &Truck, sim: &SimSpeeds, flat: &[f64]) -> Result<Arc<Records>, SimError> {
+    let key = format!("{dynamics:?}");
+    if let Some((k, r)) = sim.base().as_ref() {
+        if *k == key {
+            return Ok(r.clone());
+        }
+    }
+    let eq = dynamics.equilibrium()?;
+    let records: Records = flat
+        .par_iter()
+        .with_max_len(1)
+        .map(|&v| {
+            let r = dynamics.simulate(&Course::single_obstacle(), v, &eq, &run_params())?;
+            Ok((r.seat_accel_ms2, r.dt_s))
+        })
+        .collect::<Result<_, SimError>>()
+        .inspect_err(|_| {
+            sim.simulations.fetch_add(flat.len(), Ordering::Relaxed);
+        })?;
+    let records = Arc::new(records);
+    let mut slot = sim.base();
+    match slot.as_ref() {
+        Some((k, r)) if *k == key => Ok(r.clone()),
+        Some(_) => Ok(records),
+        None => {
+            sim.simulations.fetch_add(flat.len(), Ordering::Relaxed);
+            *slot = Some((key, records.clone()));
+            Ok(records)
+        }
+    }
 }
 
 /// The nominal speeds alone, in [`predict`]'s form.
@@ -719,5 +826,89 @@ impl Data {
         } else {
             (s / n as f64).sqrt()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::effects::{Effect, Effects};
+    use crate::tire::TireSet;
+    use crate::vehicle::Vehicle;
+
+    fn truck(effects: &[&str]) -> Truck {
+        let t = Truck::new(Vehicle::fd20(), TireSet::builtin("pneumatic").unwrap()).unwrap();
+        let e = effects
+            .iter()
+            .map(|s| Effect::parse(s, "test").unwrap())
+            .collect();
+        t.with_effects(Effects(e))
+    }
+
+    /// What [`predict`] must equal: each run simulated by the truck itself.
+    fn direct(t: &Truck, speeds: &[Vec<f64>]) -> Vec<Vec<u64>> {
+        let eq = t.equilibrium().unwrap();
+        speeds
+            .iter()
+            .map(|vs| {
+                vs.iter()
+                    .map(|&v| {
+                        let r = t
+                            .simulate(&Course::single_obstacle(), v, &eq, &run_params())
+                            .unwrap();
+                        let (g, _) = criteria::gamma_rms(
+                            &r.seat_accel_ms2,
+                            r.dt_s,
+                            &GammaRmsSettings::default(),
+                        );
+                        g.to_bits()
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    fn bits(p: &[Prediction]) -> Vec<Vec<u64>> {
+        p.iter()
+            .map(|s| s.runs.iter().map(|r| r.0.to_bits()).collect())
+            .collect()
+    }
+
+    /// The stored predictions and the base model's shared records give the bits a truck's own
+    /// runs give, and each simulation is counted once: the base model's runs serve the mount's
+    /// resonance, a repeated model is not simulated again, another effect is.
+    #[test]
+    fn stored_and_shared_runs_are_the_trucks_own() {
+        let speeds = vec![vec![3.0, 3.1], vec![9.0]];
+        let sim = SimSpeeds::new(speeds.clone());
+        let mount = truck(&["sensor-mount-resonance:freq_hz=15,damping_ratio=0.1"]);
+        let stiff = truck(&["stiffness-error:front_factor=1.1,rear_factor=0.95"]);
+        // The mount first: the base records are made for it.
+        assert_eq!(
+            bits(&predict(&mount, &sim, true).unwrap()),
+            direct(&mount, &speeds)
+        );
+        assert_eq!(sim.simulations(), 3);
+        let base = truck(&[]);
+        assert_eq!(
+            bits(&predict(&base, &sim, false).unwrap()),
+            direct(&base, &speeds)
+        );
+        assert_eq!(
+            bits(&predict(&mount, &sim, true).unwrap()),
+            direct(&mount, &speeds)
+        );
+        assert_eq!(sim.simulations(), 3);
+        assert_eq!(
+            bits(&predict(&stiff, &sim, true).unwrap()),
+            direct(&stiff, &speeds)
+        );
+        assert_eq!(
+            bits(&predict(&stiff, &sim, true).unwrap()),
+            direct(&stiff, &speeds)
+        );
+        assert_eq!(sim.simulations(), 6);
+        // The resonance changes what is read: the shared records are not returned unfiltered.
+        assert_ne!(direct(&mount, &speeds), direct(&base, &speeds));
     }
 }
