@@ -313,8 +313,8 @@ fn jitter_is_removed_before_the_effects_are_compared() {
     assert!(j.removed, "{j:?}");
     // Measured: 6.75 % at the nominal speeds, 0.93 % at the estimated ones (the sensor noise's
     // share: 0.05 m/s² on γRMS of 0.5–1.5 m/s²); the band levels' 0.118 to 0.088.
-    assert!(j.gamma_scatter_nominal > 0.05, "{j:?}");
-    assert!(j.gamma_scatter_removed < 0.015, "{j:?}");
+    assert!(j.gamma_scatter_nominal.unwrap() > 0.05, "{j:?}");
+    assert!(j.gamma_scatter_removed.unwrap() < 0.015, "{j:?}");
     assert!(j.band_scatter_removed.unwrap() < j.band_scatter_nominal.unwrap());
     assert_eq!(out.named_effect.as_deref(), Some("speed-dependent-damping"));
     assert_eq!(out.second_effect, None);

@@ -113,10 +113,11 @@ pub struct Jitter {
     pub removed: bool,
     /// Why it was, or was not.
     pub reason: String,
-    /// The pooled relative run-to-run scatter of γRMS, and of the log band levels (`None`
-    /// without repeated traced runs), at the nominal speeds and with the runs' speeds removed.
-    pub gamma_scatter_nominal: f64,
-    pub gamma_scatter_removed: f64,
+    /// The pooled relative run-to-run scatter of γRMS, and of the log band levels, at the
+    /// nominal speeds and with the runs' speeds removed: `None` where there is none to pool
+    /// (no repeated runs, no repeated traced runs) or the removal was not tried.
+    pub gamma_scatter_nominal: Option<f64>,
+    pub gamma_scatter_removed: Option<f64>,
     pub band_scatter_nominal: Option<f64>,
     pub band_scatter_removed: Option<f64>,
     /// Per nominal speed: the range of the base model's γRMS at the runs' estimated speeds
@@ -488,11 +489,15 @@ impl Data {
         let with_bands = nb > 0 && !self.traces.is_empty();
         let zero_rows = vec![0.0; self.rows.len()];
         let zero_traces = vec![vec![0.0; nb]; self.traces.len()];
+        let model_free = vec![vec![1.0; nb]; self.speeds.len()];
+        let (rows_nominal, bands_nominal) = scatter(self, &zero_rows, &zero_traces, &model_free);
+        // Not tried: the scatter at the nominal speeds is the one measured (not the noise
+        // level's floored figure), and there is none with the speeds removed.
         let not = |reason: &str| Jitter {
             removed: false,
             reason: reason.into(),
-            gamma_scatter_nominal: self.s_rel,
-            gamma_scatter_removed: self.s_rel,
+            gamma_scatter_nominal: (rows_nominal.1 > 0).then(|| rms(rows_nominal)),
+            gamma_scatter_removed: None,
             band_scatter_nominal: None,
             band_scatter_removed: None,
             gamma_ratio_range: vec![],
@@ -506,9 +511,7 @@ impl Data {
             }));
             return Ok(());
         }
-        let model_free = vec![vec![1.0; nb]; self.speeds.len()];
-        let ((_, dof), (_, db)) = scatter(self, &zero_rows, &zero_traces, &model_free);
-        if dof == 0 && db == 0 {
+        if rows_nominal.1 == 0 && bands_nominal.1 == 0 {
             self.jitter = Some(not(
                 "one run per speed: no run-to-run scatter can show whether the estimated speeds explain it",
             ));
@@ -591,8 +594,8 @@ impl Data {
                     100.0 * ratio
                 )
             },
-            gamma_scatter_nominal: rms(rows0),
-            gamma_scatter_removed: rms(rows1),
+            gamma_scatter_nominal: (rows0.1 > 0).then(|| rms(rows0)),
+            gamma_scatter_removed: (rows1.1 > 0).then(|| rms(rows1)),
             band_scatter_nominal: band(bands0),
             band_scatter_removed: band(bands1),
             gamma_ratio_range,
@@ -910,5 +913,65 @@ mod tests {
         assert_eq!(sim.simulations(), 6);
         // The resonance changes what is read: the shared records are not returned unfiltered.
         assert_ne!(direct(&mount, &speeds), direct(&base, &speeds));
+    }
+
+    fn synthetic(runs: usize, dir: &std::path::Path) -> MeasuredSet {
+        let spec = crate::discrepancy::synth::SynthSpec {
+            tire: "pneumatic".into(),
+            effects: Effects::default(),
+            noise_ms2: 0.05,
+            seed: 3,
+            speeds_kmh: vec![3.0, 6.0, 9.0, 12.0],
+            runs_per_speed: runs,
+            speed_jitter: 0.02,
+            traces: true,
+            sample_rate_hz: 1000.0,
+            forms: vec![],
+            coloured_noise: None,
+        };
+        crate::discrepancy::synth::synth(&spec, dir).unwrap();
+        MeasuredSet::load(dir).unwrap()
+    }
+
+    /// When the jitter's removal is not tried, the record says what was measured: the
+    /// runs' scatter at the nominal speeds where there are repeats (not the noise level's
+    /// floored or default figure), and no scatter "with the speeds removed".
+    #[test]
+    fn an_untried_removal_reports_only_what_was_measured() {
+        let base = truck(&[]);
+        let dir = tempfile::tempdir().unwrap();
+        let two = synthetic(2, dir.path());
+        let o = Options {
+            use_traces: false,
+            ..Options::default()
+        };
+        let d = Data::new(&two, &o, &base).unwrap();
+        let j = d.jitter.as_ref().unwrap();
+        assert!(!j.removed && j.reason.contains("no traces"), "{j:?}");
+        assert_eq!(j.gamma_scatter_removed, None);
+        // The pooled scatter of the rows' ratios to their speed's mean, by hand.
+        let (mut ss, mut dof) = (0.0, 0);
+        for v in two.speeds() {
+            let g: Vec<f64> = two.rows.iter().filter(|r| r.0 == v).map(|r| r.1).collect();
+            let m = g.iter().sum::<f64>() / g.len() as f64;
+            ss += g.iter().map(|x| (x / m - 1.0).powi(2)).sum::<f64>();
+            dof += g.len() - 1;
+        }
+        let by_hand = (ss / dof as f64).sqrt();
+        assert_eq!(j.gamma_scatter_nominal, Some(by_hand));
+
+        let dir = tempfile::tempdir().unwrap();
+        let one = synthetic(1, dir.path());
+        let d = Data::new(&one, &Options::default(), &base).unwrap();
+        let j = d.jitter.as_ref().unwrap();
+        assert!(
+            !j.removed && j.reason.contains("one run per speed"),
+            "{j:?}"
+        );
+        assert_eq!(
+            (j.gamma_scatter_nominal, j.gamma_scatter_removed),
+            (None, None)
+        );
+        assert_eq!(d.s_rel, 0.03, "the default without repeats");
     }
 }

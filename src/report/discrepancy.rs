@@ -256,13 +256,20 @@ pub fn write_discrepancy(
     }
     s.push_str(&run_speeds_table(&c.run_speeds));
     if let Some(j) = &out.jitter {
+        let scatter = match (j.gamma_scatter_nominal, j.gamma_scatter_removed) {
+            (Some(a), Some(b)) => format!(
+                " (γRMS scatter between runs {:.2} % at the nominal speeds, {:.2} % at the estimated ones)",
+                100.0 * a,
+                100.0 * b
+            ),
+            (Some(a), None) => format!(" (γRMS scatter between runs {:.2} %)", 100.0 * a),
+            _ => String::new(),
+        };
         let _ = writeln!(
             s,
-            "\nSpeed jitter {} before the effects were compared: {} (γRMS scatter between runs {:.2} % at the nominal speeds, {:.2} % at the estimated ones).",
+            "\nSpeed jitter {} before the effects were compared: {}{scatter}.",
             if j.removed { "removed" } else { "not removed" },
             j.reason,
-            100.0 * j.gamma_scatter_nominal,
-            100.0 * j.gamma_scatter_removed
         );
     }
     if !c.run_speeds.is_empty() {
