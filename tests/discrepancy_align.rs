@@ -322,3 +322,45 @@ fn jitter_is_removed_before_the_effects_are_compared() {
     let nominal = workflow(&s, RunSpeeds::Nominal);
     assert!(nominal.jitter.is_none());
 }
+
+/// A best candidate whose two starts agree on a poor valley: the benchmark's bent damping
+/// table at seed 12 and 1 % jitter. Both starts of the damping fit stopped at χ² 332.7 with a
+/// held-out χ² of 1731 against the base model's 2153 (not 30 % lower), so nothing paid and the
+/// verdict was "unexplained"; a fit that far better on the fitted speeds but no better on the
+/// held-out ones now gets the two more starts, which found χ² 99.5 (held-out 113), and the
+/// flexible form tried again from there names the law (measured: held-out gap 8.7 % → 0.5 %).
+#[test]
+fn a_best_fit_the_held_out_speeds_refute_is_searched_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = SynthSpec {
+        tire: "pneumatic".into(),
+        effects: Effects::default(),
+        noise_ms2: 0.05,
+        seed: 12_000_699,
+        speeds_kmh: (2..=15).map(f64::from).collect(),
+        runs_per_speed: 2,
+        speed_jitter: 0.01,
+        traces: true,
+        sample_rate_hz: 1000.0,
+        forms: vec![tirelab::discrepancy::forms::Form::parse(
+            "damping-table:speeds_kmh=5/10/12,front=1650/1350/1075,rear=1400/1225/1225",
+            "form",
+        )
+        .unwrap()],
+        coloured_noise: None,
+    };
+    synth(&spec, dir.path()).unwrap();
+    let s = MeasuredSet::load(dir.path()).unwrap();
+    let out = run(
+        &s,
+        &Options {
+            seed: 12,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    println!("{}", out.verdict);
+    assert_eq!(out.named_effect.as_deref(), Some("speed-dependent-damping"));
+    assert!(out.unexplained.is_none(), "{}", out.verdict);
+    assert!(out.gap_after < 0.01, "held-out gap after {}", out.gap_after);
+}

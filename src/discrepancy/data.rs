@@ -29,9 +29,8 @@ pub(crate) struct SimSpeeds {
     simulations: AtomicUsize,
     /// Every prediction made at these speeds, by the model's full description (its `Debug`
     /// form, which prints every number so that it reads back to the same bits) and whether it
-    /// has the band levels. The fits ask for the same model again (a polish starts where the
-    /// global calibration's best point was simulated, a fit is scored at its polished point,
-    /// clamped starts meet on the box's corners, the residual test repeats the named fit): a
+    /// has the band levels. The fits ask for the same model again (a polish starts where its
+    /// global calibration's best point was simulated, a fit is scored at its polished point): a
     /// run is deterministic, so the stored prediction is the one a new run would make.
     made: Mutex<HashMap<(String, bool), Vec<Prediction>>>,
     /// The base model's seat records at these speeds, by its description ([`base_records`]).
@@ -276,8 +275,7 @@ pub(crate) fn predict(
         })
         .collect();
     // Counted once per model: two threads that made the same prediction at once (two points
-    // of one batch clamped to the same corner) count it once, so the count does not depend on
-    // the threads' timing.
+    // of one optimiser batch) count it once, so the count does not depend on their timing.
     if let Entry::Vacant(e) = sim.made().entry(key) {
         if shared.is_none() {
             sim.simulations.fetch_add(flat.len(), Ordering::Relaxed);

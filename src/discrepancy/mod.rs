@@ -321,7 +321,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
         })
         .collect::<Result<_, Error>>()?;
     stages.enter("settle");
-    let (singles, unsettled) = ctx.settle(singles)?;
+    let (singles, unsettled) = ctx.settle(&base_fit, singles)?;
     stages.enter("selection");
     let generic = generic::fit(&data, &base_pred);
     let sel = select::select(&ctx, &base_fit, &singles)?;

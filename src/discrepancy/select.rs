@@ -209,27 +209,45 @@ impl Ctx<'_> {
 
     /// The single fits with [`SETTLE_STARTS`] more starts for each that could decide the
     /// ranking by not having converged: its best two starts disagree by more than its BIC lies
-    /// above the best single fit's. Returns the fits and, for each that still could, the
-    /// warning (the ranking then rests on it).
+    /// above the best single fit's. The best single fit gets them too when it is far better
+    /// than the base model on the fitted speeds (ΔBIC > 10) but predicts the held-out speeds
+    /// no better ([`predicts_better`]): the verdict then names nothing, and its starts may
+    /// agree on a poor valley (on a bent damping law, both starts of one seed stopped at χ²
+    /// 333 with held-out χ² 1731, where another seed's found 84 and 107); when the extra
+    /// starts find a lower χ², the effect's flexible form is tried again from there. Returns
+    /// the fits and, for each that still could decide the ranking, the warning (the ranking
+    /// then rests on it).
     pub(crate) fn settle(
         &self,
+        base: &Fitted,
         mut singles: Vec<Fitted>,
     ) -> Result<(Vec<Fitted>, Vec<String>), Error> {
         let mut warnings = vec![];
         let best = |s: &[Fitted]| s.iter().map(|f| f.bic).fold(f64::INFINITY, f64::min);
+        let first = (0..singles.len()).min_by(|&a, &b| singles[a].bic.total_cmp(&singles[b].bic));
         for i in 0..singles.len() {
             // The best too: a failed fit of it may be why it does not pay against the base model.
             let at_stake = |f: &Fitted, best: f64| {
                 f.converged() == Some(false) && f.bic - best < disagreement(&f.starts)
             };
-            if !at_stake(&singles[i], best(&singles)) {
+            let refuted = Some(i) == first
+                && base.bic - singles[i].bic > 10.0
+                && !predicts_better(base, &singles[i]);
+            if !at_stake(&singles[i], best(&singles)) && !refuted {
                 continue;
             }
+            let before = singles[i].chi2_fit;
             singles[i] = self.more_starts(
                 singles[i].clone(),
                 SETTLE_STARTS,
                 self.o.evaluations_per_param,
             )?;
+            if refuted && singles[i].chi2_fit < before && !singles[i].flexible {
+                // The form test was made from the poorer valley.
+                let mut plain = singles[i].clone();
+                plain.form = None;
+                singles[i] = self.flexible_form(plain)?;
+            }
             let f = &singles[i];
             let b = best(&singles);
             if at_stake(f, b) {
