@@ -23,20 +23,28 @@ pub use run::{simulate, simulate_from, Response, RhsCalls, SimParams, TAIL_TOLER
 pub(crate) fn avx2_bit_cases() -> Vec<(String, TruckModel, Equilibrium)> {
     use crate::road::Course;
     use crate::tire::TireSet;
-    use crate::truck::Truck;
     use crate::vehicle::Vehicle;
     if !std::is_x86_feature_detected!("avx2") {
         eprintln!("this CPU has no AVX2: only the baseline compilation runs");
         return vec![];
     }
+    // The truck and its payload as one rigid body, as `Truck::model` builds it (the simulator
+    // sits below the truck: it does not import it).
+    let vehicle = Vehicle::fd20().combined();
     let mut cases = vec![];
     for name in ["pneumatic", "solid", "mixed"] {
-        let t = Truck::new(Vehicle::fd20(), TireSet::builtin(name).unwrap()).unwrap();
-        let eq = t.equilibrium().unwrap();
+        let tires = TireSet::builtin(name).unwrap();
+        let eq = equilibrium::solve(&TruckModel::new(
+            &vehicle,
+            &tires,
+            &Course::flat(),
+            1.0 / 3.6,
+        ))
+        .unwrap();
         for v in [2.0, 7.0, 15.0] {
             cases.push((
                 format!("{name} at {v} km/h"),
-                t.model(&Course::single_obstacle(), v),
+                TruckModel::new(&vehicle, &tires, &Course::single_obstacle(), v / 3.6),
                 eq,
             ));
         }
