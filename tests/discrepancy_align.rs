@@ -14,7 +14,17 @@ use tirelab::effects::{Effect, Effects};
 use tirelab::truck::Truck;
 
 fn set(effects: &[&str], jitter: f64, seed: u64, dir: &std::path::Path) -> MeasuredSet {
-    let spec = SynthSpec {
+    load(&spec(effects, jitter, seed), dir)
+}
+
+fn load(spec: &SynthSpec, dir: &std::path::Path) -> MeasuredSet {
+    synth(spec, dir).unwrap();
+    MeasuredSet::load(dir).unwrap()
+}
+
+/// The sets of this file: 2–15 km/h, two traced runs per speed, 0.05 m/s² of noise.
+fn spec(effects: &[&str], jitter: f64, seed: u64) -> SynthSpec {
+    SynthSpec {
         tire: "pneumatic".into(),
         effects: Effects(
             effects
@@ -31,9 +41,7 @@ fn set(effects: &[&str], jitter: f64, seed: u64, dir: &std::path::Path) -> Measu
         sample_rate_hz: 1000.0,
         forms: vec![],
         coloured_noise: None,
-    };
-    synth(&spec, dir).unwrap();
-    MeasuredSet::load(dir).unwrap()
+    }
 }
 
 /// (nominal, run) -> actual speed, from the generator's disclosure.
@@ -333,24 +341,14 @@ fn jitter_is_removed_before_the_effects_are_compared() {
 fn a_best_fit_the_held_out_speeds_refute_is_searched_again() {
     let dir = tempfile::tempdir().unwrap();
     let spec = SynthSpec {
-        tire: "pneumatic".into(),
-        effects: Effects::default(),
-        noise_ms2: 0.05,
-        seed: 12_000_699,
-        speeds_kmh: (2..=15).map(f64::from).collect(),
-        runs_per_speed: 2,
-        speed_jitter: 0.01,
-        traces: true,
-        sample_rate_hz: 1000.0,
         forms: vec![tirelab::discrepancy::forms::Form::parse(
             "damping-table:speeds_kmh=5/10/12,front=1650/1350/1075,rear=1400/1225/1225",
             "form",
         )
         .unwrap()],
-        coloured_noise: None,
+        ..spec(&[], 0.01, 12_000_699)
     };
-    synth(&spec, dir.path()).unwrap();
-    let s = MeasuredSet::load(dir.path()).unwrap();
+    let s = load(&spec, dir.path());
     let out = run(
         &s,
         &Options {

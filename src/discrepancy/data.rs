@@ -215,14 +215,10 @@ pub(crate) fn predict(
     // The base model's equations of motion (the base model itself, or it with the mount's
     // resonance alone) are run once at these speeds; every such model reads its records.
     let dynamics = truck.dynamics();
-    let shared = if dynamics.effects.0.is_empty() {
-        Some(base_records(&dynamics, sim, &flat)?)
+    let runs = if dynamics.effects.0.is_empty() {
+        Runs::Shared(base_records(&dynamics, sim, &flat)?)
     } else {
-        None
-    };
-    let eq = match shared {
-        Some(_) => None,
-        None => Some(truck.equilibrium()?),
+        Runs::Own(truck.equilibrium()?)
     };
     let criteria_of = |a: &[f64], dt_s: f64| {
         let (g, lp) = criteria::gamma_rms(a, dt_s, &GammaRmsSettings::default());
@@ -236,8 +232,8 @@ pub(crate) fn predict(
     let mut one: Vec<(f64, Vec<f64>)> = (0..flat.len())
         .into_par_iter()
         .with_max_len(1)
-        .map(|i| match (&shared, &eq) {
-            (Some(records), _) => {
+        .map(|i| match &runs {
+            Runs::Shared(records) => {
                 let (a, dt_s) = &records[i];
                 if truck.effects.0.is_empty() {
                     return Ok(criteria_of(a, *dt_s));
@@ -246,11 +242,10 @@ pub(crate) fn predict(
                 truck.measure(&mut a, *dt_s);
                 Ok(criteria_of(&a, *dt_s))
             }
-            (None, Some(eq)) => {
+            Runs::Own(eq) => {
                 let r = truck.simulate(&Course::single_obstacle(), flat[i], eq, &run_params())?;
                 Ok(criteria_of(&r.seat_accel_ms2, r.dt_s))
             }
-            (None, None) => unreachable!("the equilibrium is solved when the runs are not shared"),
         })
         .collect::<Result<Vec<_>, SimError>>()
         .inspect_err(|_| {
@@ -277,12 +272,19 @@ pub(crate) fn predict(
     // Counted once per model: two threads that made the same prediction at once (two points
     // of one optimiser batch) count it once, so the count does not depend on their timing.
     if let Entry::Vacant(e) = sim.made().entry(key) {
-        if shared.is_none() {
+        if matches!(runs, Runs::Own(_)) {
             sim.simulations.fetch_add(flat.len(), Ordering::Relaxed);
         }
         e.insert(out.clone());
     }
     Ok(out)
+}
+
+/// Where a prediction's runs come from: the base model's shared records, or runs of its own
+/// from this equilibrium.
+enum Runs {
+    Shared(Arc<Records>),
+    Own(crate::sim::Equilibrium),
 }
 
 /// The settings of every run a prediction makes (no contact statistics: the scores do not use
@@ -317,9 +319,14 @@ fn base_records(dynamics: &Truck, sim: &SimSpeeds, flat: &[f64]) -> Result<Arc<R
         })?;
     let records = Arc::new(records);
     let mut slot = sim.base();
+    // Counted unless another thread stored the same records meanwhile; another base model's
+    // runs (not stored: the slot keeps the first) were made and are counted too.
     match slot.as_ref() {
         Some((k, r)) if *k == key => Ok(r.clone()),
-        Some(_) => Ok(records),
+        Some(_) => {
+            sim.simulations.fetch_add(flat.len(), Ordering::Relaxed);
+            Ok(records)
+        }
         None => {
             sim.simulations.fetch_add(flat.len(), Ordering::Relaxed);
             *slot = Some((key, records.clone()));
