@@ -361,4 +361,14 @@ fn a_best_fit_the_held_out_speeds_refute_is_searched_again() {
     assert_eq!(out.named_effect.as_deref(), Some("speed-dependent-damping"));
     assert!(out.unexplained.is_none(), "{}", out.verdict);
     assert!(out.gap_after < 0.01, "held-out gap after {}", out.gap_after);
+    // The flexible form adopted from the better valley had two starts of its own (χ² 83.2 from
+    // the plain optimum, 240.2 from a half-budget global one) and got the two further starts
+    // too (84.4 and 974.9): its convergence is judged on four, and said once.
+    let damping: Vec<&String> = out
+        .warnings
+        .iter()
+        .filter(|w| w.starts_with("speed-dependent-damping") && w.contains("converge"))
+        .collect();
+    assert_eq!(damping.len(), 1, "{:#?}", out.warnings);
+    assert!(damping[0].contains("after 4 starts"), "{}", damping[0]);
 }

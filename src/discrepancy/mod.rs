@@ -540,8 +540,7 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     out.compare.run_speeds = last.run_speeds.clone();
     out.stage_times = stages.finish();
     bar.finish_and_clear();
-    out.warnings = warnings(&out.ranking, &out.intervals);
-    out.warnings.extend(unsettled);
+    out.warnings = warnings(&out.ranking, &out.intervals, &unsettled);
     out.confidence = Some(confidence::of(&out));
     out.cost = Cost {
         first_pass_simulations: data.sim_speeds.simulations(),
@@ -560,8 +559,14 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
     Ok(out)
 }
 
-/// The report's warnings: per candidate (its single fit) and for the named model's final fit.
-fn warnings(ranking: &[Candidate], intervals: &[(String, ParamValue)]) -> Vec<String> {
+/// The report's warnings: per candidate (its single fit), for the named model's final fit, and
+/// the `unsettled` fits' of [`select::Ctx::settle`] (effect, warning), which replace their
+/// candidate's own word on convergence.
+fn warnings(
+    ranking: &[Candidate],
+    intervals: &[(String, ParamValue)],
+    unsettled: &[(String, String)],
+) -> Vec<String> {
     let mut w = vec![];
     let limit = |e: &str, p: &ParamValue| {
         format!(
@@ -591,10 +596,10 @@ fn warnings(ranking: &[Candidate], intervals: &[(String, ParamValue)]) -> Vec<St
                     .map(|p| limit(&c.name, p)),
             );
         }
-        if c.converged == Some(false) {
+        if c.converged == Some(false) && !unsettled.iter().any(|(e, _)| *e == c.name) {
             let starts: Vec<String> = c.starts_chi2.iter().map(|v| format!("{v:.1}")).collect();
             w.push(format!(
-                "{}: its calibration did not converge (the best two of its starts disagree; χ² {}): more search may lower its χ²",
+                "{}: its calibration did not converge (its starts' χ² {}: the best two disagree): more search may lower its χ²",
                 c.name,
                 starts.join(" / ")
             ));
@@ -606,6 +611,7 @@ fn warnings(ranking: &[Candidate], intervals: &[(String, ParamValue)]) -> Vec<St
             .filter(|(_, p)| p.on_bound)
             .map(|(e, p)| limit(e, p)),
     );
+    w.extend(unsettled.iter().map(|(_, warning)| warning.clone()));
     w
 }
 

@@ -215,13 +215,13 @@ impl Ctx<'_> {
     /// agree on a poor valley (on a bent damping law, both starts of one seed stopped at χ²
     /// 333 with held-out χ² 1731, where another seed's found 84 and 107); when the extra
     /// starts find a lower χ², the effect's flexible form is tried again from there. Returns
-    /// the fits and, for each that still could decide the ranking, the warning (the ranking
-    /// then rests on it).
+    /// the fits and, for each that still could decide the ranking, its effect and the warning
+    /// (the ranking then rests on it).
     pub(crate) fn settle(
         &self,
         base: &Fitted,
         mut singles: Vec<Fitted>,
-    ) -> Result<(Vec<Fitted>, Vec<String>), Error> {
+    ) -> Result<(Vec<Fitted>, Vec<(String, String)>), Error> {
         let mut warnings = vec![];
         let best = |s: &[Fitted]| s.iter().map(|f| f.bic).fold(f64::INFINITY, f64::min);
         let first = (0..singles.len()).min_by(|&a, &b| singles[a].bic.total_cmp(&singles[b].bic));
@@ -247,6 +247,16 @@ impl Ctx<'_> {
                 let mut plain = singles[i].clone();
                 plain.form = None;
                 singles[i] = self.flexible_form(plain)?;
+                // An adopted flexible form has starts of its own (the one from the plain
+                // optimum, one global at half the budget): when they disagree, it gets the
+                // further starts the plain form got before its ranking rests on it.
+                if singles[i].flexible && at_stake(&singles[i], best(&singles)) {
+                    singles[i] = self.more_starts(
+                        singles[i].clone(),
+                        SETTLE_STARTS,
+                        self.o.evaluations_per_param,
+                    )?;
+                }
             }
             let f = &singles[i];
             let b = best(&singles);
@@ -261,14 +271,15 @@ impl Ctx<'_> {
                     f.names.join(" + "),
                     f.starts.len(),
                 );
-                warnings.push(if f.bic <= b {
+                let effect = f.names.join(" + ");
+                warnings.push((effect, if f.bic <= b {
                     format!("{head}, and it is the best candidate: the verdict rests on a fit that may not be its optimum")
                 } else {
                     format!(
                         "{head} and lies within their disagreement of the best candidate (ΔBIC {:.1}): the ranking rests on it",
                         f.bic - b
                     )
-                });
+                }));
             }
         }
         Ok((singles, warnings))
