@@ -560,12 +560,12 @@ pub fn run(set: &MeasuredSet, o: &Options) -> Result<Outcome, Error> {
 }
 
 /// The report's warnings: per candidate (its single fit), for the named model's final fit, and
-/// the `unsettled` fits' of [`select::Ctx::settle`] (effect, warning), which replace their
-/// candidate's own word on convergence.
+/// the `unsettled` fits' of [`select::Ctx::settle`], which replace their candidate's own word on
+/// convergence.
 fn warnings(
     ranking: &[Candidate],
     intervals: &[(String, ParamValue)],
-    unsettled: &[(String, String)],
+    unsettled: &[select::Unsettled],
 ) -> Vec<String> {
     let mut w = vec![];
     let limit = |e: &str, p: &ParamValue| {
@@ -596,7 +596,7 @@ fn warnings(
                     .map(|p| limit(&c.name, p)),
             );
         }
-        if c.converged == Some(false) && !unsettled.iter().any(|(e, _)| *e == c.name) {
+        if c.converged == Some(false) && !unsettled.iter().any(|u| u.effect == c.name) {
             let starts: Vec<String> = c.starts_chi2.iter().map(|v| format!("{v:.1}")).collect();
             w.push(format!(
                 "{}: its calibration did not converge (its starts' χ² {}: the best two disagree): more search may lower its χ²",
@@ -611,7 +611,7 @@ fn warnings(
             .filter(|(_, p)| p.on_bound)
             .map(|(e, p)| limit(e, p)),
     );
-    w.extend(unsettled.iter().map(|(_, warning)| warning.clone()));
+    w.extend(unsettled.iter().map(|u| u.warning.clone()));
     w
 }
 

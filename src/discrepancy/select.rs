@@ -132,6 +132,15 @@ pub(crate) fn form_pays(plain: &Fitted, flex: &Fitted) -> bool {
     plain.bic - flex.bic > 2.0 && predicts_better(plain, flex)
 }
 
+/// A single fit that still could decide the ranking after [`Ctx::settle`]'s further starts.
+#[derive(Debug, Clone)]
+pub(crate) struct Unsettled {
+    /// The fit's effects, joined with " + ".
+    pub(crate) effect: String,
+    /// What the ranking (or the verdict) then rests on, for the report's warnings.
+    pub(crate) warning: String,
+}
+
 fn n_params(names: &[&'static str], flexible: bool) -> usize {
     names.iter().map(|n| fitted_params(n, flexible).len()).sum()
 }
@@ -221,7 +230,7 @@ impl Ctx<'_> {
         &self,
         base: &Fitted,
         mut singles: Vec<Fitted>,
-    ) -> Result<(Vec<Fitted>, Vec<(String, String)>), Error> {
+    ) -> Result<(Vec<Fitted>, Vec<Unsettled>), Error> {
         let mut warnings = vec![];
         let best = |s: &[Fitted]| s.iter().map(|f| f.bic).fold(f64::INFINITY, f64::min);
         let first = (0..singles.len()).min_by(|&a, &b| singles[a].bic.total_cmp(&singles[b].bic));
@@ -271,15 +280,17 @@ impl Ctx<'_> {
                     f.names.join(" + "),
                     f.starts.len(),
                 );
-                let effect = f.names.join(" + ");
-                warnings.push((effect, if f.bic <= b {
+                warnings.push(Unsettled {
+                    effect: f.names.join(" + "),
+                    warning: if f.bic <= b {
                     format!("{head}, and it is the best candidate: the verdict rests on a fit that may not be its optimum")
                 } else {
                     format!(
                         "{head} and lies within their disagreement of the best candidate (ΔBIC {:.1}): the ranking rests on it",
                         f.bic - b
                     )
-                }));
+                },
+                });
             }
         }
         Ok((singles, warnings))
