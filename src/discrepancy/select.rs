@@ -280,16 +280,17 @@ impl Ctx<'_> {
                     f.names.join(" + "),
                     f.starts.len(),
                 );
-                warnings.push(Unsettled {
-                    effect: f.names.join(" + "),
-                    warning: if f.bic <= b {
+                let warning = if f.bic <= b {
                     format!("{head}, and it is the best candidate: the verdict rests on a fit that may not be its optimum")
                 } else {
                     format!(
                         "{head} and lies within their disagreement of the best candidate (ΔBIC {:.1}): the ranking rests on it",
                         f.bic - b
                     )
-                },
+                };
+                warnings.push(Unsettled {
+                    effect: f.names.join(" + "),
+                    warning,
                 });
             }
         }
