@@ -245,12 +245,11 @@ impl Ctx<'_> {
             if !at_stake(&singles[i], best(&singles)) && !refuted {
                 continue;
             }
+            let further = |f: &Fitted| {
+                self.more_starts(f.clone(), SETTLE_STARTS, self.o.evaluations_per_param)
+            };
             let before = singles[i].chi2_fit;
-            singles[i] = self.more_starts(
-                singles[i].clone(),
-                SETTLE_STARTS,
-                self.o.evaluations_per_param,
-            )?;
+            singles[i] = further(&singles[i])?;
             if refuted && singles[i].chi2_fit < before && !singles[i].flexible {
                 // The form test was made from the poorer valley.
                 let mut plain = singles[i].clone();
@@ -260,11 +259,7 @@ impl Ctx<'_> {
                 // optimum, one global at half the budget): when they disagree, it gets the
                 // further starts the plain form got before its ranking rests on it.
                 if singles[i].flexible && at_stake(&singles[i], best(&singles)) {
-                    singles[i] = self.more_starts(
-                        singles[i].clone(),
-                        SETTLE_STARTS,
-                        self.o.evaluations_per_param,
-                    )?;
+                    singles[i] = further(&singles[i])?;
                 }
             }
             let f = &singles[i];
@@ -275,9 +270,9 @@ impl Ctx<'_> {
                     .map(|v| format!("{v:.1}"))
                     .collect::<Vec<_>>()
                     .join(" / ");
+                let effect = f.names.join(" + ");
                 let head = format!(
-                    "{}'s calibration did not converge after {} starts (best two χ² {two})",
-                    f.names.join(" + "),
+                    "{effect}'s calibration did not converge after {} starts (best two χ² {two})",
                     f.starts.len(),
                 );
                 let warning = if f.bic <= b {
@@ -288,10 +283,7 @@ impl Ctx<'_> {
                         f.bic - b
                     )
                 };
-                warnings.push(Unsettled {
-                    effect: f.names.join(" + "),
-                    warning,
-                });
+                warnings.push(Unsettled { effect, warning });
             }
         }
         Ok((singles, warnings))
