@@ -88,7 +88,7 @@ fn optimise(c: &mut Criterion) {
 fn pareto(c: &mut Criterion) {
     let mut study = optimise_study("studies/pareto.toml");
     // A tenth of the study's budgets (NSGA-II 480 -> 48: two generations of 24; ParEGO 160 ->
-    // 16), so one iteration is a couple of seconds; the full study is timed in the README.
+    // 16), so one iteration is a couple of seconds; the full study is timed in docs/lab/pareto.md.
     for r in &mut study.runs {
         r.budget /= 10;
     }

@@ -61,8 +61,8 @@ fn case_with_forms(
 /// (docs/model.md#effects). Measured widest over the cases of this file: 9 % (the bent law's
 /// rear slope) for the parameters of the default, 15 % for the lateral sensor offset, which acts
 /// through the roll term only, the weakest in the seat signal, and 27 % for the damping law's
-/// curvature, whose front/rear split is the least identifiable part of the law (README,
-/// "Closing the gap to measurement"). Those widths were measured before every σ was widened by
+/// curvature, whose front/rear split is the least identifiable part of the law
+/// (docs/testing/effects.md, docs/lab/discrepancy-catalogue.md). Those widths were measured before every σ was widened by
 /// the scale calibrated on the prior's sets ([`SIGMA_SCALE`]); the limits widen with it. A fit
 /// that has lost a parameter spans its box.
 fn max_width(param: &str) -> f64 {
@@ -234,7 +234,7 @@ fn speed_dependent_damping() {
 /// fitted in its quadratic form, with both bends of the right sign, and the held-out gap
 /// shrinks by at least 70 %; every fitted value holds its truth (the rear bend the loosest:
 /// 10.7 ± 8.2 for 10, the front/rear split of the law is the least identifiable part of it, see
-/// the README). Not asserted: that it is named alone.
+/// docs/lab/discrepancy-catalogue.md). Not asserted: that it is named alone.
 #[test]
 fn speed_dependent_damping_bent() {
     let hidden = "speed-dependent-damping:front_c10=1300,front_slope=-80,rear_c10=1250,rear_slope=-40,front_curv=-15,rear_curv=10";

@@ -341,8 +341,9 @@ fn flat_ground_evaluation_equals_the_full_one_after_the_obstacle() {
 /// The right-hand side with the wheels as lanes ([`WheelLanes`], the one the runs integrate)
 /// is the plain per-wheel one bit for bit: over the whole course (the rest, both axles'
 /// crossings, the gap and the free decay), over lifted, deflected, pitched and rolled states,
-/// with one and two obstacles, with edited stations (damping per wheel) and a static load; and
-/// its flat form is `rhs_flat` after the obstacle.
+/// with one and two obstacles, with edited stations (damping per wheel) and a static load; its
+/// flat form is `rhs_flat` after the obstacle; and the switching functions it computes
+/// alongside (`rhs_switches`, the integrator's last stage) are `TruckModel::switches`.
 #[test]
 fn four_wide_right_hand_side_equals_the_plain_one() {
     use tirelab::sim::lanes::WheelLanes;
@@ -369,8 +370,12 @@ fn four_wide_right_hand_side_equals_the_plain_one() {
                 m.static_load = Some((900.0, 0.4, 0.05));
             }
             let lanes = WheelLanes::new(&m);
+            let (mut g, mut gp) = ([0.0; MAX_SWITCHES], [0.0; MAX_SWITCHES]);
             let t_end = course.duration_s(m.speed_m_s, m.vehicle.wheelbase_m);
             let clear = m.clear_of_obstacles_s();
+            // Non-zero switching functions compared: the ground contacts' (four per state)
+            // and, near an obstacle, its edges' and kinks'.
+            let mut active = 0;
             for step in 0..6000 {
                 let time = t_end * step as f64 / 6000.0;
                 let mut y = perturbed(y0, step);
@@ -378,10 +383,31 @@ fn four_wide_right_hand_side_equals_the_plain_one() {
                 let plain = m.rhs(time, &y).map(f64::to_bits);
                 let four = lanes.rhs(&m, time, &y, false).map(f64::to_bits);
                 assert_eq!(four, plain, "{name} {v} km/h t {time}");
+                // With the switching functions alongside: the same derivative, and the
+                // plain switching functions, bit for bit.
+                g.fill(f64::NAN);
+                let (fused, n) = lanes.rhs_switches(&m, time, &y, &mut g);
+                assert_eq!(fused.map(f64::to_bits), plain, "{name} {v} km/h t {time}");
+                assert_eq!(n, m.switches(time, &y, &mut gp));
+                for j in 0..n {
+                    assert_eq!(
+                        g[j].to_bits(),
+                        gp[j].to_bits(),
+                        "{name} {v} km/h t {time} g{j}"
+                    );
+                }
+                active += g[..n].iter().filter(|&&x| x != 0.0).count();
                 if clear.is_some_and(|c| time >= c + 1e-6 / m.speed_m_s) {
                     let flat = lanes.rhs(&m, time, &y, true).map(f64::to_bits);
                     assert_eq!(flat, plain, "{name} {v} km/h t {time} (flat)");
                 }
+            }
+            // On the flat course only the ground contacts; with an obstacle its functions
+            // are more than as many again (59 206 to 119 490 for the three tires).
+            if course.obstacles.is_empty() {
+                assert_eq!(active, 4 * 6000, "{name} {v} km/h");
+            } else {
+                assert!(active > 2 * 4 * 6000, "{name} {v} km/h: {active}");
             }
         }
     }

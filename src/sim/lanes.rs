@@ -17,7 +17,8 @@
 //! The lanes are built from a model at the start of a run (the stations may be edited after
 //! [`TruckModel::new`], e.g. the speed-dependent damping of [`crate::truck`]), not cached in it.
 
-use super::model::{State, TruckModel};
+use super::integrate::MAX_SWITCHES;
+use super::model::{State, TruckModel, SWITCHES_PER_WHEEL};
 
 /// Per-wheel constants of a model, one lane per wheel.
 #[derive(Debug, Clone, PartialEq)]
@@ -38,6 +39,10 @@ pub struct WheelLanes {
     /// Shape-factor coefficients, coefficient-major (`[j][i]`: a_j of wheel i).
     lower: [[f64; 4]; 6],
     upper: [[f64; 4]; 6],
+    /// Each wheel's shape-factor clamp kinks (`[i][k]`, NaN where none): the switching
+    /// functions r_b − k and r_h − k of [`TruckModel`]'s.
+    lower_kinks: [[f64; 4]; 4],
+    upper_kinks: [[f64; 4]; 4],
 }
 
 /// `x.clamp(0.0, 1.0)` written as the two selects of [`f64::clamp`].
@@ -120,6 +125,8 @@ impl WheelLanes {
             c3: lane(&|i| st[i].tire.law.c3_n_per_m3),
             lower: coeffs(false),
             upper: coeffs(true),
+            lower_kinks: st.each_ref().map(|s| s.tire.lower_kinks),
+            upper_kinks: st.each_ref().map(|s| s.tire.upper_kinks),
         }
     }
 
@@ -134,6 +141,37 @@ impl WheelLanes {
     /// Equal to `TruckModel::rhs` (and to `rhs_flat` where that is valid) bit for bit.
     #[inline(always)]
     pub fn rhs(&self, model: &TruckModel, t: f64, y: &State, flat: bool) -> State {
+        self.eval(model, t, y, flat, None)
+    }
+
+    /// [`Self::rhs`] (not flat) and, into `g`, `model`'s switching functions at the same point
+    /// (`TruckModel::switches`, bit for bit; returns their count). The switching functions are
+    /// the contact's own print lengths and ratios, so here they cost little more than the
+    /// stores: the integrator asks for them at the end of each step, where its last stage
+    /// evaluates the right-hand side anyway.
+    #[inline(always)]
+    pub fn rhs_switches(
+        &self,
+        model: &TruckModel,
+        t: f64,
+        y: &State,
+        g: &mut [f64; MAX_SWITCHES],
+    ) -> (State, usize) {
+        (
+            self.eval(model, t, y, false, Some(g)),
+            4 * SWITCHES_PER_WHEEL,
+        )
+    }
+
+    #[inline(always)]
+    fn eval(
+        &self,
+        model: &TruckModel,
+        t: f64,
+        y: &State,
+        flat: bool,
+        mut g: Option<&mut [f64; MAX_SWITCHES]>,
+    ) -> State {
         let mut w = [0.0; 4];
         let mut wdot = [0.0; 4];
         let mut elastic = [0.0; 4];
@@ -145,8 +183,18 @@ impl WheelLanes {
             let f = self.flat_factor[i] * self.law(i, d);
             elastic[i] = if d > 0.0 { f } else { 0.0 };
         }
+        if let Some(g) = g.as_deref_mut() {
+            // Ground contact everywhere; the obstacle's functions are zero (inactive) out of
+            // its reach and written by `axle_contacts` within it. Filled a wheel at a time:
+            // a short fill of known length is a few vector stores, the whole array a call.
+            for i in 0..4 {
+                let o = &mut g[i * SWITCHES_PER_WHEEL..(i + 1) * SWITCHES_PER_WHEEL];
+                o.fill(0.0);
+                o[0] = -w[i];
+            }
+        }
         if !flat {
-            self.obstacle_contacts(model, t, &w, &mut elastic);
+            self.obstacle_contacts(model, t, &w, &mut elastic, g);
         }
         // The damped, unilateral total force [`ContactTire::total_force_n`].
         let mut force = [0.0; 4];
@@ -170,7 +218,14 @@ impl WheelLanes {
     /// full contact ([`crate::tire::ContactTire::elastic`]). All four lanes are computed once any
     /// wheel is in reach, and selected per lane.
     #[inline(always)]
-    fn obstacle_contacts(&self, model: &TruckModel, t: f64, w: &[f64; 4], elastic: &mut [f64; 4]) {
+    fn obstacle_contacts(
+        &self,
+        model: &TruckModel,
+        t: f64,
+        w: &[f64; 4],
+        elastic: &mut [f64; 4],
+        mut g: Option<&mut [f64; MAX_SWITCHES]>,
+    ) {
         let obstacles = &model.course.obstacles;
         let fx = model.front_x_m(t);
         let mut x = [0.0; 4];
@@ -203,15 +258,18 @@ impl WheelLanes {
         // The two wheels of an axle share their track position and tire, so they are in
         // reach together: the contact is computed an axle (two lanes) at a time.
         if near[0] | near[1] {
-            self.axle_contacts::<0>(&rel, &len, &height, w, &near, elastic);
+            let g = g.as_deref_mut();
+            self.axle_contacts::<0>(&rel, &len, &height, w, &near, elastic, g);
         }
         if near[2] | near[3] {
-            self.axle_contacts::<2>(&rel, &len, &height, w, &near, elastic);
+            self.axle_contacts::<2>(&rel, &len, &height, w, &near, elastic, g);
         }
     }
 
     /// [`Self::obstacle_contacts`] for the two wheels of an axle, lanes `FIRST` and `FIRST + 1`
-    /// (a constant, so that the pair is one 2-wide operation).
+    /// (a constant, so that the pair is one 2-wide operation); with `g`, their switching
+    /// functions too ([`TruckModel`]'s, the same expressions).
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn axle_contacts<const FIRST: usize>(
         &self,
@@ -221,6 +279,7 @@ impl WheelLanes {
         w: &[f64; 4],
         near: &[bool; 4],
         elastic: &mut [f64; 4],
+        mut g: Option<&mut [f64; MAX_SWITCHES]>,
     ) {
         for k in 0..2 {
             let i = FIRST + k;
@@ -269,6 +328,24 @@ impl WheelLanes {
                 f += ph * self.law(i, delta_o);
             }
             elastic[i] = f;
+            if let Some(g) = g.as_deref_mut() {
+                let o = &mut g[i * SWITCHES_PER_WHEEL..(i + 1) * SWITCHES_PER_WHEEL];
+                o[1] = h - w[i];
+                o[2] = xr + 0.5 * lg + d;
+                o[3] = xr - 0.5 * lg + d;
+                o[4] = xr + 0.5 * lg - l - d;
+                o[5] = xr - 0.5 * lg - l - d;
+                o[6] = xr + 0.5 * lo;
+                o[7] = xr - 0.5 * lo;
+                o[8] = xr + 0.5 * lo - l;
+                o[9] = xr - 0.5 * lo - l;
+                for j in 0..4 {
+                    let kb = self.lower_kinks[i][j];
+                    o[10 + j] = if kb.is_nan() { 0.0 } else { rb - kb };
+                    let kh = self.upper_kinks[i][j];
+                    o[14 + j] = if kh.is_nan() { 0.0 } else { rh - kh };
+                }
+            }
         }
     }
 }

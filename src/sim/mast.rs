@@ -58,15 +58,11 @@ impl<'a> MastTruck<'a> {
     fn chassis(y: &[f64; 8]) -> State {
         [y[0], y[1], y[2], y[4], y[5], y[6]]
     }
-}
 
-// Inlined so that `simulate`'s AVX2 compilation compiles them for it too.
-impl OdeSystem<8> for MastTruck<'_> {
+    /// The state derivative from the chassis's `f` (its right-hand side without the mast) and
+    /// the mast's spring and damper between the chassis and the mass.
     #[inline(always)]
-    fn rhs(&self, t: f64, y: &[f64; 8]) -> [f64; 8] {
-        let f = self
-            .lanes
-            .rhs(self.inner, t, &Self::chassis(y), t >= self.flat_from_s);
+    fn with_mast(&self, y: &[f64; 8], f: State) -> [f64; 8] {
         let a = self.position_m;
         let rel = y[3] - (y[0] + a * y[1]);
         let relv = y[7] - (y[4] + a * y[5]);
@@ -83,6 +79,30 @@ impl OdeSystem<8> for MastTruck<'_> {
             f[5],
             -force / self.mass_kg,
         ]
+    }
+}
+
+// Inlined so that `simulate`'s AVX2 compilation compiles them for it too.
+impl OdeSystem<8> for MastTruck<'_> {
+    #[inline(always)]
+    fn rhs(&self, t: f64, y: &[f64; 8]) -> [f64; 8] {
+        let f = self
+            .lanes
+            .rhs(self.inner, t, &Self::chassis(y), t >= self.flat_from_s);
+        self.with_mast(y, f)
+    }
+
+    const FUSED_SWITCHES: bool = true;
+    #[inline(always)]
+    fn rhs_switches(&self, t: f64, y: &[f64; 8], g: &mut [f64; MAX_SWITCHES]) -> ([f64; 8], usize) {
+        let c = Self::chassis(y);
+        let (f, n) = if t >= self.flat_from_s {
+            let n = self.inner.switches_flat(&c, g);
+            (self.lanes.rhs(self.inner, t, &c, true), n)
+        } else {
+            self.lanes.rhs_switches(self.inner, t, &c, g)
+        };
+        (self.with_mast(y, f), n)
     }
 
     #[inline(always)]

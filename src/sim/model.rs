@@ -286,10 +286,13 @@ impl TruckModel {
     /// ground contacts are active.
     #[inline(always)]
     pub fn switches_flat(&self, y: &State, g: &mut [f64; MAX_SWITCHES]) -> usize {
-        g[..4 * SWITCHES_PER_WHEEL].fill(0.0);
+        // A wheel at a time: a short fill of known length is a few vector stores, the whole
+        // array a call.
         for i in 0..4 {
             let s = &self.stations[i];
-            g[i * SWITCHES_PER_WHEEL] = -(y[0] + s.a_m * y[1] + s.b_m * y[2]);
+            let o = &mut g[i * SWITCHES_PER_WHEEL..(i + 1) * SWITCHES_PER_WHEEL];
+            o.fill(0.0);
+            o[0] = -(y[0] + s.a_m * y[1] + s.b_m * y[2]);
         }
         4 * SWITCHES_PER_WHEEL
     }

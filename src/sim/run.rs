@@ -30,7 +30,7 @@ pub struct SimParams {
     /// sample near an obstacle; off in the γRMS-only fast path).
     pub contact_stats: bool,
     /// Factor on the integration tolerance once every print is clear of the last obstacle's
-    /// zone of influence for good (the free decay, see README "Integrator"); 1 keeps one
+    /// zone of influence for good (the free decay, docs/lab/integrator.md); 1 keeps one
     /// tolerance for the whole run.
     #[serde(default = "default_tail_tolerance_factor")]
     pub tail_tolerance_factor: f64,
@@ -70,8 +70,8 @@ impl SimParams {
     }
 }
 
-/// Default of [`SimParams::tail_tolerance_factor`], chosen by measurement (README,
-/// "Integrator").
+/// Default of [`SimParams::tail_tolerance_factor`], chosen by measurement
+/// (docs/lab/integrator.md, "The looser tolerance in the free decay").
 pub const TAIL_TOLERANCE_FACTOR: f64 = 10.0;
 
 /// The model with a coarser error tolerance after `tail_from_s` (the free decay), where the
@@ -99,6 +99,21 @@ impl OdeSystem<N_STATE> for TailRelaxed<'_> {
             self.model.switches_flat(y, g)
         } else {
             self.model.switches(t, y, g)
+        }
+    }
+    const FUSED_SWITCHES: bool = true;
+    #[inline(always)]
+    fn rhs_switches(
+        &self,
+        t: f64,
+        y: &State,
+        g: &mut [f64; super::integrate::MAX_SWITCHES],
+    ) -> (State, usize) {
+        if t >= self.flat_from_s {
+            let n = self.model.switches_flat(y, g);
+            (self.lanes.rhs(self.model, t, y, true), n)
+        } else {
+            self.lanes.rhs_switches(self.model, t, y, g)
         }
     }
     #[inline(always)]
@@ -279,6 +294,16 @@ impl<S: OdeSystem<N_STATE>> OdeSystem<N_STATE> for Tapped<'_, S> {
     }
     fn switches(&self, t: f64, y: &State, g: &mut [f64; super::integrate::MAX_SWITCHES]) -> usize {
         self.sys.switches(t, y, g)
+    }
+    const FUSED_SWITCHES: bool = S::FUSED_SWITCHES;
+    fn rhs_switches(
+        &self,
+        t: f64,
+        y: &State,
+        g: &mut [f64; super::integrate::MAX_SWITCHES],
+    ) -> (State, usize) {
+        self.calls.borrow_mut().push((t, *y));
+        self.sys.rhs_switches(t, y, g)
     }
     fn switch(&self, t: f64, y: &State, j: usize) -> f64 {
         self.sys.switch(t, y, j)

@@ -65,6 +65,11 @@ fn fill_dense<const N: usize>(
     }
 }
 
+/// Switching functions per block of the crossing scan (a block's flags fit one `u16` bit:
+/// [`MAX_SWITCHES`] / `BLOCK` ≤ 16).
+const BLOCK: usize = 8;
+const _: () = assert!(MAX_SWITCHES.div_ceil(BLOCK) <= 16);
+
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(super) fn dopri5<const N: usize, S: OdeSystem<N>>(
@@ -118,7 +123,14 @@ pub(super) fn dopri5<const N: usize, S: OdeSystem<N>>(
         let k6 = sys.rhs(t + h, &ys);
         let y1 = comb!(y, h; A71, k1; A73, k3; A74, k4; A75, k5; A76, k6);
         let t1 = t + h;
-        let k7 = sys.rhs(t1, &y1);
+        // With a fused system the switching functions at the step's end come with its last
+        // stage (into g1; g0 keeps the step's start).
+        let fused = S::FUSED_SWITCHES && ng > 0;
+        let k7 = if fused {
+            sys.rhs_switches(t1, &y1, g1).0
+        } else {
+            sys.rhs(t1, &y1)
+        };
         st.rhs_evals += 6;
         let mut err2 = 0.0;
         for i in 0..N {
@@ -140,13 +152,22 @@ pub(super) fn dopri5<const N: usize, S: OdeSystem<N>>(
         }
         let ln_err = err.ln();
         if err <= 1.0 && ng > 0 && !landing {
-            sys.switches(t1, &y1, g1);
-            // No short-circuit: a branch-free pass over all functions vectorises.
-            let crossed = g0[..ng]
-                .iter()
-                .zip(&g1[..ng])
-                .fold(false, |c, (a, b)| c | (a * b < 0.0));
-            if crossed {
+            if !fused {
+                sys.switches(t1, &y1, g1);
+            }
+            // Which blocks of functions crossed. No short-circuit: a branch-free pass over a
+            // block vectorises; the root finder then looks inside the blocks that did. Past
+            // `ng` both arrays hold the zeros they started with, which never cross.
+            let mut blocks = 0u16;
+            for b in 0..ng.div_ceil(BLOCK) {
+                let r = b * BLOCK..(b + 1) * BLOCK;
+                let c = g0[r.clone()]
+                    .iter()
+                    .zip(&g1[r])
+                    .fold(false, |c, (a, b)| c | (a * b < 0.0));
+                blocks |= u16::from(c) << b;
+            }
+            if blocks != 0 {
                 // Locate the first crossing on the trial step's dense output.
                 let mut d = Dense {
                     t0: t,
@@ -162,7 +183,10 @@ pub(super) fn dopri5<const N: usize, S: OdeSystem<N>>(
                 // The functions are nearly linear in time over a step (x grows linearly, the
                 // print length slowly), so a few iterations locate a crossing to ~1e-9 of h.
                 let mut hi = 1.0f64;
-                for j in 0..ng {
+                let crossed_blocks = std::iter::successors(Some(blocks), |m| Some(m & (m - 1)))
+                    .take_while(|&m| m != 0)
+                    .map(|m| m.trailing_zeros() as usize);
+                for j in crossed_blocks.flat_map(|b| b * BLOCK..((b + 1) * BLOCK).min(ng)) {
                     if g0[j] * g1[j] >= 0.0 {
                         continue;
                     }
@@ -237,10 +261,11 @@ pub(super) fn dopri5<const N: usize, S: OdeSystem<N>>(
                 landing = false;
             }
             if ng > 0 {
-                if was_landing {
+                if was_landing && !fused {
                     sys.switches(t, &y, g0);
                 } else {
-                    // g1 was evaluated at this very point when the step was checked.
+                    // g1 was evaluated at this very point: when the step was checked, or with
+                    // its last stage.
                     std::mem::swap(&mut g0, &mut g1);
                 }
             }

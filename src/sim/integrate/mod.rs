@@ -27,6 +27,19 @@ pub trait OdeSystem<const N: usize> {
         0
     }
 
+    /// Whether [`Self::rhs_switches`] is cheaper than [`Self::rhs`] and [`Self::switches`]
+    /// apart. DOPRI5 then calls it for the last stage of every trial step (that stage is at
+    /// the step's end, where the switching functions are wanted), rejected trials included;
+    /// otherwise it calls `switches` only for the steps it accepts. Default false.
+    const FUSED_SWITCHES: bool = false;
+
+    /// The right-hand side and, into `g`, the switching functions at the same point: the two
+    /// values [`Self::rhs`] and [`Self::switches`] give, and the count. Default: the two apart.
+    fn rhs_switches(&self, t: f64, y: &[f64; N], g: &mut [f64; MAX_SWITCHES]) -> ([f64; N], usize) {
+        let n = self.switches(t, y, g);
+        (self.rhs(t, y), n)
+    }
+
     /// Factor (≥ 1) on the error tolerance for a step starting at `t`: where the solution is
     /// known to matter less (the free decay after the last obstacle, see
     /// [`crate::sim::SimParams::tail_tolerance_factor`]) the step may be coarser. Default 1.
@@ -67,7 +80,7 @@ pub enum Method {
 }
 
 impl Method {
-    /// The production default, chosen by measurement (see README, "Integrator").
+    /// The production default, chosen by measurement (docs/lab/integrator.md, "Integrators compared").
     pub const DEFAULT: Method = Method::Dopri5 {
         tolerance: 1e-5,
         max_step_s: 0.05,
