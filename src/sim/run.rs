@@ -412,8 +412,16 @@ fn run_body(
         let f_eq = model.rhs(0.0, &y_eq);
         stats.rhs_evals += 1;
         let a = model.seat_acceleration(&f_eq);
-        for j in 0..k {
-            rec.sample_full(model, j, grid.time(j), &y_eq, a, contact_stats);
+        if contact_stats {
+            for j in 0..k {
+                rec.sample_full(model, j, grid.time(j), &y_eq, a, contact_stats);
+            }
+        } else {
+            // Every sample at rest is the static pose: the same acceleration, and the same
+            // deflections, whose extremes one sample sets (a max or min taken again over the
+            // same value leaves it).
+            rec.sample_full(model, 0, grid.time(0), &y_eq, a, false);
+            rec.accel.resize(k, a);
         }
     }
     if k < count {
