@@ -219,6 +219,8 @@ fn simulate_body(
                 Err("state left the small-angle domain or became non-finite".into())
             }
         },
+        // Inlined into the vector path (see `integrate_on_grid`).
+        #[inline(always)]
         |k, ts, d: &Dense<8>, th| {
             accel[k] = if exact {
                 extra += 1;

@@ -333,6 +333,43 @@ fn tail_relaxed<'a>(model: &'a TruckModel, params: &SimParams) -> TailRelaxed<'a
 /// The recorded right-hand-side calls of a run, when they are being recorded.
 type Tap<'a> = Option<&'a RefCell<Vec<(f64, State)>>>;
 
+/// [`integrate`] on the run's system, recording its calls into `tap` when there is one.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn integrate_run(
+    sys: &TailRelaxed,
+    tap: Tap,
+    t_start: f64,
+    y0: State,
+    t_end: f64,
+    method: Method,
+    check: impl FnMut(f64, &State) -> Result<(), String>,
+    on_step: impl FnMut(&Dense<N_STATE>),
+) -> Result<IntegrationStats, IntegrationError> {
+    match tap {
+        None => integrate(
+            sys,
+            t_start,
+            y0,
+            t_end,
+            method,
+            &STATE_SCALE,
+            check,
+            on_step,
+        ),
+        Some(calls) => integrate(
+            &Tapped { sys, calls },
+            t_start,
+            y0,
+            t_end,
+            method,
+            &STATE_SCALE,
+            check,
+            on_step,
+        ),
+    }
+}
+
 /// One run, on the widest vector unit the CPU has: the same code ([`run_body`]) compiled for
 /// the baseline x86-64 (SSE2, two lanes) and with AVX2 (the four wheel lanes in one register),
 /// chosen at run time by the CPU's features. Floating-point results are the same bits on both
@@ -426,7 +463,37 @@ fn run_body(
     }
     if k < count {
         let radii = model.stations.each_ref().map(|s| s.tire.radius_m);
-        let check = |_t: f64, y: &State| -> Result<(), String> {
+        // Output weights: seat acceleration from the velocity components, wheel displacement
+        // from the positions.
+        let seat_c: State = [
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+            model.vehicle.seat_forward_of_cog_m,
+            model.vehicle.seat_left_of_cog_m,
+        ];
+        let wheel_c: [State; 4] = model
+            .stations
+            .each_ref()
+            .map(|s| [1.0, s.a_m, s.b_m, 0.0, 0.0, 0.0]);
+        let (wa, wb) = (wheel_c.map(|c| c[1]), wheel_c.map(|c| c[2]));
+        let wheels_4wide = wa.iter().chain(&wb).all(|&v| v != 0.0);
+        let damping = model.stations.each_ref().map(|s| s.damping_n_s_per_m);
+        let mut extra = 0u64;
+        let sys = tail_relaxed(model, params);
+        // Both closures are written in the call, so that they can be forced inline: a closure
+        // is compiled for the features of the function it is written in, and out of line it
+        // would stay baseline in the AVX2 path (see `integrate_on_grid`).
+        let st = integrate_run(
+            &sys,
+            tap,
+            t_start,
+            y_eq,
+            t_end,
+            params.method,
+            #[inline(always)]
+            |_t: f64, y: &State| -> Result<(), String> {
             let w = model.wheel_displacements_m(y);
             for i in 0..4 {
                 if radii[i] + w[i] <= 0.0 {
@@ -451,26 +518,9 @@ fn run_body(
                 ));
             }
             Ok(())
-        };
-        // Output weights: seat acceleration from the velocity components, wheel displacement
-        // from the positions.
-        let seat_c: State = [
-            0.0,
-            0.0,
-            0.0,
-            1.0,
-            model.vehicle.seat_forward_of_cog_m,
-            model.vehicle.seat_left_of_cog_m,
-        ];
-        let wheel_c: [State; 4] = model
-            .stations
-            .each_ref()
-            .map(|s| [1.0, s.a_m, s.b_m, 0.0, 0.0, 0.0]);
-        let (wa, wb) = (wheel_c.map(|c| c[1]), wheel_c.map(|c| c[2]));
-        let wheels_4wide = wa.iter().chain(&wb).all(|&v| v != 0.0);
-        let damping = model.stations.each_ref().map(|s| s.damping_n_s_per_m);
-        let mut extra = 0u64;
-        let on_step = |d: &Dense<N_STATE>| {
+        },
+            #[inline(always)]
+            |d: &Dense<N_STATE>| {
             let t1 = d.t1();
             let tol = 1e-12 * t1.abs().max(1.0);
             if k >= count || grid.time(k) > t1 + tol {
@@ -584,30 +634,8 @@ fn run_body(
                 rec.max_d = hi;
                 rec.min_d = lo;
             }
-        };
-        let sys = tail_relaxed(model, params);
-        let st = match tap {
-            None => integrate(
-                &sys,
-                t_start,
-                y_eq,
-                t_end,
-                params.method,
-                &STATE_SCALE,
-                check,
-                on_step,
-            ),
-            Some(calls) => integrate(
-                &Tapped { sys: &sys, calls },
-                t_start,
-                y_eq,
-                t_end,
-                params.method,
-                &STATE_SCALE,
-                check,
-                on_step,
-            ),
-        }
+        },
+        )
         .map_err(|e| integration_error(e, speed_kmh))?;
         stats += st;
         stats.rhs_evals += extra;

@@ -308,18 +308,31 @@ pub fn integrate_on_grid<const N: usize, S: OdeSystem<N>>(
     mut on_sample: impl FnMut(usize, f64, &Dense<N>, f64),
 ) -> Result<IntegrationStats, IntegrationError> {
     let mut k = grid.first_at_or_after(t_start);
-    integrate(sys, t_start, y0, t_end, method, scale, check, |d| {
-        let t1 = d.t1();
-        while k < grid.count {
-            let ts = grid.time(k);
-            if ts > t1 + 1e-12 * t1.abs().max(1.0) {
-                break;
+    // A closure is compiled for the features of the function it is written in, not of the
+    // one it is inlined into: forced inline, it is compiled with its caller's (AVX2 in a
+    // run's vector path); left out of line, it stays baseline.
+    integrate(
+        sys,
+        t_start,
+        y0,
+        t_end,
+        method,
+        scale,
+        check,
+        #[inline(always)]
+        |d| {
+            let t1 = d.t1();
+            while k < grid.count {
+                let ts = grid.time(k);
+                if ts > t1 + 1e-12 * t1.abs().max(1.0) {
+                    break;
+                }
+                let th = ((ts - d.t0) / d.h).clamp(0.0, 1.0);
+                on_sample(k, ts, d, th);
+                k += 1;
             }
-            let th = ((ts - d.t0) / d.h).clamp(0.0, 1.0);
-            on_sample(k, ts, d, th);
-            k += 1;
-        }
-    })
+        },
+    )
 }
 
 /// Integrate and deliver uniformly spaced samples `on_sample(k, t, y, y')` for every grid
