@@ -57,6 +57,9 @@ impl<const N: usize> Dense<N> {
         (self.r2[i] + (th1 - th) * g + th * th1 * gp) / self.h
     }
 
+    // Inlined, as the polynomials built from it, so that a run's AVX2 path compiles them
+    // with AVX2 (out of line they would stay baseline).
+    #[inline(always)]
     fn combine(&self, c: &[f64; N]) -> [f64; 5] {
         let mut s = [0.0; 5];
         for i in 0..N {
@@ -72,6 +75,7 @@ impl<const N: usize> Dense<N> {
     }
 
     /// Power-basis coefficients (ascending in θ, degree 4) of `Σ c_i y_i(θ)`.
+    #[inline(always)]
     pub fn value_poly(&self, c: &[f64; N]) -> [f64; 5] {
         let [s1, s2, s3, s4, s5] = self.combine(c);
         [s1, s2 + s3, -s3 + s4 + s5, -s4 - 2.0 * s5, s5]
@@ -83,19 +87,22 @@ impl<const N: usize> Dense<N> {
     /// sums of `Self::combine` in the same order (`0 + 1·x = x`), so the same values.
     #[inline(always)]
     pub fn value_polys4(&self, a: &[f64; 4], b: &[f64; 4]) -> [[f64; 4]; 5] {
-        let comb = |r: &[f64; N]| {
+        // A function, not a closure: a closure is compiled for the features of the function
+        // it is written in, and left out of line it would stay baseline in a run's AVX2 path.
+        #[inline(always)]
+        fn comb<const N: usize>(r: &[f64; N], a: &[f64; 4], b: &[f64; 4]) -> [f64; 4] {
             let mut o = [0.0; 4];
             for i in 0..4 {
                 o[i] = r[0] + a[i] * r[1] + b[i] * r[2];
             }
             o
-        };
+        }
         let (s1, s2, s3, s4, s5) = (
-            comb(&self.y0),
-            comb(&self.r2),
-            comb(&self.r3),
-            comb(&self.r4),
-            comb(&self.r5),
+            comb(&self.y0, a, b),
+            comb(&self.r2, a, b),
+            comb(&self.r3, a, b),
+            comb(&self.r4, a, b),
+            comb(&self.r5, a, b),
         );
         let mut p = [[0.0; 4]; 5];
         for i in 0..4 {
@@ -109,6 +116,7 @@ impl<const N: usize> Dense<N> {
     }
 
     /// Power-basis coefficients (ascending in θ, degree 3) of `d/dt Σ c_i y_i` (per second).
+    #[inline(always)]
     pub fn rate_poly(&self, c: &[f64; N]) -> [f64; 4] {
         let [_, s2, s3, s4, s5] = self.combine(c);
         let ih = 1.0 / self.h;
