@@ -18,7 +18,7 @@
 //! [`TruckModel::new`], e.g. the speed-dependent damping of [`crate::truck`]), not cached in it.
 
 use super::integrate::MAX_SWITCHES;
-use super::model::{State, TruckModel, SWITCHES_PER_WHEEL};
+use super::model::{obstacle_switches, State, TruckModel, SWITCHES_PER_WHEEL};
 
 /// Per-wheel constants of a model, one lane per wheel.
 #[derive(Debug, Clone, PartialEq)]
@@ -268,7 +268,7 @@ impl WheelLanes {
 
     /// [`Self::obstacle_contacts`] for the two wheels of an axle, lanes `FIRST` and `FIRST + 1`
     /// (a constant, so that the pair is one 2-wide operation); with `g`, their switching
-    /// functions too ([`TruckModel`]'s, the same expressions).
+    /// functions too (written by the plain model's own `obstacle_switches`).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn axle_contacts<const FIRST: usize>(
@@ -330,21 +330,8 @@ impl WheelLanes {
             elastic[i] = f;
             if let Some(g) = g.as_deref_mut() {
                 let o = &mut g[i * SWITCHES_PER_WHEEL..(i + 1) * SWITCHES_PER_WHEEL];
-                o[1] = h - w[i];
-                o[2] = xr + 0.5 * lg + d;
-                o[3] = xr - 0.5 * lg + d;
-                o[4] = xr + 0.5 * lg - l - d;
-                o[5] = xr - 0.5 * lg - l - d;
-                o[6] = xr + 0.5 * lo;
-                o[7] = xr - 0.5 * lo;
-                o[8] = xr + 0.5 * lo - l;
-                o[9] = xr - 0.5 * lo - l;
-                for j in 0..4 {
-                    let kb = self.lower_kinks[i][j];
-                    o[10 + j] = if kb.is_nan() { 0.0 } else { rb - kb };
-                    let kh = self.upper_kinks[i][j];
-                    o[14 + j] = if kh.is_nan() { 0.0 } else { rh - kh };
-                }
+                let kinks = [&self.lower_kinks[i], &self.upper_kinks[i]];
+                obstacle_switches(o, w[i], xr, [lg, lo], [l, h, d], [rb, rh], kinks);
             }
         }
     }

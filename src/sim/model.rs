@@ -399,6 +399,40 @@ impl OdeSystem<N_STATE> for TruckModel {
     }
 }
 
+/// One wheel's switching functions beyond the ground contact, `o[1..18]` of
+/// [`TruckModel::switches`], while its print is in reach of an obstacle. From the wheel's
+/// displacement `w_m` and position `rel_m` past the obstacle's leading edge; the ground and
+/// obstacle-plane print lengths `[L, L_o]`; the obstacle's length and height and the tire's shock
+/// advance `[l, h, Δ]`; the lower and upper ratios `[r_b, r_h]`; and the tire's clamp kinks of
+/// each (NaN where none). The plain model and the wheel lanes both write them here, so that the
+/// two give the same values.
+#[inline(always)]
+pub(super) fn obstacle_switches(
+    o: &mut [f64],
+    w_m: f64,
+    rel_m: f64,
+    [lg, lo]: [f64; 2],
+    [l, h, d]: [f64; 3],
+    [rb, rh]: [f64; 2],
+    [lower_kinks, upper_kinks]: [&[f64; 4]; 2],
+) {
+    o[1] = h - w_m;
+    o[2] = rel_m + 0.5 * lg + d;
+    o[3] = rel_m - 0.5 * lg + d;
+    o[4] = rel_m + 0.5 * lg - l - d;
+    o[5] = rel_m - 0.5 * lg - l - d;
+    o[6] = rel_m + 0.5 * lo;
+    o[7] = rel_m - 0.5 * lo;
+    o[8] = rel_m + 0.5 * lo - l;
+    o[9] = rel_m - 0.5 * lo - l;
+    for k in 0..4 {
+        let kb = lower_kinks[k];
+        o[10 + k] = if kb.is_nan() { 0.0 } else { rb - kb };
+        let kh = upper_kinks[k];
+        o[14 + k] = if kh.is_nan() { 0.0 } else { rh - kh };
+    }
+}
+
 impl TruckModel {
     #[inline(always)]
     fn wheel_switches(&self, i: usize, t: f64, y: &State, o: &mut [f64]) {
@@ -416,23 +450,9 @@ impl TruckModel {
                     let (l, h, d) = (ob.length_m, ob.height_m, s.tire.shock_advance_m);
                     let lg = print_length_m(r, z);
                     let lo = print_length_m(r, z - h);
-                    o[1] = h - w;
-                    o[2] = rel + 0.5 * lg + d;
-                    o[3] = rel - 0.5 * lg + d;
-                    o[4] = rel + 0.5 * lg - l - d;
-                    o[5] = rel - 0.5 * lg - l - d;
-                    o[6] = rel + 0.5 * lo;
-                    o[7] = rel - 0.5 * lo;
-                    o[8] = rel + 0.5 * lo - l;
-                    o[9] = rel - 0.5 * lo - l;
-                    let rb = lower_ratio(rel, lg, l, d);
-                    let rh = upper_ratio(rel, lo, l);
-                    for k in 0..4 {
-                        let kb = s.tire.lower_kinks[k];
-                        o[10 + k] = if kb.is_nan() { 0.0 } else { rb - kb };
-                        let kh = s.tire.upper_kinks[k];
-                        o[14 + k] = if kh.is_nan() { 0.0 } else { rh - kh };
-                    }
+                    let ratios = [lower_ratio(rel, lg, l, d), upper_ratio(rel, lo, l)];
+                    let kinks = [&s.tire.lower_kinks, &s.tire.upper_kinks];
+                    obstacle_switches(o, w, rel, [lg, lo], [l, h, d], ratios, kinks);
                 }
             }
         }

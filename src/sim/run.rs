@@ -370,6 +370,37 @@ fn integrate_run(
     }
 }
 
+/// The state check after each step: no wheel centre at or below the ground (the tire
+/// bottomed out), none lifted by more than a metre, pitch and roll inside the small-angle
+/// model.
+#[inline(always)]
+fn state_check(model: &TruckModel, radii: &[f64; 4], y: &State) -> Result<(), String> {
+    let w = model.wheel_displacements_m(y);
+    for i in 0..4 {
+        if radii[i] + w[i] <= 0.0 {
+            return Err(format!(
+                "wheel {}: centre reached the ground (deflection {:.1} cm, tire bottomed out)",
+                model.stations[i].wheel.label(),
+                -w[i] * 100.0
+            ));
+        }
+        if w[i] > 1.0 {
+            return Err(format!(
+                "wheel {} lifted {:.2} m",
+                model.stations[i].wheel.label(),
+                w[i]
+            ));
+        }
+    }
+    if y[1].abs() > 0.2 || y[2].abs() > 0.2 {
+        return Err(format!(
+            "pitch {:.3} rad / roll {:.3} rad beyond the small-angle model (0.2 rad)",
+            y[1], y[2]
+        ));
+    }
+    Ok(())
+}
+
 /// One run, on the widest vector unit the CPU has: the same code ([`run_body`]) compiled for
 /// the baseline x86-64 (SSE2, two lanes) and with AVX2 (the four wheel lanes in one register),
 /// chosen at run time by the CPU's features. Floating-point results are the same bits on both
@@ -493,148 +524,125 @@ fn run_body(
             t_end,
             params.method,
             #[inline(always)]
-            |_t: f64, y: &State| -> Result<(), String> {
-            let w = model.wheel_displacements_m(y);
-            for i in 0..4 {
-                if radii[i] + w[i] <= 0.0 {
-                    return Err(format!(
-                        "wheel {}: centre reached the ground (deflection {:.1} cm, tire bottomed out)",
-                        model.stations[i].wheel.label(),
-                        -w[i] * 100.0
-                    ));
-                }
-                if w[i] > 1.0 {
-                    return Err(format!(
-                        "wheel {} lifted {:.2} m",
-                        model.stations[i].wheel.label(),
-                        w[i]
-                    ));
-                }
-            }
-            if y[1].abs() > 0.2 || y[2].abs() > 0.2 {
-                return Err(format!(
-                    "pitch {:.3} rad / roll {:.3} rad beyond the small-angle model (0.2 rad)",
-                    y[1], y[2]
-                ));
-            }
-            Ok(())
-        },
+            |_t: f64, y: &State| state_check(model, &radii, y),
             #[inline(always)]
             |d: &Dense<N_STATE>| {
-            let t1 = d.t1();
-            let tol = 1e-12 * t1.abs().max(1.0);
-            if k >= count || grid.time(k) > t1 + tol {
-                return;
-            }
-            if exact || rec.traces.is_some() || contact_stats && near_obstacle(model, d.t0, t1) {
-                while k < count && grid.time(k) <= t1 + tol {
-                    let ts = grid.time(k);
-                    let th = ((ts - d.t0) / d.h).clamp(0.0, 1.0);
-                    let y = d.state(th);
-                    let a = if exact {
-                        extra += 1;
-                        model.seat_acceleration(&model.rhs(ts, &y))
+                let t1 = d.t1();
+                let tol = 1e-12 * t1.abs().max(1.0);
+                if k >= count || grid.time(k) > t1 + tol {
+                    return;
+                }
+                if exact || rec.traces.is_some() || contact_stats && near_obstacle(model, d.t0, t1)
+                {
+                    while k < count && grid.time(k) <= t1 + tol {
+                        let ts = grid.time(k);
+                        let th = ((ts - d.t0) / d.h).clamp(0.0, 1.0);
+                        let y = d.state(th);
+                        let a = if exact {
+                            extra += 1;
+                            model.seat_acceleration(&model.rhs(ts, &y))
+                        } else {
+                            horner(&d.rate_poly(&seat_c), th)
+                        };
+                        rec.sample_full(model, k, ts, &y, a, contact_stats);
+                        k += 1;
+                    }
+                } else {
+                    // Fast path: cubic seat acceleration and quartic wheel displacements per step,
+                    // the four wheels laid out coefficient-major so the loop vectorises.
+                    let pa = d.rate_poly(&seat_c);
+                    let pw: [[f64; 4]; 5] = if wheels_4wide {
+                        d.value_polys4(&wa, &wb)
                     } else {
-                        horner(&d.rate_poly(&seat_c), th)
+                        let pw = wheel_c.each_ref().map(|c| d.value_poly(c));
+                        [0, 1, 2, 3, 4].map(|j| [pw[0][j], pw[1][j], pw[2][j], pw[3][j]])
                     };
-                    rec.sample_full(model, k, ts, &y, a, contact_stats);
-                    k += 1;
-                }
-            } else {
-                // Fast path: cubic seat acceleration and quartic wheel displacements per step,
-                // the four wheels laid out coefficient-major so the loop vectorises.
-                let pa = d.rate_poly(&seat_c);
-                let pw: [[f64; 4]; 5] = if wheels_4wide {
-                    d.value_polys4(&wa, &wb)
-                } else {
-                    let pw = wheel_c.each_ref().map(|c| d.value_poly(c));
-                    [0, 1, 2, 3, 4].map(|j| [pw[0][j], pw[1][j], pw[2][j], pw[3][j]])
-                };
-                let mut hi = rec.max_d;
-                let mut lo = rec.min_d;
-                // Samples k..k_end lie in this step; θ advances by dt / h per sample.
-                let k_end = (((t1 + tol - grid.t0) / grid.dt).floor() as usize + 1).min(count);
-                let dth = grid.dt / d.h;
-                let th0 = (grid.time(k) - d.t0) / d.h;
-                // Without air-time counting, the deflections only feed the running max / min.
-                // On θ ∈ [0, 1] each term −p_j θ^j of the deflection lies between min(−p_j, 0)
-                // and max(−p_j, 0), so when that range sits inside [min, max] so far (with a
-                // margin of 1e-12 m, far above the rounding of the samples) no sample of this
-                // step can move them: only the acceleration is sampled.
-                if !contact_stats {
-                    let inside = (0..4).all(|i| {
-                        let (mut up, mut down) = (-pw[0][i], -pw[0][i]);
-                        for c in &pw[1..] {
-                            up += (-c[i]).max(0.0);
-                            down += (-c[i]).min(0.0);
+                    let mut hi = rec.max_d;
+                    let mut lo = rec.min_d;
+                    // Samples k..k_end lie in this step; θ advances by dt / h per sample.
+                    let k_end = (((t1 + tol - grid.t0) / grid.dt).floor() as usize + 1).min(count);
+                    let dth = grid.dt / d.h;
+                    let th0 = (grid.time(k) - d.t0) / d.h;
+                    // Without air-time counting, the deflections only feed the running max / min.
+                    // On θ ∈ [0, 1] each term −p_j θ^j of the deflection lies between min(−p_j, 0)
+                    // and max(−p_j, 0), so when that range sits inside [min, max] so far (with a
+                    // margin of 1e-12 m, far above the rounding of the samples) no sample of this
+                    // step can move them: only the acceleration is sampled.
+                    if !contact_stats {
+                        let inside = (0..4).all(|i| {
+                            let (mut up, mut down) = (-pw[0][i], -pw[0][i]);
+                            for c in &pw[1..] {
+                                up += (-c[i]).max(0.0);
+                                down += (-c[i]).min(0.0);
+                            }
+                            up + 1e-12 < hi[i] && down - 1e-12 > lo[i]
+                        });
+                        if inside {
+                            rec.accel.extend((0..k_end.saturating_sub(k)).map(|j| {
+                                let th = (th0 + j as f64 * dth).min(1.0);
+                                ((pa[3] * th + pa[2]) * th + pa[1]) * th + pa[0]
+                            }));
+                            k = k_end.max(k);
+                            return;
                         }
-                        up + 1e-12 < hi[i] && down - 1e-12 > lo[i]
-                    });
-                    if inside {
-                        rec.accel.extend((0..k_end.saturating_sub(k)).map(|j| {
-                            let th = (th0 + j as f64 * dth).min(1.0);
-                            ((pa[3] * th + pa[2]) * th + pa[1]) * th + pa[0]
-                        }));
-                        k = k_end.max(k);
-                        return;
                     }
-                }
-                let mut air = [0usize; 4];
-                // With contact statistics, the wheel velocity (the derivative of the same
-                // quartic) gives the damped force at each sample; far from obstacles the
-                // force is the flat-ground law P_b(1) F(δ) − C ẇ, clipped at zero
-                // (docs/model.md#contact).
-                let pv: [[f64; 4]; 4] = if contact_stats {
-                    let pv = wheel_c.each_ref().map(|c| d.rate_poly(c));
-                    [0, 1, 2, 3].map(|j| [pv[0][j], pv[1][j], pv[2][j], pv[3][j]])
-                } else {
-                    [[0.0; 4]; 4]
-                };
-                let mut peak = rec.peak_f;
-                for j in 0..k_end.saturating_sub(k) {
-                    let th = (th0 + j as f64 * dth).min(1.0);
-                    rec.accel
-                        .push(((pa[3] * th + pa[2]) * th + pa[1]) * th + pa[0]);
-                    for i in 0..4 {
-                        let defl =
-                            -((((pw[4][i] * th + pw[3][i]) * th + pw[2][i]) * th + pw[1][i]) * th
-                                + pw[0][i]);
-                        // Plain comparisons: the values are finite (checked per step).
-                        hi[i] = if defl > hi[i] { defl } else { hi[i] };
-                        lo[i] = if defl < lo[i] { defl } else { lo[i] };
-                        // Far from obstacles the tire touches iff it is deflected.
-                        air[i] += usize::from(defl <= 0.0);
-                    }
-                    if contact_stats {
+                    let mut air = [0usize; 4];
+                    // With contact statistics, the wheel velocity (the derivative of the same
+                    // quartic) gives the damped force at each sample; far from obstacles the
+                    // force is the flat-ground law P_b(1) F(δ) − C ẇ, clipped at zero
+                    // (docs/model.md#contact).
+                    let pv: [[f64; 4]; 4] = if contact_stats {
+                        let pv = wheel_c.each_ref().map(|c| d.rate_poly(c));
+                        [0, 1, 2, 3].map(|j| [pv[0][j], pv[1][j], pv[2][j], pv[3][j]])
+                    } else {
+                        [[0.0; 4]; 4]
+                    };
+                    let mut peak = rec.peak_f;
+                    for j in 0..k_end.saturating_sub(k) {
+                        let th = (th0 + j as f64 * dth).min(1.0);
+                        rec.accel
+                            .push(((pa[3] * th + pa[2]) * th + pa[1]) * th + pa[0]);
                         for i in 0..4 {
                             let defl = -((((pw[4][i] * th + pw[3][i]) * th + pw[2][i]) * th
                                 + pw[1][i])
                                 * th
                                 + pw[0][i]);
-                            if defl > 0.0 {
-                                let wdot =
-                                    ((pv[3][i] * th + pv[2][i]) * th + pv[1][i]) * th + pv[0][i];
-                                let f = ContactTire::total_force_n(
-                                    model.stations[i].tire.flat_force_n(defl),
-                                    damping[i],
-                                    wdot,
-                                );
-                                peak[i] = peak[i].max(f);
+                            // Plain comparisons: the values are finite (checked per step).
+                            hi[i] = if defl > hi[i] { defl } else { hi[i] };
+                            lo[i] = if defl < lo[i] { defl } else { lo[i] };
+                            // Far from obstacles the tire touches iff it is deflected.
+                            air[i] += usize::from(defl <= 0.0);
+                        }
+                        if contact_stats {
+                            for i in 0..4 {
+                                let defl = -((((pw[4][i] * th + pw[3][i]) * th + pw[2][i]) * th
+                                    + pw[1][i])
+                                    * th
+                                    + pw[0][i]);
+                                if defl > 0.0 {
+                                    let wdot = ((pv[3][i] * th + pv[2][i]) * th + pv[1][i]) * th
+                                        + pv[0][i];
+                                    let f = ContactTire::total_force_n(
+                                        model.stations[i].tire.flat_force_n(defl),
+                                        damping[i],
+                                        wdot,
+                                    );
+                                    peak[i] = peak[i].max(f);
+                                }
                             }
                         }
                     }
-                }
-                k = k_end.max(k);
-                if contact_stats {
-                    for i in 0..4 {
-                        rec.air[i] += air[i];
+                    k = k_end.max(k);
+                    if contact_stats {
+                        for i in 0..4 {
+                            rec.air[i] += air[i];
+                        }
+                        rec.peak_f = peak;
                     }
-                    rec.peak_f = peak;
+                    rec.max_d = hi;
+                    rec.min_d = lo;
                 }
-                rec.max_d = hi;
-                rec.min_d = lo;
-            }
-        },
+            },
         )
         .map_err(|e| integration_error(e, speed_kmh))?;
         stats += st;
