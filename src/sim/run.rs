@@ -568,20 +568,31 @@ fn run_body(
                     // and max(−p_j, 0), so when that range sits inside [min, max] so far (with a
                     // margin of 1e-12 m, far above the rounding of the samples) no sample of this
                     // step can move them: only the acceleration is sampled.
+                    // Plain loops, not `all` and `extend` over a closure: those are generic
+                    // functions the compiler leaves out of line, and out of line they run
+                    // baseline code in the AVX2 path (see above).
                     if !contact_stats {
-                        let inside = (0..4).all(|i| {
+                        let mut inside = true;
+                        for i in 0..4 {
                             let (mut up, mut down) = (-pw[0][i], -pw[0][i]);
                             for c in &pw[1..] {
                                 up += (-c[i]).max(0.0);
                                 down += (-c[i]).min(0.0);
                             }
-                            up + 1e-12 < hi[i] && down - 1e-12 > lo[i]
-                        });
+                            inside &= up + 1e-12 < hi[i] && down - 1e-12 > lo[i];
+                        }
                         if inside {
-                            rec.accel.extend((0..k_end.saturating_sub(k)).map(|j| {
+                            // Written into the reserved capacity: `push` checks it per
+                            // sample and `resize` is a call and a fill.
+                            let n = k_end.saturating_sub(k);
+                            rec.accel.reserve(n);
+                            let free = &mut rec.accel.spare_capacity_mut()[..n];
+                            for (j, a) in free.iter_mut().enumerate() {
                                 let th = (th0 + j as f64 * dth).min(1.0);
-                                ((pa[3] * th + pa[2]) * th + pa[1]) * th + pa[0]
-                            }));
+                                a.write(((pa[3] * th + pa[2]) * th + pa[1]) * th + pa[0]);
+                            }
+                            // SAFETY: the `n` slots past the length were written just above.
+                            unsafe { rec.accel.set_len(rec.accel.len() + n) };
                             k = k_end.max(k);
                             return;
                         }

@@ -151,6 +151,11 @@ pub(super) fn dopri5<const N: usize, S: OdeSystem<N>>(
             continue;
         }
         let ln_err = err.ln();
+        // The controller's factor for an accepted step, computed here rather than where it is
+        // used: the step's serial chain runs k7 → err → ln → exp → next h → next stages, and
+        // written before the crossing scan, the dense output and the sampling, its latency
+        // overlaps them (the same value: it depends on `ln_err` and `ln_facold` alone).
+        let fac_accepted = (0.17 * ln_err - 0.04 * ln_facold).exp();
         if err <= 1.0 && ng > 0 && !landing {
             if !fused {
                 sys.switches(t1, &y1, g1);
@@ -247,8 +252,7 @@ pub(super) fn dopri5<const N: usize, S: OdeSystem<N>>(
             t = t1;
             y = y1;
             k1 = k7;
-            let mut fac = (0.17 * ln_err - 0.04 * ln_facold).exp();
-            fac = (fac / 0.9).clamp(0.2, 10.0);
+            let fac = (fac_accepted / 0.9).clamp(0.2, 10.0);
             let mut hnew = h / fac;
             if last_rejected {
                 hnew = hnew.min(h);

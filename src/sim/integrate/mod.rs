@@ -195,12 +195,12 @@ pub enum IntegrationError {
 
 /// `y + h Σ c_j k_j`, component-wise as one expression (vectorises; no re-loads per term).
 macro_rules! comb {
-    ($y:expr, $h:expr; $($c:expr, $k:expr);+) => {{
+    ($y:expr, $h:expr; $c0:expr, $k0:expr $(; $c:expr, $k:expr)*) => {{
         let y = &$y;
         let h = $h;
         let mut out = [0.0; N];
         for i in 0..N {
-            out[i] = y[i] + h * (0.0 $(+ $c * $k[i])+);
+            out[i] = y[i] + h * ($c0 * $k0[i] $(+ $c * $k[i])*);
         }
         out
     }};
