@@ -211,12 +211,21 @@ fn floor(c: &mut Criterion, t: &Truck, speeds: &[f64], p: &SimParams, g: &GammaR
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
+    // Each round's own ratio, too: its sweeps and floors ran within some 50 ms of each other,
+    // so a change of the machine's speed between rounds moves them less; their quartiles show
+    // how far the rounds spread.
+    let mut per_round: Vec<f64> = ts.iter().zip(&tf).map(|(s, f)| s / f).collect();
+    per_round.sort_by(f64::total_cmp);
     let (s, f) = (median(&mut ts), median(&mut tf));
     eprintln!(
         "sweep / floor: {:.2} (sweep {:.2} ms, floor {:.2} ms, medians of 41 rounds, 1 thread)",
         s / f,
         s * 1e3,
         f * 1e3
+    );
+    eprintln!(
+        "sweep / floor per round: quartiles {:.2} / {:.2} / {:.2} (41 rounds)",
+        per_round[10], per_round[20], per_round[30]
     );
 }
 
